@@ -1,0 +1,120 @@
+//! `rmcr solve`: one equilibrium, reached by ramping the field from the straight robot.
+
+use super::{CliError, CliResult, print_json, write_file};
+use crate::figures::robot::{Scene, svg};
+use rmcr::magnetics::UniformField;
+use rmcr::models::pcc::{self, PccOptions};
+use rmcr::robot::{Robot, file};
+use std::path::PathBuf;
+
+/// Which equilibrium model to use.
+#[derive(Clone, Copy, Debug, clap::ValueEnum)]
+pub enum ModelKind {
+    /// The paper's piecewise constant curvature model (eqs. 6–9).
+    Pcc,
+}
+
+/// Flags of `rmcr solve`.
+#[derive(clap::Args)]
+pub struct Args {
+    /// Built-in robot name or robot file (TOML).
+    #[arg(long, default_value = "paper-rmcr")]
+    pub robot: String,
+    /// Equilibrium model.
+    #[arg(long, value_enum, default_value_t = ModelKind::Pcc)]
+    pub model: ModelKind,
+    /// Uniform field magnitude, mT.
+    #[arg(long, default_value_t = 4.0, allow_negative_numbers = true)]
+    pub field_mt: f64,
+    /// Field direction, degrees CCW from +x.
+    #[arg(long, default_value_t = 90.0, allow_negative_numbers = true)]
+    pub field_deg: f64,
+    /// Body-frame magnetisation angle of a reprogrammable module, NAME=DEG (repeatable).
+    #[arg(long = "psi", value_name = "NAME=DEG", allow_negative_numbers = true)]
+    pub psi: Vec<String>,
+    /// Print the MODEL.md §6 JSON object.
+    #[arg(long)]
+    pub json: bool,
+    /// Draw the equilibrium to this SVG file.
+    #[arg(long, value_name = "FILE")]
+    pub svg: Option<PathBuf>,
+}
+
+/// Loads the robot and applies every `--psi NAME=DEG`.
+pub fn robot_with_psi(robot: &str, psi: &[String]) -> Result<Robot, CliError> {
+    let mut r = file::load(robot).map_err(|e| match e {
+        rmcr::Error::UnknownName { .. } => CliError::Flag(format!("--robot {robot}"), e.to_string()),
+        e => CliError::Lib(e),
+    })?;
+    for raw in psi {
+        let flag = format!("--psi {raw}");
+        let (name, deg) = raw
+            .rsplit_once('=')
+            .ok_or_else(|| CliError::Flag(flag.clone(), "expected NAME=DEG, e.g. --psi MRM-1=-90".into()))?;
+        let deg: f64 = deg
+            .trim()
+            .parse()
+            .map_err(|_| CliError::Flag(flag.clone(), format!("'{deg}' is not a number of degrees")))?;
+        if !deg.is_finite() {
+            return Err(CliError::Flag(flag, "the angle must be finite".into()));
+        }
+        r.set_psi(name.trim(), deg.to_radians()).map_err(|e| CliError::Flag(flag.clone(), e.to_string()))?;
+    }
+    Ok(r)
+}
+
+/// Checks the field flags.
+pub fn field_from_flags(field_mt: f64, field_deg: f64) -> Result<UniformField, CliError> {
+    if !(field_mt.is_finite() && field_mt >= 0.0) {
+        return Err(CliError::Flag(
+            format!("--field-mt {field_mt}"),
+            "the field magnitude must be a finite number ≥ 0 mT (reverse it with --field-deg)".into(),
+        ));
+    }
+    if !field_deg.is_finite() {
+        return Err(CliError::Flag(format!("--field-deg {field_deg}"), "the direction must be finite".into()));
+    }
+    Ok(UniformField::from_mt_deg(field_mt, field_deg))
+}
+
+pub fn run(args: Args) -> CliResult {
+    let robot = robot_with_psi(&args.robot, &args.psi)?;
+    let field = field_from_flags(args.field_mt, args.field_deg)?;
+    let eq = match args.model {
+        ModelKind::Pcc => pcc::solve_from_straight(&robot, &field, &PccOptions::default())?,
+    };
+    if let Some(path) = &args.svg {
+        let title = format!("{} — {}", robot.name, psi_summary(&robot));
+        let doc = svg(&Scene { robot: &robot, eq: &eq, field_mt: args.field_mt, field_deg: args.field_deg, title });
+        write_file(path, &doc)?;
+        eprintln!("wrote {}", path.display());
+    }
+    if args.json {
+        return print_json(&eq);
+    }
+    println!(
+        "{} ({} model): {}, {}, {} iterations, residual {:.1e}",
+        robot.name,
+        eq.model,
+        if eq.converged { "converged" } else { "NOT converged" },
+        if eq.stable { "stable" } else { "UNSTABLE" },
+        eq.iterations,
+        eq.residual
+    );
+    println!("tip: ({:.3}, {:.3}) mm, angle {:.3}°", eq.tip.position_mm[0], eq.tip.position_mm[1], eq.tip.angle_deg);
+    for m in &eq.modules {
+        println!(
+            "  {:<10} centre ({:8.3}, {:8.3}) mm  axis {:8.3}°  moment {:8.3}°",
+            m.name, m.center_mm[0], m.center_mm[1], m.axis_angle_deg, m.moment_angle_deg
+        );
+    }
+    for s in &eq.segments {
+        println!("  {:<10} curvature {:+.5} 1/mm", s.name, s.curvature_per_mm);
+    }
+    Ok(())
+}
+
+/// "MRM-2 ψ=0°, MRM-1 ψ=-90°".
+pub fn psi_summary(robot: &Robot) -> String {
+    robot.modules().map(|m| format!("{} ψ={:.0}°", m.name, m.psi.to_degrees())).collect::<Vec<_>>().join(", ")
+}

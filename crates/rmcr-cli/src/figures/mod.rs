@@ -1,0 +1,4 @@
+//! Figures: a small SVG canvas in millimetre world coordinates, and the robot drawing.
+
+pub mod robot;
+pub mod svg;

@@ -1,0 +1,44 @@
+//! `rmcr` — the command-line front end of the rmcr library.
+//!
+//! Each subcommand lives in its own file under `commands/`; figures are drawn by
+//! `figures/`. Results go to stdout (JSON with `--json`), progress and logs to stderr.
+
+mod commands;
+mod figures;
+
+use clap::{Parser, Subcommand};
+use std::process::ExitCode;
+
+/// Design, simulate and operate reprogrammable magnetic continuum robots.
+#[derive(Parser)]
+#[command(name = "rmcr", version, about, long_about = None)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// One equilibrium, reached by ramping the field up from the straight robot.
+    Solve(commands::solve::Args),
+    /// List the built-in robots.
+    Robots(commands::robots::Args),
+    /// Validate a robot file and summarise it.
+    Check(commands::check::Args),
+}
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    let result = match cli.command {
+        Command::Solve(a) => commands::solve::run(a),
+        Command::Robots(a) => commands::robots::run(a),
+        Command::Check(a) => commands::check::run(a),
+    };
+    match result {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("error: {e}");
+            ExitCode::FAILURE
+        }
+    }
+}

@@ -1,0 +1,97 @@
+//! The library's one error type.
+
+use std::path::PathBuf;
+
+/// Result with the library's [`Error`].
+pub type Result<T, E = Error> = std::result::Result<T, E>;
+
+/// Everything that can go wrong in rmcr, with the data a user needs to fix it.
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum Error {
+    /// A description file (robot, scenario, …) is malformed or out of range.
+    #[error("{}{}: {message}", location(file, *line), key_part(key))]
+    Input {
+        /// The file (or "<built-in NAME>", "<string>").
+        file: String,
+        /// One-based line, when known.
+        line: Option<usize>,
+        /// Dotted key path, e.g. `parts[2].length_mm`.
+        key: String,
+        /// What is wrong and what would be valid.
+        message: String,
+    },
+    /// A file could not be read or written.
+    #[error("{}: {source}", path.display())]
+    Io {
+        /// The path.
+        path: PathBuf,
+        /// The OS error.
+        #[source]
+        source: std::io::Error,
+    },
+    /// A name (robot, module, …) that does not exist.
+    #[error("unknown {what} '{name}'; valid: {}", valid.join(", "))]
+    UnknownName {
+        /// What kind of thing was named ("robot", "module", …).
+        what: &'static str,
+        /// The name given.
+        name: String,
+        /// The names that exist.
+        valid: Vec<String>,
+    },
+    /// A module whose magnet is fixed was asked to turn.
+    #[error("module '{name}' is not reprogrammable (its magnet is fixed); reprogrammable modules: {}", if reprogrammable.is_empty() { "none".to_string() } else { reprogrammable.join(", ") })]
+    NotReprogrammable {
+        /// The module named.
+        name: String,
+        /// The modules that can turn.
+        reprogrammable: Vec<String>,
+    },
+    /// A numeric parameter outside its valid range.
+    #[error("{name} = {value} is out of range: {expected}")]
+    OutOfRange {
+        /// Parameter name, with unit.
+        name: String,
+        /// The value given.
+        value: f64,
+        /// What would be valid.
+        expected: String,
+    },
+    /// A model that breaks an invariant (duplicate names, no parts, …).
+    #[error("invalid model: {message}")]
+    Invalid {
+        /// What is wrong.
+        message: String,
+    },
+    /// A solver did not converge; no state is returned.
+    #[error("{solver} did not converge after {iterations} iterations (residual {residual:.3e}): {detail}")]
+    NoConvergence {
+        /// Which solver.
+        solver: &'static str,
+        /// Final residual, in the solver's stated norm.
+        residual: f64,
+        /// Iterations used.
+        iterations: usize,
+        /// What happened.
+        detail: String,
+    },
+}
+
+fn location(file: &str, line: Option<usize>) -> String {
+    match line {
+        Some(l) => format!("{file}:{l}"),
+        None => file.to_string(),
+    }
+}
+
+fn key_part(key: &str) -> String {
+    if key.is_empty() { String::new() } else { format!(": {key}") }
+}
+
+impl Error {
+    /// An [`Error::OutOfRange`] helper.
+    pub fn out_of_range(name: impl Into<String>, value: f64, expected: impl Into<String>) -> Self {
+        Error::OutOfRange { name: name.into(), value, expected: expected.into() }
+    }
+}

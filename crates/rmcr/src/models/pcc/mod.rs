@@ -1,0 +1,336 @@
+//! The paper's kinematic model (§II-D, eqs. 6–9): 2D piecewise constant curvature.
+//!
+//! In a uniform field a magnet feels a torque only (eq. 1 with ∇B = 0), so the bending
+//! moment is piecewise constant and every flexible segment is an exact circular arc of
+//! curvature κ_i = M_i/(E_i I_i); modules are rigid rods. The unknown is the base moment
+//! M_0 (κ_1 = M_0/EI_1), found by shooting with the free-tip condition M_tip = 0 (eq. 9).
+//!
+//! Instead of the paper's `fmincon`, the scalar shooting equation is solved by a
+//! safeguarded Newton iteration with the exact derivative. Every equilibrium satisfies
+//! |M_0| ≤ Σ|m_j||B| (the moment at the base is the sum of the magnet torques), so when
+//! Newton cannot hold its branch a bracketing scan of that bounded interval finds the
+//! nearest stable root: the solver cannot diverge.
+//!
+//! Equilibria are path dependent; [`PccModel::follow`] tracks one along a path of
+//! controls with adaptive steps, and [`solve_from_straight`] ramps the field up from zero
+//! (MODEL.md §6), so the branch is always the one connected to the straight robot.
+
+mod chain;
+mod path;
+
+pub use path::{Controls, PathResult};
+
+use super::{Equilibrium, ModuleState, SegmentState, TipPose};
+use crate::magnetics::UniformField;
+use crate::robot::{Part, Robot};
+use crate::units::MM;
+use crate::{Error, Result};
+use chain::{Chain, Link, arc_chord};
+use nalgebra::Vector2;
+
+/// Solver settings, validated when set.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PccOptions {
+    /// Convergence tolerance on |M_tip| relative to the load scale Σ|m||B|.
+    pub tolerance: f64,
+    /// Newton iterations per solve.
+    pub max_iterations: usize,
+    /// Largest continuation step, as a fraction of the path.
+    pub max_step: f64,
+    /// Smallest continuation step before the path is declared folded and the state jumps.
+    pub min_step: f64,
+    /// Largest spacing of the centreline polyline, mm.
+    pub centerline_spacing_mm: f64,
+}
+
+impl Default for PccOptions {
+    fn default() -> Self {
+        PccOptions { tolerance: 1e-12, max_iterations: 60, max_step: 0.25, min_step: 1e-5, centerline_spacing_mm: 0.5 }
+    }
+}
+
+impl PccOptions {
+    /// Sets the relative tolerance (0 < tol < 1e-3).
+    pub fn with_tolerance(mut self, tolerance: f64) -> Result<Self> {
+        if !(tolerance > 0.0 && tolerance < 1e-3) {
+            return Err(Error::out_of_range("pcc tolerance", tolerance, "0 < tolerance < 1e-3"));
+        }
+        self.tolerance = tolerance;
+        Ok(self)
+    }
+}
+
+/// A root of the shooting equation.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PccRoot {
+    /// Base bending moment M_0 in N·m (the shooting unknown).
+    pub base_moment: f64,
+    /// Newton iterations used.
+    pub iterations: usize,
+    /// |M_tip| / load scale at the root.
+    pub residual: f64,
+    /// Second variation positive definite.
+    pub stable: bool,
+}
+
+/// The PCC model of one robot, ready to solve many equilibria.
+#[derive(Debug, Clone)]
+pub struct PccModel {
+    robot: Robot,
+    chain: Chain,
+    options: PccOptions,
+}
+
+impl PccModel {
+    /// Compiles `robot`; fails for robots the PCC model cannot represent exactly.
+    pub fn new(robot: &Robot, options: PccOptions) -> Result<Self> {
+        Ok(PccModel { robot: robot.clone(), chain: Chain::new(robot)?, options })
+    }
+
+    /// The robot.
+    pub fn robot(&self) -> &Robot {
+        &self.robot
+    }
+
+    /// The robot's current body-frame psi values, one per module (rad).
+    pub fn robot_psi(&self) -> Vec<f64> {
+        self.robot.modules().map(|m| m.psi).collect()
+    }
+
+    /// Newton on the shooting equation from `guess` (N·m); no fallback. Hot path.
+    pub fn newton(&self, b: &Vector2<f64>, psi: &[f64], guess: f64) -> Result<PccRoot> {
+        self.check_psi(psi)?;
+        let scale = self.chain.load_scale(b);
+        if scale == 0.0 {
+            return Ok(PccRoot { base_moment: 0.0, iterations: 0, residual: 0.0, stable: true });
+        }
+        let tol = self.options.tolerance * scale;
+        let mut m0 = guess.clamp(-scale, scale);
+        let mut sw = self.chain.sweep(m0, b, psi);
+        for it in 0..self.options.max_iterations {
+            if sw.residual.abs() <= tol {
+                return Ok(self.root(m0, it, sw.residual / scale, b, psi));
+            }
+            if !(sw.derivative.abs() > 1e-300) {
+                break;
+            }
+            // Damped Newton: cap the step at a quarter of the admissible interval and
+            // halve it until |r| decreases.
+            let full = (-sw.residual / sw.derivative).clamp(-0.25 * scale, 0.25 * scale);
+            let mut step = full;
+            let mut accepted = false;
+            for _ in 0..40 {
+                let trial = (m0 + step).clamp(-scale, scale);
+                let st = self.chain.sweep(trial, b, psi);
+                if st.residual.abs() < sw.residual.abs() {
+                    m0 = trial;
+                    sw = st;
+                    accepted = true;
+                    break;
+                }
+                step *= 0.5;
+            }
+            if !accepted {
+                break;
+            }
+        }
+        if sw.residual.abs() <= tol {
+            return Ok(self.root(m0, self.options.max_iterations, sw.residual / scale, b, psi));
+        }
+        Err(Error::NoConvergence {
+            solver: "pcc Newton",
+            residual: sw.residual.abs() / scale,
+            iterations: self.options.max_iterations,
+            detail: "the shooting residual stopped decreasing (near a fold)".into(),
+        })
+    }
+
+    /// Safeguarded solve near `guess`: Newton, then a bracketing scan outward from `guess`
+    /// over the admissible interval |M_0| ≤ Σ|m||B| for the nearest stable root.
+    pub fn solve_near(&self, b: &Vector2<f64>, psi: &[f64], guess: f64) -> Result<PccRoot> {
+        match self.newton(b, psi, guess) {
+            Ok(r) if r.stable => Ok(r),
+            first => self.scan(b, psi, guess).or_else(|e| first.map_err(|_| e)),
+        }
+    }
+
+    /// Bracketing scan: the nearest stable root to `guess`, or the nearest root at all.
+    fn scan(&self, b: &Vector2<f64>, psi: &[f64], guess: f64) -> Result<PccRoot> {
+        self.check_psi(psi)?;
+        let scale = self.chain.load_scale(b);
+        if scale == 0.0 {
+            return Ok(PccRoot { base_moment: 0.0, iterations: 0, residual: 0.0, stable: true });
+        }
+        let n = 2000;
+        let h = 2.0 * scale / n as f64;
+        let g = guess.clamp(-scale, scale);
+        let mut unstable: Option<PccRoot> = None;
+        let mut right = (g, self.chain.sweep(g, b, psi).residual);
+        let mut left = right;
+        loop {
+            let mut moved = false;
+            for (end, dir) in [(&mut right, 1.0), (&mut left, -1.0)] {
+                let x = (end.0 + dir * h).clamp(-scale, scale);
+                if x == end.0 {
+                    continue;
+                }
+                moved = true;
+                let rx = self.chain.sweep(x, b, psi).residual;
+                if end.1 == 0.0 || end.1.signum() != rx.signum() {
+                    let root = self.bisect(b, psi, end.0, x, scale)?;
+                    if root.stable {
+                        return Ok(root);
+                    }
+                    unstable.get_or_insert(root);
+                }
+                *end = (x, rx);
+            }
+            if !moved {
+                break;
+            }
+        }
+        unstable.ok_or(Error::NoConvergence {
+            solver: "pcc bracketing scan",
+            residual: f64::NAN,
+            iterations: n,
+            detail: "no sign change of the tip moment over the admissible interval".into(),
+        })
+    }
+
+    /// Bisection polished by Newton inside a bracket [a, b].
+    fn bisect(&self, bf: &Vector2<f64>, psi: &[f64], a: f64, b: f64, scale: f64) -> Result<PccRoot> {
+        let (mut lo, mut hi) = (a.min(b), a.max(b));
+        let mut flo = self.chain.sweep(lo, bf, psi).residual;
+        for _ in 0..200 {
+            let mid = 0.5 * (lo + hi);
+            let fm = self.chain.sweep(mid, bf, psi).residual;
+            if fm.abs() <= self.options.tolerance * scale || (hi - lo) < 1e-15 * scale {
+                return Ok(self.root(mid, 0, fm / scale, bf, psi));
+            }
+            if fm.signum() == flo.signum() {
+                lo = mid;
+                flo = fm;
+            } else {
+                hi = mid;
+            }
+        }
+        self.newton(bf, psi, 0.5 * (lo + hi))
+    }
+
+    fn root(&self, m0: f64, iterations: usize, residual: f64, b: &Vector2<f64>, psi: &[f64]) -> PccRoot {
+        let h = self.chain.hessian(m0, b, psi);
+        PccRoot {
+            base_moment: m0,
+            iterations,
+            residual: residual.abs(),
+            stable: chain::is_positive_definite(&h, self.chain.n_segments),
+        }
+    }
+
+    fn check_psi(&self, psi: &[f64]) -> Result<()> {
+        if psi.len() != self.chain.n_modules {
+            return Err(Error::Invalid {
+                message: format!("{} psi values given for {} modules", psi.len(), self.chain.n_modules),
+            });
+        }
+        if let Some(p) = psi.iter().find(|p| !p.is_finite()) {
+            return Err(Error::out_of_range("psi (rad)", *p, "a finite angle"));
+        }
+        Ok(())
+    }
+
+    /// The moment balance at every module, τ_j − (M⁻ − M⁺), and at the tip, M_tip, in N·m.
+    /// Zero (to the tolerance) at an equilibrium.
+    pub fn moment_balance(&self, root: &PccRoot, b: &Vector2<f64>, psi: &[f64]) -> Vec<f64> {
+        let (moments, angles) = self.chain.moments_and_angles(root.base_moment, b, psi);
+        let mut out = Vec::new();
+        let mut before = root.base_moment;
+        for ((link, m_after), theta) in self.chain.links.iter().zip(&moments).zip(&angles) {
+            if let Link::Rigid { moment, module, .. } = *link {
+                let (s, c) = (theta + psi[module]).sin_cos();
+                // τ = (m × B)_z, computed afresh from the module's pose
+                let tau = moment * (c * b.y - s * b.x);
+                out.push(tau - (before - m_after));
+            }
+            before = *m_after;
+        }
+        out.push(before);
+        out
+    }
+
+    /// The full report for a root (MODEL.md §6).
+    pub fn equilibrium(&self, root: &PccRoot, b: &Vector2<f64>, psi: &[f64]) -> Equilibrium {
+        let (moments, angles) = self.chain.moments_and_angles(root.base_moment, b, psi);
+        let spacing = self.options.centerline_spacing_mm * MM;
+        let mut p = self.chain.base_position;
+        let mut centerline = vec![to_mm(&p)];
+        let mut modules = Vec::new();
+        let mut segments = Vec::new();
+        let mut m_in = root.base_moment;
+        let mut theta = self.chain.base_angle;
+        for ((link, part), (m_out, &theta0)) in
+            self.chain.links.iter().zip(&self.robot.parts).zip(moments.iter().zip(&angles))
+        {
+            match (*link, part) {
+                (Link::Arc { ei, length }, Part::Segment(s)) => {
+                    let kappa = m_in / ei;
+                    let n = ((length / spacing).ceil() as usize).max(2);
+                    for k in 1..=n {
+                        let sl = length * k as f64 / n as f64;
+                        centerline.push(to_mm(&(p + arc_chord(theta0, kappa, sl))));
+                    }
+                    p += arc_chord(theta0, kappa, length);
+                    theta = theta0 + kappa * length;
+                    segments.push(SegmentState { name: s.name.clone(), curvature_per_mm: kappa * MM });
+                }
+                (Link::Rigid { length, module, .. }, Part::Module(m)) => {
+                    let t = Vector2::new(theta0.cos(), theta0.sin());
+                    modules.push(ModuleState {
+                        name: m.name.clone(),
+                        center_mm: to_mm(&(p + t * (0.5 * length))),
+                        axis_angle_deg: theta0.to_degrees(),
+                        moment_angle_deg: (theta0 + psi[module]).to_degrees(),
+                    });
+                    p += t * length;
+                    theta = theta0;
+                    centerline.push(to_mm(&p));
+                }
+                _ => unreachable!("chain links mirror the robot's parts"),
+            }
+            m_in = *m_out;
+        }
+        let h = self.chain.hessian(root.base_moment, b, psi);
+        Equilibrium {
+            model: "pcc".into(),
+            converged: root.residual <= self.options.tolerance,
+            stable: root.stable,
+            iterations: root.iterations,
+            residual: root.residual,
+            min_eigenvalue: chain::min_eigenvalue(&h, self.chain.n_segments) / 1e-3,
+            tip: TipPose { position_mm: to_mm(&p), angle_deg: theta.to_degrees() },
+            modules,
+            segments,
+            centerline_mm: centerline,
+        }
+    }
+}
+
+fn to_mm(p: &Vector2<f64>) -> [f64; 2] {
+    [p.x / MM, p.y / MM]
+}
+
+/// In-plane field vector (T) of a uniform field.
+pub fn planar(field: &UniformField) -> Vector2<f64> {
+    Vector2::new(field.b.x, field.b.y)
+}
+
+/// The equilibrium reached by ramping `field` up from zero with the robot's own psi values,
+/// starting from the straight robot (MODEL.md §6 `solve`).
+pub fn solve_from_straight(robot: &Robot, field: &UniformField, options: &PccOptions) -> Result<Equilibrium> {
+    let model = PccModel::new(robot, *options)?;
+    let psi = model.robot_psi();
+    let b = planar(field);
+    let straight = PccRoot { base_moment: 0.0, iterations: 0, residual: 0.0, stable: true };
+    let path = model.follow(straight, |s| Controls { b: b * s, psi: psi.clone() })?;
+    Ok(model.equilibrium(&path.end, &b, &psi))
+}
