@@ -50,3 +50,16 @@ pub fn write_file(path: &std::path::Path, contents: &str) -> CliResult {
     }
     std::fs::write(path, contents).map_err(|e| CliError::Other(format!("{}: {e}", path.display())))
 }
+
+/// One row of `rmcr reproduce`'s summary table: quantity | paper | rmcr | note.
+#[derive(Debug, Clone, serde::Serialize)]
+pub struct SummaryRow {
+    /// What is compared, with its unit.
+    pub quantity: String,
+    /// The paper's value, as the paper states it.
+    pub paper: String,
+    /// rmcr's value.
+    pub rmcr: String,
+    /// How it was obtained, caveats.
+    pub note: String,
+}
