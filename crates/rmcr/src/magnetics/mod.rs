@@ -2,10 +2,16 @@
 //!
 //! All quantities are SI and three-dimensional; planar models use the z = 0 plane.
 
+pub mod current_loop;
 pub mod dipole;
+pub mod dual;
+pub mod elliptic;
+pub mod frame;
 mod uniform;
 
+pub use current_loop::CurrentLoop;
 pub use dipole::{Dipole, MagnetGeometry};
+pub use frame::Frame;
 pub use uniform::UniformField;
 
 use nalgebra::{Matrix3, Vector3};

@@ -1,0 +1,171 @@
+//! Complete elliptic integrals, our own small implementations (no numerical quadrature).
+//!
+//! * [`ellip_ke`]: K(m) and E(m) by the arithmetic–geometric mean (DLMF 19.8.1, 19.8.6),
+//!   parameter m = k²; quadratic convergence, 4–6 iterations in double precision.
+//! * [`cel`]: Bulirsch's generalised complete elliptic integral
+//!   C(kc, p, c, s) = ∫₀^{π/2} (c cos²φ + s sin²φ) / ((cos²φ + p sin²φ) √(cos²φ + kc² sin²φ)) dφ
+//!   (R. Bulirsch, Numer. Math. 13, 1969; used for magnets by N. Derby and S. Olbert,
+//!   Am. J. Phys. 78, 229, 2010). It contains K = C(kc, 1, 1, 1), E = C(kc, 1, 1, kc²) and
+//!   Π(n, m) = C(kc, 1 − n, 1, 1) with kc = √(1 − m). It is generic over [`Real`], so dual
+//!   numbers differentiate straight through its iteration.
+
+use super::dual::Real;
+use std::f64::consts::FRAC_PI_2;
+
+/// (K(m), E(m)) for parameter m = k² < 1 (m may be negative). For m ≥ 1, K is infinite
+/// and the pair (∞, 1) is returned; callers keep away from that (it is on a wire).
+#[inline]
+pub fn ellip_ke(m: f64) -> (f64, f64) {
+    if m >= 1.0 {
+        return (f64::INFINITY, 1.0);
+    }
+    let mut a = 1.0;
+    let mut b = (1.0 - m).sqrt();
+    // E = K (1 − Σ 2^{n−1} c_n²), c_0² = m, c_{n+1} = (a_n − b_n)/2.
+    let mut sum = 0.5 * m;
+    let mut pow = 0.5;
+    for _ in 0..32 {
+        let c = 0.5 * (a - b);
+        let an = 0.5 * (a + b);
+        b = (a * b).sqrt();
+        a = an;
+        pow *= 2.0;
+        sum += pow * c * c;
+        if c.abs() <= 1e-15 * a {
+            break;
+        }
+    }
+    let k = FRAC_PI_2 / a;
+    (k, k * (1.0 - sum))
+}
+
+/// Convergence test of [`cel`]: the error after stopping is about `CEL_TOL²`.
+const CEL_TOL: f64 = 1e-9;
+
+/// Bulirsch's generalised complete elliptic integral C(kc, p, c, s), see the module docs.
+/// Requires kc ≠ 0 (kc = 0 is the logarithmic singularity on a wire or a magnet's edge,
+/// which callers handle before calling).
+pub fn cel<T: Real>(kc: T, p: T, c: T, s: T) -> T {
+    let mut k = kc.abs();
+    let mut em = T::cst(1.0);
+    let (mut pp, mut cc, mut ss);
+    if p.re() > 0.0 {
+        pp = p.sqrt();
+        cc = c;
+        ss = s / pp;
+    } else {
+        let f0 = kc * kc;
+        let q = (-f0 + 1.0) * (s - c * p);
+        let g = -p + 1.0;
+        let f = f0 - p;
+        pp = (f / g).sqrt();
+        cc = (c - s) / g;
+        ss = -q / (g * g * pp) + cc * pp;
+    }
+    let mut f = cc;
+    cc = cc + ss / pp;
+    let mut g = k / pp;
+    ss = (ss + f * g) * 2.0;
+    pp = g + pp;
+    g = em;
+    em = k + em;
+    let mut kk = k;
+    let mut iterations = 0;
+    while (g.re() - k.re()).abs() > g.re() * CEL_TOL && iterations < 64 {
+        k = kk.sqrt() * 2.0;
+        kk = k * em;
+        f = cc;
+        cc = cc + ss / pp;
+        g = kk / pp;
+        ss = (ss + f * g) * 2.0;
+        pp = g + pp;
+        g = em;
+        em = k + em;
+        iterations += 1;
+    }
+    (ss + cc * em) / (em * (em + pp)) * FRAC_PI_2
+}
+
+/// K(m) through [`cel`], generic (works for m < 0 as well).
+pub fn ellip_k<T: Real>(m: T) -> T {
+    let one = T::cst(1.0);
+    cel((-m + 1.0).sqrt(), one, one, one)
+}
+
+/// E(m) through [`cel`], generic.
+pub fn ellip_e<T: Real>(m: T) -> T {
+    let one = T::cst(1.0);
+    cel((-m + 1.0).sqrt(), one, one, -m + 1.0)
+}
+
+/// Π(n, m) = ∫₀^{π/2} dφ / ((1 − n sin²φ) √(1 − m sin²φ)) through [`cel`], generic.
+pub fn ellip_pi<T: Real>(n: T, m: T) -> T {
+    let one = T::cst(1.0);
+    cel((-m + 1.0).sqrt(), -n + 1.0, one, one)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::magnetics::dual::Dual;
+
+    /// Midpoint-rule quadrature of C(kc, p, c, s) (tests only).
+    fn cel_quadrature(kc: f64, p: f64, c: f64, s: f64) -> f64 {
+        let n = 200_000;
+        let h = FRAC_PI_2 / n as f64;
+        (0..n)
+            .map(|i| {
+                let t = (i as f64 + 0.5) * h;
+                let (co, si) = (t.cos().powi(2), t.sin().powi(2));
+                (c * co + s * si) / ((co + p * si) * (co + kc * kc * si).sqrt())
+            })
+            .sum::<f64>()
+            * h
+    }
+
+    #[test]
+    fn agm_matches_tabulated_values() {
+        // DLMF / Abramowitz & Stegun Table 17.1: K(0.5) = 1.854074677301372, E(0.5) = 1.350643881047675.
+        let (k, e) = ellip_ke(0.5);
+        assert!((k - 1.854_074_677_301_372).abs() < 1e-14);
+        assert!((e - 1.350_643_881_047_675).abs() < 1e-14);
+        let (k0, e0) = ellip_ke(0.0);
+        assert!((k0 - FRAC_PI_2).abs() < 1e-15 && (e0 - FRAC_PI_2).abs() < 1e-15);
+        // K(0.99) = 3.695637362989875, E(0.99) = 1.015993545025224.
+        let (k, e) = ellip_ke(0.99);
+        assert!((k - 3.695_637_362_989_875).abs() < 1e-12, "{k}");
+        assert!((e - 1.015_993_545_025_224).abs() < 1e-12, "{e}");
+    }
+
+    #[test]
+    fn cel_contains_k_e_and_agrees_with_agm() {
+        for m in [-3.0, -0.5, 0.0, 0.1, 0.5, 0.9, 0.999] {
+            let (k, e) = ellip_ke(m);
+            assert!((ellip_k(m) - k).abs() < 1e-13 * k, "K({m})");
+            assert!((ellip_e(m) - e).abs() < 1e-13 * k, "E({m})");
+        }
+    }
+
+    #[test]
+    fn cel_matches_quadrature_both_branches_of_p() {
+        for &(kc, p, c, s) in &[(0.3, 1.0, 1.0, -1.0), (0.7, 0.2, 1.0, 0.45), (0.5, 0.05, 1.0, 1.0), (1.8, 3.0, 0.5, 2.0)] {
+            let q = cel_quadrature(kc, p, c, s);
+            let v = cel(kc, p, c, s);
+            assert!((v - q).abs() < 1e-9 * q.abs().max(1.0), "cel({kc},{p},{c},{s}) = {v}, quadrature {q}");
+        }
+    }
+
+    #[test]
+    fn dual_derivatives_of_k_and_e_match_finite_differences() {
+        for m in [-0.5, 1e-6, 0.3, 0.95] {
+            let (k, e) = Dual::<f64, 1>::var(m, 0).ellip_ke();
+            let h = 1e-6;
+            let (kp, ep) = ellip_ke(m + h);
+            let (km, em) = ellip_ke(m - h);
+            assert!((k.d[0] - (kp - km) / (2.0 * h)).abs() < 1e-7, "dK at {m}");
+            assert!((e.d[0] - (ep - em) / (2.0 * h)).abs() < 1e-7, "dE at {m}");
+            let kc = ellip_k(Dual::<f64, 1>::var(m, 0));
+            assert!((kc.d[0] - k.d[0]).abs() < 1e-8, "dK via cel at {m}");
+        }
+    }
+}
