@@ -64,6 +64,16 @@ pub enum Error {
         /// What is wrong.
         message: String,
     },
+    /// A coil would need more current than its limit allows.
+    #[error("coil '{coil}' would need {required_a:.4} A, beyond its current limit of {limit_a:.4} A; ask for a weaker field or raise max_current_a")]
+    CurrentLimit {
+        /// Which coil (e.g. "x pair").
+        coil: String,
+        /// The current the request needs, in amperes (signed).
+        required_a: f64,
+        /// The coil's limit on |I|, in amperes.
+        limit_a: f64,
+    },
     /// A solver did not converge; no state is returned.
     #[error("{solver} did not converge after {iterations} iterations (residual {residual:.3e}): {detail}")]
     NoConvergence {

@@ -7,11 +7,15 @@ pub mod dipole;
 pub mod dual;
 pub mod elliptic;
 pub mod frame;
+pub mod helmholtz;
+pub mod superposition;
 mod uniform;
 
 pub use current_loop::CurrentLoop;
 pub use dipole::{Dipole, MagnetGeometry};
 pub use frame::Frame;
+pub use helmholtz::{HelmholtzPair, HelmholtzSystem};
+pub use superposition::Superposition;
 pub use uniform::UniformField;
 
 use nalgebra::{Matrix3, Vector3};
