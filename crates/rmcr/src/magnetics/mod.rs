@@ -3,6 +3,7 @@
 //! All quantities are SI and three-dimensional; planar models use the z = 0 plane.
 
 pub mod current_loop;
+pub mod cylinder;
 pub mod dipole;
 pub mod dual;
 pub mod elliptic;
@@ -12,6 +13,7 @@ pub mod superposition;
 mod uniform;
 
 pub use current_loop::CurrentLoop;
+pub use cylinder::CylinderMagnet;
 pub use dipole::{Dipole, MagnetGeometry};
 pub use frame::Frame;
 pub use helmholtz::{HelmholtzPair, HelmholtzSystem};

@@ -1,0 +1,261 @@
+//! Uniformly magnetised cylinders and rings with any polarisation direction: exact B from
+//! complete elliptic integrals, exact ∇B and ∇∇B by dual numbers (VALIDATION case 9).
+//!
+//! In the magnet's frame (local z = cylinder axis, local x = the transverse part of the
+//! polarisation J = μ0 M, so J = J_z ẑ + J_x x̂), lengths are scaled by the radius a, z₀ is
+//! the half-height over a, ζ± = z ± z₀, and B is the sum of two linear parts:
+//!
+//! * **Axial** (N. Derby and S. Olbert, Am. J. Phys. 78, 229, 2010, eqs. 3–4), with
+//!   α± = 1/√(ζ±² + (1+ρ)²), k± = √((ζ±² + (1−ρ)²)/(ζ±² + (1+ρ)²)), γ = (1−ρ)/(1+ρ) and
+//!   Bulirsch's C (see [`super::elliptic::cel`]):
+//!   B_ρ = (J_z/π) [α₊ C(k₊, 1, 1, −1) − α₋ C(k₋, 1, 1, −1)],
+//!   B_z = (J_z/π) /(1+ρ) [ζ₊ α₊ C(k₊, γ², 1, γ) − ζ₋ α₋ C(k₋, γ², 1, γ)].
+//! * **Transverse** (A. Caciagli, R. J. Baars, A. P. Philipse and B. W. M. Kuipers, J. Magn.
+//!   Magn. Mater. 456, 423, 2018, in the form reduced to complete integrals K, E and Π
+//!   used by the open-source Magpylib library): H_ρ, H_φ, H_z ∝ cos φ, sin φ, cos φ with
+//!   a± = √(ζ±² + (ρ−1)²), m± = −4ρ/a±², n = −4ρ/(ρ−1)²; see [`transverse`].
+//!   B = μ0 H + J inside the magnet.
+//!
+//! A ring is the outer cylinder minus the inner one (same J). Within ρ < 10⁻³ a (axial)
+//! or ρ < 0.05 a (transverse) the closed forms are 0/0-prone and the exact on-axis
+//! series are used instead (truncation ~ (ρ/a)⁵ and ~ (ρ/a)⁶ relative). On an edge circle
+//! (distance below 10⁻¹⁰ a) the field diverges logarithmically; the source reports B = 0
+//! and ∇B = 0 there. On the faces and the side surface, where B or H jumps, the value is
+//! that of one side (whichever the formula's branch selects), never NaN.
+
+use super::Frame;
+use super::dual::Real;
+use super::elliptic::{cel, ellip_pi};
+use super::frame::{LocalField, placed_source};
+use crate::units::MU0;
+use crate::{Error, Result};
+use nalgebra::Vector3;
+use std::f64::consts::PI;
+
+const AXIS_RHO_AXIAL: f64 = 1e-3;
+const AXIS_RHO_TRANSVERSE: f64 = 0.05;
+const EDGE_DIST: f64 = 1e-10;
+
+/// A uniformly magnetised solid cylinder or ring magnet.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct CylinderMagnet {
+    /// Outer radius in metres.
+    pub outer_radius: f64,
+    /// Inner radius in metres (0 for a solid cylinder).
+    pub inner_radius: f64,
+    /// Height along the axis in metres.
+    pub height: f64,
+    /// Polarisation J = μ0 M in the global frame, tesla (|J| = Br).
+    pub polarization: Vector3<f64>,
+    /// Centre, axis (local z) and the local x axis along the transverse part of J.
+    pub frame: Frame,
+    j_axial: f64,
+    j_transverse: f64,
+}
+
+impl CylinderMagnet {
+    /// A magnet of the given diameters and height (m), polarisation `polarization` (T,
+    /// global frame), centred at `position` with cylinder axis `axis`.
+    pub fn new(
+        outer_diameter: f64,
+        inner_diameter: f64,
+        height: f64,
+        polarization: Vector3<f64>,
+        position: Vector3<f64>,
+        axis: Vector3<f64>,
+    ) -> Result<Self> {
+        if !(outer_diameter > 0.0 && outer_diameter.is_finite()) {
+            return Err(Error::out_of_range("magnet outer diameter (m)", outer_diameter, "> 0"));
+        }
+        if !(inner_diameter >= 0.0 && inner_diameter < outer_diameter) {
+            return Err(Error::out_of_range(
+                "magnet inner diameter (m)",
+                inner_diameter,
+                format!("0 ≤ inner < outer diameter {outer_diameter}"),
+            ));
+        }
+        if !(height > 0.0 && height.is_finite()) {
+            return Err(Error::out_of_range("magnet height (m)", height, "> 0"));
+        }
+        if !polarization.iter().all(|x| x.is_finite()) {
+            return Err(Error::Invalid { message: format!("magnet polarisation must be finite, got {polarization:?}") });
+        }
+        let frame = Frame::with_axis(position, axis, polarization)?;
+        let local = frame.rotation.transpose() * polarization;
+        Ok(CylinderMagnet {
+            outer_radius: outer_diameter / 2.0,
+            inner_radius: inner_diameter / 2.0,
+            height,
+            polarization,
+            frame,
+            j_axial: local.z,
+            j_transverse: local.x,
+        })
+    }
+
+    /// Volume in m³.
+    pub fn volume(&self) -> f64 {
+        PI * (self.outer_radius.powi(2) - self.inner_radius.powi(2)) * self.height
+    }
+
+    /// Dipole moment m = J V / μ0 (A·m²): the far field of the magnet.
+    pub fn moment(&self) -> Vector3<f64> {
+        self.polarization * self.volume() / MU0
+    }
+
+    /// On-axis field for axial polarisation (VALIDATION case 9), T, at signed distance `z`
+    /// (m) from the centre along the axis:
+    /// B_z = (J/2)[(z + h/2)/√((z + h/2)² + a²) − (z − h/2)/√((z − h/2)² + a²)], ring = outer − inner.
+    pub fn on_axis_axial(&self, z: f64) -> f64 {
+        let h = self.height / 2.0;
+        let f = |a: f64| {
+            if a == 0.0 {
+                return 0.0;
+            }
+            (z + h) / ((z + h).powi(2) + a * a).sqrt() - (z - h) / ((z - h).powi(2) + a * a).sqrt()
+        };
+        self.j_axial / 2.0 * (f(self.outer_radius) - f(self.inner_radius))
+    }
+
+    fn on_edge(&self, p: [f64; 3]) -> bool {
+        let rho = p[0].hypot(p[1]);
+        let dz = p[2].abs() - self.height / 2.0;
+        [self.outer_radius, self.inner_radius]
+            .iter()
+            .any(|&a| a > 0.0 && ((rho - a).powi(2) + dz * dz).sqrt() < EDGE_DIST * a)
+    }
+
+    fn solid<T: Real>(&self, a: f64, p: [T; 3]) -> [T; 3] {
+        let inv = 1.0 / a;
+        let (x, y, z) = (p[0] * inv, p[1] * inv, p[2] * inv);
+        let z0 = self.height / (2.0 * a);
+        let mut b = [T::cst(0.0); 3];
+        if self.j_axial != 0.0 {
+            let ax = axial(x, y, z, z0);
+            for i in 0..3 {
+                b[i] = b[i] + ax[i] * self.j_axial;
+            }
+        }
+        if self.j_transverse != 0.0 {
+            let tr = transverse(x, y, z, z0);
+            for i in 0..3 {
+                b[i] = b[i] + tr[i] * self.j_transverse;
+            }
+        }
+        b
+    }
+}
+
+impl LocalField for CylinderMagnet {
+    fn eval<T: Real>(&self, p: [T; 3]) -> [T; 3] {
+        if self.on_edge([p[0].re(), p[1].re(), p[2].re()]) {
+            return [T::cst(0.0); 3];
+        }
+        let mut b = self.solid(self.outer_radius, p);
+        if self.inner_radius > 0.0 {
+            let bi = self.solid(self.inner_radius, p);
+            for i in 0..3 {
+                b[i] = b[i] - bi[i];
+            }
+        }
+        b
+    }
+}
+
+placed_source!(CylinderMagnet);
+
+/// g(t) = t/√(1+t²) and its first four derivatives.
+fn g_series<T: Real>(t: T) -> [T; 5] {
+    let s = t * t + 1.0;
+    let w = s.sqrt();
+    let sw = s * w;
+    let t2 = t * t;
+    [t / w, T::cst(1.0) / sw, t * -3.0 / (s * sw), (t2 * 12.0 - 3.0) / (s * s * sw), (t * 45.0 - t2 * t * 60.0) / (s * s * s * sw)]
+}
+
+/// B / J_z of a unit-radius solid cylinder of half-height `z0`, axial polarisation.
+fn axial<T: Real>(x: T, y: T, z: T, z0: f64) -> [T; 3] {
+    let rho2 = x * x + y * y;
+    if rho2.re() < AXIS_RHO_AXIAL * AXIS_RHO_AXIAL {
+        // B0(z) = (g(z+z0) − g(z−z0))/2 and the axis series of a curl- and divergence-free field.
+        let gp = g_series(z + z0);
+        let gm = g_series(z - z0);
+        let d: [T; 5] = [0, 1, 2, 3, 4].map(|n| (gp[n] - gm[n]) * 0.5);
+        let bz = d[0] - rho2 * d[2] / 4.0 + rho2 * rho2 * d[4] / 64.0;
+        let brr = d[1] * -0.5 + rho2 * d[3] / 16.0;
+        return [x * brr, y * brr, bz];
+    }
+    let rho = rho2.sqrt();
+    let one = T::cst(1.0);
+    let (zp, zm) = (z + z0, z - z0);
+    let (dpr, dmr) = (rho + 1.0, -rho + 1.0);
+    let sq1 = (zp * zp + dpr * dpr).sqrt();
+    let sq0 = (zm * zm + dpr * dpr).sqrt();
+    let k1 = (zp * zp + dmr * dmr).sqrt() / sq1;
+    let k0 = (zm * zm + dmr * dmr).sqrt() / sq0;
+    let gam = dmr / dpr;
+    let g2 = gam * gam;
+    let br = (cel(k1, one, one, -one) / sq1 - cel(k0, one, one, -one) / sq0) / PI;
+    let bz = (zp * cel(k1, g2, one, gam) / sq1 - zm * cel(k0, g2, one, gam) / sq0) / (dpr * PI);
+    let brr = br / rho;
+    [x * brr, y * brr, bz]
+}
+
+/// B / J_x of a unit-radius solid cylinder of half-height `z0`, polarised along local x:
+/// μ0 H / J plus 1 inside the magnet.
+pub(crate) fn transverse<T: Real>(x: T, y: T, z: T, z0: f64) -> [T; 3] {
+    let r2 = x * x + y * y;
+    let (zp, zm) = (z + z0, z - z0);
+    let inside = if r2.re() < 1.0 && z.re().abs() < z0 { 1.0 } else { 0.0 };
+    if r2.re() < AXIS_RHO_TRANSVERSE * AXIS_RHO_TRANSVERSE {
+        let (zp2, zm2) = (zp * zp, zm * zm);
+        let (spp, smm) = (zp2 + 1.0, zm2 + 1.0);
+        let (sp, sm) = (spp.sqrt(), smm.sqrt());
+        let (f1, f2) = (zp / sp, zm / sm);
+        let t1 = f1 - f2;
+        let t2 = (f1 / (spp * spp) - f2 / (smm * smm)) / 8.0;
+        let (spp4, smm4) = (spp * spp * spp * spp, smm * smm * smm * smm);
+        let t3 = ((-zp2 * 4.0 + 3.0) * f1 / spp4 - (-zm2 * 4.0 + 3.0) * f2 / smm4) / 64.0;
+        let hx = -(t1 + (x * x * 9.0 + y * y * 3.0) * t2 + r2 * (x * x * 25.0 + y * y * 5.0) * t3) / 4.0;
+        let hy = -(x * y) * (t2 * 6.0 + r2 * t3 * 20.0) / 4.0;
+        let c1 = one_over(spp * sp) - one_over(smm * sm);
+        let c3 = (-zp2 * 4.0 + 1.0) / (spp * spp * spp * sp) - (-zm2 * 4.0 + 1.0) / (smm * smm * smm * sm);
+        let c5 = (zp2 * (zp2 * 8.0 - 12.0) + 1.0) / (spp4 * spp * sp) - (zm2 * (zm2 * 8.0 - 12.0) + 1.0) / (smm4 * smm * sm);
+        let hz = -x * (c1 + r2 * c3 * (3.0 / 8.0) + r2 * r2 * c5 * (15.0 / 64.0)) / 4.0;
+        return [hx + inside, hy, hz];
+    }
+    let r = r2.sqrt();
+    let (rp, rm) = (r + 1.0, r - 1.0);
+    let ap = (zp * zp + rm * rm).sqrt();
+    let am = (zm * zm + rm * rm).sqrt();
+    let (kp, ep) = (r * -4.0 / (ap * ap)).ellip_ke();
+    let (km, em) = (r * -4.0 / (am * am)).ellip_ke();
+    // Π terms; exactly on the side surface (ρ = 1) their 1/(ρ−1) weight meets Π → 0 and the
+    // product is the one-sided limit 0 (H_ρ jumps there: surface charge M cos φ).
+    let (pi_r, pi_phi) = if rm.re() == 0.0 {
+        (T::cst(0.0), T::cst(0.0))
+    } else {
+        let n = r * -4.0 / (rm * rm);
+        let pip = ellip_pi(n, r * -4.0 / (ap * ap));
+        let pim = ellip_pi(n, r * -4.0 / (am * am));
+        let d = zm / am * pim - zp / ap * pip;
+        (d * rp * (r2 + 1.0) / rm, d * rp * rp)
+    };
+    let a_r = -(-zm * am * em + zp * ap * ep + zm / am * (zm * zm + 2.0) * km - zp / ap * (zp * zp + 2.0) * kp + pi_r)
+        / (4.0 * PI);
+    let a_phi = (zm * am * em - zp * ap * ep - zm / am * (zm * zm + r2 * 2.0 + 2.0) * km
+        + zp / ap * (zp * zp + r2 * 2.0 + 2.0) * kp
+        + pi_phi)
+        / (4.0 * PI);
+    let c_z = -(am * em - ap * ep - (zm * zm + r2 + 1.0) / am * km + (zp * zp + r2 + 1.0) / ap * kp) / (2.0 * PI);
+    // H_ρ = cos φ a_r/ρ², H_φ = sin φ a_φ/ρ², H_z = cos φ c_z/ρ, with cos φ = x/ρ, sin φ = y/ρ.
+    let r4 = r2 * r2;
+    let hx = (x * x * a_r - y * y * a_phi) / r4;
+    let hy = x * y * (a_r + a_phi) / r4;
+    let hz = x * c_z / r2;
+    [hx + inside, hy, hz]
+}
+
+fn one_over<T: Real>(x: T) -> T {
+    T::cst(1.0) / x
+}
