@@ -68,7 +68,7 @@ fn check_maxwell(s: &dyn FieldSource, p: &Vector3<f64>) -> Result<(), TestCaseEr
 fn check_derivatives(s: &dyn FieldSource, p: &Vector3<f64>, step: f64, size: f64) -> Result<(), TestCaseError> {
     let sample = s.sample(p);
     let h = s.second_derivatives(p);
-    prop_assert!((sample.b - s.field(p)).norm() <= 1e-12 * sample.b.norm(), "field() and sample() disagree: {} vs {}", sample.b, s.field(p));
+    prop_assert!((sample.b - s.field(p)).norm() <= 1e-10 * sample.b.norm(), "field() and sample() disagree: {} vs {}", sample.b, s.field(p));
     let bn = sample.b.norm();
     let gscale = sample.gradient.norm() + 1e-8 * bn / size;
     let hscale = h.iter().map(|m| m.norm()).fold(0.0, f64::max) + 1e-6 * bn / (size * size);

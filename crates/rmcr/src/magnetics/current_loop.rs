@@ -16,12 +16,12 @@
 //! On the wire itself (distance below 10⁻¹⁰ a) B diverges; the source reports B = 0 and
 //! ∇B = 0 there.
 
-use super::Frame;
-use super::dual::Real;
-use super::frame::{LocalField, placed_source};
+use super::dual::{Dual, Real};
+use super::frame::{LocalField, local_field, local_hessian};
+use super::{FieldSample, FieldSource, Frame};
 use crate::units::MU0;
 use crate::{Error, Result};
-use nalgebra::Vector3;
+use nalgebra::{Matrix3, Vector3};
 use std::f64::consts::PI;
 
 /// Below this ρ/a the axis series is used.
@@ -71,15 +71,14 @@ impl CurrentLoop {
     }
 }
 
-impl LocalField for CurrentLoop {
+impl CurrentLoop {
+    /// (Q, F) at dimensionless s = (ρ/a)², ẑ = z/a, with B_x = Q x/a, B_y = Q y/a,
+    /// B_z = F (tesla). Written in s = ρ² rather than ρ so that the axis needs no 0/0.
     #[inline(always)]
-    fn eval<T: Real>(&self, p: [T; 3]) -> [T; 3] {
+    fn qf<T: Real>(&self, rho2: T, z: T) -> (T, T) {
         let a = self.radius;
-        let inv_a = 1.0 / a;
-        let (x, y, z) = (p[0] * inv_a, p[1] * inv_a, p[2] * inv_a);
-        let rho2 = x * x + y * y;
         if rho2.re() < AXIS_RHO * AXIS_RHO {
-            // Axis series, in units of B0 scale μ0 N I / (2a).
+            // Axis series, in units of μ0 N I / (2a).
             let scale = MU0 * self.ampere_turns() / (2.0 * a);
             let s = z * z + 1.0;
             let w = s.sqrt();
@@ -90,15 +89,15 @@ impl LocalField for CurrentLoop {
             let f2 = (z * z * 12.0 - 3.0) * s32 / s2;
             let f3 = (z * 45.0 - z * z * z * 60.0) * s32 / (s2 * s);
             let f4 = (z * z * (z * z * 360.0 - 540.0) + 45.0) * s32 / (s2 * s2);
-            let brho_over_rho = (f1 * -0.5 + rho2 * f3 / 16.0) * scale;
+            let q = (f1 * -0.5 + rho2 * f3 / 16.0) * scale;
             let bz = (f - rho2 * f2 / 4.0 + rho2 * rho2 * f4 / 64.0) * scale;
-            return [x * brho_over_rho, y * brho_over_rho, bz];
+            return (q, bz);
         }
         let rho = rho2.sqrt();
         let r2 = rho2 + z * z;
         let alpha2 = r2 + 1.0 - rho * 2.0;
         if alpha2.re() < WIRE_DIST2 {
-            return [T::cst(0.0); 3];
+            return (T::cst(0.0), T::cst(0.0));
         }
         let beta2 = r2 + 1.0 + rho * 2.0;
         let beta = beta2.sqrt();
@@ -106,12 +105,60 @@ impl LocalField for CurrentLoop {
         let (k, e) = m.ellip_ke();
         let c = T::cst(MU0 * self.ampere_turns() / (PI * a)) / (alpha2 * beta * 2.0);
         let bz = c * ((-r2 + 1.0) * e + alpha2 * k);
-        let brho_over_rho = c * z * ((r2 + 1.0) * e - alpha2 * k) / rho2;
-        [x * brho_over_rho, y * brho_over_rho, bz]
+        let q = c * z * ((r2 + 1.0) * e - alpha2 * k) / rho2;
+        (q, bz)
+    }
+
+    /// B and ∇B at local point `p` (ignoring `frame`): two-variable duals over (ρ², z),
+    /// then the chain rule by hand — the fast path behind `sample`.
+    #[inline]
+    pub(crate) fn local_sample(&self, p: &Vector3<f64>) -> FieldSample {
+        let inv = 1.0 / self.radius;
+        let (x, y, z) = (p.x * inv, p.y * inv, p.z * inv);
+        let (q, f) = self.qf(Dual::<f64, 2>::var(x * x + y * y, 0), Dual::var(z, 1));
+        let (qs, qz, fs, fz) = (2.0 * q.d[0] * inv, q.d[1] * inv, 2.0 * f.d[0] * inv, f.d[1] * inv);
+        let qv = q.v * inv;
+        let g = Matrix3::new(
+            qv + x * x * qs,
+            x * y * qs,
+            x * qz,
+            x * y * qs,
+            qv + y * y * qs,
+            y * qz,
+            x * fs,
+            y * fs,
+            fz,
+        );
+        FieldSample { b: Vector3::new(q.v * x, q.v * y, f.v), gradient: g }
     }
 }
 
-placed_source!(CurrentLoop);
+impl LocalField for CurrentLoop {
+    #[inline(always)]
+    fn eval<T: Real>(&self, p: [T; 3]) -> [T; 3] {
+        let inv_a = 1.0 / self.radius;
+        let (x, y, z) = (p[0] * inv_a, p[1] * inv_a, p[2] * inv_a);
+        let (q, f) = self.qf(x * x + y * y, z);
+        [x * q, y * q, f]
+    }
+}
+
+impl FieldSource for CurrentLoop {
+    fn sample(&self, p: &Vector3<f64>) -> FieldSample {
+        let l = self.frame.to_local(p);
+        self.frame.sample_to_global(&self.local_sample(&l))
+    }
+    fn field(&self, p: &Vector3<f64>) -> Vector3<f64> {
+        let l = self.frame.to_local(p);
+        self.frame.vector_to_global(&local_field(self, &l))
+    }
+    fn second_derivatives(&self, p: &Vector3<f64>) -> [Matrix3<f64>; 3] {
+        let l = self.frame.to_local(p);
+        self.frame.hessian_to_global(&local_hessian(self, &l))
+    }
+}
+
+
 
 #[cfg(test)]
 mod tests {
@@ -148,6 +195,19 @@ mod tests {
                 assert!((a.b - b.b).norm() < 1e-8 * bs, "B jump at z={z}: {:?} vs {:?}", a.b, b.b);
                 assert!((a.gradient - b.gradient).norm() < 1e-7 * bs / l.radius, "∇B jump at z={z}");
             }
+        }
+    }
+
+    #[test]
+    fn fast_sample_path_equals_generic_duals() {
+        let l = CurrentLoop::new(0.03, 7, -2.0, Vector3::new(0.01, 0.0, 0.0), Vector3::new(1.0, 1.0, 0.2)).unwrap();
+        for p in [[0.01, 0.02, -0.03], [0.0, 0.0, 0.0], [0.04, -0.01, 0.005], [0.0101, 0.0, 0.0]] {
+            let p = Vector3::from(p);
+            let fast = l.sample(&p);
+            let q = l.frame.to_local(&p);
+            let generic = l.frame.sample_to_global(&crate::magnetics::frame::local_sample(&l, &q));
+            assert!((fast.b - generic.b).norm() <= 1e-14 * generic.b.norm());
+            assert!((fast.gradient - generic.gradient).norm() <= 1e-12 * generic.gradient.norm(), "{p:?}");
         }
     }
 

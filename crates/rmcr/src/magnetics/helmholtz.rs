@@ -7,7 +7,7 @@
 
 use super::current_loop::CurrentLoop;
 use super::dual::Real;
-use super::frame::{LocalField, placed_source};
+use super::frame::{LocalField, local_field, local_hessian};
 use super::{FieldSample, FieldSource, Frame};
 use crate::units::MU0;
 use crate::{Error, Result};
@@ -62,7 +62,23 @@ impl LocalField for HelmholtzPair {
     }
 }
 
-placed_source!(HelmholtzPair);
+impl FieldSource for HelmholtzPair {
+    fn sample(&self, p: &Vector3<f64>) -> FieldSample {
+        let l = self.frame.to_local(p);
+        let coil = CurrentLoop { radius: self.radius, turns: self.turns, current: self.current, frame: Frame::default() };
+        let h = Vector3::new(0.0, 0.0, 0.5 * self.radius);
+        let s = coil.local_sample(&(l - h)) + coil.local_sample(&(l + h));
+        self.frame.sample_to_global(&s)
+    }
+    fn field(&self, p: &Vector3<f64>) -> Vector3<f64> {
+        let l = self.frame.to_local(p);
+        self.frame.vector_to_global(&local_field(self, &l))
+    }
+    fn second_derivatives(&self, p: &Vector3<f64>) -> [Matrix3<f64>; 3] {
+        let l = self.frame.to_local(p);
+        self.frame.hessian_to_global(&local_hessian(self, &l))
+    }
+}
 
 /// Three orthogonal Helmholtz pairs sharing one centre, with a current limit per pair.
 /// Pair k's axis is column k of `frame.rotation` (by default global x, y, z).

@@ -9,6 +9,8 @@ pub mod dual;
 pub mod elliptic;
 pub mod frame;
 pub mod helmholtz;
+pub mod sources;
+mod sources_file;
 pub mod superposition;
 mod uniform;
 
@@ -17,6 +19,7 @@ pub use cylinder::CylinderMagnet;
 pub use dipole::{Dipole, MagnetGeometry};
 pub use frame::Frame;
 pub use helmholtz::{HelmholtzPair, HelmholtzSystem};
+pub use sources::{Source, SourceSet};
 pub use superposition::Superposition;
 pub use uniform::UniformField;
 

@@ -1,0 +1,218 @@
+//! A set of placed field sources as read from a sources file, and the built-in sets.
+//!
+//! Built-in `paper-hcs`: the paper's three-axis Helmholtz coil system (80 mm cube
+//! workspace, 0–8 mT). The paper gives only the workspace and the field range; the coil
+//! sizes below are **our assumptions**, chosen so that the pairs nest around the
+//! workspace (the innermost coils sit at ±75 mm, well outside the ±40 mm cube), the field
+//! stays within a few per cent of the centre field over the whole cube, and each pair
+//! reaches 9 mT at its 5 A limit:
+//!
+//! | pair | axis | radius = separation | turns per coil | limit | centre field at limit |
+//! |---|---|---|---|---|---|
+//! | x | global x | 150 mm | 300 | 5 A | 8.99 mT |
+//! | y | global y | 170 mm | 340 | 5 A | 8.99 mT |
+//! | z | global z | 190 mm | 380 | 5 A | 8.99 mT |
+//!
+//! The set starts with all currents zero; set them with [`SourceSet::set_coil_field`].
+
+use super::{CurrentLoop, CylinderMagnet, Dipole, FieldSample, FieldSource, Frame, HelmholtzPair, HelmholtzSystem};
+use super::UniformField;
+use crate::units::MM;
+use crate::{Error, Result};
+use nalgebra::{Matrix3, Vector3};
+use std::path::Path;
+
+/// One source of a [`SourceSet`].
+#[derive(Debug, Clone, PartialEq)]
+pub enum Source {
+    /// A loop or thin coil.
+    Loop(CurrentLoop),
+    /// A Helmholtz pair.
+    Helmholtz(HelmholtzPair),
+    /// A three-axis Helmholtz system.
+    System(HelmholtzSystem),
+    /// A cylinder or ring magnet.
+    Cylinder(CylinderMagnet),
+    /// A point dipole.
+    Dipole(Dipole),
+    /// A uniform field.
+    Uniform(UniformField),
+}
+
+impl Source {
+    fn as_dyn(&self) -> &dyn FieldSource {
+        match self {
+            Source::Loop(s) => s,
+            Source::Helmholtz(s) => s,
+            Source::System(s) => s,
+            Source::Cylinder(s) => s,
+            Source::Dipole(s) => s,
+            Source::Uniform(s) => s,
+        }
+    }
+
+    /// The source's centre in metres (a uniform field has none).
+    pub fn position(&self) -> Option<Vector3<f64>> {
+        match self {
+            Source::Loop(s) => Some(s.frame.origin),
+            Source::Helmholtz(s) => Some(s.frame.origin),
+            Source::System(s) => Some(s.frame.origin),
+            Source::Cylinder(s) => Some(s.frame.origin),
+            Source::Dipole(s) => Some(s.position),
+            Source::Uniform(_) => None,
+        }
+    }
+
+    /// The kind name used in sources files.
+    pub fn kind(&self) -> &'static str {
+        match self {
+            Source::Loop(l) if l.turns == 1 => "loop",
+            Source::Loop(_) => "coil",
+            Source::Helmholtz(_) => "helmholtz",
+            Source::System(_) => "helmholtz-system",
+            Source::Cylinder(_) => "cylinder",
+            Source::Dipole(_) => "dipole",
+            Source::Uniform(_) => "uniform",
+        }
+    }
+}
+
+/// Named set of sources whose fields add up; itself a [`FieldSource`].
+#[derive(Debug, Clone, PartialEq)]
+pub struct SourceSet {
+    /// Name (file stem or built-in name).
+    pub name: String,
+    /// The sources.
+    pub sources: Vec<Source>,
+}
+
+impl SourceSet {
+    /// Built-in source-set names.
+    pub const BUILTINS: &'static [&'static str] = &["paper-hcs"];
+
+    /// A built-in set by name.
+    pub fn builtin(name: &str) -> Result<Self> {
+        match name {
+            "paper-hcs" => Ok(SourceSet { name: name.into(), sources: vec![Source::System(paper_hcs())] }),
+            _ => Err(Error::UnknownName {
+                what: "source set",
+                name: name.into(),
+                valid: Self::BUILTINS.iter().map(|s| s.to_string()).collect(),
+            }),
+        }
+    }
+
+    /// Reads a sources file.
+    pub fn from_path(path: &Path) -> Result<Self> {
+        let text = std::fs::read_to_string(path).map_err(|source| Error::Io { path: path.to_path_buf(), source })?;
+        super::sources_file::from_toml_str(&text, &path.display().to_string())
+    }
+
+    /// A built-in set when `name_or_path` names one, else the file at that path.
+    pub fn load(name_or_path: &str) -> Result<Self> {
+        if Self::BUILTINS.contains(&name_or_path) {
+            return Self::builtin(name_or_path);
+        }
+        let path = Path::new(name_or_path);
+        if !path.exists() {
+            return Err(Error::UnknownName {
+                what: "source set (not a built-in name nor an existing file)",
+                name: name_or_path.to_string(),
+                valid: Self::BUILTINS.iter().map(|s| s.to_string()).collect(),
+            });
+        }
+        Self::from_path(path)
+    }
+
+    /// Parses sources-file text; `file` names it in errors.
+    pub fn from_toml_str(text: &str, file: &str) -> Result<Self> {
+        super::sources_file::from_toml_str(text, file)
+    }
+
+    /// The set's only three-axis coil system, if it has exactly one.
+    pub fn coil_system(&self) -> Result<&HelmholtzSystem> {
+        let mut it = self.sources.iter().filter_map(|s| if let Source::System(c) = s { Some(c) } else { None });
+        match (it.next(), it.next()) {
+            (Some(c), None) => Ok(c),
+            (None, _) => Err(Error::Invalid {
+                message: format!("source set '{}' has no helmholtz-system to drive", self.name),
+            }),
+            _ => Err(Error::Invalid {
+                message: format!("source set '{}' has more than one helmholtz-system; give it one", self.name),
+            }),
+        }
+    }
+
+    /// Sets the coil system's currents for field `b` (T) at its centre; returns them.
+    pub fn set_coil_field(&mut self, b: &Vector3<f64>) -> Result<[f64; 3]> {
+        self.coil_system()?;
+        let sys = self.sources.iter_mut().find_map(|s| if let Source::System(c) = s { Some(c) } else { None });
+        match sys {
+            Some(c) => c.set_field(b),
+            None => unreachable!("checked above"),
+        }
+    }
+
+    /// The workspace centre: the coil system's centre, else the first placed source's,
+    /// else the origin (metres).
+    pub fn centre(&self) -> Vector3<f64> {
+        if let Ok(c) = self.coil_system() {
+            return c.frame.origin;
+        }
+        self.sources.iter().find_map(Source::position).unwrap_or_else(Vector3::zeros)
+    }
+}
+
+impl FieldSource for SourceSet {
+    fn sample(&self, p: &Vector3<f64>) -> FieldSample {
+        self.sources.iter().fold(FieldSample::zero(), |acc, s| acc + s.as_dyn().sample(p))
+    }
+    fn field(&self, p: &Vector3<f64>) -> Vector3<f64> {
+        self.sources.iter().map(|s| s.as_dyn().field(p)).sum()
+    }
+    fn second_derivatives(&self, p: &Vector3<f64>) -> [Matrix3<f64>; 3] {
+        let mut h = [Matrix3::zeros(); 3];
+        for s in &self.sources {
+            let hs = s.as_dyn().second_derivatives(p);
+            for i in 0..3 {
+                h[i] += hs[i];
+            }
+        }
+        h
+    }
+    fn is_uniform(&self) -> bool {
+        self.sources.iter().all(|s| s.as_dyn().is_uniform())
+    }
+}
+
+/// The paper's coil system with our assumed coil sizes (module docs).
+fn paper_hcs() -> HelmholtzSystem {
+    match HelmholtzSystem::new(Frame::default(), [150.0 * MM, 170.0 * MM, 190.0 * MM], [300, 340, 380], [5.0; 3]) {
+        Ok(s) => s,
+        Err(e) => unreachable!("built-in coil system is valid: {e}"),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn paper_hcs_reaches_8_mt_along_every_axis_and_refuses_beyond_its_limits() {
+        let mut set = SourceSet::builtin("paper-hcs").unwrap();
+        let sys = set.coil_system().unwrap();
+        assert!(sys.max_uniform_field() > 8e-3 && sys.max_uniform_field() < 9.1e-3);
+        for dir in [Vector3::x(), Vector3::y(), Vector3::z(), Vector3::new(1.0, 1.0, 0.0).normalize()] {
+            let i = set.set_coil_field(&(dir * 8e-3)).unwrap();
+            assert!(i.iter().all(|x| x.abs() <= 5.0));
+            assert!((set.field(&Vector3::zeros()) - dir * 8e-3).norm() < 1e-12);
+        }
+        assert!(matches!(set.set_coil_field(&Vector3::new(0.0, 9.5e-3, 0.0)), Err(Error::CurrentLimit { .. })));
+        // Over the 80 mm cube the field stays within a few per cent of the centre field.
+        set.set_coil_field(&Vector3::new(4e-3, 0.0, 0.0)).unwrap();
+        let corner = set.field(&Vector3::new(0.04, 0.04, 0.04));
+        let dev = (corner - Vector3::new(4e-3, 0.0, 0.0)).norm() / 4e-3;
+        assert!(dev < 0.03, "{corner:?}"); // 2.4 % at the corner for a field along x
+        assert!(SourceSet::builtin("nope").is_err());
+    }
+}
