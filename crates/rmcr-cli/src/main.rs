@@ -25,6 +25,10 @@ enum Command {
     Robots(commands::robots::Args),
     /// Validate a robot file and summarise it.
     Check(commands::check::Args),
+    /// Field and gradient of coils and magnets at points; `field map` plots a plane.
+    Field(commands::field::Args),
+    /// Currents of a three-axis coil system.
+    Coils(commands::coils::Args),
 }
 
 fn main() -> ExitCode {
@@ -33,6 +37,8 @@ fn main() -> ExitCode {
         Command::Solve(a) => commands::solve::run(a),
         Command::Robots(a) => commands::robots::run(a),
         Command::Check(a) => commands::check::run(a),
+        Command::Field(a) => commands::field::run(a),
+        Command::Coils(a) => commands::coils::run(a),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -1,6 +1,8 @@
 //! One module per subcommand.
 
 pub mod check;
+pub mod coils;
+pub mod field;
 pub mod robots;
 pub mod solve;
 

@@ -1,0 +1,226 @@
+//! `rmcr field`: B and ∇B of a source set at given points; `rmcr field map`: |B| and the
+//! deviation from the centre field over a plane (SVG/PNG).
+
+use super::{CliError, CliResult, print_json};
+use crate::figures::field_map::{self, MapData, Plane};
+use rmcr::magnetics::{FieldSource, SourceSet};
+use rmcr::units::{MM, MT};
+use nalgebra::Vector3;
+use std::path::PathBuf;
+
+/// Flags of `rmcr field`.
+#[derive(clap::Args)]
+#[command(args_conflicts_with_subcommands = true)]
+pub struct Args {
+    #[command(subcommand)]
+    command: Option<FieldCommand>,
+    #[command(flatten)]
+    points: PointArgs,
+}
+
+#[derive(clap::Subcommand)]
+enum FieldCommand {
+    /// Plot |B| and the deviation from the centre field over a plane (SVG or PNG).
+    Map(MapArgs),
+}
+
+/// Which sources, and optionally a centre field for its coil system.
+#[derive(clap::Args, Clone)]
+pub struct SourceArgs {
+    /// Built-in source set (paper-hcs) or a sources file (TOML).
+    #[arg(long, default_value = "paper-hcs")]
+    pub sources: String,
+    /// Drive the set's helmholtz-system to this centre field magnitude, mT.
+    #[arg(long, allow_negative_numbers = true)]
+    pub field_mt: Option<f64>,
+    /// Direction of that field in the x–y plane, degrees CCW from +x.
+    #[arg(long, default_value_t = 90.0, allow_negative_numbers = true)]
+    pub field_deg: f64,
+    /// Elevation of that field out of the x–y plane, degrees toward +z.
+    #[arg(long, default_value_t = 0.0, allow_negative_numbers = true)]
+    pub elevation_deg: f64,
+}
+
+#[derive(clap::Args)]
+struct PointArgs {
+    #[command(flatten)]
+    src: SourceArgs,
+    /// A point X,Y,Z in mm (repeatable).
+    #[arg(long = "at", value_name = "X,Y,Z", allow_hyphen_values = true)]
+    at: Vec<String>,
+    /// Print JSON.
+    #[arg(long)]
+    json: bool,
+}
+
+#[derive(clap::Args)]
+struct MapArgs {
+    #[command(flatten)]
+    src: SourceArgs,
+    /// Plane of the map.
+    #[arg(long, value_enum, default_value_t = Plane::Xy)]
+    plane: Plane,
+    /// Offset of the plane along its normal, mm (from the workspace centre).
+    #[arg(long, default_value_t = 0.0, allow_negative_numbers = true)]
+    offset_mm: f64,
+    /// Half-width of the square map, mm (paper-hcs workspace: 40).
+    #[arg(long, default_value_t = 40.0)]
+    half_width_mm: f64,
+    /// Grid points per side.
+    #[arg(long, default_value_t = 81)]
+    resolution: usize,
+    /// Write an SVG figure here.
+    #[arg(long, value_name = "FILE")]
+    svg: Option<PathBuf>,
+    /// Write a PNG figure here.
+    #[arg(long, value_name = "FILE")]
+    png: Option<PathBuf>,
+    /// Print a JSON summary.
+    #[arg(long)]
+    json: bool,
+}
+
+/// Direction (unit vector) from azimuth and elevation in degrees.
+pub fn direction(field_deg: f64, elevation_deg: f64) -> Vector3<f64> {
+    let (a, e) = (field_deg.to_radians(), elevation_deg.to_radians());
+    Vector3::new(e.cos() * a.cos(), e.cos() * a.sin(), e.sin())
+}
+
+/// Loads the set and applies the coil-field flags.
+pub fn load_sources(a: &SourceArgs) -> Result<SourceSet, CliError> {
+    let mut set = SourceSet::load(&a.sources).map_err(|e| match e {
+        rmcr::Error::UnknownName { .. } => CliError::Flag(format!("--sources {}", a.sources), e.to_string()),
+        e => CliError::Lib(e),
+    })?;
+    if let Some(b) = a.field_mt {
+        if !(b.is_finite() && b >= 0.0) {
+            return Err(CliError::Flag(format!("--field-mt {b}"), "expected a finite field ≥ 0 mT (reverse it with --field-deg)".into()));
+        }
+        for (flag, v) in [("--field-deg", a.field_deg), ("--elevation-deg", a.elevation_deg)] {
+            if !v.is_finite() {
+                return Err(CliError::Flag(format!("{flag} {v}"), "the angle must be finite".into()));
+            }
+        }
+        set.set_coil_field(&(direction(a.field_deg, a.elevation_deg) * b * MT))?;
+    }
+    Ok(set)
+}
+
+fn parse_point(s: &str) -> Result<Vector3<f64>, CliError> {
+    let bad = || CliError::Flag(format!("--at {s}"), "expected three numbers X,Y,Z in mm, e.g. --at 0,0,10".into());
+    let xs: Vec<f64> = s.split(',').map(|t| t.trim().parse::<f64>()).collect::<Result<_, _>>().map_err(|_| bad())?;
+    if xs.len() != 3 || xs.iter().any(|x| !x.is_finite()) {
+        return Err(bad());
+    }
+    Ok(Vector3::new(xs[0], xs[1], xs[2]))
+}
+
+#[derive(serde::Serialize)]
+struct PointOut {
+    at_mm: [f64; 3],
+    b_mt: [f64; 3],
+    gradient_mt_per_mm: [[f64; 3]; 3],
+}
+
+#[derive(serde::Serialize)]
+struct FieldOut {
+    sources: String,
+    points: Vec<PointOut>,
+}
+
+pub fn run(args: Args) -> CliResult {
+    match args.command {
+        Some(FieldCommand::Map(m)) => map(m),
+        None => points(args.points),
+    }
+}
+
+fn points(a: PointArgs) -> CliResult {
+    if a.at.is_empty() {
+        return Err(CliError::Flag("--at".into(), "give at least one point, e.g. --at 0,0,0 (mm)".into()));
+    }
+    let at = a.at.iter().map(|s| parse_point(s)).collect::<Result<Vec<_>, _>>()?;
+    let set = load_sources(&a.src)?;
+    let points: Vec<PointOut> = at
+        .iter()
+        .map(|p| {
+            let s = set.sample(&(p * MM));
+            // T/m equals mT/mm, so the gradient needs no conversion.
+            PointOut {
+                at_mm: [p.x, p.y, p.z],
+                b_mt: [s.b.x / MT, s.b.y / MT, s.b.z / MT],
+                gradient_mt_per_mm: [0, 1, 2].map(|i| [0, 1, 2].map(|j| s.gradient[(i, j)])),
+            }
+        })
+        .collect();
+    let out = FieldOut { sources: set.name.clone(), points };
+    if a.json {
+        return print_json(&out);
+    }
+    println!("sources: {}", out.sources);
+    for p in &out.points {
+        let b = Vector3::from(p.b_mt);
+        println!(
+            "at ({:.3}, {:.3}, {:.3}) mm: B = ({:.6}, {:.6}, {:.6}) mT, |B| = {:.6} mT",
+            p.at_mm[0], p.at_mm[1], p.at_mm[2], b.x, b.y, b.z, b.norm()
+        );
+        for (row, name) in p.gradient_mt_per_mm.iter().zip(["dBx", "dBy", "dBz"]) {
+            println!("  {name}/d(x,y,z) = ({:+.6e}, {:+.6e}, {:+.6e}) mT/mm", row[0], row[1], row[2]);
+        }
+    }
+    Ok(())
+}
+
+fn map(a: MapArgs) -> CliResult {
+    if !(a.half_width_mm.is_finite() && a.half_width_mm > 0.0) {
+        return Err(CliError::Flag(format!("--half-width-mm {}", a.half_width_mm), "expected a width > 0 mm".into()));
+    }
+    if !a.offset_mm.is_finite() {
+        return Err(CliError::Flag(format!("--offset-mm {}", a.offset_mm), "expected a finite offset".into()));
+    }
+    if !(3..=1001).contains(&a.resolution) {
+        return Err(CliError::Flag(format!("--resolution {}", a.resolution), "expected 3 to 1001 points per side".into()));
+    }
+    if a.svg.is_none() && a.png.is_none() && !a.json {
+        return Err(CliError::Flag("field map".into(), "give --svg FILE, --png FILE and/or --json".into()));
+    }
+    let set = load_sources(&a.src)?;
+    let data = MapData::compute(&set, a.plane, a.offset_mm, a.half_width_mm, a.resolution);
+    if !(data.centre_b_mt.norm() > 0.0) {
+        eprintln!("note: the field at the centre is zero; deviations are given relative to max |B| instead");
+    }
+    let mut files = Vec::new();
+    for (path, png) in [(&a.svg, false), (&a.png, true)] {
+        if let Some(path) = path {
+            field_map::draw(&data, &set.name, path, png).map_err(|e| CliError::Other(format!("{}: {e}", path.display())))?;
+            eprintln!("wrote {}", path.display());
+            files.push(path.display().to_string());
+        }
+    }
+    let summary = serde_json::json!({
+        "sources": set.name,
+        "plane": a.plane.name(),
+        "offset_mm": a.offset_mm,
+        "half_width_mm": a.half_width_mm,
+        "resolution": a.resolution,
+        "centre_mm": data.centre_mm,
+        "centre_b_mt": [data.centre_b_mt.x, data.centre_b_mt.y, data.centre_b_mt.z],
+        "b_min_mt": data.b_min_mt(),
+        "b_max_mt": data.b_max_mt(),
+        "max_deviation_percent": data.max_deviation_percent(),
+        "files": files,
+    });
+    if a.json {
+        return print_json(&summary);
+    }
+    println!(
+        "{} over the {} plane (±{} mm): |B| {:.4}–{:.4} mT, largest deviation from the centre field {:.3} %",
+        set.name,
+        a.plane.name(),
+        a.half_width_mm,
+        data.b_min_mt(),
+        data.b_max_mt(),
+        data.max_deviation_percent()
+    );
+    Ok(())
+}

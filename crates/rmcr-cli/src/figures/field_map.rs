@@ -1,0 +1,233 @@
+//! `rmcr field map`: |B| and the deviation from the centre field over a plane, drawn with
+//! plotters (SVG or PNG; the DejaVu Sans font is embedded, no system fonts needed).
+
+use nalgebra::Vector3;
+use plotters::coord::Shift;
+use plotters::prelude::*;
+use rmcr::magnetics::{FieldSource, SourceSet};
+use rmcr::units::{MM, MT};
+use std::path::Path;
+
+/// The plane of a map.
+#[derive(Clone, Copy, Debug, clap::ValueEnum)]
+pub enum Plane {
+    /// The x–y plane (normal z).
+    Xy,
+    /// The x–z plane (normal y).
+    Xz,
+    /// The y–z plane (normal x).
+    Yz,
+}
+
+impl Plane {
+    /// "xy", "xz" or "yz".
+    pub fn name(&self) -> &'static str {
+        match self {
+            Plane::Xy => "xy",
+            Plane::Xz => "xz",
+            Plane::Yz => "yz",
+        }
+    }
+    /// Indices of the horizontal axis, the vertical axis and the normal.
+    fn axes(&self) -> [usize; 3] {
+        match self {
+            Plane::Xy => [0, 1, 2],
+            Plane::Xz => [0, 2, 1],
+            Plane::Yz => [1, 2, 0],
+        }
+    }
+}
+
+/// Sampled map: |B| and the deviation |B − B_c|/|B_c| on an n × n grid.
+pub struct MapData {
+    /// The plane.
+    pub plane: Plane,
+    /// Workspace centre, mm.
+    pub centre_mm: [f64; 3],
+    /// Field at the centre, mT.
+    pub centre_b_mt: Vector3<f64>,
+    /// Grid coordinates along the horizontal and vertical axes, mm.
+    pub u_mm: Vec<f64>,
+    /// See `u_mm`.
+    pub v_mm: Vec<f64>,
+    /// |B| in mT, index `j * n + i` for (u_i, v_j).
+    pub b_mt: Vec<f64>,
+    /// Deviation in per cent, same indexing.
+    pub deviation_percent: Vec<f64>,
+}
+
+impl MapData {
+    /// Samples `set` over the plane through its centre shifted by `offset_mm` along the normal.
+    pub fn compute(set: &SourceSet, plane: Plane, offset_mm: f64, half_width_mm: f64, n: usize) -> Self {
+        let c = set.centre() / MM;
+        let [iu, iv, inormal] = plane.axes();
+        let grid = |centre: f64| -> Vec<f64> {
+            (0..n).map(|i| centre - half_width_mm + 2.0 * half_width_mm * i as f64 / (n - 1) as f64).collect()
+        };
+        let (u_mm, v_mm) = (grid(c[iu]), grid(c[iv]));
+        let bc = set.field(&(c * MM)) / MT;
+        let mut b = Vec::with_capacity(n * n);
+        for v in &v_mm {
+            for u in &u_mm {
+                let mut p = c;
+                p[iu] = *u;
+                p[iv] = *v;
+                p[inormal] += offset_mm;
+                b.push(set.field(&(p * MM)) / MT);
+            }
+        }
+        let reference = if bc.norm() > 0.0 { bc.norm() } else { b.iter().map(|x| x.norm()).fold(0.0, f64::max).max(1e-300) };
+        let deviation_percent = b.iter().map(|x| (x - bc).norm() / reference * 100.0).collect();
+        MapData {
+            plane,
+            centre_mm: [c.x, c.y, c.z],
+            centre_b_mt: bc,
+            u_mm,
+            v_mm,
+            b_mt: b.iter().map(|x| x.norm()).collect(),
+            deviation_percent,
+        }
+    }
+
+    /// Smallest |B|, mT.
+    pub fn b_min_mt(&self) -> f64 {
+        self.b_mt.iter().copied().fold(f64::INFINITY, f64::min)
+    }
+    /// Largest |B|, mT.
+    pub fn b_max_mt(&self) -> f64 {
+        self.b_mt.iter().copied().fold(0.0, f64::max)
+    }
+    /// Largest deviation, per cent.
+    pub fn max_deviation_percent(&self) -> f64 {
+        self.deviation_percent.iter().copied().fold(0.0, f64::max)
+    }
+}
+
+const FONT: &str = "rmcr-dejavu-sans";
+static FONT_INIT: std::sync::Once = std::sync::Once::new();
+
+fn font_ready() -> Result<(), String> {
+    FONT_INIT.call_once(|| {
+        // A failure leaves the font unregistered; drawing text then reports it below.
+        let _ = plotters::style::register_font(FONT, FontStyle::Normal, dejavu::sans::regular());
+    });
+    Ok(())
+}
+
+/// Viridis-like colour for t in [0, 1].
+fn colour(t: f64) -> RGBColor {
+    const STOPS: [(f64, [f64; 3]); 5] = [
+        (0.0, [68.0, 1.0, 84.0]),
+        (0.25, [59.0, 82.0, 139.0]),
+        (0.5, [33.0, 145.0, 140.0]),
+        (0.75, [94.0, 201.0, 98.0]),
+        (1.0, [253.0, 231.0, 37.0]),
+    ];
+    let t = if t.is_finite() { t.clamp(0.0, 1.0) } else { 0.0 };
+    let k = STOPS.iter().position(|s| s.0 >= t).unwrap_or(4).max(1);
+    let (t0, c0) = STOPS[k - 1];
+    let (t1, c1) = STOPS[k];
+    let w = (t - t0) / (t1 - t0);
+    let c = |i: usize| (c0[i] + w * (c1[i] - c0[i])).round() as u8;
+    RGBColor(c(0), c(1), c(2))
+}
+
+const AXIS_NAMES: [&str; 3] = ["x", "y", "z"];
+
+/// Draws the two panels to `path` (PNG when `png`, else SVG).
+pub fn draw(data: &MapData, name: &str, path: &Path, png: bool) -> Result<(), String> {
+    font_ready()?;
+    if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
+        std::fs::create_dir_all(dir).map_err(|e| e.to_string())?;
+    }
+    let size = (1200, 560);
+    if png {
+        let root = BitMapBackend::new(path, size).into_drawing_area();
+        draw_on(&root, data, name)?;
+        root.present().map_err(|e| e.to_string())
+    } else {
+        let root = SVGBackend::new(path, size).into_drawing_area();
+        draw_on(&root, data, name)?;
+        root.present().map_err(|e| e.to_string())
+    }
+}
+
+fn draw_on<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, data: &MapData, name: &str) -> Result<(), String> {
+    let err = |e: DrawingAreaErrorKind<DB::ErrorType>| e.to_string();
+    root.fill(&WHITE).map_err(err)?;
+    let bc = data.centre_b_mt;
+    let title = format!(
+        "{name}: {} plane, centre field ({:.3}, {:.3}, {:.3}) mT",
+        data.plane.name(),
+        bc.x,
+        bc.y,
+        bc.z
+    );
+    let root = root.titled(&title, (FONT, 22)).map_err(err)?;
+    let (w, _) = root.dim_in_pixel();
+    let (left, right) = root.split_horizontally(w / 2);
+    panel(&left, data, &data.b_mt, "|B| (mT)")?;
+    panel(&right, data, &data.deviation_percent, "|B − B_centre| / |B_centre| (%)")?;
+    Ok(())
+}
+
+fn panel<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, data: &MapData, values: &[f64], caption: &str) -> Result<(), String> {
+    let err = |e: DrawingAreaErrorKind<DB::ErrorType>| e.to_string();
+    let (lo, hi) = values.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &x| (a.min(x), b.max(x)));
+    let span = if hi > lo { hi - lo } else { 1.0 };
+    let (w, _) = area.dim_in_pixel();
+    let (main, bar) = area.split_horizontally(w.saturating_sub(100));
+    let [iu, iv, _] = data.plane.axes();
+    let n = data.u_mm.len();
+    let (u0, u1) = (data.u_mm[0], data.u_mm[n - 1]);
+    let (v0, v1) = (data.v_mm[0], data.v_mm[n - 1]);
+    let (du, dv) = ((u1 - u0) / (n - 1) as f64, (v1 - v0) / (n - 1) as f64);
+    let mut chart = ChartBuilder::on(&main)
+        .caption(caption, (FONT, 17))
+        .margin(12)
+        .x_label_area_size(40)
+        .y_label_area_size(50)
+        .build_cartesian_2d(u0 - du / 2.0..u1 + du / 2.0, v0 - dv / 2.0..v1 + dv / 2.0)
+        .map_err(err)?;
+    chart
+        .configure_mesh()
+        .disable_mesh()
+        .x_desc(format!("{} (mm)", AXIS_NAMES[iu]))
+        .y_desc(format!("{} (mm)", AXIS_NAMES[iv]))
+        .label_style((FONT, 13))
+        .axis_desc_style((FONT, 14))
+        .draw()
+        .map_err(err)?;
+    chart
+        .draw_series((0..n * n).map(|k| {
+            let (i, j) = (k % n, k / n);
+            let (u, v) = (data.u_mm[i], data.v_mm[j]);
+            let c = colour((values[k] - lo) / span);
+            Rectangle::new([(u - du / 2.0, v - dv / 2.0), (u + du / 2.0, v + dv / 2.0)], c.filled())
+        }))
+        .map_err(err)?;
+    let top = if hi > lo { hi } else { lo + 1.0 };
+    let mut cb = ChartBuilder::on(&bar)
+        .margin_top(45)
+        .margin_bottom(52)
+        .margin_left(4)
+        .set_label_area_size(LabelAreaPosition::Right, 70)
+        .build_cartesian_2d(0.0..1.0, lo..top)
+        .map_err(err)?;
+    cb.configure_mesh()
+        .disable_mesh()
+        .disable_x_axis()
+        .y_labels(6)
+        .y_label_formatter(&|y| format!("{y:.4}"))
+        .label_style((FONT, 12))
+        .draw()
+        .map_err(err)?;
+    let steps = 100;
+    cb.draw_series((0..steps).map(|s| {
+        let y0 = lo + (top - lo) * s as f64 / steps as f64;
+        let y1 = lo + (top - lo) * (s + 1) as f64 / steps as f64;
+        Rectangle::new([(0.0, y0), (1.0, y1)], colour(s as f64 / (steps - 1) as f64).filled())
+    }))
+    .map_err(err)?;
+    Ok(())
+}
