@@ -56,4 +56,74 @@ pub struct Equilibrium {
     pub segments: Vec<SegmentState>,
     /// Polyline of the centreline from base to tip, mm.
     pub centerline_mm: Vec<[f64; 2]>,
+    /// Active contacts (models with contact only).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub contacts: Vec<Contact>,
+    /// Energy split by term (models that compute it).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub energy_mj: Option<EnergySplit>,
+    /// Events met on the path that produced this state.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub events: Vec<Event>,
+}
+
+/// A contact between two bodies (module capsules, or a capsule and the rod).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Contact {
+    /// First body (a module name).
+    pub a: String,
+    /// Second body (a module name, or a segment name for capsule–rod contact).
+    pub b: String,
+    /// Surface gap, mm (≥ 0; contact is active within the barrier's reach).
+    pub gap_mm: f64,
+    /// Normal force, mN.
+    pub normal_force_mn: f64,
+}
+
+/// Total potential energy split by term, mJ.
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+pub struct EnergySplit {
+    /// Bending.
+    pub elastic: f64,
+    /// Magnets (and magnetised segments) in the applied field, −m·B.
+    pub field: f64,
+    /// Magnet–magnet interaction.
+    pub interaction: f64,
+    /// Gravity.
+    pub gravity: f64,
+    /// Dead loads.
+    pub loads: f64,
+    /// Contact barrier.
+    pub contact: f64,
+}
+
+/// What happened at a jump of the quasi-static path.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum EventKind {
+    /// The state jumped to another branch after a fold.
+    Snap,
+    /// A module–module contact appeared.
+    Attach,
+    /// A module–module contact disappeared.
+    Detach,
+}
+
+/// An event on a followed path.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Event {
+    /// Kind of event.
+    pub kind: EventKind,
+    /// Path parameter in [0, 1] at which it happened (callers map it to a control value).
+    pub at: f64,
+    /// Tip pose just before.
+    pub tip_before: TipPose,
+    /// Tip pose just after.
+    pub tip_after: TipPose,
+    /// Centre distance of the modules involved (attach/detach), mm.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub module_distance_mm: Option<f64>,
+    /// The modules involved (attach/detach).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub modules: Option<[String; 2]>,
 }

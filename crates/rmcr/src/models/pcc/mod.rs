@@ -18,9 +18,9 @@
 mod chain;
 mod path;
 
-pub use path::{Controls, PathResult};
+pub use path::{Jump, PathResult};
 
-use super::{Equilibrium, ModuleState, SegmentState, TipPose};
+use super::{Controls, Equilibrium, ModuleState, SegmentState, TipPose};
 use crate::magnetics::UniformField;
 use crate::robot::{Part, Robot};
 use crate::units::MM;
@@ -311,6 +311,9 @@ impl PccModel {
             modules,
             segments,
             centerline_mm: centerline,
+            contacts: Vec::new(),
+            energy_mj: None,
+            events: Vec::new(),
         }
     }
 }

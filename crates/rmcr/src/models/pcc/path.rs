@@ -4,16 +4,7 @@
 
 use super::{PccModel, PccRoot};
 use crate::Result;
-use nalgebra::Vector2;
-
-/// The controls of a uniform-field robot.
-#[derive(Debug, Clone, PartialEq)]
-pub struct Controls {
-    /// In-plane field, T.
-    pub b: Vector2<f64>,
-    /// Body-frame psi per module, rad.
-    pub psi: Vec<f64>,
-}
+use crate::models::{Controls, Event, EventKind, PathModel};
 
 /// The end of a followed path.
 #[derive(Debug, Clone, PartialEq)]
@@ -22,8 +13,21 @@ pub struct PathResult {
     pub end: PccRoot,
     /// Accepted continuation steps.
     pub steps: usize,
-    /// Path parameters (0–1) at which the branch folded and the state jumped to another.
-    pub jumps: Vec<f64>,
+    /// Where the branch folded and the state jumped to another.
+    pub jumps: Vec<Jump>,
+}
+
+/// A jump between branches at a fold.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Jump {
+    /// Last path parameter on the old branch.
+    pub s_before: f64,
+    /// The state there.
+    pub before: PccRoot,
+    /// Path parameter of the new state.
+    pub s_after: f64,
+    /// The new state.
+    pub after: PccRoot,
 }
 
 impl PccModel {
@@ -34,7 +38,7 @@ impl PccModel {
     /// branch switch) and stability was not lost; otherwise it is halved. Below the
     /// minimum step the branch has folded: the state jumps to the nearest stable root,
     /// and the jump is recorded.
-    pub fn follow(&self, start: PccRoot, path: impl Fn(f64) -> super::Controls) -> Result<PathResult> {
+    pub fn follow(&self, start: PccRoot, path: impl Fn(f64) -> Controls) -> Result<PathResult> {
         let opts = self.options;
         let mut s = 0.0;
         let mut ds = opts.max_step;
@@ -73,7 +77,7 @@ impl PccModel {
             } else {
                 // Fold: no small step stays on the branch. Jump to the nearest stable root.
                 let r = self.solve_near(&c.b, &c.psi, cur.base_moment)?;
-                jumps.push(s_new);
+                jumps.push(Jump { s_before: s, before: cur, s_after: s_new, after: r });
                 prev = None;
                 cur = r;
                 s = s_new;
@@ -82,5 +86,41 @@ impl PccModel {
             }
         }
         Ok(PathResult { end: cur, steps, jumps })
+    }
+}
+
+impl PathModel for PccModel {
+    type State = PccRoot;
+
+    fn name(&self) -> &'static str {
+        "pcc"
+    }
+
+    fn straight(&self) -> PccRoot {
+        PccRoot { base_moment: 0.0, iterations: 0, residual: 0.0, stable: true }
+    }
+
+    fn follow(&self, state: &PccRoot, path: &dyn Fn(f64) -> Controls) -> Result<(PccRoot, Vec<Event>)> {
+        let result = PccModel::follow(self, *state, path)?;
+        let events = result
+            .jumps
+            .iter()
+            .map(|j| {
+                let (cb, ca) = (path(j.s_before), path(j.s_after));
+                Event {
+                    kind: EventKind::Snap,
+                    at: j.s_after,
+                    tip_before: self.equilibrium(&j.before, &cb.b, &cb.psi).tip,
+                    tip_after: self.equilibrium(&j.after, &ca.b, &ca.psi).tip,
+                    module_distance_mm: None,
+                    modules: None,
+                }
+            })
+            .collect();
+        Ok((result.end, events))
+    }
+
+    fn report(&self, state: &PccRoot, controls: &Controls) -> crate::models::Equilibrium {
+        self.equilibrium(state, &controls.b, &controls.psi)
     }
 }
