@@ -18,9 +18,9 @@ impl Bounds {
     }
     /// Grows the box to hold `p` widened by `r`.
     pub fn include(&mut self, p: [f64; 2], r: f64) {
-        for i in 0..2 {
-            self.min[i] = self.min[i].min(p[i] - r);
-            self.max[i] = self.max[i].max(p[i] + r);
+        for ((lo, hi), x) in self.min.iter_mut().zip(self.max.iter_mut()).zip(p) {
+            *lo = lo.min(x - r);
+            *hi = hi.max(x + r);
         }
     }
     /// Width and height.
@@ -45,11 +45,6 @@ impl Canvas {
     /// Pixel coordinates of a world point.
     pub fn px(&self, p: [f64; 2]) -> (f64, f64) {
         ((p[0] - self.bounds.min[0]) * self.px_per_mm, (self.bounds.max[1] - p[1]) * self.px_per_mm)
-    }
-
-    /// Pixels per millimetre.
-    pub fn scale(&self) -> f64 {
-        self.px_per_mm
     }
 
     /// Open polyline; `width_mm` is the stroke width in world units.
@@ -119,12 +114,6 @@ impl Canvas {
     pub fn dot(&mut self, at: [f64; 2], r_px: f64, color: &str) {
         let (x, y) = self.px(at);
         let _ = writeln!(self.body, r#"<circle cx="{x:.2}" cy="{y:.2}" r="{r_px}" fill="{color}"/>"#);
-    }
-
-    /// Raw SVG fragment in pixel coordinates.
-    pub fn raw(&mut self, s: &str) {
-        self.body.push_str(s);
-        self.body.push('\n');
     }
 
     /// The finished document.

@@ -48,15 +48,27 @@ impl<'a> SourceText<'a> {
     pub fn parse<T: serde::de::DeserializeOwned>(&self) -> Result<T> {
         toml::from_str(self.text).map_err(|e| {
             let span = e.span().unwrap_or(0..0);
-            let message = e.message().trim().to_string();
+            let message = e
+                .message()
+                .trim()
+                .replace("expected f64", "expected a number")
+                .replace("expected a boolean", "expected true or false");
             // serde names the offending key in backticks ("unknown field `foo`").
-            let key = message
-                .split('`')
-                .nth(1)
-                .map(str::to_string)
-                .unwrap_or_else(|| self.text.get(span.clone()).unwrap_or("").trim().chars().take(40).collect());
+            // serde names an unknown key in backticks ("unknown field `foo`"); for a bad
+            // value, the key is what stands before `=` on the value's line.
+            let key = message.split('`').nth(1).map(str::to_string).unwrap_or_else(|| self.key_before(span.start));
             Error::Input { file: self.file.to_string(), line: Some(self.line_of(span.start)), key, message }
         })
+    }
+
+    /// The key assigned on the line of `offset`, if the offset is inside its value.
+    fn key_before(&self, offset: usize) -> String {
+        let end = offset.min(self.text.len());
+        let start = self.text[..end].rfind('\n').map_or(0, |i| i + 1);
+        match self.text[start..end].rsplit_once('=') {
+            Some((k, _)) => k.trim().trim_start_matches('{').trim().to_string(),
+            None => String::new(),
+        }
     }
 
     /// A finite number satisfying `ok`, else a located error saying `expected`.

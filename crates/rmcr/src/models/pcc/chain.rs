@@ -13,19 +13,21 @@
 //! the free-tip condition (eq. 9) is r(M_0) = M_tip = 0. One forward sweep gives r and
 //! its exact derivative dr/dM_0.
 
-use crate::robot::{Part, Robot};
+use crate::robot::{LoadPoint, Part, Robot};
 use crate::{Error, Result};
 use nalgebra::Vector2;
 
 /// One link of the chain.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub(crate) enum Link {
-    /// Flexible segment: constant curvature arc.
+    /// Flexible segment (or the piece of one between point loads): constant curvature arc.
     Arc {
         /// Bending stiffness EI, N·m².
         ei: f64,
         /// Arc length, m.
         length: f64,
+        /// Index of the robot part.
+        part: usize,
     },
     /// Rigid module with its magnet at the centre.
     Rigid {
@@ -35,6 +37,13 @@ pub(crate) enum Link {
         moment: f64,
         /// Index among the modules.
         module: usize,
+        /// Index of the robot part.
+        part: usize,
+    },
+    /// A dead moment (N·m, CCW) applied at a point.
+    Torque {
+        /// Moment, N·m.
+        moment: f64,
     },
 }
 
@@ -44,8 +53,20 @@ pub(crate) struct Chain {
     pub links: Vec<Link>,
     pub base_angle: f64,
     pub base_position: Vector2<f64>,
-    pub n_segments: usize,
+    /// Number of arc links (segments, split at point moments).
+    pub n_arcs: usize,
     pub n_modules: usize,
+}
+
+/// The loads of one solve: field, psi and the factor on the dead moments.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct Load<'a> {
+    /// In-plane uniform field, T.
+    pub b: Vector2<f64>,
+    /// Body-frame psi per module, rad.
+    pub psi: &'a [f64],
+    /// Factor on the dead moments (1 = as given; ramped from 0 by load ramps).
+    pub dead: f64,
 }
 
 /// Result of one shooting sweep.
@@ -58,73 +79,111 @@ pub(crate) struct Sweep {
 }
 
 impl Chain {
-    /// Compiles a robot. The PCC model is exact for uniform fields and torque-only loads;
-    /// robots with dead loads or magnetised segments are refused rather than approximated.
+    /// Compiles a robot. The PCC model is exact for uniform fields and torque-only loads,
+    /// so dead moments are accepted (a segment is split into arcs at each one) while robots
+    /// with dead forces or magnetised segments are refused rather than approximated.
     pub fn new(robot: &Robot) -> Result<Chain> {
         robot.validate()?;
-        if !robot.loads.is_empty() {
-            return Err(Error::Invalid {
-                message: format!(
-                    "robot '{}' has dead loads; the pcc model (paper eqs. 6–9) carries magnet torques only — use the rod model",
-                    robot.name
-                ),
-            });
+        let total = robot.length();
+        let mut moments: Vec<(f64, f64)> = Vec::new();
+        for load in &robot.loads {
+            if load.force.norm() > 0.0 {
+                return Err(Error::Invalid {
+                    message: format!(
+                        "robot '{}' has a dead force; the pcc model (paper eqs. 6–9) carries torques only — use the rod model",
+                        robot.name
+                    ),
+                });
+            }
+            let at = match load.at {
+                LoadPoint::Tip => total,
+                LoadPoint::ArcLength(s) => s,
+            };
+            moments.push((at, load.moment));
         }
-        let mut links = Vec::with_capacity(robot.parts.len());
-        let (mut n_segments, mut n_modules) = (0, 0);
-        for p in &robot.parts {
+        moments.sort_by(|a, b| a.0.total_cmp(&b.0));
+        let mut next = moments.iter().peekable();
+        let mut links = Vec::with_capacity(robot.parts.len() + moments.len());
+        let (mut n_arcs, mut n_modules) = (0, 0);
+        let mut s0 = 0.0;
+        for (part, p) in robot.parts.iter().enumerate() {
+            while let Some(&&(at, moment)) = next.peek() {
+                if at > s0 {
+                    break;
+                }
+                links.push(Link::Torque { moment });
+                next.next();
+            }
             match p {
-                Part::Segment(s) => {
-                    if s.magnetization.is_some_and(|m| m.magnitude > 0.0) {
+                Part::Segment(seg) => {
+                    if seg.magnetization.is_some_and(|m| m.magnitude > 0.0) {
                         return Err(Error::Invalid {
                             message: format!(
                                 "segment '{}' is magnetised; the pcc model treats magnets as point torques at modules only — use the rod model",
-                                s.name
+                                seg.name
                             ),
                         });
                     }
-                    links.push(Link::Arc { ei: s.bending_stiffness(), length: s.length });
-                    n_segments += 1;
+                    let ei = seg.bending_stiffness();
+                    let end = s0 + seg.length;
+                    let mut start = s0;
+                    while let Some(&&(at, moment)) = next.peek() {
+                        if at >= end {
+                            break;
+                        }
+                        links.push(Link::Arc { ei, length: at - start, part });
+                        n_arcs += 1;
+                        links.push(Link::Torque { moment });
+                        next.next();
+                        start = at;
+                    }
+                    links.push(Link::Arc { ei, length: end - start, part });
+                    n_arcs += 1;
                 }
                 Part::Module(m) => {
-                    links.push(Link::Rigid { length: m.length, moment: m.magnet.moment, module: n_modules });
+                    links.push(Link::Rigid { length: m.length, moment: m.magnet.moment, module: n_modules, part });
                     n_modules += 1;
                 }
             }
+            s0 += p.length();
         }
-        Ok(Chain { links, base_angle: robot.base.angle, base_position: robot.base.position, n_segments, n_modules })
+        for &(_, moment) in next {
+            links.push(Link::Torque { moment });
+        }
+        Ok(Chain { links, base_angle: robot.base.angle, base_position: robot.base.position, n_arcs, n_modules })
     }
 
-    /// Load scale Σ|m_j||B| in N·m: every equilibrium has |M_0| ≤ this bound.
-    pub fn load_scale(&self, b: &Vector2<f64>) -> f64 {
-        let bn = b.norm();
-        self.links
-            .iter()
-            .map(|l| match l {
-                Link::Rigid { moment, .. } => moment * bn,
-                Link::Arc { .. } => 0.0,
-            })
-            .sum()
+    /// Sum of the dead moments, N·m.
+    fn dead_moments(&self) -> f64 {
+        self.links.iter().map(|l| if let Link::Torque { moment } = l { moment.abs() } else { 0.0 }).sum()
     }
 
-    /// One forward sweep from base moment `m0` in the in-plane field `b` (T) with body-frame
-    /// magnetisation angles `psi` (rad, one per module).
+    /// Load scale Σ|m_j||B| + Σ|M_dead| in N·m: every equilibrium has |M_0| ≤ this bound.
+    pub fn load_scale(&self, l: &Load) -> f64 {
+        let bn = l.b.norm();
+        let magnets: f64 =
+            self.links.iter().map(|l| if let Link::Rigid { moment, .. } = l { moment * bn } else { 0.0 }).sum();
+        magnets + l.dead * self.dead_moments()
+    }
+
+    /// One forward sweep from base moment `m0` under the loads `l`.
     #[inline]
-    pub fn sweep(&self, m0: f64, b: &Vector2<f64>, psi: &[f64]) -> Sweep {
+    pub fn sweep(&self, m0: f64, l: &Load) -> Sweep {
         let mut theta = self.base_angle;
         let mut dtheta = 0.0;
         let mut m = m0;
         let mut dm = 1.0;
         for link in &self.links {
             match *link {
-                Link::Arc { ei, length } => {
+                Link::Arc { ei, length, .. } => {
                     theta += m / ei * length;
                     dtheta += dm / ei * length;
                 }
+                Link::Torque { moment } => m -= moment * l.dead,
                 Link::Rigid { moment, module, .. } => {
-                    let (s, c) = (theta + psi[module]).sin_cos();
-                    let tau = moment * (c * b.y - s * b.x);
-                    let dtau = -moment * (c * b.x + s * b.y);
+                    let (s, c) = (theta + l.psi[module]).sin_cos();
+                    let tau = moment * (c * l.b.y - s * l.b.x);
+                    let dtau = -moment * (c * l.b.x + s * l.b.y);
                     m -= tau;
                     dm -= dtau * dtheta;
                 }
@@ -135,7 +194,7 @@ impl Chain {
 
     /// Bending moments per link (N·m, moment carried by each arc; for rigid links the moment
     /// just distal to the module) and link-start angles, for a given base moment.
-    pub fn moments_and_angles(&self, m0: f64, b: &Vector2<f64>, psi: &[f64]) -> (Vec<f64>, Vec<f64>) {
+    pub fn moments_and_angles(&self, m0: f64, l: &Load) -> (Vec<f64>, Vec<f64>) {
         let mut theta = self.base_angle;
         let mut m = m0;
         let mut moments = Vec::with_capacity(self.links.len());
@@ -143,10 +202,11 @@ impl Chain {
         for link in &self.links {
             angles.push(theta);
             match *link {
-                Link::Arc { ei, length } => theta += m / ei * length,
+                Link::Arc { ei, length, .. } => theta += m / ei * length,
+                Link::Torque { moment } => m -= moment * l.dead,
                 Link::Rigid { moment, module, .. } => {
-                    let (s, c) = (theta + psi[module]).sin_cos();
-                    m -= moment * (c * b.y - s * b.x);
+                    let (s, c) = (theta + l.psi[module]).sin_cos();
+                    m -= moment * (c * l.b.y - s * l.b.x);
                 }
             }
             moments.push(m);
@@ -163,21 +223,23 @@ impl Chain {
     ///
     /// With torque-only loads the optimal perturbation between modules is linear in arc
     /// length, so positive definiteness here is exactly stability of the continuous rod.
-    /// Returned row-major, `n_segments × n_segments`.
-    pub fn hessian(&self, m0: f64, b: &Vector2<f64>, psi: &[f64]) -> Vec<f64> {
-        let n = self.n_segments;
+    /// Dead moments do not change with the shape and add nothing. Returned row-major,
+    /// `n_arcs × n_arcs`.
+    pub fn hessian(&self, m0: f64, l: &Load) -> Vec<f64> {
+        let n = self.n_arcs;
         let mut h = vec![0.0; n * n];
-        let (_, angles) = self.moments_and_angles(m0, b, psi);
+        let (_, angles) = self.moments_and_angles(m0, l);
         let mut seg = 0usize;
         for (link, &theta) in self.links.iter().zip(&angles) {
             match *link {
-                Link::Arc { ei, length } => {
+                Link::Arc { ei, length, .. } => {
                     h[seg * n + seg] += ei / length;
                     seg += 1;
                 }
+                Link::Torque { .. } => {}
                 Link::Rigid { moment, module, .. } => {
-                    let (s, c) = (theta + psi[module]).sin_cos();
-                    let mb = moment * (c * b.x + s * b.y);
+                    let (s, c) = (theta + l.psi[module]).sin_cos();
+                    let mb = moment * (c * l.b.x + s * l.b.y);
                     // every segment proximal to this module (indices < seg) sees the term
                     for i in 0..seg {
                         for k in 0..seg {

@@ -20,12 +20,12 @@ mod path;
 
 pub use path::{Jump, PathResult};
 
-use super::{Controls, Equilibrium, ModuleState, SegmentState, TipPose};
+use super::{Equilibrium, ModuleState, SegmentState, TipPose};
 use crate::magnetics::UniformField;
 use crate::robot::{Part, Robot};
 use crate::units::MM;
 use crate::{Error, Result};
-use chain::{Chain, Link, arc_chord};
+use chain::{Chain, Link, Load, arc_chord};
 use nalgebra::Vector2;
 
 /// Solver settings, validated when set.
@@ -97,19 +97,37 @@ impl PccModel {
         self.robot.modules().map(|m| m.psi).collect()
     }
 
+    /// The shooting map of eq. (9): the moment left at the free tip, r(M_0) in N·m, and its
+    /// exact derivative dr/dM_0, for base moment `m0` (N·m).
+    pub fn shooting_residual(&self, m0: f64, b: &Vector2<f64>, psi: &[f64]) -> Result<(f64, f64)> {
+        self.check_psi(psi)?;
+        let sw = self.chain.sweep(m0, &Load { b: *b, psi, dead: 1.0 });
+        Ok((sw.residual, sw.derivative))
+    }
+
+    /// Load scale Σ|m_j||B| + Σ|M_dead| in N·m, the bound on |M_0| and the scale of the
+    /// relative tolerance.
+    pub fn load_scale(&self, b: &Vector2<f64>) -> f64 {
+        self.chain.load_scale(&Load { b: *b, psi: &[], dead: 1.0 })
+    }
+
     /// Newton on the shooting equation from `guess` (N·m); no fallback. Hot path.
     pub fn newton(&self, b: &Vector2<f64>, psi: &[f64], guess: f64) -> Result<PccRoot> {
-        self.check_psi(psi)?;
-        let scale = self.chain.load_scale(b);
+        self.newton_load(&Load { b: *b, psi, dead: 1.0 }, guess)
+    }
+
+    pub(crate) fn newton_load(&self, l: &Load, guess: f64) -> Result<PccRoot> {
+        self.check_psi(l.psi)?;
+        let scale = self.chain.load_scale(l);
         if scale == 0.0 {
             return Ok(PccRoot { base_moment: 0.0, iterations: 0, residual: 0.0, stable: true });
         }
         let tol = self.options.tolerance * scale;
         let mut m0 = guess.clamp(-scale, scale);
-        let mut sw = self.chain.sweep(m0, b, psi);
+        let mut sw = self.chain.sweep(m0, l);
         for it in 0..self.options.max_iterations {
             if sw.residual.abs() <= tol {
-                return Ok(self.root(m0, it, sw.residual / scale, b, psi));
+                return Ok(self.root(m0, it, sw.residual / scale, l));
             }
             if !(sw.derivative.abs() > 1e-300) {
                 break;
@@ -121,7 +139,7 @@ impl PccModel {
             let mut accepted = false;
             for _ in 0..40 {
                 let trial = (m0 + step).clamp(-scale, scale);
-                let st = self.chain.sweep(trial, b, psi);
+                let st = self.chain.sweep(trial, l);
                 if st.residual.abs() < sw.residual.abs() {
                     m0 = trial;
                     sw = st;
@@ -135,7 +153,7 @@ impl PccModel {
             }
         }
         if sw.residual.abs() <= tol {
-            return Ok(self.root(m0, self.options.max_iterations, sw.residual / scale, b, psi));
+            return Ok(self.root(m0, self.options.max_iterations, sw.residual / scale, l));
         }
         Err(Error::NoConvergence {
             solver: "pcc Newton",
@@ -148,16 +166,20 @@ impl PccModel {
     /// Safeguarded solve near `guess`: Newton, then a bracketing scan outward from `guess`
     /// over the admissible interval |M_0| ≤ Σ|m||B| for the nearest stable root.
     pub fn solve_near(&self, b: &Vector2<f64>, psi: &[f64], guess: f64) -> Result<PccRoot> {
-        match self.newton(b, psi, guess) {
+        self.solve_near_load(&Load { b: *b, psi, dead: 1.0 }, guess)
+    }
+
+    pub(crate) fn solve_near_load(&self, l: &Load, guess: f64) -> Result<PccRoot> {
+        match self.newton_load(l, guess) {
             Ok(r) if r.stable => Ok(r),
-            first => self.scan(b, psi, guess).or_else(|e| first.map_err(|_| e)),
+            first => self.scan(l, guess).or_else(|e| first.map_err(|_| e)),
         }
     }
 
     /// Bracketing scan: the nearest stable root to `guess`, or the nearest root at all.
-    fn scan(&self, b: &Vector2<f64>, psi: &[f64], guess: f64) -> Result<PccRoot> {
-        self.check_psi(psi)?;
-        let scale = self.chain.load_scale(b);
+    fn scan(&self, l: &Load, guess: f64) -> Result<PccRoot> {
+        self.check_psi(l.psi)?;
+        let scale = self.chain.load_scale(l);
         if scale == 0.0 {
             return Ok(PccRoot { base_moment: 0.0, iterations: 0, residual: 0.0, stable: true });
         }
@@ -165,7 +187,7 @@ impl PccModel {
         let h = 2.0 * scale / n as f64;
         let g = guess.clamp(-scale, scale);
         let mut unstable: Option<PccRoot> = None;
-        let mut right = (g, self.chain.sweep(g, b, psi).residual);
+        let mut right = (g, self.chain.sweep(g, l).residual);
         let mut left = right;
         loop {
             let mut moved = false;
@@ -175,9 +197,9 @@ impl PccModel {
                     continue;
                 }
                 moved = true;
-                let rx = self.chain.sweep(x, b, psi).residual;
+                let rx = self.chain.sweep(x, l).residual;
                 if end.1 == 0.0 || end.1.signum() != rx.signum() {
-                    let root = self.bisect(b, psi, end.0, x, scale)?;
+                    let root = self.bisect(l, end.0, x, scale)?;
                     if root.stable {
                         return Ok(root);
                     }
@@ -198,14 +220,14 @@ impl PccModel {
     }
 
     /// Bisection polished by Newton inside a bracket [a, b].
-    fn bisect(&self, bf: &Vector2<f64>, psi: &[f64], a: f64, b: f64, scale: f64) -> Result<PccRoot> {
+    fn bisect(&self, l: &Load, a: f64, b: f64, scale: f64) -> Result<PccRoot> {
         let (mut lo, mut hi) = (a.min(b), a.max(b));
-        let mut flo = self.chain.sweep(lo, bf, psi).residual;
+        let mut flo = self.chain.sweep(lo, l).residual;
         for _ in 0..200 {
             let mid = 0.5 * (lo + hi);
-            let fm = self.chain.sweep(mid, bf, psi).residual;
+            let fm = self.chain.sweep(mid, l).residual;
             if fm.abs() <= self.options.tolerance * scale || (hi - lo) < 1e-15 * scale {
-                return Ok(self.root(mid, 0, fm / scale, bf, psi));
+                return Ok(self.root(mid, 0, fm / scale, l));
             }
             if fm.signum() == flo.signum() {
                 lo = mid;
@@ -214,16 +236,16 @@ impl PccModel {
                 hi = mid;
             }
         }
-        self.newton(bf, psi, 0.5 * (lo + hi))
+        self.newton_load(l, 0.5 * (lo + hi))
     }
 
-    fn root(&self, m0: f64, iterations: usize, residual: f64, b: &Vector2<f64>, psi: &[f64]) -> PccRoot {
-        let h = self.chain.hessian(m0, b, psi);
+    fn root(&self, m0: f64, iterations: usize, residual: f64, l: &Load) -> PccRoot {
+        let h = self.chain.hessian(m0, l);
         PccRoot {
             base_moment: m0,
             iterations,
             residual: residual.abs(),
-            stable: chain::is_positive_definite(&h, self.chain.n_segments),
+            stable: chain::is_positive_definite(&h, self.chain.n_arcs),
         }
     }
 
@@ -242,7 +264,8 @@ impl PccModel {
     /// The moment balance at every module, τ_j − (M⁻ − M⁺), and at the tip, M_tip, in N·m.
     /// Zero (to the tolerance) at an equilibrium.
     pub fn moment_balance(&self, root: &PccRoot, b: &Vector2<f64>, psi: &[f64]) -> Vec<f64> {
-        let (moments, angles) = self.chain.moments_and_angles(root.base_moment, b, psi);
+        let l = Load { b: *b, psi, dead: 1.0 };
+        let (moments, angles) = self.chain.moments_and_angles(root.base_moment, &l);
         let mut out = Vec::new();
         let mut before = root.base_moment;
         for ((link, m_after), theta) in self.chain.links.iter().zip(&moments).zip(&angles) {
@@ -260,19 +283,19 @@ impl PccModel {
 
     /// The full report for a root (MODEL.md §6).
     pub fn equilibrium(&self, root: &PccRoot, b: &Vector2<f64>, psi: &[f64]) -> Equilibrium {
-        let (moments, angles) = self.chain.moments_and_angles(root.base_moment, b, psi);
+        let l = Load { b: *b, psi, dead: 1.0 };
+        let (moments, angles) = self.chain.moments_and_angles(root.base_moment, &l);
         let spacing = self.options.centerline_spacing_mm * MM;
         let mut p = self.chain.base_position;
         let mut centerline = vec![to_mm(&p)];
         let mut modules = Vec::new();
-        let mut segments = Vec::new();
+        // per part: (Σ κ L, Σ L) of its arcs
+        let mut bent = vec![(0.0, 0.0); self.robot.parts.len()];
         let mut m_in = root.base_moment;
         let mut theta = self.chain.base_angle;
-        for ((link, part), (m_out, &theta0)) in
-            self.chain.links.iter().zip(&self.robot.parts).zip(moments.iter().zip(&angles))
-        {
-            match (*link, part) {
-                (Link::Arc { ei, length }, Part::Segment(s)) => {
+        for (link, (m_out, &theta0)) in self.chain.links.iter().zip(moments.iter().zip(&angles)) {
+            match *link {
+                Link::Arc { ei, length, part } => {
                     let kappa = m_in / ei;
                     let n = ((length / spacing).ceil() as usize).max(2);
                     for k in 1..=n {
@@ -281,12 +304,13 @@ impl PccModel {
                     }
                     p += arc_chord(theta0, kappa, length);
                     theta = theta0 + kappa * length;
-                    segments.push(SegmentState { name: s.name.clone(), curvature_per_mm: kappa * MM });
+                    bent[part].0 += kappa * length;
+                    bent[part].1 += length;
                 }
-                (Link::Rigid { length, module, .. }, Part::Module(m)) => {
+                Link::Rigid { length, module, part, .. } => {
                     let t = Vector2::new(theta0.cos(), theta0.sin());
                     modules.push(ModuleState {
-                        name: m.name.clone(),
+                        name: self.robot.parts[part].name().to_string(),
                         center_mm: to_mm(&(p + t * (0.5 * length))),
                         axis_angle_deg: theta0.to_degrees(),
                         moment_angle_deg: (theta0 + psi[module]).to_degrees(),
@@ -295,18 +319,28 @@ impl PccModel {
                     theta = theta0;
                     centerline.push(to_mm(&p));
                 }
-                _ => unreachable!("chain links mirror the robot's parts"),
+                Link::Torque { .. } => {}
             }
             m_in = *m_out;
         }
-        let h = self.chain.hessian(root.base_moment, b, psi);
+        let segments = self
+            .robot
+            .parts
+            .iter()
+            .zip(&bent)
+            .filter_map(|(part, &(kl, l))| match part {
+                Part::Segment(s) => Some(SegmentState { name: s.name.clone(), curvature_per_mm: kl / l * MM }),
+                Part::Module(_) => None,
+            })
+            .collect();
+        let h = self.chain.hessian(root.base_moment, &l);
         Equilibrium {
             model: "pcc".into(),
             converged: root.residual <= self.options.tolerance,
             stable: root.stable,
             iterations: root.iterations,
             residual: root.residual,
-            min_eigenvalue: chain::min_eigenvalue(&h, self.chain.n_segments) / 1e-3,
+            min_eigenvalue: chain::min_eigenvalue(&h, self.chain.n_arcs) / 1e-3,
             tip: TipPose { position_mm: to_mm(&p), angle_deg: theta.to_degrees() },
             modules,
             segments,
@@ -327,13 +361,13 @@ pub fn planar(field: &UniformField) -> Vector2<f64> {
     Vector2::new(field.b.x, field.b.y)
 }
 
-/// The equilibrium reached by ramping `field` up from zero with the robot's own psi values,
-/// starting from the straight robot (MODEL.md §6 `solve`).
+/// The equilibrium reached by ramping `field` (and any dead moments) up from zero with the
+/// robot's own psi values, starting from the straight robot (MODEL.md §6 `solve`).
 pub fn solve_from_straight(robot: &Robot, field: &UniformField, options: &PccOptions) -> Result<Equilibrium> {
     let model = PccModel::new(robot, *options)?;
     let psi = model.robot_psi();
     let b = planar(field);
     let straight = PccRoot { base_moment: 0.0, iterations: 0, residual: 0.0, stable: true };
-    let path = model.follow(straight, |s| Controls { b: b * s, psi: psi.clone() })?;
+    let path = model.follow_load(straight, |s| (b * s, psi.clone(), s))?;
     Ok(model.equilibrium(&path.end, &b, &psi))
 }

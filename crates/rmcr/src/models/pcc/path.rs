@@ -2,9 +2,11 @@
 //! steps: long where the branch is smooth, short near folds, and a recorded jump where the
 //! branch ends (a snap).
 
+use super::chain::Load;
 use super::{PccModel, PccRoot};
 use crate::Result;
 use crate::models::{Controls, Event, EventKind, PathModel};
+use nalgebra::Vector2;
 
 /// The end of a followed path.
 #[derive(Debug, Clone, PartialEq)]
@@ -30,6 +32,9 @@ pub struct Jump {
     pub after: PccRoot,
 }
 
+/// Smallest turn of any link (rad) at a jump that counts as a snap (2°).
+pub const SNAP_ANGLE: f64 = 2.0 * std::f64::consts::PI / 180.0;
+
 impl PccModel {
     /// Follows the equilibrium `start` (valid at `path(0)`) to `path(1)`.
     ///
@@ -39,6 +44,18 @@ impl PccModel {
     /// minimum step the branch has folded: the state jumps to the nearest stable root,
     /// and the jump is recorded.
     pub fn follow(&self, start: PccRoot, path: impl Fn(f64) -> Controls) -> Result<PathResult> {
+        self.follow_load(start, |s| {
+            let c = path(s);
+            (c.b, c.psi, 1.0)
+        })
+    }
+
+    /// [`PccModel::follow`] with the dead-moment factor as a third control.
+    pub(crate) fn follow_load(
+        &self,
+        start: PccRoot,
+        path: impl Fn(f64) -> (Vector2<f64>, Vec<f64>, f64),
+    ) -> Result<PathResult> {
         let opts = self.options;
         let mut s = 0.0;
         let mut ds = opts.max_step;
@@ -48,13 +65,16 @@ impl PccModel {
         let mut jumps = Vec::new();
         while s < 1.0 {
             let s_new = (s + ds).min(1.0);
-            let c = path(s_new);
-            let scale = self.chain.load_scale(&c.b).max(self.chain.load_scale(&path(s).b));
+            let (b_new, psi_new, dead_new) = path(s_new);
+            let l = Load { b: b_new, psi: &psi_new, dead: dead_new };
+            let (b_old, psi_old, dead_old) = path(s);
+            let scale =
+                self.chain.load_scale(&l).max(self.chain.load_scale(&Load { b: b_old, psi: &psi_old, dead: dead_old }));
             let predicted = match prev {
                 Some((sp, mp)) if s > sp => cur.base_moment + (cur.base_moment - mp) / (s - sp) * (s_new - s),
                 _ => cur.base_moment,
             };
-            let trial = self.newton(&c.b, &c.psi, predicted);
+            let trial = self.newton_load(&l, predicted);
             let ok = match &trial {
                 Ok(r) => {
                     let continuous = (r.base_moment - predicted).abs() <= 0.05 * scale.max(1e-300)
@@ -76,8 +96,17 @@ impl PccModel {
                 ds *= 0.5;
             } else {
                 // Fold: no small step stays on the branch. Jump to the nearest stable root.
-                let r = self.solve_near(&c.b, &c.psi, cur.base_moment)?;
-                jumps.push(Jump { s_before: s, before: cur, s_after: s_new, after: r });
+                let r = self.solve_near_load(&l, cur.base_moment)?;
+                // A fold makes the state jump by a finite amount however small the step; a
+                // supercritical bifurcation (stability handed to a new branch growing from the
+                // old one) moves it by an amount that vanishes with the step. Only the first
+                // is a snap: record it when some link turns by more than SNAP_ANGLE.
+                let (_, a_old) = self.chain.moments_and_angles(cur.base_moment, &l);
+                let (_, a_new) = self.chain.moments_and_angles(r.base_moment, &l);
+                let turn = a_old.iter().zip(&a_new).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max);
+                if turn > SNAP_ANGLE {
+                    jumps.push(Jump { s_before: s, before: cur, s_after: s_new, after: r });
+                }
                 prev = None;
                 cur = r;
                 s = s_new;

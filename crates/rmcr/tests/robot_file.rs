@@ -1,0 +1,171 @@
+//! Robot files: the shipped examples equal the built-ins, and every kind of bad input
+//! gives an error naming the file, the line and the key — never a panic.
+
+use rmcr::Error;
+use rmcr::robot::{Robot, file};
+
+const EXAMPLES: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../../examples/robots");
+
+#[test]
+fn shipped_examples_equal_the_builtins() {
+    for name in Robot::BUILTINS {
+        let path = format!("{EXAMPLES}/{name}.toml");
+        let from_file = file::from_path(std::path::Path::new(&path)).unwrap();
+        assert_eq!(from_file, Robot::builtin(name).unwrap(), "{path}");
+    }
+}
+
+#[test]
+fn paper_robot_dimensions() {
+    let r = Robot::builtin("paper-rmcr").unwrap();
+    assert!((r.length() - 0.078).abs() < 1e-12);
+    let m: Vec<_> = r.modules().collect();
+    assert_eq!(m.len(), 2);
+    assert!((m[0].magnet.moment - 0.02145).abs() < 2e-5);
+    let mcr = Robot::builtin("paper-mcr").unwrap();
+    assert!(mcr.modules().all(|m| !m.reprogrammable && m.psi == 0.0));
+}
+
+const GOOD: &str = r#"name = "t"
+[[parts]]
+kind = "segment"
+name = "S"
+length_mm = 10.0
+outer_diameter_mm = 3.0
+inner_diameter_mm = 1.5
+material = "dragon-skin-30"
+
+[[parts]]
+kind = "module"
+name = "M"
+length_mm = 15.0
+diameter_mm = 6.0
+moment_a_m2 = 0.02
+"#;
+
+/// Parses `text`, expects an input error, and checks line and key.
+fn expect_error(text: &str, line: usize, key: &str, says: &str) {
+    match file::from_toml_str(text, "bad.toml") {
+        Err(Error::Input { file, line: l, key: k, message }) => {
+            assert_eq!(file, "bad.toml");
+            assert_eq!(l, Some(line), "line of: {message}");
+            assert!(k.contains(key), "key '{k}' should name '{key}' ({message})");
+            assert!(message.contains(says), "message '{message}' should say '{says}'");
+            // the rendered message names all three
+            let shown = Error::Input { file, line: l, key: k, message }.to_string();
+            assert!(shown.starts_with(&format!("bad.toml:{line}:")), "{shown}");
+        }
+        other => panic!("expected an input error, got {other:?}"),
+    }
+}
+
+#[test]
+fn the_good_file_parses() {
+    let r = file::from_toml_str(GOOD, "good.toml").unwrap();
+    assert_eq!(r.parts.len(), 2);
+}
+
+#[test]
+fn unknown_key() {
+    expect_error(
+        &GOOD.replace("length_mm = 10.0", "length_mm = 10.0\nlenght_mm = 3.0"),
+        6,
+        "lenght_mm",
+        "unknown field",
+    );
+}
+
+#[test]
+fn wrong_type() {
+    expect_error(&GOOD.replace("length_mm = 10.0", "length_mm = \"ten\""), 5, "length_mm", "expected a number");
+}
+
+#[test]
+fn negative_length() {
+    expect_error(&GOOD.replace("length_mm = 10.0", "length_mm = -10.0"), 5, "parts[1].length_mm", "> 0");
+}
+
+#[test]
+fn zero_length() {
+    expect_error(&GOOD.replace("length_mm = 15.0", "length_mm = 0.0"), 13, "parts[2].length_mm", "> 0");
+}
+
+#[test]
+fn inner_diameter_not_below_outer() {
+    expect_error(
+        &GOOD.replace("inner_diameter_mm = 1.5", "inner_diameter_mm = 3.0"),
+        7,
+        "inner_diameter_mm",
+        "< outer",
+    );
+}
+
+#[test]
+fn youngs_modulus_not_positive() {
+    let text = GOOD.replace("material = \"dragon-skin-30\"", "youngs_modulus_mpa = 0.0");
+    expect_error(&text, 8, "youngs_modulus_mpa", "> 0");
+    let text = GOOD.replace("name = \"t\"", "name = \"t\"\n[[materials]]\nname = \"soft\"\nyoungs_modulus_mpa = -1.0");
+    expect_error(&text, 4, "materials[1].youngs_modulus_mpa", "> 0");
+}
+
+#[test]
+fn unknown_material_lists_valid_ones() {
+    expect_error(&GOOD.replace("dragon-skin-30", "dragon-skin-31"), 8, "material", "dragon-skin-30, ecoflex-00-30");
+}
+
+#[test]
+fn duplicate_names() {
+    expect_error(&GOOD.replace("name = \"M\"", "name = \"S\""), 12, "parts[2].name", "already used on line 4");
+}
+
+#[test]
+fn module_without_magnet() {
+    expect_error(&GOOD.replace("moment_a_m2 = 0.02\n", ""), 12, "parts[2].magnet", "needs a magnet");
+}
+
+#[test]
+fn empty_robot() {
+    match file::from_toml_str("name = \"nothing\"\n", "empty.toml") {
+        Err(e @ Error::Input { .. }) => assert!(e.to_string().contains("no parts"), "{e}"),
+        other => panic!("{other:?}"),
+    }
+}
+
+#[test]
+fn key_of_the_other_part_kind() {
+    expect_error(
+        &GOOD.replace("moment_a_m2 = 0.02", "moment_a_m2 = 0.02\nmaterial = \"x\""),
+        16,
+        "parts[2].material",
+        "not a key of a module",
+    );
+}
+
+#[test]
+fn load_beyond_the_robot() {
+    let text = format!("{GOOD}\n[[loads]]\narc_length_mm = 30.0\nforce_mn = [0.0, -1.0]\n");
+    expect_error(&text, 18, "loads[1].arc_length_mm", "robot's length 25 mm");
+}
+
+#[test]
+fn malformed_toml() {
+    expect_error(&GOOD.replace("length_mm = 10.0", "length_mm = "), 5, "", "");
+}
+
+#[test]
+fn bad_magnet_geometry() {
+    let text = GOOD.replace(
+        "moment_a_m2 = 0.02",
+        "magnet = { outer_diameter_mm = 3.0, inner_diameter_mm = 3.5, height_mm = 3.3, remanence_t = 1.3 }",
+    );
+    expect_error(&text, 15, "parts[2].magnet.inner_diameter_mm", "< outer");
+}
+
+#[test]
+fn psi_for_a_missing_or_fixed_module() {
+    let r = Robot::builtin("paper-mcr").unwrap();
+    let e = r.clone().with_psi_deg("MRM-1", 10.0).unwrap_err();
+    assert!(matches!(e, Error::NotReprogrammable { .. }), "{e}");
+    let e = r.with_psi_deg("MRM-3", 10.0).unwrap_err();
+    assert!(e.to_string().contains("valid: MRM-2, MRM-1"), "{e}");
+}
