@@ -53,7 +53,11 @@ pub fn svg(scene: &Scene) -> String {
             mi += 1;
             c.capsule(st.center_mm, st.axis_angle_deg, m.length / MM, m.diameter / MM, "#9fb7d9", "#2d4d7a");
             c.arrow(st.center_mm, st.moment_angle_deg, ARROW_MM, "#c0392b", 2.5);
-            c.text(st.center_mm, 0.0, -(m.diameter / MM) * px_per_mm * 0.5 - 6.0, 13.0, "middle", &st.name);
+            // label beside the body, on its left-hand side
+            let n = (st.axis_angle_deg + 90.0).to_radians();
+            let off = m.diameter / MM * 0.5 + 3.0;
+            let at = [st.center_mm[0] + off * n.cos(), st.center_mm[1] + off * n.sin()];
+            c.text(at, 0.0, 4.0, 13.0, "middle", &st.name);
         }
     }
     c.dot(eq.tip.position_mm, 3.0, "#222");
