@@ -43,3 +43,23 @@ impl FieldSource for UniformField {
         true
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::magnetics::{force, torque};
+    use approx::assert_relative_eq;
+
+    /// VALIDATION case 7: in a uniform field the net force vanishes and the torque is m × B.
+    #[test]
+    fn uniform_field_exerts_torque_only() {
+        let f = UniformField::from_mt_deg(4.0, 90.0);
+        let m = Vector3::new(0.02145, 0.0, 0.0);
+        let s = f.sample(&Vector3::new(0.01, -0.02, 0.0));
+        assert_eq!(force(&m, &s), Vector3::zeros());
+        let t = torque(&m, &s.b);
+        assert_relative_eq!(t.z, 0.02145 * 4e-3, max_relative = 1e-12);
+        assert_relative_eq!(f.angle(), std::f64::consts::FRAC_PI_2, epsilon = 1e-15);
+        assert_relative_eq!(f.magnitude(), 4e-3, max_relative = 1e-15);
+    }
+}
