@@ -33,7 +33,18 @@ fn loop_file_on_axis_matches_the_closed_form() {
         "[[sources]]\nkind = \"coil\"\nradius_mm = 40.0\nturns = 100\ncurrent_a = 2.0\nposition_mm = [0.0, 0.0, 0.0]\naxis = [0.0, 0.0, 1.0]\n",
     )
     .unwrap();
-    let out = rmcr(&["field", "--sources", path.to_str().unwrap(), "--at", "0,0,0", "--at", "0,0,-30", "--at", "25,10,5", "--json"]);
+    let out = rmcr(&[
+        "field",
+        "--sources",
+        path.to_str().unwrap(),
+        "--at",
+        "0,0,0",
+        "--at",
+        "0,0,-30",
+        "--at",
+        "25,10,5",
+        "--json",
+    ]);
     let v = stdout_json(&out);
     let pts = v["points"].as_array().unwrap();
     assert_eq!(pts.len(), 3);
@@ -54,11 +65,32 @@ fn loop_file_on_axis_matches_the_closed_form() {
 
 #[test]
 fn paper_hcs_field_and_coil_currents() {
-    let v = stdout_json(&rmcr(&["field", "--sources", "paper-hcs", "--field-mt", "4", "--field-deg", "90", "--at", "0,0,0", "--json"]));
+    let v = stdout_json(&rmcr(&[
+        "field",
+        "--sources",
+        "paper-hcs",
+        "--field-mt",
+        "4",
+        "--field-deg",
+        "90",
+        "--at",
+        "0,0,0",
+        "--json",
+    ]));
     let b = &v["points"][0]["b_mt"];
     assert!(b[0].as_f64().unwrap().abs() < 1e-12 && (b[1].as_f64().unwrap() - 4.0).abs() < 1e-12);
 
-    let v = stdout_json(&rmcr(&["coils", "currents", "--field-mt", "8", "--field-deg", "45", "--elevation-deg", "-20", "--json"]));
+    let v = stdout_json(&rmcr(&[
+        "coils",
+        "currents",
+        "--field-mt",
+        "8",
+        "--field-deg",
+        "45",
+        "--elevation-deg",
+        "-20",
+        "--json",
+    ]));
     let i: Vec<f64> = serde_json::from_value(v["currents_a"].clone()).unwrap();
     assert!(i[0] > 0.0 && i[1] > 0.0 && i[2] < 0.0, "{i:?}");
     let b: Vec<f64> = serde_json::from_value(v["centre_b_mt"].clone()).unwrap();
@@ -79,7 +111,16 @@ fn coil_currents_refuse_beyond_a_limit_and_name_it() {
     assert!(e.contains("--field-mt -1"), "{e}");
     let path = temp("no-system.toml");
     std::fs::write(&path, "[[sources]]\nkind = \"uniform\"\nb_mt = [1, 0, 0]\n").unwrap();
-    let e = stderr(&rmcr(&["coils", "currents", "--field-mt", "1", "--field-deg", "0", "--sources", path.to_str().unwrap()]));
+    let e = stderr(&rmcr(&[
+        "coils",
+        "currents",
+        "--field-mt",
+        "1",
+        "--field-deg",
+        "0",
+        "--sources",
+        path.to_str().unwrap(),
+    ]));
     assert!(e.contains("no helmholtz-system"), "{e}");
 }
 
@@ -92,7 +133,11 @@ fn field_bad_input_is_reported() {
     let e = stderr(&rmcr(&["field", "--sources", "no-such-set", "--at", "0,0,0"]));
     assert!(e.contains("no-such-set") && e.contains("paper-hcs"), "{e}");
     let path = temp("bad.toml");
-    std::fs::write(&path, "[[sources]]\nkind = \"cylinder\"\ndiameter_mm = 3\nheight_mm = -1\npolarization_t = [0, 0, 1]\n").unwrap();
+    std::fs::write(
+        &path,
+        "[[sources]]\nkind = \"cylinder\"\ndiameter_mm = 3\nheight_mm = -1\npolarization_t = [0, 0, 1]\n",
+    )
+    .unwrap();
     let e = stderr(&rmcr(&["field", "--sources", path.to_str().unwrap(), "--at", "0,0,5"]));
     assert!(e.contains("bad.toml:4") && e.contains("height_mm"), "{e}");
     let v = stdout_json(&rmcr(&["field", "--at", "-1,-2,-3", "--json"]));

@@ -21,7 +21,12 @@ fn points(scale: f64) -> Vec<Vector3<f64>> {
     (0..1024).map(|_| Vector3::new(next(), next(), next()) * scale).collect()
 }
 
-fn run(g: &mut criterion::BenchmarkGroup<'_, criterion::measurement::WallTime>, name: &str, s: &dyn FieldSource, pts: &[Vector3<f64>]) {
+fn run(
+    g: &mut criterion::BenchmarkGroup<'_, criterion::measurement::WallTime>,
+    name: &str,
+    s: &dyn FieldSource,
+    pts: &[Vector3<f64>],
+) {
     g.bench_function(name, |b| {
         b.iter(|| {
             let mut acc = 0.0;
@@ -44,7 +49,8 @@ fn bench(c: &mut Criterion) {
     let j = Vector3::new(0.0, 0.0, 1.3);
     let axial = CylinderMagnet::new(3e-3, 0.0, 3.3e-3, j, Vector3::zeros(), Vector3::z()).unwrap();
     let ring = CylinderMagnet::new(3e-3, 1e-3, 3.3e-3, j, Vector3::zeros(), Vector3::z()).unwrap();
-    let tilted = CylinderMagnet::new(3e-3, 0.0, 3.3e-3, Vector3::new(0.8, 0.0, 1.0), Vector3::zeros(), Vector3::z()).unwrap();
+    let tilted =
+        CylinderMagnet::new(3e-3, 0.0, 3.3e-3, Vector3::new(0.8, 0.0, 1.0), Vector3::zeros(), Vector3::z()).unwrap();
     let pts = points(0.01);
     run(&mut g, "cylinder axial", &axial, &pts);
     run(&mut g, "ring axial", &ring, &pts);

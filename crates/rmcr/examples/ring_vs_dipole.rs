@@ -9,7 +9,9 @@ use rmcr::magnetics::interaction::{Arrangement, dipole_vs_exact};
 
 fn main() -> rmcr::Result<()> {
     let ring = CylinderMagnet::new(3e-3, 1e-3, 3.3e-3, Vector3::new(0.0, 0.0, 1.3), Vector3::zeros(), Vector3::z())?;
-    for (arr, title) in [(Arrangement::Coaxial, "coaxial (attracting)"), (Arrangement::SideBySide, "side by side (repelling)")] {
+    for (arr, title) in
+        [(Arrangement::Coaxial, "coaxial (attracting)"), (Arrangement::SideBySide, "side by side (repelling)")]
+    {
         println!("\n{title}\n");
         println!("| distance (mm) | exact B (mT) | dipole B error | exact force (mN) | dipole force error |");
         println!("|---|---|---|---|---|");

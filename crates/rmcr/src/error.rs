@@ -65,7 +65,9 @@ pub enum Error {
         message: String,
     },
     /// A coil would need more current than its limit allows.
-    #[error("coil '{coil}' would need {required_a:.4} A, beyond its current limit of {limit_a:.4} A; ask for a weaker field or raise max_current_a")]
+    #[error(
+        "coil '{coil}' would need {required_a:.4} A, beyond its current limit of {limit_a:.4} A; ask for a weaker field or raise max_current_a"
+    )]
     CurrentLimit {
         /// Which coil (e.g. "x pair").
         coil: String,

@@ -81,18 +81,26 @@ fn axial_ring_matches_stacked_current_loops_off_axis() {
         let p = Vector3::from(p_mm) * MM;
         let exact = ring.field(&p);
         let reference = axial_by_loops(1.5 * MM, 0.5 * MM, 3.3 * MM, 1.3, &p);
-        assert!((exact - reference).norm() < 2e-6 * reference.norm().max(1e-3), "at {p_mm:?} mm: {exact:?} vs {reference:?}");
+        assert!(
+            (exact - reference).norm() < 2e-6 * reference.norm().max(1e-3),
+            "at {p_mm:?} mm: {exact:?} vs {reference:?}"
+        );
     }
 }
 
 #[test]
 fn transverse_ring_matches_surface_charge_quadrature() {
     let ring = paper_ring(Vector3::new(1.3, 0.0, 0.0));
-    for p_mm in [[2.5, 0.4, 0.3], [1.0, 0.1, 0.2], [0.02, 0.01, 2.5], [-4.0, -3.0, 5.0], [0.0, 0.3, 0.0], [0.06, 0.02, 0.4]] {
+    for p_mm in
+        [[2.5, 0.4, 0.3], [1.0, 0.1, 0.2], [0.02, 0.01, 2.5], [-4.0, -3.0, 5.0], [0.0, 0.3, 0.0], [0.06, 0.02, 0.4]]
+    {
         let p = Vector3::from(p_mm) * MM;
         let exact = ring.field(&p);
         let reference = transverse_by_charges(1.5 * MM, 0.5 * MM, 3.3 * MM, 1.3, &p);
-        assert!((exact - reference).norm() < 1e-4 * reference.norm().max(1e-3), "at {p_mm:?} mm: {exact:?} vs {reference:?}");
+        assert!(
+            (exact - reference).norm() < 1e-4 * reference.norm().max(1e-3),
+            "at {p_mm:?} mm: {exact:?} vs {reference:?}"
+        );
     }
 }
 
@@ -100,7 +108,8 @@ fn transverse_ring_matches_surface_charge_quadrature() {
 fn tilted_polarisation_is_the_sum_of_its_parts() {
     let j = Vector3::new(0.6, -0.5, 1.0);
     let tilted = paper_ring(j);
-    let parts = [Vector3::new(0.6, 0.0, 0.0), Vector3::new(0.0, -0.5, 0.0), Vector3::new(0.0, 0.0, 1.0)].map(paper_ring);
+    let parts =
+        [Vector3::new(0.6, 0.0, 0.0), Vector3::new(0.0, -0.5, 0.0), Vector3::new(0.0, 0.0, 1.0)].map(paper_ring);
     for p_mm in [[2.0, 1.0, 0.5], [0.01, 0.0, 3.0], [0.2, -1.0, -0.3]] {
         let p = Vector3::from(p_mm) * MM;
         let sum: Vector3<f64> = parts.iter().map(|m| m.field(&p)).sum();
@@ -138,7 +147,15 @@ fn far_field_tends_to_the_dipole_like_one_over_z_squared() {
 #[test]
 fn edges_and_axis_never_give_nan() {
     let ring = paper_ring(Vector3::new(0.7, 0.2, 1.1));
-    for p_mm in [[1.5, 0.0, 1.65], [0.5, 0.0, -1.65], [0.0, 0.0, 0.0], [0.0, 0.0, 1.65], [1.5, 0.0, 0.0], [0.5, 0.0, 0.2], [0.0, 1.5, 1.65]] {
+    for p_mm in [
+        [1.5, 0.0, 1.65],
+        [0.5, 0.0, -1.65],
+        [0.0, 0.0, 0.0],
+        [0.0, 0.0, 1.65],
+        [1.5, 0.0, 0.0],
+        [0.5, 0.0, 0.2],
+        [0.0, 1.5, 1.65],
+    ] {
         let p = Vector3::from(p_mm) * MM;
         let s = ring.sample(&p);
         let h = ring.second_derivatives(&p);
@@ -160,7 +177,12 @@ fn axis_series_join_the_closed_forms() {
                     let at = |f: f64| Vector3::new(r * f * phi.cos(), r * f * phi.sin(), z_mm * MM);
                     let (a, b) = (ring.sample(&at(1.0 - 1e-9)), ring.sample(&at(1.0 + 1e-9)));
                     let scale = a.b.norm().max(1e-3);
-                    assert!((a.b - b.b).norm() < 1e-7 * scale, "B jump, J = {j:?}, ρ/a = {r0}, z = {z_mm}: {:?} vs {:?}", a.b, b.b);
+                    assert!(
+                        (a.b - b.b).norm() < 1e-7 * scale,
+                        "B jump, J = {j:?}, ρ/a = {r0}, z = {z_mm}: {:?} vs {:?}",
+                        a.b,
+                        b.b
+                    );
                     assert!(
                         (a.gradient - b.gradient).norm() < 1e-5 * scale / MM,
                         "∇B jump, J = {j:?}, ρ/a = {r0}, z = {z_mm}: {} vs {}",

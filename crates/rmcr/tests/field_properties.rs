@@ -68,7 +68,12 @@ fn check_maxwell(s: &dyn FieldSource, p: &Vector3<f64>) -> Result<(), TestCaseEr
 fn check_derivatives(s: &dyn FieldSource, p: &Vector3<f64>, step: f64, size: f64) -> Result<(), TestCaseError> {
     let sample = s.sample(p);
     let h = s.second_derivatives(p);
-    prop_assert!((sample.b - s.field(p)).norm() <= 1e-10 * sample.b.norm(), "field() and sample() disagree: {} vs {}", sample.b, s.field(p));
+    prop_assert!(
+        (sample.b - s.field(p)).norm() <= 1e-10 * sample.b.norm(),
+        "field() and sample() disagree: {} vs {}",
+        sample.b,
+        s.field(p)
+    );
     let bn = sample.b.norm();
     let gscale = sample.gradient.norm() + 1e-8 * bn / size;
     let hscale = h.iter().map(|m| m.norm()).fold(0.0, f64::max) + 1e-6 * bn / (size * size);
@@ -80,7 +85,12 @@ fn check_derivatives(s: &dyn FieldSource, p: &Vector3<f64>, step: f64, size: f64
         let fd_g: Matrix3<f64> = (sp.gradient - sm.gradient) / (2.0 * step);
         for i in 0..3 {
             let e = (sample.gradient[(i, j)] - fd_b[i]).abs();
-            prop_assert!(e <= 1e-5 * gscale, "∂B{i}/∂x{j}: analytic {} vs FD {} at {p:?}", sample.gradient[(i, j)], fd_b[i]);
+            prop_assert!(
+                e <= 1e-5 * gscale,
+                "∂B{i}/∂x{j}: analytic {} vs FD {} at {p:?}",
+                sample.gradient[(i, j)],
+                fd_b[i]
+            );
             for k in 0..3 {
                 let e = (h[i][(k, j)] - fd_g[(i, k)]).abs();
                 prop_assert!(e <= 1e-5 * hscale, "∂²B{i}/∂x{k}∂x{j}: {} vs FD {} at {p:?}", h[i][(k, j)], fd_g[(i, k)]);

@@ -42,7 +42,10 @@ struct CurrentsArgs {
 pub fn run(args: Args) -> CliResult {
     let CoilsCommand::Currents(a) = args.command;
     if !(a.field_mt.is_finite() && a.field_mt >= 0.0) {
-        return Err(CliError::Flag(format!("--field-mt {}", a.field_mt), "expected a finite field ≥ 0 mT (reverse it with --field-deg)".into()));
+        return Err(CliError::Flag(
+            format!("--field-mt {}", a.field_mt),
+            "expected a finite field ≥ 0 mT (reverse it with --field-deg)".into(),
+        ));
     }
     for (flag, v) in [("--field-deg", a.field_deg), ("--elevation-deg", a.elevation_deg)] {
         if !v.is_finite() {
@@ -86,7 +89,8 @@ pub fn run(args: Args) -> CliResult {
         set.name, a.field_mt, a.field_deg, a.elevation_deg
     );
     for k in 0..3 {
-        let lim = if sys.max_current[k].is_finite() { format!("limit {} A", sys.max_current[k]) } else { "no limit".into() };
+        let lim =
+            if sys.max_current[k].is_finite() { format!("limit {} A", sys.max_current[k]) } else { "no limit".into() };
         println!("  {:<7} {:+.4} A  ({lim})", PAIR_NAMES[k], currents[k]);
     }
     println!("centre field: ({:.4}, {:.4}, {:.4}) mT", b.x / MT, b.y / MT, b.z / MT);

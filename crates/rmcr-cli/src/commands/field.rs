@@ -3,9 +3,9 @@
 
 use super::{CliError, CliResult, print_json};
 use crate::figures::field_map::{self, MapData, Plane};
+use nalgebra::Vector3;
 use rmcr::magnetics::{FieldSource, SourceSet};
 use rmcr::units::{MM, MT};
-use nalgebra::Vector3;
 use std::path::PathBuf;
 
 /// Flags of `rmcr field`.
@@ -94,7 +94,10 @@ pub fn load_sources(a: &SourceArgs) -> Result<SourceSet, CliError> {
     })?;
     if let Some(b) = a.field_mt {
         if !(b.is_finite() && b >= 0.0) {
-            return Err(CliError::Flag(format!("--field-mt {b}"), "expected a finite field ≥ 0 mT (reverse it with --field-deg)".into()));
+            return Err(CliError::Flag(
+                format!("--field-mt {b}"),
+                "expected a finite field ≥ 0 mT (reverse it with --field-deg)".into(),
+            ));
         }
         for (flag, v) in [("--field-deg", a.field_deg), ("--elevation-deg", a.elevation_deg)] {
             if !v.is_finite() {
@@ -162,7 +165,13 @@ fn points(a: PointArgs) -> CliResult {
         let b = Vector3::from(p.b_mt);
         println!(
             "at ({:.3}, {:.3}, {:.3}) mm: B = ({:.6}, {:.6}, {:.6}) mT, |B| = {:.6} mT",
-            p.at_mm[0], p.at_mm[1], p.at_mm[2], b.x, b.y, b.z, b.norm()
+            p.at_mm[0],
+            p.at_mm[1],
+            p.at_mm[2],
+            b.x,
+            b.y,
+            b.z,
+            b.norm()
         );
         for (row, name) in p.gradient_mt_per_mm.iter().zip(["dBx", "dBy", "dBz"]) {
             println!("  {name}/d(x,y,z) = ({:+.6e}, {:+.6e}, {:+.6e}) mT/mm", row[0], row[1], row[2]);
@@ -179,7 +188,10 @@ fn map(a: MapArgs) -> CliResult {
         return Err(CliError::Flag(format!("--offset-mm {}", a.offset_mm), "expected a finite offset".into()));
     }
     if !(3..=1001).contains(&a.resolution) {
-        return Err(CliError::Flag(format!("--resolution {}", a.resolution), "expected 3 to 1001 points per side".into()));
+        return Err(CliError::Flag(
+            format!("--resolution {}", a.resolution),
+            "expected 3 to 1001 points per side".into(),
+        ));
     }
     if a.svg.is_none() && a.png.is_none() && !a.json {
         return Err(CliError::Flag("field map".into(), "give --svg FILE, --png FILE and/or --json".into()));
@@ -192,7 +204,8 @@ fn map(a: MapArgs) -> CliResult {
     let mut files = Vec::new();
     for (path, png) in [(&a.svg, false), (&a.png, true)] {
         if let Some(path) = path {
-            field_map::draw(&data, &set.name, path, png).map_err(|e| CliError::Other(format!("{}: {e}", path.display())))?;
+            field_map::draw(&data, &set.name, path, png)
+                .map_err(|e| CliError::Other(format!("{}: {e}", path.display())))?;
             eprintln!("wrote {}", path.display());
             files.push(path.display().to_string());
         }

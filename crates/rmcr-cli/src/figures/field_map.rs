@@ -76,7 +76,8 @@ impl MapData {
                 b.push(set.field(&(p * MM)) / MT);
             }
         }
-        let reference = if bc.norm() > 0.0 { bc.norm() } else { b.iter().map(|x| x.norm()).fold(0.0, f64::max).max(1e-300) };
+        let reference =
+            if bc.norm() > 0.0 { bc.norm() } else { b.iter().map(|x| x.norm()).fold(0.0, f64::max).max(1e-300) };
         let deviation_percent = b.iter().map(|x| (x - bc).norm() / reference * 100.0).collect();
         MapData {
             plane,
@@ -156,13 +157,7 @@ fn draw_on<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, data: &MapData, na
     let err = |e: DrawingAreaErrorKind<DB::ErrorType>| e.to_string();
     root.fill(&WHITE).map_err(err)?;
     let bc = data.centre_b_mt;
-    let title = format!(
-        "{name}: {} plane, centre field ({:.3}, {:.3}, {:.3}) mT",
-        data.plane.name(),
-        bc.x,
-        bc.y,
-        bc.z
-    );
+    let title = format!("{name}: {} plane, centre field ({:.3}, {:.3}, {:.3}) mT", data.plane.name(), bc.x, bc.y, bc.z);
     let root = root.titled(&title, (FONT, 22)).map_err(err)?;
     let (w, _) = root.dim_in_pixel();
     let (left, right) = root.split_horizontally(w / 2);
@@ -171,7 +166,12 @@ fn draw_on<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, data: &MapData, na
     Ok(())
 }
 
-fn panel<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, data: &MapData, values: &[f64], caption: &str) -> Result<(), String> {
+fn panel<DB: DrawingBackend>(
+    area: &DrawingArea<DB, Shift>,
+    data: &MapData,
+    values: &[f64],
+    caption: &str,
+) -> Result<(), String> {
     let err = |e: DrawingAreaErrorKind<DB::ErrorType>| e.to_string();
     let (lo, hi) = values.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &x| (a.min(x), b.max(x)));
     let span = if hi > lo { hi - lo } else { 1.0 };

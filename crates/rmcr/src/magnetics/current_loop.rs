@@ -118,17 +118,8 @@ impl CurrentLoop {
         let (q, f) = self.qf(Dual::<f64, 2>::var(x * x + y * y, 0), Dual::var(z, 1));
         let (qs, qz, fs, fz) = (2.0 * q.d[0] * inv, q.d[1] * inv, 2.0 * f.d[0] * inv, f.d[1] * inv);
         let qv = q.v * inv;
-        let g = Matrix3::new(
-            qv + x * x * qs,
-            x * y * qs,
-            x * qz,
-            x * y * qs,
-            qv + y * y * qs,
-            y * qz,
-            x * fs,
-            y * fs,
-            fz,
-        );
+        let g =
+            Matrix3::new(qv + x * x * qs, x * y * qs, x * qz, x * y * qs, qv + y * y * qs, y * qz, x * fs, y * fs, fz);
         FieldSample { b: Vector3::new(q.v * x, q.v * y, f.v), gradient: g }
     }
 }
@@ -157,8 +148,6 @@ impl FieldSource for CurrentLoop {
         self.frame.hessian_to_global(&local_hessian(self, &l))
     }
 }
-
-
 
 #[cfg(test)]
 mod tests {

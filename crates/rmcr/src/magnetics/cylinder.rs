@@ -78,7 +78,9 @@ impl CylinderMagnet {
             return Err(Error::out_of_range("magnet height (m)", height, "> 0"));
         }
         if !polarization.iter().all(|x| x.is_finite()) {
-            return Err(Error::Invalid { message: format!("magnet polarisation must be finite, got {polarization:?}") });
+            return Err(Error::Invalid {
+                message: format!("magnet polarisation must be finite, got {polarization:?}"),
+            });
         }
         let frame = Frame::with_axis(position, axis, polarization)?;
         let local = frame.rotation.transpose() * polarization;
@@ -170,7 +172,13 @@ fn g_series<T: Real>(t: T) -> [T; 5] {
     let w = s.sqrt();
     let sw = s * w;
     let t2 = t * t;
-    [t / w, T::cst(1.0) / sw, t * -3.0 / (s * sw), (t2 * 12.0 - 3.0) / (s * s * sw), (t * 45.0 - t2 * t * 60.0) / (s * s * s * sw)]
+    [
+        t / w,
+        T::cst(1.0) / sw,
+        t * -3.0 / (s * sw),
+        (t2 * 12.0 - 3.0) / (s * s * sw),
+        (t * 45.0 - t2 * t * 60.0) / (s * s * s * sw),
+    ]
 }
 
 /// B / J_z of a unit-radius solid cylinder of half-height `z0`, axial polarisation.
@@ -220,7 +228,8 @@ pub(crate) fn transverse<T: Real>(x: T, y: T, z: T, z0: f64) -> [T; 3] {
         let hy = -(x * y) * (t2 * 6.0 + r2 * t3 * 20.0) / 4.0;
         let c1 = one_over(spp * sp) - one_over(smm * sm);
         let c3 = (-zp2 * 4.0 + 1.0) / (spp * spp * spp * sp) - (-zm2 * 4.0 + 1.0) / (smm * smm * smm * sm);
-        let c5 = (zp2 * (zp2 * 8.0 - 12.0) + 1.0) / (spp4 * spp * sp) - (zm2 * (zm2 * 8.0 - 12.0) + 1.0) / (smm4 * smm * sm);
+        let c5 =
+            (zp2 * (zp2 * 8.0 - 12.0) + 1.0) / (spp4 * spp * sp) - (zm2 * (zm2 * 8.0 - 12.0) + 1.0) / (smm4 * smm * sm);
         let hz = -x * (c1 + r2 * c3 * (3.0 / 8.0) + r2 * r2 * c5 * (15.0 / 64.0)) / 4.0;
         return [hx + inside, hy, hz];
     }

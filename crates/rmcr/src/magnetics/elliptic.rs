@@ -148,7 +148,9 @@ mod tests {
 
     #[test]
     fn cel_matches_quadrature_both_branches_of_p() {
-        for &(kc, p, c, s) in &[(0.3, 1.0, 1.0, -1.0), (0.7, 0.2, 1.0, 0.45), (0.5, 0.05, 1.0, 1.0), (1.8, 3.0, 0.5, 2.0)] {
+        for &(kc, p, c, s) in
+            &[(0.3, 1.0, 1.0, -1.0), (0.7, 0.2, 1.0, 0.45), (0.5, 0.05, 1.0, 1.0), (1.8, 3.0, 0.5, 2.0)]
+        {
             let q = cel_quadrature(kc, p, c, s);
             let v = cel(kc, p, c, s);
             assert!((v - q).abs() < 1e-9 * q.abs().max(1.0), "cel({kc},{p},{c},{s}) = {v}, quadrature {q}");

@@ -95,10 +95,7 @@ pub(crate) fn local_field<F: LocalField>(f: &F, p: &Vector3<f64>) -> Vector3<f64
 #[inline]
 pub(crate) fn local_sample<F: LocalField>(f: &F, p: &Vector3<f64>) -> FieldSample {
     let b: [Dual<f64, 3>; 3] = f.eval(seed3([p.x, p.y, p.z]));
-    FieldSample {
-        b: Vector3::new(b[0].v, b[1].v, b[2].v),
-        gradient: Matrix3::from_fn(|i, j| b[i].d[j]),
-    }
+    FieldSample { b: Vector3::new(b[0].v, b[1].v, b[2].v), gradient: Matrix3::from_fn(|i, j| b[i].d[j]) }
 }
 
 pub(crate) fn local_hessian<F: LocalField>(f: &F, p: &Vector3<f64>) -> [Matrix3<f64>; 3] {

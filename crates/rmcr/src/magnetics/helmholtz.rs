@@ -54,7 +54,8 @@ impl HelmholtzPair {
 impl LocalField for HelmholtzPair {
     #[inline(always)]
     fn eval<T: Real>(&self, p: [T; 3]) -> [T; 3] {
-        let coil = CurrentLoop { radius: self.radius, turns: self.turns, current: self.current, frame: Frame::default() };
+        let coil =
+            CurrentLoop { radius: self.radius, turns: self.turns, current: self.current, frame: Frame::default() };
         let h = 0.5 * self.radius;
         let a = coil.eval([p[0], p[1], p[2] - h]);
         let b = coil.eval([p[0], p[1], p[2] + h]);
@@ -65,7 +66,8 @@ impl LocalField for HelmholtzPair {
 impl FieldSource for HelmholtzPair {
     fn sample(&self, p: &Vector3<f64>) -> FieldSample {
         let l = self.frame.to_local(p);
-        let coil = CurrentLoop { radius: self.radius, turns: self.turns, current: self.current, frame: Frame::default() };
+        let coil =
+            CurrentLoop { radius: self.radius, turns: self.turns, current: self.current, frame: Frame::default() };
         let h = Vector3::new(0.0, 0.0, 0.5 * self.radius);
         let s = coil.local_sample(&(l - h)) + coil.local_sample(&(l + h));
         self.frame.sample_to_global(&s)
@@ -129,8 +131,8 @@ impl HelmholtzSystem {
                 });
             }
         }
-        for k in 0..3 {
-            self.pairs[k].current = currents[k];
+        for (pair, i) in self.pairs.iter_mut().zip(currents) {
+            pair.current = i;
         }
         Ok(())
     }
@@ -219,7 +221,8 @@ mod tests {
 
     #[test]
     fn system_currents_for_target_field_and_limits() {
-        let mut sys = HelmholtzSystem::new(Frame::default(), [0.10, 0.12, 0.14], [100, 120, 140], [3.0, 3.0, 3.0]).unwrap();
+        let mut sys =
+            HelmholtzSystem::new(Frame::default(), [0.10, 0.12, 0.14], [100, 120, 140], [3.0, 3.0, 3.0]).unwrap();
         let target = Vector3::new(2e-3, -1e-3, 0.5e-3);
         let i = sys.set_field(&target).unwrap();
         assert!((sys.field(&Vector3::zeros()) - target).norm() < 1e-12 * target.norm());

@@ -135,7 +135,11 @@ impl DipoleComparison {
 }
 
 /// Two copies of the ring `template` (its size and |J|) at centre distance `distance`.
-pub fn dipole_vs_exact(template: &CylinderMagnet, distance: f64, arrangement: Arrangement) -> crate::Result<DipoleComparison> {
+pub fn dipole_vs_exact(
+    template: &CylinderMagnet,
+    distance: f64,
+    arrangement: Arrangement,
+) -> crate::Result<DipoleComparison> {
     let j = template.polarization.norm();
     let (line, pol) = match arrangement {
         Arrangement::Coaxial => (Vector3::z(), Vector3::z()),

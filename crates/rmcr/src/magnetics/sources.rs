@@ -15,8 +15,8 @@
 //!
 //! The set starts with all currents zero; set them with [`SourceSet::set_coil_field`].
 
-use super::{CurrentLoop, CylinderMagnet, Dipole, FieldSample, FieldSource, Frame, HelmholtzPair, HelmholtzSystem};
 use super::UniformField;
+use super::{CurrentLoop, CylinderMagnet, Dipole, FieldSample, FieldSource, Frame, HelmholtzPair, HelmholtzSystem};
 use crate::units::MM;
 use crate::{Error, Result};
 use nalgebra::{Matrix3, Vector3};
@@ -29,8 +29,8 @@ pub enum Source {
     Loop(CurrentLoop),
     /// A Helmholtz pair.
     Helmholtz(HelmholtzPair),
-    /// A three-axis Helmholtz system.
-    System(HelmholtzSystem),
+    /// A three-axis Helmholtz system (boxed: it is much larger than the other sources).
+    System(Box<HelmholtzSystem>),
     /// A cylinder or ring magnet.
     Cylinder(CylinderMagnet),
     /// A point dipole.
@@ -44,7 +44,7 @@ impl Source {
         match self {
             Source::Loop(s) => s,
             Source::Helmholtz(s) => s,
-            Source::System(s) => s,
+            Source::System(s) => s.as_ref(),
             Source::Cylinder(s) => s,
             Source::Dipole(s) => s,
             Source::Uniform(s) => s,
@@ -93,7 +93,7 @@ impl SourceSet {
     /// A built-in set by name.
     pub fn builtin(name: &str) -> Result<Self> {
         match name {
-            "paper-hcs" => Ok(SourceSet { name: name.into(), sources: vec![Source::System(paper_hcs())] }),
+            "paper-hcs" => Ok(SourceSet { name: name.into(), sources: vec![Source::System(Box::new(paper_hcs()))] }),
             _ => Err(Error::UnknownName {
                 what: "source set",
                 name: name.into(),
@@ -134,9 +134,9 @@ impl SourceSet {
         let mut it = self.sources.iter().filter_map(|s| if let Source::System(c) = s { Some(c) } else { None });
         match (it.next(), it.next()) {
             (Some(c), None) => Ok(c),
-            (None, _) => Err(Error::Invalid {
-                message: format!("source set '{}' has no helmholtz-system to drive", self.name),
-            }),
+            (None, _) => {
+                Err(Error::Invalid { message: format!("source set '{}' has no helmholtz-system to drive", self.name) })
+            }
             _ => Err(Error::Invalid {
                 message: format!("source set '{}' has more than one helmholtz-system; give it one", self.name),
             }),

@@ -106,7 +106,11 @@ impl Ctx<'_> {
 
     fn need<'b>(&self, v: &'b Option<Spanned<Num>>, k: &str, what: &str) -> Result<&'b Spanned<Num>> {
         v.as_ref().ok_or_else(|| {
-            self.src.error(self.kind.span(), self.key(k), format!("a {} source needs {k} ({what})", self.kind.get_ref()))
+            self.src.error(
+                self.kind.span(),
+                self.key(k),
+                format!("a {} source needs {k} ({what})", self.kind.get_ref()),
+            )
         })
     }
 
@@ -114,7 +118,9 @@ impl Ctx<'_> {
         match v.get_ref() {
             Num::One(x) if x.is_finite() && ok(*x) => Ok(*x),
             Num::One(x) => Err(self.src.error(v.span(), self.key(k), format!("{x} is not valid: expected {expected}"))),
-            Num::Many(_) => Err(self.src.error(v.span(), self.key(k), format!("expected one number ({expected}), got a list"))),
+            Num::Many(_) => {
+                Err(self.src.error(v.span(), self.key(k), format!("expected one number ({expected}), got a list")))
+            }
         }
     }
 
@@ -123,7 +129,11 @@ impl Ctx<'_> {
             Num::Many(xs) if xs.len() == 3 => {
                 for x in xs {
                     if !(x.is_finite() && ok(*x)) {
-                        return Err(self.src.error(v.span(), self.key(k), format!("{x} is not valid: expected {expected}")));
+                        return Err(self.src.error(
+                            v.span(),
+                            self.key(k),
+                            format!("{x} is not valid: expected {expected}"),
+                        ));
                     }
                 }
                 Ok([xs[0], xs[1], xs[2]])
@@ -133,7 +143,11 @@ impl Ctx<'_> {
                 self.key(k),
                 format!("expected three numbers [x, y, z] ({expected}), got {} value(s)", xs.len()),
             )),
-            Num::One(_) => Err(self.src.error(v.span(), self.key(k), format!("expected three numbers [x, y, z] ({expected}), got one"))),
+            Num::One(_) => Err(self.src.error(
+                v.span(),
+                self.key(k),
+                format!("expected three numbers [x, y, z] ({expected}), got one"),
+            )),
         }
     }
 
@@ -178,20 +192,30 @@ pub fn from_toml_str(text: &str, file: &str) -> Result<SourceSet> {
         .map(|n| n.into_inner())
         .unwrap_or_else(|| Path::new(file).file_stem().and_then(|s| s.to_str()).unwrap_or("sources").to_string());
     if raw.sources.is_empty() {
-        return Err(src.error_no_line("sources", format!("no sources; add at least one [[sources]] table with kind = {KINDS}")));
+        return Err(
+            src.error_no_line("sources", format!("no sources; add at least one [[sources]] table with kind = {KINDS}"))
+        );
     }
     let mut sources = Vec::with_capacity(raw.sources.len());
     for (i, r) in raw.sources.iter().enumerate() {
         let cx = Ctx { src, prefix: format!("sources[{}]", i + 1), kind: &r.kind };
         let kind = r.kind.get_ref().as_str();
         let Some(keys) = allowed(kind) else {
-            return Err(src.error(r.kind.span(), cx.key("kind"), format!("unknown source kind '{kind}'; valid: {KINDS}")));
+            return Err(src.error(
+                r.kind.span(),
+                cx.key("kind"),
+                format!("unknown source kind '{kind}'; valid: {KINDS}"),
+            ));
         };
         for (k, span) in r.keys() {
             if let Some(span) = span
                 && !keys.contains(&k)
             {
-                return Err(src.error(span, cx.key(k), format!("'{k}' is not a key of a {kind} source; its keys: {}", keys.join(", "))));
+                return Err(src.error(
+                    span,
+                    cx.key(k),
+                    format!("'{k}' is not a key of a {kind} source; its keys: {}", keys.join(", ")),
+                ));
             }
         }
         sources.push(source(&cx, r, kind)?);
@@ -210,7 +234,11 @@ fn source(cx: &Ctx, r: &RawSource, kind: &str) -> Result<Source> {
                 (Some(t), "loop") => {
                     let n = cx.turns(t)?;
                     if n != 1 {
-                        return Err(cx.src.error(t.span(), cx.key("turns"), "a loop has one turn; use kind = \"coil\" for N turns"));
+                        return Err(cx.src.error(
+                            t.span(),
+                            cx.key("turns"),
+                            "a loop has one turn; use kind = \"coil\" for N turns",
+                        ));
                     }
                     1
                 }
@@ -228,7 +256,12 @@ fn source(cx: &Ctx, r: &RawSource, kind: &str) -> Result<Source> {
             }
         }
         "helmholtz-system" => {
-            let radius = cx.triple(cx.need(&r.radius_mm, "radius_mm", "three radii [x, y, z] > 0")?, "radius_mm", |x| x > 0.0, POS)?;
+            let radius = cx.triple(
+                cx.need(&r.radius_mm, "radius_mm", "three radii [x, y, z] > 0")?,
+                "radius_mm",
+                |x| x > 0.0,
+                POS,
+            )?;
             let turns_v = cx.need(&r.turns, "turns", "three whole numbers [x, y, z] ≥ 1")?;
             let ok = |x: f64| x >= 1.0 && x.fract() == 0.0 && x <= 1e7;
             let turns = cx.triple(turns_v, "turns", ok, "whole numbers ≥ 1")?.map(|x| x as u32);
@@ -240,7 +273,11 @@ fn source(cx: &Ctx, r: &RawSource, kind: &str) -> Result<Source> {
             let mut sys = HelmholtzSystem::new(frame, radius.map(|x| x * MM), turns, max)?;
             match (&r.current_a, &r.field_mt) {
                 (Some(_), Some(f)) => {
-                    return Err(cx.src.error(f.span(), cx.key("field_mt"), "give either current_a or field_mt, not both"));
+                    return Err(cx.src.error(
+                        f.span(),
+                        cx.key("field_mt"),
+                        "give either current_a or field_mt, not both",
+                    ));
                 }
                 (Some(c), None) => {
                     let i = cx.triple(c, "current_a", |_| true, "currents in amperes")?;
@@ -252,16 +289,25 @@ fn source(cx: &Ctx, r: &RawSource, kind: &str) -> Result<Source> {
                 }
                 (None, None) => {}
             }
-            Source::System(sys)
+            Source::System(Box::new(sys))
         }
         "cylinder" => {
             let d = cx.scalar(cx.need(&r.diameter_mm, "diameter_mm", POS)?, "diameter_mm", |x| x > 0.0, POS)?;
             let di = match &r.inner_diameter_mm {
-                Some(v) => cx.scalar(v, "inner_diameter_mm", |x| (0.0..d).contains(&x), &format!("0 ≤ inner diameter < diameter_mm = {d}"))?,
+                Some(v) => cx.scalar(
+                    v,
+                    "inner_diameter_mm",
+                    |x| (0.0..d).contains(&x),
+                    &format!("0 ≤ inner diameter < diameter_mm = {d}"),
+                )?,
                 None => 0.0,
             };
             let h = cx.scalar(cx.need(&r.height_mm, "height_mm", POS)?, "height_mm", |x| x > 0.0, POS)?;
-            let j = cx.vec3(cx.need(&r.polarization_t, "polarization_t", "[Jx, Jy, Jz] in tesla, |J| = Br")?, "polarization_t", 1.0)?;
+            let j = cx.vec3(
+                cx.need(&r.polarization_t, "polarization_t", "[Jx, Jy, Jz] in tesla, |J| = Br")?,
+                "polarization_t",
+                1.0,
+            )?;
             let (position, axis) = (cx.position(&r.position_mm)?, cx.axis(&r.axis)?);
             Source::Cylinder(CylinderMagnet::new(d * MM, di * MM, h * MM, j, position, axis)?)
         }
@@ -355,7 +401,9 @@ turns = 30
         assert!(e.starts_with("s.toml:4") && e.contains("colour"), "{e}");
         let e = err("[[sources]]\nkind = \"uniform\"\nb_mt = [1, 2, 3]\nradius_mm = 3\n");
         assert!(e.starts_with("s.toml:4: sources[1].radius_mm") && e.contains("not a key of a uniform source"), "{e}");
-        let e = err("[[sources]]\nkind = \"cylinder\"\ndiameter_mm = 3\ninner_diameter_mm = 3\nheight_mm = 1\npolarization_t = [0,0,1]\n");
+        let e = err(
+            "[[sources]]\nkind = \"cylinder\"\ndiameter_mm = 3\ninner_diameter_mm = 3\nheight_mm = 1\npolarization_t = [0,0,1]\n",
+        );
         assert!(e.starts_with("s.toml:4: sources[1].inner_diameter_mm") && e.contains("< diameter_mm"), "{e}");
         let e = err("[[sources]]\nkind = \"cylinder\"\ndiameter_mm = 3\nheight_mm = 1\n");
         assert!(e.starts_with("s.toml:2: sources[1].polarization_t") && e.contains("needs"), "{e}");
@@ -367,7 +415,9 @@ turns = 30
         assert!(e.contains("kind = \\\"coil\\\"") || e.contains("kind = \"coil\""), "{e}");
         let e = err("[[sources]]\nkind = \"coil\"\nradius_mm = 1\nturns = 2.5\n");
         assert!(e.starts_with("s.toml:4: sources[1].turns") && e.contains("whole number"), "{e}");
-        let e = err("[[sources]]\nkind = \"helmholtz-system\"\nradius_mm = [100, 100, 100]\nturns = [10, 10, 10]\nmax_current_a = [1, 1, 1]\nfield_mt = [0, 0, 8]\n");
+        let e = err(
+            "[[sources]]\nkind = \"helmholtz-system\"\nradius_mm = [100, 100, 100]\nturns = [10, 10, 10]\nmax_current_a = [1, 1, 1]\nfield_mt = [0, 0, 8]\n",
+        );
         assert!(e.starts_with("s.toml:6: sources[1].field_mt") && e.contains("z pair") && e.contains("limit"), "{e}");
         let e = err("name = \"x\"\n");
         assert!(e.contains("no sources"), "{e}");
