@@ -170,7 +170,7 @@ fn edges_and_axis_never_give_nan() {
 fn axis_series_join_the_closed_forms() {
     for j in [Vector3::new(0.0, 0.0, 1.3), Vector3::new(1.3, 0.0, 0.0), Vector3::new(0.0, 1.3, 0.0)] {
         let ring = CylinderMagnet::new(3.0 * MM, 0.0, 3.3 * MM, j, Vector3::zeros(), Vector3::z()).unwrap();
-        for r0 in [1e-3, 0.05] {
+        for r0 in [1e-2, 0.015] {
             for z_mm in [-3.0, 0.4, 1.0, 5.0] {
                 for phi in [0.2f64, 1.3, 2.9] {
                     let r = r0 * 1.5 * MM;

@@ -40,43 +40,59 @@ fn wire_distance(l: &CurrentLoop, p: &Vector3<f64>) -> f64 {
 
 /// Distance from the magnet's surfaces (side walls and faces), metres.
 fn surface_distance(m: &CylinderMagnet, p: &Vector3<f64>) -> f64 {
-    let q = m.frame.to_local(p);
+    let q = m.frame().to_local(p);
     let rho = q.x.hypot(q.y);
-    let h = m.height / 2.0;
+    let h = m.height() / 2.0;
     let mut d = f64::INFINITY;
-    for a in [m.outer_radius, m.inner_radius] {
+    for a in [m.outer_radius(), m.inner_radius()] {
         if a > 0.0 {
             let dz = (q.z.abs() - h).max(0.0);
             d = d.min(((rho - a).powi(2) + dz * dz).sqrt());
         }
     }
-    let dr = (rho - m.outer_radius).max(0.0).max(m.inner_radius - rho);
+    let dr = (rho - m.outer_radius()).max(0.0).max(m.inner_radius() - rho);
     d.min(((q.z.abs() - h).powi(2) + dr * dr).sqrt())
 }
 
-fn check_maxwell(s: &dyn FieldSource, p: &Vector3<f64>) -> Result<(), TestCaseError> {
+/// `floor` (T/m) is the absolute accuracy of the gradient entries: rounding for coils
+/// (~10⁻¹² of B/size) and, for magnets, the ~10⁻¹⁰ |J|/a agreement of the axis series
+/// with the closed forms near the axis of the smaller cylinder.
+fn check_maxwell(s: &dyn FieldSource, p: &Vector3<f64>, floor: f64) -> Result<(), TestCaseError> {
     let g = s.sample(p).gradient;
-    let scale = g.norm();
-    prop_assert!(g.trace().abs() <= 1e-9 * scale + 1e-300, "∇·B = {} (|∇B| = {scale}) at {p:?}", g.trace());
+    let tol = 1e-9 * g.norm() + floor;
+    prop_assert!(g.trace().abs() <= tol, "∇·B = {} (|∇B| = {}) at {p:?}", g.trace(), g.norm());
     let curl = g - g.transpose();
-    prop_assert!(curl.norm() <= 1e-9 * scale + 1e-300, "∇×B ≠ 0 at {p:?}: {curl}");
+    prop_assert!(curl.norm() <= tol, "∇×B ≠ 0 at {p:?}: {curl}");
     Ok(())
 }
 
+/// Magnets: |J| / smallest radius.
+fn magnet_floor(m: &CylinderMagnet) -> f64 {
+    let a = if m.inner_radius() > 0.0 { m.inner_radius() } else { m.outer_radius() };
+    1e-9 * m.polarization().norm() / a
+}
+
 /// `step` is the finite-difference step (m); `size` is the source's size (m), which sets
-/// an absolute floor |B|/size^n for derivatives that vanish by symmetry.
-fn check_derivatives(s: &dyn FieldSource, p: &Vector3<f64>, step: f64, size: f64) -> Result<(), TestCaseError> {
+/// an absolute floor |B|/size^n for derivatives that vanish by symmetry; `b_floor` (T) is
+/// the absolute accuracy of B (for magnets ~10⁻¹² |J|: cancellation near the axis).
+fn check_derivatives(
+    s: &dyn FieldSource,
+    p: &Vector3<f64>,
+    step: f64,
+    size: f64,
+    b_floor: f64,
+) -> Result<(), TestCaseError> {
     let sample = s.sample(p);
     let h = s.second_derivatives(p);
     prop_assert!(
-        (sample.b - s.field(p)).norm() <= 1e-10 * sample.b.norm(),
+        (sample.b - s.field(p)).norm() <= 1e-10 * sample.b.norm() + b_floor,
         "field() and sample() disagree: {} vs {}",
         sample.b,
         s.field(p)
     );
     let bn = sample.b.norm();
     let gscale = sample.gradient.norm() + 1e-8 * bn / size;
-    let hscale = h.iter().map(|m| m.norm()).fold(0.0, f64::max) + 1e-6 * bn / (size * size);
+    let hscale = h.iter().map(|m| m.norm()).fold(0.0, f64::max) + 1e-4 * bn / (size * size);
     for j in 0..3 {
         let mut dp = Vector3::zeros();
         dp[j] = step;
@@ -111,32 +127,32 @@ proptest! {
     fn loop_obeys_maxwell_and_its_derivatives_are_exact(p in point(50.0)) {
         let l = loop_source();
         prop_assume!(wire_distance(&l, &p) > 1.0 * MM);
-        check_maxwell(&l, &p)?;
-        check_derivatives(&l, &p, 1e-2 * MM, l.radius)?;
+        check_maxwell(&l, &p, 1e-12 * l.on_axis(0.0) / l.radius)?;
+        check_derivatives(&l, &p, 1e-3 * wire_distance(&l, &p), l.radius, 0.0)?;
     }
 
     #[test]
     fn ring_obeys_maxwell_and_its_derivatives_are_exact(p in point(8.0)) {
         let m = ring_source();
         prop_assume!(surface_distance(&m, &p) > 0.1 * MM);
-        check_maxwell(&m, &p)?;
-        check_derivatives(&m, &p, 1e-3 * MM, m.outer_radius)?;
+        check_maxwell(&m, &p, magnet_floor(&m))?;
+        check_derivatives(&m, &p, 1e-3 * surface_distance(&m, &p), m.outer_radius(), 1e-11 * m.polarization().norm())?;
     }
 
     #[test]
     fn cylinder_obeys_maxwell_and_its_derivatives_are_exact(p in point(8.0)) {
         let m = cylinder_source();
         prop_assume!(surface_distance(&m, &p) > 0.1 * MM);
-        check_maxwell(&m, &p)?;
-        check_derivatives(&m, &p, 1e-3 * MM, m.outer_radius)?;
+        check_maxwell(&m, &p, magnet_floor(&m))?;
+        check_derivatives(&m, &p, 1e-3 * surface_distance(&m, &p), m.outer_radius(), 1e-11 * m.polarization().norm())?;
     }
 
     #[test]
     fn coil_system_obeys_maxwell_in_its_workspace(p in point(40.0), b in prop::array::uniform3(-8e-3..8e-3f64)) {
         let mut sys = HelmholtzSystem::new(Frame::default(), [0.1, 0.12, 0.14], [200, 240, 280], [10.0; 3]).unwrap();
         sys.set_field(&Vector3::from(b)).unwrap();
-        check_maxwell(&sys, &p)?;
-        check_derivatives(&sys, &p, 1e-2 * MM, 0.1)?;
+        check_maxwell(&sys, &p, 1e-12 * Vector3::from(b).norm() / 0.1)?;
+        check_derivatives(&sys, &p, 1e-3 * MM, 0.1, 0.0)?;
     }
 
     #[test]

@@ -10,9 +10,10 @@
 //! B_z = C / (2α²β) · [(a² − r²) E(m) + α² K(m)],
 //! B_ρ = C z / (2α²βρ) · [(a² + r²) E(m) − α² K(m)].
 //!
-//! On the axis B_ρ/ρ is 0/0: within ρ < 10⁻³ a the field is the axis series
-//! B_z = B₀ − ρ²B₀''/4 + ρ⁴B₀''''/64, B_ρ = −ρB₀'/2 + ρ³B₀'''/16, with
-//! B₀(z) = μ0 N I a² / (2 (a² + z²)^{3/2}) (truncation error ~ (ρ/a)⁵ ≈ 10⁻¹⁵ relative).
+//! On the axis B_ρ/ρ is 0/0 and nearby the closed form cancels: within ρ < 10⁻² a the field
+//! is the axis series B_z = B₀ − ρ²B₀''/4 + ρ⁴B₀''''/64 − ρ⁶B₀⁽⁶⁾/2304,
+//! B_ρ = −ρB₀'/2 + ρ³B₀'''/16 − ρ⁵B₀⁽⁵⁾/384, with B₀(z) = μ0 N I a² / (2 (a² + z²)^{3/2})
+//! (truncation ~ (ρ/a)⁸ ≈ 10⁻¹⁶ relative).
 //! On the wire itself (distance below 10⁻¹⁰ a) B diverges; the source reports B = 0 and
 //! ∇B = 0 there.
 
@@ -25,7 +26,7 @@ use nalgebra::{Matrix3, Vector3};
 use std::f64::consts::PI;
 
 /// Below this ρ/a the axis series is used.
-const AXIS_RHO: f64 = 1e-3;
+const AXIS_RHO: f64 = 1e-2;
 /// Below this (distance to the wire / a)² the point counts as on the wire.
 const WIRE_DIST2: f64 = 1e-20;
 
@@ -71,6 +72,32 @@ impl CurrentLoop {
     }
 }
 
+/// f(z) = (1 + z²)^{−3/2} and its first six derivatives, f^{(n)} = P_n(z)/(1 + z²)^{n+3/2}
+/// with P_{n+1} = (1 + z²) P_n' − (2n + 3) z P_n (the loop's on-axis profile; the cylinder's
+/// on-axis profile t/√(1+t²) has f as its derivative).
+pub(crate) fn axis_derivatives<T: Real>(z: T) -> [T; 7] {
+    let s = z * z + 1.0;
+    let w = s.sqrt();
+    let z2 = z * z;
+    let p = [
+        T::cst(1.0),
+        z * -3.0,
+        z2 * 12.0 - 3.0,
+        z * (-z2 * 60.0 + 45.0),
+        z2 * (z2 * 360.0 - 540.0) + 45.0,
+        z * (z2 * (z2 * -2520.0 + 6300.0) - 1575.0),
+        z2 * (z2 * (z2 * 20160.0 - 75600.0) + 37800.0) - 1575.0,
+    ];
+    let mut d = T::cst(1.0) / (s * w);
+    let inv = T::cst(1.0) / s;
+    let mut out = [T::cst(0.0); 7];
+    for n in 0..7 {
+        out[n] = p[n] * d;
+        d = d * inv;
+    }
+    out
+}
+
 impl CurrentLoop {
     /// (Q, F) at dimensionless s = (ρ/a)², ẑ = z/a, with B_x = Q x/a, B_y = Q y/a,
     /// B_z = F (tesla). Written in s = ρ² rather than ρ so that the axis needs no 0/0.
@@ -78,19 +105,12 @@ impl CurrentLoop {
     fn qf<T: Real>(&self, rho2: T, z: T) -> (T, T) {
         let a = self.radius;
         if rho2.re() < AXIS_RHO * AXIS_RHO {
-            // Axis series, in units of μ0 N I / (2a).
+            // Axis series of an axisymmetric harmonic field, B₀ = μ0 N I/(2a) · f(ẑ):
+            // B_z = Σ (−1)^k (ρ/2)^{2k}/(k!)² B₀^{(2k)}, B_ρ/ρ = Σ (−1)^{k+1} (ρ/2)^{2k}/(2 k!(k+1)!) B₀^{(2k+1)}.
             let scale = MU0 * self.ampere_turns() / (2.0 * a);
-            let s = z * z + 1.0;
-            let w = s.sqrt();
-            let s32 = T::cst(1.0) / (s * w); // s^{-3/2}
-            let s2 = s * s;
-            let f = s32;
-            let f1 = z * s32 / s * -3.0;
-            let f2 = (z * z * 12.0 - 3.0) * s32 / s2;
-            let f3 = (z * 45.0 - z * z * z * 60.0) * s32 / (s2 * s);
-            let f4 = (z * z * (z * z * 360.0 - 540.0) + 45.0) * s32 / (s2 * s2);
-            let q = (f1 * -0.5 + rho2 * f3 / 16.0) * scale;
-            let bz = (f - rho2 * f2 / 4.0 + rho2 * rho2 * f4 / 64.0) * scale;
+            let f = axis_derivatives(z);
+            let q = (f[1] * -0.5 + rho2 * (f[3] / 16.0 - rho2 * f[5] / 384.0)) * scale;
+            let bz = (f[0] - rho2 * (f[2] / 4.0 - rho2 * (f[4] / 64.0 - rho2 * f[6] / 2304.0))) * scale;
             return (q, bz);
         }
         let rho = rho2.sqrt();

@@ -16,14 +16,15 @@
 //!   a± = √(ζ±² + (ρ−1)²), m± = −4ρ/a±², n = −4ρ/(ρ−1)²; see [`transverse`].
 //!   B = μ0 H + J inside the magnet.
 //!
-//! A ring is the outer cylinder minus the inner one (same J). Within ρ < 10⁻³ a (axial)
-//! or ρ < 0.05 a (transverse) the closed forms are 0/0-prone and the exact on-axis
-//! series are used instead (truncation ~ (ρ/a)⁵ and ~ (ρ/a)⁶ relative). On an edge circle
+//! A ring is the outer cylinder minus the inner one (same J). Within ρ < 10⁻² a (axial)
+//! or ρ < 0.015 a (transverse) the closed forms are 0/0-prone and the exact on-axis
+//! series are used instead (truncation ~ (ρ/a)⁸ ≈ 10⁻¹⁶ and ~ (ρ/a)⁶ ≈ 10⁻¹¹ relative). On an edge circle
 //! (distance below 10⁻¹⁰ a) the field diverges logarithmically; the source reports B = 0
 //! and ∇B = 0 there. On the faces and the side surface, where B or H jumps, the value is
 //! that of one side (whichever the formula's branch selects), never NaN.
 
 use super::Frame;
+use super::current_loop::axis_derivatives;
 use super::dual::Real;
 use super::elliptic::{cel, ellip_pi};
 use super::frame::{LocalField, placed_source};
@@ -32,23 +33,23 @@ use crate::{Error, Result};
 use nalgebra::Vector3;
 use std::f64::consts::PI;
 
-const AXIS_RHO_AXIAL: f64 = 1e-3;
-const AXIS_RHO_TRANSVERSE: f64 = 0.05;
+const AXIS_RHO_AXIAL: f64 = 1e-2;
+/// Switch for the transverse part: there the series' truncation (~ρ⁵ in ∇B) and the
+/// closed form's cancellation (~ρ⁻³ ε in ∇B) are both about 10⁻¹⁰ of |J|/a.
+const AXIS_RHO_TRANSVERSE: f64 = 0.015;
 const EDGE_DIST: f64 = 1e-10;
 
-/// A uniformly magnetised solid cylinder or ring magnet.
+/// A uniformly magnetised solid cylinder or ring magnet. Built (and moved) only through
+/// [`CylinderMagnet::new`], which validates it and aligns its frame with the polarisation.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct CylinderMagnet {
-    /// Outer radius in metres.
-    pub outer_radius: f64,
-    /// Inner radius in metres (0 for a solid cylinder).
-    pub inner_radius: f64,
-    /// Height along the axis in metres.
-    pub height: f64,
-    /// Polarisation J = μ0 M in the global frame, tesla (|J| = Br).
-    pub polarization: Vector3<f64>,
-    /// Centre, axis (local z) and the local x axis along the transverse part of J.
-    pub frame: Frame,
+    pub(crate) outer_radius: f64,
+    pub(crate) inner_radius: f64,
+    pub(crate) height: f64,
+    /// J = μ0 M in the global frame, tesla.
+    pub(crate) polarization: Vector3<f64>,
+    /// Centre, axis (local z) and local x along the transverse part of J.
+    pub(crate) frame: Frame,
     j_axial: f64,
     j_transverse: f64,
 }
@@ -93,6 +94,37 @@ impl CylinderMagnet {
             j_axial: local.z,
             j_transverse: local.x,
         })
+    }
+
+    /// The same magnet (size and |J| direction as given) at another pose: centre
+    /// `position` (m), cylinder axis `axis`, polarisation `polarization` (T, global frame).
+    pub fn with_pose(&self, position: Vector3<f64>, axis: Vector3<f64>, polarization: Vector3<f64>) -> Result<Self> {
+        Self::new(2.0 * self.outer_radius, 2.0 * self.inner_radius, self.height, polarization, position, axis)
+    }
+
+    /// Outer radius, m.
+    pub fn outer_radius(&self) -> f64 {
+        self.outer_radius
+    }
+
+    /// Inner radius, m (0 for a solid cylinder).
+    pub fn inner_radius(&self) -> f64 {
+        self.inner_radius
+    }
+
+    /// Height along the axis, m.
+    pub fn height(&self) -> f64 {
+        self.height
+    }
+
+    /// Polarisation J = μ0 M in the global frame, T.
+    pub fn polarization(&self) -> Vector3<f64> {
+        self.polarization
+    }
+
+    /// Centre and orientation (local z = cylinder axis).
+    pub fn frame(&self) -> &Frame {
+        &self.frame
     }
 
     /// Volume in m³.
@@ -166,19 +198,10 @@ impl LocalField for CylinderMagnet {
 
 placed_source!(CylinderMagnet);
 
-/// g(t) = t/√(1+t²) and its first four derivatives.
-fn g_series<T: Real>(t: T) -> [T; 5] {
-    let s = t * t + 1.0;
-    let w = s.sqrt();
-    let sw = s * w;
-    let t2 = t * t;
-    [
-        t / w,
-        T::cst(1.0) / sw,
-        t * -3.0 / (s * sw),
-        (t2 * 12.0 - 3.0) / (s * s * sw),
-        (t * 45.0 - t2 * t * 60.0) / (s * s * s * sw),
-    ]
+/// g(t) = t/√(1+t²) and its first six derivatives (g' = (1+t²)^{-3/2}).
+fn g_series<T: Real>(t: T) -> [T; 7] {
+    let f = axis_derivatives(t);
+    [t / (t * t + 1.0).sqrt(), f[0], f[1], f[2], f[3], f[4], f[5]]
 }
 
 /// B / J_z of a unit-radius solid cylinder of half-height `z0`, axial polarisation.
@@ -188,9 +211,9 @@ fn axial<T: Real>(x: T, y: T, z: T, z0: f64) -> [T; 3] {
         // B0(z) = (g(z+z0) − g(z−z0))/2 and the axis series of a curl- and divergence-free field.
         let gp = g_series(z + z0);
         let gm = g_series(z - z0);
-        let d: [T; 5] = [0, 1, 2, 3, 4].map(|n| (gp[n] - gm[n]) * 0.5);
-        let bz = d[0] - rho2 * d[2] / 4.0 + rho2 * rho2 * d[4] / 64.0;
-        let brr = d[1] * -0.5 + rho2 * d[3] / 16.0;
+        let d: [T; 7] = [0, 1, 2, 3, 4, 5, 6].map(|n| (gp[n] - gm[n]) * 0.5);
+        let bz = d[0] - rho2 * (d[2] / 4.0 - rho2 * (d[4] / 64.0 - rho2 * d[6] / 2304.0));
+        let brr = d[1] * -0.5 + rho2 * (d[3] / 16.0 - rho2 * d[5] / 384.0);
         return [x * brr, y * brr, bz];
     }
     let rho = rho2.sqrt();
@@ -212,10 +235,15 @@ fn axial<T: Real>(x: T, y: T, z: T, z0: f64) -> [T; 3] {
 /// B / J_x of a unit-radius solid cylinder of half-height `z0`, polarised along local x:
 /// μ0 H / J plus 1 inside the magnet.
 pub(crate) fn transverse<T: Real>(x: T, y: T, z: T, z0: f64) -> [T; 3] {
+    transverse_switch(x, y, z, z0, AXIS_RHO_TRANSVERSE)
+}
+
+/// [`transverse`] with the axis-series switch at ρ/a = `axis_rho`.
+fn transverse_switch<T: Real>(x: T, y: T, z: T, z0: f64, axis_rho: f64) -> [T; 3] {
     let r2 = x * x + y * y;
     let (zp, zm) = (z + z0, z - z0);
     let inside = if r2.re() < 1.0 && z.re().abs() < z0 { 1.0 } else { 0.0 };
-    if r2.re() < AXIS_RHO_TRANSVERSE * AXIS_RHO_TRANSVERSE {
+    if r2.re() < axis_rho * axis_rho {
         let (zp2, zm2) = (zp * zp, zm * zm);
         let (spp, smm) = (zp2 + 1.0, zm2 + 1.0);
         let (sp, sm) = (spp.sqrt(), smm.sqrt());

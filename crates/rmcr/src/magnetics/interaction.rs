@@ -214,8 +214,15 @@ mod tests {
         // Angular momentum balance: τ1 + τ2 + (c2 − c1) × F2 = 0 (VALIDATION case 6 identity).
         let r = m2.frame.origin - m1.frame.origin;
         assert!((w1.torque + w2.torque + r.cross(&w2.force)).norm() < 1e-5 * w2.torque.norm());
-        let fine = magnet_wrench(&m1, &m2, Quadrature { radial: 8, angular: 24, axial: 12 });
-        assert!((fine.force - w2.force).norm() < 1e-6 * fine.force.norm());
+        let fine = Quadrature { radial: 8, angular: 24, axial: 12 };
+        let f = magnet_wrench(&m1, &m2, fine);
+        assert!((f.force - w2.force).norm() < 1e-6 * f.force.norm());
+        // The closest case in the docs' table: coaxial rings 6 mm apart (2.7 mm gap).
+        let a = CylinderMagnet::new(3e-3, 1e-3, 3.3e-3, Vector3::new(0.0, 0.0, 1.3), Vector3::zeros(), Vector3::z())
+            .unwrap();
+        let b = a.with_pose(Vector3::new(0.0, 0.0, 6e-3), Vector3::z(), a.polarization()).unwrap();
+        let (coarse, f) = (magnet_wrench(&a, &b, Quadrature::default()), magnet_wrench(&a, &b, fine));
+        assert!((coarse.force - f.force).norm() < 1e-6 * f.force.norm(), "{:?} vs {:?}", coarse.force, f.force);
         // Against a point dipole source, the same body integral gives the dipole formula closely.
         let d = Dipole { position: Vector3::zeros(), moment: m1.moment() };
         let wd = magnet_wrench(&d, &m2, Quadrature::default());
