@@ -27,13 +27,16 @@ pub fn ellip_ke(m: f64) -> (f64, f64) {
     for _ in 0..32 {
         let c = 0.5 * (a - b);
         let an = 0.5 * (a + b);
-        b = (a * b).sqrt();
-        a = an;
         pow *= 2.0;
         sum += pow * c * c;
-        if c.abs() <= 1e-15 * a {
+        // Quadratic convergence: the next c would be c²/(4a) < 10⁻¹⁶ a, so this arithmetic
+        // mean already is the limit to rounding and the geometric mean can be skipped.
+        if c.abs() <= 1e-8 * an {
+            a = an;
             break;
         }
+        b = (a * b).sqrt();
+        a = an;
     }
     let k = FRAC_PI_2 / a;
     (k, k * (1.0 - sum))
