@@ -25,6 +25,8 @@ enum Command {
     Robots(commands::robots::Args),
     /// Validate a robot file and summarise it.
     Check(commands::check::Args),
+    /// Least-squares fit of spring stiffness data (y = a/x, linear, power).
+    Fit(commands::fit::Args),
 }
 
 fn main() -> ExitCode {
@@ -33,6 +35,7 @@ fn main() -> ExitCode {
         Command::Solve(a) => commands::solve::run(a),
         Command::Robots(a) => commands::robots::run(a),
         Command::Check(a) => commands::check::run(a),
+        Command::Fit(a) => commands::fit::run(a),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

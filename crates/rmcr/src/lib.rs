@@ -21,6 +21,7 @@
 
 pub mod error;
 pub mod magnetics;
+pub mod mechanism;
 pub mod models;
 pub mod robot;
 pub mod units;
