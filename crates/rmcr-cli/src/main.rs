@@ -25,6 +25,8 @@ enum Command {
     Robots(commands::robots::Args),
     /// Validate a robot file and summarise it.
     Check(commands::check::Args),
+    /// Design MRM parts: `design spring` scans the steel-wire preload spring.
+    Design(commands::design::Args),
     /// Least-squares fit of spring stiffness data (y = a/x, linear, power).
     Fit(commands::fit::Args),
 }
@@ -35,6 +37,7 @@ fn main() -> ExitCode {
         Command::Solve(a) => commands::solve::run(a),
         Command::Robots(a) => commands::robots::run(a),
         Command::Check(a) => commands::check::run(a),
+        Command::Design(a) => commands::design::run(a),
         Command::Fit(a) => commands::fit::run(a),
     };
     match result {

@@ -1,6 +1,7 @@
 //! One module per subcommand.
 
 pub mod check;
+pub mod design;
 pub mod fit;
 pub mod robots;
 pub mod solve;

@@ -5,9 +5,11 @@
 //! §IV-A (SMAS characterisation, Figs. 6–7) and §IV-B (SWS stiffness fit, Fig. 8).
 //! Everything is SI internally (m, N, Pa, K or °C where stated, s, A).
 
+pub mod design;
 pub mod fit;
 pub mod spring;
 
+pub use design::{DesignConfig, DesignPoint, DesignRegion};
 pub use fit::{FitModel, FitReport};
 
 pub use spring::{ExtensionSpring, WireMaterial};
