@@ -7,6 +7,7 @@
 
 pub mod design;
 pub mod fit;
+pub mod sma;
 pub mod spring;
 
 pub use design::{DesignConfig, DesignPoint, DesignRegion};
