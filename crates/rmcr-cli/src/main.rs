@@ -27,6 +27,8 @@ enum Command {
     Check(commands::check::Args),
     /// Design MRM parts: `design spring` scans the steel-wire preload spring.
     Design(commands::design::Args),
+    /// The SMA spring on the paper's test rig: `sma response`, `sma sweep` (Figs. 6–7).
+    Sma(commands::sma::Args),
     /// Least-squares fit of spring stiffness data (y = a/x, linear, power).
     Fit(commands::fit::Args),
 }
@@ -38,6 +40,7 @@ fn main() -> ExitCode {
         Command::Robots(a) => commands::robots::run(a),
         Command::Check(a) => commands::check::run(a),
         Command::Design(a) => commands::design::run(a),
+        Command::Sma(a) => commands::sma::run(a),
         Command::Fit(a) => commands::fit::run(a),
     };
     match result {

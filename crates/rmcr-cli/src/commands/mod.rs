@@ -4,6 +4,7 @@ pub mod check;
 pub mod design;
 pub mod fit;
 pub mod robots;
+pub mod sma;
 pub mod solve;
 
 use std::fmt;

@@ -1,0 +1,185 @@
+//! `rmcr sma`: the SMA spring on the paper's test rig (§IV-A, Figs. 6–7).
+
+use super::{CliError, CliResult, print_json, write_file};
+use crate::figures::chart::{self, Chart, Style};
+use rmcr::mechanism::sma::SmaParams;
+use rmcr::mechanism::sma::rig::{self, RigProtocol, RigResponse, SweepRow};
+use std::path::PathBuf;
+
+/// Flags of `rmcr sma`.
+#[derive(clap::Args)]
+pub struct Args {
+    /// What to run.
+    #[command(subcommand)]
+    pub what: What,
+}
+
+/// `sma` subcommands.
+#[derive(clap::Subcommand)]
+pub enum What {
+    /// Heat the preloaded SMAS at one current, then let it cool (Fig. 6c / one cell of Fig. 7).
+    Response(ResponseArgs),
+    /// Heating and cooling times over currents × preloads (Fig. 7).
+    Sweep(SweepArgs),
+}
+
+/// Flags of `rmcr sma response`.
+#[derive(clap::Args)]
+pub struct ResponseArgs {
+    /// Heating current, mA.
+    #[arg(long, default_value_t = 150.0)]
+    pub current_ma: f64,
+    /// Preload set by the stage before heating, mN.
+    #[arg(long, default_value_t = 49.0)]
+    pub preload_mn: f64,
+    /// Current-on time per cycle, s.
+    #[arg(long, default_value_t = 8.0)]
+    pub on_s: f64,
+    /// Cycle length (on + off), s.
+    #[arg(long, default_value_t = 20.0)]
+    pub cycle_s: f64,
+    /// Heating–cooling cycles (Fig. 6c uses 10).
+    #[arg(long, default_value_t = 1)]
+    pub cycles: usize,
+    /// Print the response (per-cycle results and a 50 ms time series) as JSON.
+    #[arg(long)]
+    pub json: bool,
+    /// Plot temperature, force and martensite fraction against time to this SVG file.
+    #[arg(long, value_name = "FILE")]
+    pub svg: Option<PathBuf>,
+}
+
+/// Flags of `rmcr sma sweep`.
+#[derive(clap::Args)]
+pub struct SweepArgs {
+    /// Currents, mA (comma-separated).
+    #[arg(long, value_delimiter = ',', default_values_t = vec![110.0, 120.0, 130.0, 140.0, 150.0])]
+    pub currents_ma: Vec<f64>,
+    /// Preloads, mN (comma-separated).
+    #[arg(long, value_delimiter = ',', default_values_t = vec![35.0, 42.0, 49.0, 56.0])]
+    pub preloads_mn: Vec<f64>,
+    /// Print the rows as JSON.
+    #[arg(long)]
+    pub json: bool,
+    /// Plot heating and cooling times against current, one line per preload, to this SVG file.
+    #[arg(long, value_name = "FILE")]
+    pub svg: Option<PathBuf>,
+}
+
+/// Runs `rmcr sma`.
+pub fn run(args: Args) -> CliResult {
+    match args.what {
+        What::Response(a) => response(a),
+        What::Sweep(a) => sweep(a),
+    }
+}
+
+fn response(a: ResponseArgs) -> CliResult {
+    let proto = RigProtocol {
+        on_s: a.on_s,
+        cycle_s: a.cycle_s,
+        cycles: a.cycles,
+        ..RigProtocol::new(a.current_ma * 1e-3, a.preload_mn * 1e-3)
+    };
+    let r = rig::run(&SmaParams::paper_smas(), &proto)?;
+    if let Some(path) = &a.svg {
+        write_file(path, &response_svg(&r))?;
+    }
+    if a.json {
+        return print_json(&r);
+    }
+    println!(
+        "SMAS at {:.0} mA, preload {:.1} mN ({} cycle(s) of {:.1} s on / {:.1} s):",
+        a.current_ma, a.preload_mn, a.cycles, a.on_s, a.cycle_s
+    );
+    println!("cycle  max force (mN)  heating (s)  cooling (s)  peak T (°C)  end force (mN)");
+    for (i, c) in r.cycles.iter().enumerate() {
+        println!(
+            "{:>5}  {:>14.2}  {:>11}  {:>11}  {:>11.1}  {:>14.2}",
+            i + 1,
+            c.max_force_mn,
+            opt(c.heating_time_s),
+            opt(c.cooling_time_s),
+            c.peak_temperature_c,
+            c.end_force_mn
+        );
+    }
+    Ok(())
+}
+
+fn opt(v: Option<f64>) -> String {
+    v.map(|v| format!("{v:.2}")).unwrap_or_else(|| "—".into())
+}
+
+fn sweep(a: SweepArgs) -> CliResult {
+    let currents: Vec<f64> = a.currents_ma.iter().map(|i| i * 1e-3).collect();
+    let preloads: Vec<f64> = a.preloads_mn.iter().map(|f| f * 1e-3).collect();
+    if currents.is_empty() || preloads.is_empty() {
+        return Err(CliError::Flag("--currents-ma/--preloads-mn".into(), "give at least one value each".into()));
+    }
+    let rows = rig::sweep(&SmaParams::paper_smas(), &currents, &preloads)?;
+    if let Some(path) = &a.svg {
+        write_file(path, &sweep_svg(&rows))?;
+    }
+    if a.json {
+        return print_json(&rows);
+    }
+    println!("current (mA)  preload (mN)  heating (s)  cooling (s)  total (s)  peak T (°C)  max force (mN)");
+    for r in &rows {
+        let total = r.heating_time_s.zip(r.cooling_time_s).map(|(h, c)| h + c);
+        println!(
+            "{:>12.0}  {:>12.1}  {:>11}  {:>11}  {:>9}  {:>11.1}  {:>14.2}",
+            r.current_ma,
+            r.preload_mn,
+            opt(r.heating_time_s),
+            opt(r.cooling_time_s),
+            opt(total),
+            r.peak_temperature_c,
+            r.max_force_mn
+        );
+    }
+    Ok(())
+}
+
+const COLOURS: [&str; 6] = ["#1f77b4", "#ff7f0e", "#2ca02c", "#d62728", "#9467bd", "#8c564b"];
+
+/// Temperature, force and martensite fraction against time, side by side.
+pub fn response_svg(r: &RigResponse) -> String {
+    let title = format!("{:.0} mA, preload {:.0} mN", r.current_ma, r.preload_mn);
+    let series = |f: fn(&rig::RigSample) -> f64| r.samples.iter().map(|s| [s.time_s, f(s)]).collect::<Vec<_>>();
+    let mut t = Chart::new(&format!("Temperature, {title}"), "time (s)", "wire temperature (°C)");
+    t.add("", series(|s| s.temperature_c), COLOURS[3], Style::Line);
+    let mut f = Chart::new(&format!("Force, {title}"), "time (s)", "force at the load cell (mN)");
+    f.add("", series(|s| s.force_mn), COLOURS[0], Style::Line);
+    let mut x = Chart::new("Martensite fraction", "time (s)", "ξ");
+    x.add("", series(|s| s.martensite_fraction), COLOURS[2], Style::Line);
+    x.y_range = Some([-0.05, 1.05]);
+    chart::row(&[t, f, x], 520.0, 400.0)
+}
+
+/// Heating and cooling time against current, one line per preload (Fig. 7a, 7b).
+pub fn sweep_svg(rows: &[SweepRow]) -> String {
+    let mut preloads: Vec<f64> = rows.iter().map(|r| r.preload_mn).collect();
+    preloads.sort_by(f64::total_cmp);
+    preloads.dedup();
+    let mut h = Chart::new("Heating time (cf. Fig. 7a)", "current (mA)", "heating time (s)");
+    let mut c = Chart::new("Cooling time (cf. Fig. 7b)", "current (mA)", "cooling time (s)");
+    for (k, p) in preloads.iter().enumerate() {
+        let of = |g: fn(&SweepRow) -> Option<f64>| {
+            rows.iter()
+                .filter(|r| r.preload_mn == *p)
+                .filter_map(|r| g(r).map(|v| [r.current_ma, v]))
+                .collect::<Vec<_>>()
+        };
+        let colour = COLOURS[k % COLOURS.len()];
+        h.add(&format!("preload {p:.0} mN"), of(|r| r.heating_time_s), colour, Style::Line);
+        c.add(&format!("preload {p:.0} mN"), of(|r| r.cooling_time_s), colour, Style::Line);
+    }
+    for ch in [&mut h, &mut c] {
+        let lines: Vec<_> = ch.series.clone();
+        for s in lines {
+            ch.add("", s.points, &s.color, Style::Markers);
+        }
+    }
+    chart::row(&[h, c], 560.0, 420.0)
+}
