@@ -27,10 +27,10 @@ pub enum What {
 #[derive(clap::Args)]
 pub struct ResponseArgs {
     /// Heating current, mA.
-    #[arg(long, default_value_t = 150.0)]
+    #[arg(long, default_value_t = 150.0, allow_negative_numbers = true)]
     pub current_ma: f64,
     /// Preload set by the stage before heating, mN.
-    #[arg(long, default_value_t = 49.0)]
+    #[arg(long, default_value_t = 49.0, allow_negative_numbers = true)]
     pub preload_mn: f64,
     /// Current-on time per cycle, s.
     #[arg(long, default_value_t = 8.0)]
