@@ -29,6 +29,8 @@ enum Command {
     Design(commands::design::Args),
     /// The SMA spring on the paper's test rig: `sma response`, `sma sweep` (Figs. 6–7).
     Sma(commands::sma::Args),
+    /// One MRM driven by a heating profile: `mrm simulate` (magnet angle over time).
+    Mrm(commands::mrm::Args),
     /// Least-squares fit of spring stiffness data (y = a/x, linear, power).
     Fit(commands::fit::Args),
 }
@@ -41,6 +43,7 @@ fn main() -> ExitCode {
         Command::Check(a) => commands::check::run(a),
         Command::Design(a) => commands::design::run(a),
         Command::Sma(a) => commands::sma::run(a),
+        Command::Mrm(a) => commands::mrm::run(a),
         Command::Fit(a) => commands::fit::run(a),
     };
     match result {

@@ -7,10 +7,12 @@
 
 pub mod design;
 pub mod fit;
+pub mod mrm;
 pub mod sma;
 pub mod spring;
 
 pub use design::{DesignConfig, DesignPoint, DesignRegion};
 pub use fit::{FitModel, FitReport};
+pub use mrm::{MrmActuator, MrmParams};
 
 pub use spring::{ExtensionSpring, WireMaterial};

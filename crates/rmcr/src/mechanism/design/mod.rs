@@ -75,15 +75,16 @@ pub struct DesignConfig {
 
 impl DesignConfig {
     /// The paper's 6 mm MRM (see docs/mechanism.md for the assumptions): 15 mm long module,
-    /// housing with a 1.5 mm tendon radius, 225° rotation (MRM-1's 90° → −135°), 6 mm of room for
-    /// the SWS, 20 mN preload, SMAS force 100 mN, music wire 0.05–0.10 mm.
+    /// housing with a 1.5 mm tendon radius, 225° rotation (MRM-1's 90° → −135°), 8 mm of room for
+    /// the SWS along the module, 45 mN preload (enough to detwin the SMAS, so that it stores the
+    /// stroke; cf. the 35–56 mN preloads of Fig. 7), SMAS force 110 mN, music wire 0.05–0.10 mm.
     pub fn paper_6mm() -> Self {
         DesignConfig {
-            available_length: 6.0 * MM,
+            available_length: 8.0 * MM,
             lever_arm: 1.5 * MM,
             rotation: 225f64.to_radians(),
-            preload: 20e-3,
-            sma_force: Some(100e-3),
+            preload: 45e-3,
+            sma_force: Some(110e-3),
             hook_allowance: None,
             material: WireMaterial::music_wire(),
             wire_diameters: vec![0.05 * MM, 0.06 * MM, 0.08 * MM, 0.10 * MM],

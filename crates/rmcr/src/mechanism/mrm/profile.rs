@@ -1,0 +1,112 @@
+//! Heating-current profiles: a sequence of (current, duration) segments, from a short spec
+//! (`130:5,0:10` = 130 mA for 5 s, then 0 mA for 10 s) or a CSV file with the columns
+//! `current_ma,duration_s` (a header line; `#` lines are comments).
+
+use crate::{Error, Result};
+
+/// Piecewise-constant current against time.
+#[derive(Debug, Clone, PartialEq)]
+pub struct CurrentProfile {
+    /// Segments as (current A, duration s).
+    pub segments: Vec<(f64, f64)>,
+}
+
+impl CurrentProfile {
+    /// Parses `MA:S,MA:S,...`.
+    pub fn parse_spec(spec: &str) -> Result<Self> {
+        let mut segments = vec![];
+        for (i, part) in spec.split(',').enumerate() {
+            let bad = |m: String| Error::Input {
+                file: "<current profile>".into(),
+                line: None,
+                key: format!("segment {}", i + 1),
+                message: m,
+            };
+            let (ma, s) = part
+                .split_once(':')
+                .ok_or_else(|| bad(format!("'{part}' is not CURRENT_MA:DURATION_S, e.g. 130:5")))?;
+            let ma: f64 = ma.trim().parse().map_err(|_| bad(format!("current '{ma}' is not a number of mA")))?;
+            let s: f64 = s.trim().parse().map_err(|_| bad(format!("duration '{s}' is not a number of seconds")))?;
+            segments.push(check(ma, s).map_err(bad)?);
+        }
+        Ok(CurrentProfile { segments })
+    }
+
+    /// Reads a CSV profile with columns `current_ma,duration_s`; errors name file, line, column.
+    pub fn from_csv(text: &str, file: &str) -> Result<Self> {
+        let err = |line: usize, key: &str, m: String| Error::Input {
+            file: file.into(),
+            line: Some(line),
+            key: key.into(),
+            message: m,
+        };
+        let mut rows = text
+            .lines()
+            .enumerate()
+            .map(|(i, l)| (i + 1, l.trim()))
+            .filter(|(_, l)| !l.is_empty() && !l.starts_with('#'));
+        let (hl, header) = rows.next().ok_or_else(|| Error::Input {
+            file: file.into(),
+            line: None,
+            key: String::new(),
+            message: "empty profile: expected a header 'current_ma,duration_s' and rows".into(),
+        })?;
+        let names: Vec<&str> = header.split(',').map(str::trim).collect();
+        let col = |n: &str| {
+            names
+                .iter()
+                .position(|c| *c == n)
+                .ok_or_else(|| err(hl, n, format!("missing column '{n}'; the header has: {}", names.join(", "))))
+        };
+        let (ci, di) = (col("current_ma")?, col("duration_s")?);
+        let mut segments = vec![];
+        for (line, row) in rows {
+            let cells: Vec<&str> = row.split(',').map(str::trim).collect();
+            let get = |i: usize| -> Result<f64> {
+                let cell = cells.get(i).ok_or_else(|| err(line, names[i], "missing cell".into()))?;
+                cell.parse().map_err(|_| err(line, names[i], format!("'{cell}' is not a number")))
+            };
+            let (ma, s) = (get(ci)?, get(di)?);
+            segments.push(
+                check(ma, s)
+                    .map_err(|m| err(line, if m.starts_with("current") { "current_ma" } else { "duration_s" }, m))?,
+            );
+        }
+        if segments.is_empty() {
+            return Err(Error::Input {
+                file: file.into(),
+                line: None,
+                key: String::new(),
+                message: "no rows after the header".into(),
+            });
+        }
+        Ok(CurrentProfile { segments })
+    }
+
+    /// Total duration, s.
+    pub fn duration(&self) -> f64 {
+        self.segments.iter().map(|s| s.1).sum()
+    }
+
+    /// Current at time `t` (A); 0 after the end.
+    pub fn current_at(&self, t: f64) -> f64 {
+        let mut start = 0.0;
+        for &(i, d) in &self.segments {
+            if t < start + d {
+                return i;
+            }
+            start += d;
+        }
+        0.0
+    }
+}
+
+fn check(ma: f64, s: f64) -> std::result::Result<(f64, f64), String> {
+    if !(ma.is_finite() && (0.0..=2000.0).contains(&ma)) {
+        return Err(format!("current {ma} mA is out of range: expected 0 to 2000 mA"));
+    }
+    if !(s.is_finite() && s > 0.0 && s <= 3600.0) {
+        return Err(format!("duration {s} s is out of range: expected 0 < duration ≤ 3600 s"));
+    }
+    Ok((ma * 1e-3, s))
+}
