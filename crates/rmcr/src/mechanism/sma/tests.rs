@@ -1,3 +1,4 @@
+#![allow(clippy::needless_range_loop)] // the grid is indexed (current i, preload j) on purpose
 use super::rig::{self, RigProtocol, SweepRow};
 use super::*;
 use std::sync::OnceLock;
