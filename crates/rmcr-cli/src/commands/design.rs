@@ -30,9 +30,12 @@ pub struct SpringArgs {
     /// Also evaluate one spring: wire diameter, outer diameter (mm) and turns, e.g. 0.05,0.8,20.
     #[arg(long, value_name = "D_MM,D0_MM,N")]
     pub check: Option<String>,
-    /// Print the region, optimum and checked spring as JSON.
+    /// Print the optimum (or the closest infeasible spring) and the checked spring as JSON.
     #[arg(long)]
     pub json: bool,
+    /// With --json, also print every scanned spring with its margins.
+    #[arg(long)]
+    pub all_points: bool,
     /// Draw the design region (optimum's wire diameter) to this SVG file.
     #[arg(long, value_name = "FILE")]
     pub svg: Option<PathBuf>,
@@ -44,7 +47,8 @@ struct Output<'a> {
     optimum: &'a Option<DesignPoint>,
     closest_infeasible: &'a Option<DesignPoint>,
     checked: Option<DesignPoint>,
-    region: &'a DesignRegion,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    region: Option<&'a DesignRegion>,
 }
 
 /// Runs `rmcr design`.
@@ -65,7 +69,7 @@ pub fn run(args: Args) -> CliResult {
             optimum: &region.optimum,
             closest_infeasible: &region.closest,
             checked,
-            region: &region,
+            region: a.all_points.then_some(&region),
         });
     }
     let total: usize = region.slices.iter().map(|s| s.points.len()).sum();
