@@ -4,6 +4,7 @@
 use super::{CliError, CliResult, print_json, write_file};
 use crate::figures::chart::{self, Chart, Style};
 use rmcr::mechanism::mrm::{CurrentProfile, MrmParams, MrmRun, simulate_fixed_module};
+use rmcr::mechanism::params_file::mrm_params_from_path;
 use std::path::{Path, PathBuf};
 
 /// Flags of `rmcr mrm`.
@@ -34,6 +35,9 @@ pub struct SimulateArgs {
     /// Field direction, degrees CCW from +x (the module's axis points along +y).
     #[arg(long, default_value_t = 90.0, allow_negative_numbers = true)]
     pub field_deg: f64,
+    /// MRM parameter file (TOML); default: the built-in MRM (docs/mechanism.md).
+    #[arg(long, value_name = "FILE")]
+    pub params: Option<PathBuf>,
     /// Time step, s.
     #[arg(long, default_value_t = 0.005)]
     pub dt_s: f64,
@@ -63,8 +67,12 @@ pub fn run(args: Args) -> CliResult {
     if !(a.dt_s > 0.0 && a.dt_s <= 0.05) {
         return Err(CliError::Flag(format!("--dt-s {}", a.dt_s), "expected 0 < dt ≤ 0.05 s".into()));
     }
-    let run =
-        simulate_fixed_module(MrmParams::paper_mrm(), &profile, a.field_mt * 1e-3, a.field_deg, 90.0, 0.0, a.dt_s)?;
+    let params = match &a.params {
+        Some(f) => mrm_params_from_path(f)?,
+        None => MrmParams::paper_mrm(),
+    };
+    let sense = params.sense;
+    let run = simulate_fixed_module(params, &profile, a.field_mt * 1e-3, a.field_deg, 90.0, 0.0, a.dt_s)?;
     if let Some(path) = &a.svg {
         write_file(path, &run_svg(&run))?;
     }
@@ -77,7 +85,7 @@ pub fn run(args: Args) -> CliResult {
     println!(
         "  largest housing angle {:.1}° (psi {:+.1}°), reached to 90 % in {}",
         s.max_angle_deg,
-        -s.max_angle_deg,
+        sense * s.max_angle_deg,
         opt(s.time_to_90pct_s)
     );
     println!(

@@ -2,6 +2,7 @@
 
 use super::{CliError, CliResult, print_json, write_file};
 use crate::figures::chart::{self, Chart, Style};
+use rmcr::mechanism::params_file::mrm_params_from_path;
 use rmcr::mechanism::sma::SmaParams;
 use rmcr::mechanism::sma::rig::{self, RigProtocol, RigResponse, SweepRow};
 use std::path::PathBuf;
@@ -41,6 +42,9 @@ pub struct ResponseArgs {
     /// Heating–cooling cycles (Fig. 6c uses 10).
     #[arg(long, default_value_t = 1)]
     pub cycles: usize,
+    /// MRM parameter file (TOML, its [sma] table is used); default: the built-in SMAS.
+    #[arg(long, value_name = "FILE")]
+    pub params: Option<PathBuf>,
     /// Print the response (per-cycle results and a 50 ms time series) as JSON.
     #[arg(long)]
     pub json: bool,
@@ -58,6 +62,9 @@ pub struct SweepArgs {
     /// Preloads, mN (comma-separated).
     #[arg(long, value_delimiter = ',', default_values_t = vec![35.0, 42.0, 49.0, 56.0])]
     pub preloads_mn: Vec<f64>,
+    /// MRM parameter file (TOML, its [sma] table is used); default: the built-in SMAS.
+    #[arg(long, value_name = "FILE")]
+    pub params: Option<PathBuf>,
     /// Print the rows as JSON.
     #[arg(long)]
     pub json: bool,
@@ -81,7 +88,7 @@ fn response(a: ResponseArgs) -> CliResult {
         cycles: a.cycles,
         ..RigProtocol::new(a.current_ma * 1e-3, a.preload_mn * 1e-3)
     };
-    let r = rig::run(&SmaParams::paper_smas(), &proto)?;
+    let r = rig::run(&sma_params(&a.params)?, &proto)?;
     if let Some(path) = &a.svg {
         write_file(path, &response_svg(&r))?;
     }
@@ -107,6 +114,13 @@ fn response(a: ResponseArgs) -> CliResult {
     Ok(())
 }
 
+fn sma_params(file: &Option<PathBuf>) -> Result<SmaParams, CliError> {
+    Ok(match file {
+        Some(f) => mrm_params_from_path(f)?.sma,
+        None => SmaParams::paper_smas(),
+    })
+}
+
 fn opt(v: Option<f64>) -> String {
     v.map(|v| format!("{v:.2}")).unwrap_or_else(|| "—".into())
 }
@@ -117,7 +131,7 @@ fn sweep(a: SweepArgs) -> CliResult {
     if currents.is_empty() || preloads.is_empty() {
         return Err(CliError::Flag("--currents-ma/--preloads-mn".into(), "give at least one value each".into()));
     }
-    let rows = rig::sweep(&SmaParams::paper_smas(), &currents, &preloads)?;
+    let rows = rig::sweep(&sma_params(&a.params)?, &currents, &preloads)?;
     if let Some(path) = &a.svg {
         write_file(path, &sweep_svg(&rows))?;
     }

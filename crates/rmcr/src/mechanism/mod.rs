@@ -8,6 +8,7 @@
 pub mod design;
 pub mod fit;
 pub mod mrm;
+pub mod params_file;
 pub mod sma;
 pub mod spring;
 
