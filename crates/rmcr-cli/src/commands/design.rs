@@ -185,7 +185,9 @@ pub fn region_chart(cfg: &DesignConfig, region: &DesignRegion) -> Chart {
             c.areas.push((cell, colours[k].1.to_string(), if k == 0 { 0.75 } else { 0.25 }));
         }
     }
-    let (lo, hi) = (cfg.outer_diameter.min / MM - dd0, cfg.outer_diameter.max / MM + dd0);
+    let d0s = slice.iter().flat_map(|s| s.points.iter().map(|p| p.outer_diameter_mm));
+    let (lo, hi) = d0s.fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), d| (l.min(d - dd0), h.max(d + dd0)));
+    let (lo, hi) = if lo < hi { (lo, hi) } else { (cfg.outer_diameter.min / MM, cfg.outer_diameter.max / MM) };
     c.y_range = Some([lo, hi + 0.4 * (hi - lo)]);
     for (label, colour) in colours {
         c.add(label, vec![], colour, Style::Line);
@@ -193,7 +195,7 @@ pub fn region_chart(cfg: &DesignConfig, region: &DesignRegion) -> Chart {
     if let Some(o) = &region.optimum {
         c.notes.push((
             [(o.turns + 1.0) * o.wire_diameter_mm, o.outer_diameter_mm],
-            format!("optimum: N = {}, K = {:.2} mN/mm", o.turns, o.stiffness_mn_per_mm),
+            format!("optimum (softest; rightmost of its row): N = {}, K = {:.2} mN/mm", o.turns, o.stiffness_mn_per_mm),
         ));
     }
     c
