@@ -3,6 +3,7 @@
 
 mod equilibrium;
 pub mod pcc;
+pub mod rod;
 
 pub use equilibrium::{Contact, EnergySplit, Equilibrium, Event, EventKind, ModuleState, SegmentState, TipPose};
 

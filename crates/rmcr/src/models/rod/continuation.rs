@@ -1,0 +1,201 @@
+//! Quasi-static path following: adaptive steps with secant predictors and Newton
+//! correctors, fold detection, snaps along the softest mode, and attach/detach events.
+//!
+//! A step from s to s + ds is accepted when the corrector converges within a few
+//! iterations, no element angle moved by more than `max_angle_change`, and a stable state
+//! stayed stable. Otherwise ds is halved; below `min_step` the branch has ended (a fold):
+//! the last state is pushed along the eigenvector of the smallest Hessian eigenvalue and
+//! minimised afresh at the new controls, which is a `snap`. Contact changes between two
+//! accepted states are located by bisection on s, so the reported path parameter does not
+//! depend on the step size.
+
+use super::energy::{Loads, Workspace};
+use super::{RodModel, RodState};
+use crate::models::{Controls, Event, EventKind};
+use crate::{Error, Result};
+
+type LoadPath<'a> = dyn Fn(f64) -> (Controls, f64) + 'a;
+
+impl RodModel {
+    fn solve_at(&self, start: &[f64], c: &(Controls, f64), ws: &mut Workspace) -> Result<super::newton::Minimum> {
+        self.check_controls(&c.0)?;
+        let loads = Loads { b: c.0.b, psi: &c.0.psi, factor: c.1 };
+        self.minimise(start, &loads, ws)
+    }
+
+    /// Follows the equilibrium from `start` along `path(s) = (controls, load factor)`.
+    pub(crate) fn follow_loads(&self, start: &RodState, path: &LoadPath) -> Result<(RodState, Vec<Event>)> {
+        let opts = self.options;
+        let mut ws = Workspace::new(&self.layout);
+        if start.theta.len() != self.layout.n_dof {
+            return Err(Error::Invalid {
+                message: format!("rod state has {} angles, the model {}", start.theta.len(), self.layout.n_dof),
+            });
+        }
+        let mut events = Vec::new();
+        let m0 = self.solve_at(&start.theta, &path(0.0), &mut ws)?;
+        let mut cur = self.state_from(m0, &start.attached, &mut ws);
+        self.contact_events(start, &cur, 0.0, &mut ws, &mut events);
+        let mut s = 0.0;
+        let mut ds = opts.max_step;
+        let mut prev: Option<(f64, Vec<f64>)> = None;
+        let mut predicted = vec![0.0; self.layout.n_dof];
+        while s < 1.0 {
+            let s_new = (s + ds).min(1.0);
+            let c = path(s_new);
+            // Secant predictor, kept only when feasible.
+            predicted.copy_from_slice(&cur.theta);
+            if let Some((sp, tp)) = &prev {
+                let r = (s_new - s) / (s - sp);
+                for ((p, t), q) in predicted.iter_mut().zip(&cur.theta).zip(tp) {
+                    *p = t + r * (t - q);
+                }
+                self.layout.nodes(&predicted, &mut ws.nodes);
+                if self.options.contact && !self.feasible(&ws.nodes, &predicted) {
+                    predicted.copy_from_slice(&cur.theta);
+                }
+            }
+            let trial = self.solve_at(&predicted, &c, &mut ws);
+            let accepted = trial.ok().filter(|m| {
+                let moved = m.theta.iter().zip(&cur.theta).fold(0.0_f64, |a, (x, y)| a.max((x - y).abs()));
+                m.iterations <= 25 && moved <= opts.max_angle_change && (m.stable || !cur.stable)
+            });
+            if let Some(m) = accepted {
+                let next = self.state_from(m, &cur.attached, &mut ws);
+                if next.attached != cur.attached {
+                    self.locate_contact_change(path, s, &cur, s_new, &next, &mut ws, &mut events);
+                }
+                if next.iterations <= 4 {
+                    ds = (ds * 2.0).min(opts.max_step);
+                }
+                prev = Some((s, std::mem::replace(&mut cur, next).theta));
+                s = s_new;
+            } else if ds > opts.min_step {
+                ds *= 0.5;
+            } else {
+                let next = self.snap(&cur, &c, &mut ws)?;
+                let moved = next.theta.iter().zip(&cur.theta).fold(0.0_f64, |a, (x, y)| a.max((x - y).abs()));
+                if moved > opts.max_angle_change || !cur.stable {
+                    events.push(Event {
+                        kind: EventKind::Snap,
+                        at: s_new,
+                        tip_before: self.tip(&cur.theta, &mut ws),
+                        tip_after: self.tip(&next.theta, &mut ws),
+                        module_distance_mm: None,
+                        modules: None,
+                    });
+                }
+                self.contact_events(&cur, &next, s_new, &mut ws, &mut events);
+                cur = next;
+                prev = None;
+                s = s_new;
+                ds = (opts.min_step * 64.0).min(opts.max_step);
+            }
+        }
+        Ok((cur, events))
+    }
+
+    fn state_from(&self, m: super::newton::Minimum, attached_before: &[bool], ws: &mut Workspace) -> RodState {
+        let attached = self.attachment(&m.theta, attached_before, ws);
+        RodState { theta: m.theta, attached, iterations: m.iterations, residual: m.residual, stable: m.stable }
+    }
+
+    /// The state after a fold: push along the softest mode (the side of lower energy) and
+    /// minimise; repeat from saddles until a stable minimum is reached.
+    fn snap(&self, cur: &RodState, c: &(Controls, f64), ws: &mut Workspace) -> Result<RodState> {
+        let loads = Loads { b: c.0.b, psi: &c.0.psi, factor: c.1 };
+        let mut theta = cur.theta.clone();
+        let mut last_err = None;
+        for _ in 0..6 {
+            if self.evaluate(&theta, &loads, ws, true).is_none() {
+                break;
+            }
+            let (_, v) = Self::softest_mode(ws);
+            let vmax = v.iter().fold(0.0_f64, |m, x| m.max(x.abs())).max(1e-300);
+            let mut best: Option<(f64, Vec<f64>)> = None;
+            for eps in [0.05, 0.02, 0.005] {
+                for sign in [1.0, -1.0] {
+                    let t: Vec<f64> = theta.iter().zip(&v).map(|(a, b)| a + sign * eps / vmax * b).collect();
+                    if let Some(e) = self.evaluate(&t, &loads, ws, false)
+                        && best.as_ref().is_none_or(|(be, _)| e < *be)
+                    {
+                        best = Some((e, t));
+                    }
+                }
+                if best.is_some() {
+                    break;
+                }
+            }
+            let Some((_, start)) = best else { break };
+            match self.minimise(&start, &loads, ws) {
+                Ok(m) if m.stable => return Ok(self.state_from(m, &cur.attached, ws)),
+                Ok(m) => theta = m.theta,
+                Err(e) => {
+                    last_err = Some(e);
+                    break;
+                }
+            }
+        }
+        Err(last_err.unwrap_or(Error::NoConvergence {
+            solver: "rod snap",
+            residual: f64::NAN,
+            iterations: 0,
+            detail: "no stable state found after the fold".into(),
+        }))
+    }
+
+    /// Attach/detach events between two states, all at path parameter `at`.
+    fn contact_events(&self, a: &RodState, b: &RodState, at: f64, ws: &mut Workspace, out: &mut Vec<Event>) {
+        for (i, (was, is)) in a.attached.iter().zip(&b.attached).enumerate() {
+            if was == is {
+                continue;
+            }
+            let (d, names) = self.module_distance_mm(i, &b.theta, ws);
+            out.push(Event {
+                kind: if *is { EventKind::Attach } else { EventKind::Detach },
+                at,
+                tip_before: self.tip(&a.theta, ws),
+                tip_after: self.tip(&b.theta, ws),
+                module_distance_mm: Some(d),
+                modules: Some(names),
+            });
+        }
+    }
+
+    /// Bisects [s0, s1] (a continuous branch) for the first change of the contact flags.
+    #[allow(clippy::too_many_arguments)]
+    fn locate_contact_change(
+        &self,
+        path: &LoadPath,
+        s0: f64,
+        a: &RodState,
+        s1: f64,
+        b: &RodState,
+        ws: &mut Workspace,
+        out: &mut Vec<Event>,
+    ) {
+        let (mut lo, mut hi) = (s0, s1);
+        let mut before = a.clone();
+        let mut after = b.clone();
+        for _ in 0..12 {
+            if hi - lo <= self.options.min_step {
+                break;
+            }
+            let mid = 0.5 * (lo + hi);
+            let Ok(m) = self.solve_at(&before.theta, &path(mid), ws) else { break };
+            let st = self.state_from(m, &before.attached, ws);
+            if st.attached == before.attached {
+                lo = mid;
+                before = st;
+            } else {
+                hi = mid;
+                after = st;
+            }
+        }
+        // Flags of the located change, then whatever else changed up to `b`.
+        self.contact_events(&before, &after, hi, ws, out);
+        if after.attached != b.attached {
+            self.contact_events(&after, b, s1, ws, out);
+        }
+    }
+}

@@ -1,0 +1,328 @@
+//! Total potential energy of the discretised rod with its exact gradient and Hessian in the
+//! element angles: bending, magnets in the applied field, magnetised segments, gravity and
+//! dead loads; interaction and contact terms live in their own files and use the same
+//! [`Workspace::add_local`] chain rule.
+//!
+//! Every point of the rod is P = x_base + Σ_{i<k} l_i t(θ_i) + a t(θ_k), so
+//! ∂P/∂θ_i = w_i n(θ_i) and ∂²P/∂θ_i² = −w_i t(θ_i) (no mixed terms), with t = (cos, sin),
+//! n = (−sin, cos), w_i = l_i for i < k and a for i = k. A local energy e(P, φ, …) of a few
+//! points and angles therefore contributes J ∇e and J ∇²e Jᵀ + diag(∇_P e · ∂²P) to the
+//! gradient and Hessian (J the n × N Jacobian of the local variables): bending is
+//! tridiagonal, every magnet adds a low-rank block.
+
+use super::RodModel;
+use super::discretization::{ElementKind, Layout};
+use super::jet::Jet;
+use crate::magnetics::FieldSource;
+use crate::models::EnergySplit;
+use crate::units::STANDARD_GRAVITY;
+use nalgebra::{DMatrix, Vector2, Vector3};
+
+/// The controls and the load factor of one evaluation.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct Loads<'a> {
+    /// Uniform field, T.
+    pub b: Vector2<f64>,
+    /// Body-frame psi per module, rad.
+    pub psi: &'a [f64],
+    /// Multiplies every load but the uniform field (interaction, background source,
+    /// gravity, dead loads): 1 except during the load ramp from straight.
+    pub factor: f64,
+}
+
+/// A local variable of a term: a coordinate of a point on the rod, or an element angle.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) enum Local {
+    /// x of the point `offset` along element `element`.
+    X(usize, f64),
+    /// y of that point.
+    Y(usize, f64),
+    /// Angle of element `element`.
+    Angle(usize),
+}
+
+/// Reused buffers of one solve (no allocation inside Newton iterations).
+#[derive(Debug, Clone)]
+pub(crate) struct Workspace {
+    pub nodes: Vec<Vector2<f64>>,
+    pub grad: Vec<f64>,
+    pub hess: DMatrix<f64>,
+    pub factor: DMatrix<f64>,
+    pub step: Vec<f64>,
+    pub trial: Vec<f64>,
+    force_sum: Vec<Vector2<f64>>,
+    force_own: Vec<Vector2<f64>>,
+    jac: Vec<f64>,
+    jh: Vec<f64>,
+    /// Split of the last evaluation, J.
+    pub split: EnergySplit,
+}
+
+impl Workspace {
+    pub fn new(layout: &Layout) -> Self {
+        let (n, ne) = (layout.n_dof, layout.elements.len());
+        Workspace {
+            nodes: Vec::with_capacity(ne + 1),
+            grad: vec![0.0; n],
+            hess: DMatrix::zeros(n, n),
+            factor: DMatrix::zeros(n, n),
+            step: vec![0.0; n],
+            trial: vec![0.0; n],
+            force_sum: vec![Vector2::zeros(); ne],
+            force_own: vec![Vector2::zeros(); ne],
+            jac: vec![0.0; n * 8],
+            jh: vec![0.0; n * 8],
+            split: EnergySplit::default(),
+        }
+    }
+
+    /// Adds a local energy (its jet over `vars`) to the gradient and Hessian; returns its value.
+    pub fn add_local<const N: usize>(&mut self, layout: &Layout, theta: &[f64], vars: &[Local; N], e: &Jet<N>) -> f64 {
+        let n = layout.n_dof;
+        let mut rows = 0;
+        self.jac[..n * N].fill(0.0);
+        for (c, var) in vars.iter().enumerate() {
+            match *var {
+                Local::X(k, a) | Local::Y(k, a) => {
+                    let is_x = matches!(var, Local::X(..));
+                    for i in 0..=k {
+                        let Some(d) = layout.elements[i].dof else { continue };
+                        let w = if i < k { layout.elements[i].length } else { a };
+                        let (s, co) = theta[d].sin_cos();
+                        self.jac[d * N + c] += w * if is_x { -s } else { co };
+                        // ∂²P/∂θ² = −w t(θ)
+                        self.hess[(d, d)] -= e.g[c] * w * if is_x { co } else { s };
+                        rows = rows.max(d + 1);
+                    }
+                }
+                Local::Angle(k) => {
+                    if let Some(d) = layout.elements[k].dof {
+                        self.jac[d * N + c] += 1.0;
+                        rows = rows.max(d + 1);
+                    }
+                }
+            }
+        }
+        for r in 0..rows {
+            let jr = &self.jac[r * N..r * N + N];
+            let mut gr = 0.0;
+            for c in 0..N {
+                gr += jr[c] * e.g[c];
+                let mut acc = 0.0;
+                for (d, j) in jr.iter().enumerate() {
+                    acc += j * e.h[d][c];
+                }
+                self.jh[r * N + c] = acc;
+            }
+            self.grad[r] += gr;
+        }
+        for r in 0..rows {
+            for s in 0..=r {
+                let mut acc = 0.0;
+                for c in 0..N {
+                    acc += self.jh[r * N + c] * self.jac[s * N + c];
+                }
+                if acc != 0.0 {
+                    self.hess[(r, s)] += acc;
+                    if s != r {
+                        self.hess[(s, r)] += acc;
+                    }
+                }
+            }
+        }
+        e.v
+    }
+}
+
+/// Unit tangent.
+#[inline]
+pub(crate) fn tangent(a: f64) -> Vector2<f64> {
+    Vector2::new(a.cos(), a.sin())
+}
+
+impl RodModel {
+    /// Energy (J) at `theta`; with `derivatives`, also the gradient and Hessian into `ws`.
+    /// `None` when the state is infeasible (bodies interpenetrate).
+    pub(crate) fn evaluate(&self, theta: &[f64], loads: &Loads, ws: &mut Workspace, derivatives: bool) -> Option<f64> {
+        let layout = &self.layout;
+        layout.nodes(theta, &mut ws.nodes);
+        if self.options.contact && !self.feasible(&ws.nodes, theta) {
+            return None;
+        }
+        if derivatives {
+            ws.grad.fill(0.0);
+            ws.hess.fill(0.0);
+        }
+        let mut split = EnergySplit { elastic: self.bending(theta, ws, derivatives), ..Default::default() };
+        split.field = self.uniform_field(theta, loads, ws, derivatives);
+        let (gravity, dead) = self.linear_loads(theta, loads, ws, derivatives);
+        split.gravity = gravity;
+        split.loads = dead;
+        if let Some(src) = &self.background {
+            split.field += self.background_field(src.as_ref(), theta, loads, ws, derivatives);
+        }
+        if self.options.interaction {
+            split.interaction = self.interaction(theta, loads, ws, derivatives);
+        }
+        if self.options.contact {
+            split.contact = self.contact_energy(theta, ws, derivatives);
+        }
+        ws.split = split;
+        let total = split.elastic + split.field + split.interaction + split.gravity + split.loads + split.contact;
+        total.is_finite().then_some(total)
+    }
+
+    /// Σ c_j (θ_b − θ_a)²/2 over the joints (θ_a the clamp angle at the base).
+    fn bending(&self, theta: &[f64], ws: &mut Workspace, derivatives: bool) -> f64 {
+        let layout = &self.layout;
+        let mut e = 0.0;
+        for j in &layout.joints {
+            let da = j.a.and_then(|a| layout.elements[a].dof);
+            let db = layout.elements[j.b].dof;
+            let ta = j.a.map_or(layout.base_angle, |a| layout.angle(theta, a));
+            let d = layout.angle(theta, j.b) - ta;
+            e += 0.5 * j.stiffness * d * d;
+            if derivatives {
+                if let Some(b) = db {
+                    ws.grad[b] += j.stiffness * d;
+                    ws.hess[(b, b)] += j.stiffness;
+                }
+                if let Some(a) = da {
+                    ws.grad[a] -= j.stiffness * d;
+                    ws.hess[(a, a)] += j.stiffness;
+                    if let Some(b) = db {
+                        ws.hess[(a, b)] -= j.stiffness;
+                        ws.hess[(b, a)] -= j.stiffness;
+                    }
+                }
+            }
+        }
+        e
+    }
+
+    /// −m·B of every module magnet and magnetised element in the uniform field; depends on
+    /// the element's own angle only.
+    fn uniform_field(&self, theta: &[f64], loads: &Loads, ws: &mut Workspace, derivatives: bool) -> f64 {
+        let layout = &self.layout;
+        let b = loads.b;
+        if b == Vector2::zeros() {
+            return 0.0;
+        }
+        let mut e = 0.0;
+        for (i, el) in layout.elements.iter().enumerate() {
+            let (moment, body_angle) = match el.kind {
+                ElementKind::Module { module } => (layout.modules[module].moment, loads.psi[module]),
+                ElementKind::Flexible { magnetization: Some((ma, angle)), .. } => (ma * el.length, angle),
+                _ => continue,
+            };
+            let (s, c) = (layout.angle(theta, i) + body_angle).sin_cos();
+            let mb = moment * (c * b.x + s * b.y);
+            e -= mb;
+            if derivatives && let Some(d) = el.dof {
+                // dE/dφ = −τ = −|m|(cos φ b_y − sin φ b_x); d²E/dφ² = m·B
+                ws.grad[d] -= moment * (c * b.y - s * b.x);
+                ws.hess[(d, d)] += mb;
+            }
+        }
+        e
+    }
+
+    /// Gravity and dead loads: potentials linear in positions, −F·P (and −M θ for moments).
+    /// The gradient is −n_i·(l_i ΣF_beyond + Σ a F_own), found with one suffix sum.
+    fn linear_loads(&self, theta: &[f64], loads: &Loads, ws: &mut Workspace, derivatives: bool) -> (f64, f64) {
+        let layout = &self.layout;
+        let ne = layout.elements.len();
+        ws.force_sum[..ne].fill(Vector2::zeros());
+        ws.force_own[..ne].fill(Vector2::zeros());
+        let mut e_gravity = 0.0;
+        let mut e_loads = 0.0;
+        let mut any = false;
+        if let Some(dir) = self.options.gravity {
+            let g = dir * STANDARD_GRAVITY * loads.factor;
+            for (i, el) in layout.elements.iter().enumerate() {
+                let mass = match el.kind {
+                    ElementKind::Flexible { mass_per_length, .. } => mass_per_length * el.length,
+                    ElementKind::Module { module } => layout.modules[module].mass,
+                };
+                let f = g * mass;
+                let p = layout.point(&ws.nodes, theta, i, 0.5 * el.length);
+                e_gravity -= f.dot(&p);
+                ws.force_sum[i] += f;
+                ws.force_own[i] += f * (0.5 * el.length);
+                any = true;
+            }
+        }
+        for load in &self.dead_loads {
+            let f = load.force * loads.factor;
+            let p = layout.point(&ws.nodes, theta, load.element, load.offset);
+            e_loads -= f.dot(&p) + load.moment * loads.factor * layout.angle(theta, load.element);
+            ws.force_sum[load.element] += f;
+            ws.force_own[load.element] += f * load.offset;
+            if derivatives && let Some(d) = layout.elements[load.element].dof {
+                ws.grad[d] -= load.moment * loads.factor;
+            }
+            any = true;
+        }
+        if derivatives && any {
+            let mut beyond = Vector2::zeros();
+            for i in (0..ne).rev() {
+                let el = &layout.elements[i];
+                let arm = beyond * el.length + ws.force_own[i];
+                beyond += ws.force_sum[i];
+                let Some(d) = el.dof else { continue };
+                let t = tangent(theta[d]);
+                ws.grad[d] -= Vector2::new(-t.y, t.x).dot(&arm);
+                ws.hess[(d, d)] += t.dot(&arm);
+            }
+        }
+        (e_gravity, e_loads)
+    }
+
+    /// −m·B(P) of every magnet in the optional non-uniform background source, exact in the
+    /// magnet's position and angle (torque and gradient force).
+    fn background_field(
+        &self,
+        src: &dyn FieldSource,
+        theta: &[f64],
+        loads: &Loads,
+        ws: &mut Workspace,
+        derivatives: bool,
+    ) -> f64 {
+        let layout = &self.layout;
+        let mut e = 0.0;
+        for (i, el) in layout.elements.iter().enumerate() {
+            let (moment, body_angle) = match el.kind {
+                ElementKind::Module { module } => (layout.modules[module].moment, loads.psi[module]),
+                ElementKind::Flexible { magnetization: Some((ma, angle)), .. } => (ma * el.length, angle),
+                _ => continue,
+            };
+            let a = 0.5 * el.length;
+            let p = layout.point(&ws.nodes, theta, i, a);
+            let p3 = Vector3::new(p.x, p.y, 0.0);
+            let sample = src.sample(&p3);
+            let second = if derivatives { src.second_derivatives(&p3) } else { [nalgebra::Matrix3::zeros(); 3] };
+            let bj = |c: usize| {
+                let mut j = Jet::<3>::constant(sample.b[c]);
+                j.g[0] = sample.gradient[(c, 0)];
+                j.g[1] = sample.gradient[(c, 1)];
+                if derivatives {
+                    for r in 0..2 {
+                        for s in 0..2 {
+                            j.h[r][s] = second[c][(r, s)];
+                        }
+                    }
+                }
+                j
+            };
+            let phi = Jet::<3>::var(layout.angle(theta, i) + body_angle, 2);
+            let (s, c) = phi.sin_cos();
+            let en = -(c * bj(0) + s * bj(1)) * (moment * loads.factor);
+            e += if derivatives {
+                ws.add_local(layout, theta, &[Local::X(i, a), Local::Y(i, a), Local::Angle(i)], &en)
+            } else {
+                en.v
+            };
+        }
+        e
+    }
+}

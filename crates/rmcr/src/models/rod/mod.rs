@@ -1,0 +1,507 @@
+//! The `rod` model (MODEL.md §5): a planar Kirchhoff rod — inextensible, unshearable —
+//! discretised along every flexible segment and carrying the rigid modules at their true
+//! length, loaded by magnet torques and forces from any field source, magnet–magnet
+//! interaction, magnetised segments, dead loads, optional gravity, and kept free of
+//! interpenetration by a contact barrier. Equilibria are minima of the total potential
+//! energy, found by Newton's method with the exact Hessian; paths are followed
+//! quasi-statically with snap, attach and detach events. See `docs/rod-model.md`.
+//!
+//! With interaction, gravity and contact off, in a uniform field, the bending moment is
+//! piecewise constant and the discrete element angles coincide with the exact arcs of the
+//! `pcc` model at the element midpoints (VALIDATION case 3).
+
+mod contact;
+mod continuation;
+mod discretization;
+mod energy;
+mod interaction;
+mod jet;
+mod newton;
+#[cfg(test)]
+mod tests;
+
+use super::{Contact, Controls, EnergySplit, Equilibrium, Event, ModuleState, PathModel, SegmentState, TipPose};
+use crate::magnetics::{FieldSource, UniformField};
+use crate::robot::{LoadPoint, Part, Robot};
+use crate::units::MM;
+use crate::{Error, Result};
+use contact::{Barrier, Pair};
+use discretization::{ElementKind, Layout};
+use energy::{Loads, Workspace};
+use nalgebra::Vector2;
+use std::sync::Arc;
+
+/// Settings of the rod model, validated when set.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct RodOptions {
+    elements_per_mm: f64,
+    gravity: Option<Vector2<f64>>,
+    interaction: bool,
+    contact: bool,
+    tolerance: f64,
+    max_iterations: usize,
+    barrier_reach: f64,
+    barrier_stiffness: f64,
+    max_newton_step: f64,
+    max_step: f64,
+    min_step: f64,
+    max_angle_change: f64,
+}
+
+impl Default for RodOptions {
+    /// 1 element/mm, gravity off, interaction and contact on, tolerance 1e-9, barrier reach
+    /// 0.1 mm and stiffness 1 N/m.
+    fn default() -> Self {
+        RodOptions {
+            elements_per_mm: 1.0,
+            gravity: None,
+            interaction: true,
+            contact: true,
+            tolerance: 1e-9,
+            max_iterations: 200,
+            barrier_reach: 0.1 * MM,
+            barrier_stiffness: 1.0,
+            max_newton_step: 0.5,
+            max_step: 1.0,
+            min_step: 1e-6,
+            max_angle_change: 0.1,
+        }
+    }
+}
+
+impl RodOptions {
+    /// Elements per millimetre of flexible segment (0.05–50; at least two per segment).
+    pub fn with_elements_per_mm(mut self, n: f64) -> Result<Self> {
+        if !(n.is_finite() && (0.05..=50.0).contains(&n)) {
+            return Err(Error::out_of_range("rod elements per mm", n, "0.05 ≤ n ≤ 50"));
+        }
+        self.elements_per_mm = n;
+        Ok(self)
+    }
+
+    /// Gravity along `direction` (any non-zero in-plane vector, normalised; g = 9.80665 m/s²),
+    /// or off with `None`.
+    pub fn with_gravity(mut self, direction: Option<[f64; 2]>) -> Result<Self> {
+        self.gravity = match direction {
+            None => None,
+            Some(d) => {
+                let v = Vector2::new(d[0], d[1]);
+                let n = v.norm();
+                if !(n.is_finite() && n > 0.0) {
+                    return Err(Error::out_of_range("gravity direction length", n, "a finite non-zero vector"));
+                }
+                Some(v / n)
+            }
+        };
+        Ok(self)
+    }
+
+    /// Magnet–magnet interaction on or off.
+    pub fn with_interaction(mut self, on: bool) -> Self {
+        self.interaction = on;
+        self
+    }
+
+    /// Contact (module–module and module–rod) on or off.
+    pub fn with_contact(mut self, on: bool) -> Self {
+        self.contact = on;
+        self
+    }
+
+    /// Convergence tolerance on ‖∇E‖∞ relative to the load scale (0 < tol ≤ 1e-4).
+    pub fn with_tolerance(mut self, tolerance: f64) -> Result<Self> {
+        if !(tolerance > 0.0 && tolerance <= 1e-4) {
+            return Err(Error::out_of_range("rod tolerance", tolerance, "0 < tolerance ≤ 1e-4"));
+        }
+        self.tolerance = tolerance;
+        Ok(self)
+    }
+
+    /// Newton iteration limit per solve (≥ 1).
+    pub fn with_max_iterations(mut self, n: usize) -> Result<Self> {
+        if n == 0 {
+            return Err(Error::out_of_range("rod max iterations", 0.0, "≥ 1"));
+        }
+        self.max_iterations = n;
+        Ok(self)
+    }
+
+    /// Contact barrier: reach ĝ in mm (0.001–1) and stiffness κ in N/m (> 0).
+    pub fn with_barrier(mut self, reach_mm: f64, stiffness_n_per_m: f64) -> Result<Self> {
+        if !(reach_mm.is_finite() && (0.001..=1.0).contains(&reach_mm)) {
+            return Err(Error::out_of_range("barrier reach (mm)", reach_mm, "0.001 ≤ reach ≤ 1"));
+        }
+        if !(stiffness_n_per_m.is_finite() && stiffness_n_per_m > 0.0) {
+            return Err(Error::out_of_range("barrier stiffness (N/m)", stiffness_n_per_m, "> 0"));
+        }
+        self.barrier_reach = reach_mm * MM;
+        self.barrier_stiffness = stiffness_n_per_m;
+        Ok(self)
+    }
+
+    /// Largest and smallest continuation step as fractions of a path (0 < min < max ≤ 1).
+    pub fn with_steps(mut self, max_step: f64, min_step: f64) -> Result<Self> {
+        if !(max_step > 0.0 && max_step <= 1.0) {
+            return Err(Error::out_of_range("rod max continuation step", max_step, "0 < step ≤ 1"));
+        }
+        if !(min_step > 0.0 && min_step < max_step) {
+            return Err(Error::out_of_range("rod min continuation step", min_step, "0 < min < max step"));
+        }
+        self.max_step = max_step;
+        self.min_step = min_step;
+        Ok(self)
+    }
+
+    /// Elements per mm.
+    pub fn elements_per_mm(&self) -> f64 {
+        self.elements_per_mm
+    }
+    /// Unit gravity direction, if gravity is on.
+    pub fn gravity(&self) -> Option<Vector2<f64>> {
+        self.gravity
+    }
+    /// Whether magnet–magnet interaction is on.
+    pub fn interaction(&self) -> bool {
+        self.interaction
+    }
+    /// Whether contact is on.
+    pub fn contact(&self) -> bool {
+        self.contact
+    }
+    /// Relative convergence tolerance.
+    pub fn tolerance(&self) -> f64 {
+        self.tolerance
+    }
+}
+
+/// A dead load located on the discretisation.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct PlacedLoad {
+    element: usize,
+    offset: f64,
+    force: Vector2<f64>,
+    moment: f64,
+}
+
+/// An equilibrium of the rod model (warm start for the next solve).
+#[derive(Debug, Clone, PartialEq)]
+pub struct RodState {
+    /// Tangent angle of every unknown element, rad (unwrapped).
+    pub theta: Vec<f64>,
+    /// Per module–module contact pair: whether the modules are attached (hysteresis:
+    /// attached below half the barrier reach, detached beyond the reach).
+    pub attached: Vec<bool>,
+    /// Newton iterations of the last solve.
+    pub iterations: usize,
+    /// Relative residual of the last solve.
+    pub residual: f64,
+    /// Whether the Hessian was positive definite.
+    pub stable: bool,
+}
+
+/// The rod model of one robot.
+#[derive(Debug, Clone)]
+pub struct RodModel {
+    robot: Robot,
+    layout: Layout,
+    options: RodOptions,
+    background: Option<Arc<dyn FieldSource>>,
+    pairs: Vec<Pair>,
+    barrier: Barrier,
+    dead_loads: Vec<PlacedLoad>,
+    thinnest_radius: f64,
+}
+
+impl RodModel {
+    /// Discretises `robot`.
+    pub fn new(robot: &Robot, options: RodOptions) -> Result<Self> {
+        let layout = Layout::new(robot, options.elements_per_mm)?;
+        let pairs = if options.contact { contact::pairs(&layout) } else { Vec::new() };
+        let dead_loads = robot
+            .loads
+            .iter()
+            .map(|l| {
+                let s = match l.at {
+                    LoadPoint::Tip => layout.length,
+                    LoadPoint::ArcLength(s) => s,
+                };
+                if !(s >= 0.0 && s <= layout.length * (1.0 + 1e-12)) {
+                    return Err(Error::out_of_range("dead load arc length (m)", s, format!("0 ≤ s ≤ {}", layout.length)));
+                }
+                let (element, offset) = layout.locate(s);
+                Ok(PlacedLoad { element, offset, force: l.force, moment: l.moment })
+            })
+            .collect::<Result<Vec<_>>>()?;
+        let thinnest_radius = pairs.iter().map(|p| p.a.radius.min(p.b.radius)).fold(f64::INFINITY, f64::min);
+        Ok(RodModel {
+            robot: robot.clone(),
+            barrier: Barrier { reach: options.barrier_reach, stiffness: options.barrier_stiffness },
+            layout,
+            options,
+            background: None,
+            pairs,
+            dead_loads,
+            thinnest_radius,
+        })
+    }
+
+    /// Adds a non-uniform background field source acting on every magnet (torque and
+    /// gradient force) besides the uniform field of the controls.
+    pub fn with_background(mut self, source: Arc<dyn FieldSource>) -> Self {
+        self.background = Some(source);
+        self
+    }
+
+    /// The robot.
+    pub fn robot(&self) -> &Robot {
+        &self.robot
+    }
+
+    /// The options.
+    pub fn options(&self) -> &RodOptions {
+        &self.options
+    }
+
+    /// Number of unknowns (element angles).
+    pub fn unknowns(&self) -> usize {
+        self.layout.n_dof
+    }
+
+    /// The robot's own psi values (rad), base to tip.
+    pub fn robot_psi(&self) -> Vec<f64> {
+        self.robot.modules().map(|m| m.psi).collect()
+    }
+
+    fn straight_state(&self) -> RodState {
+        RodState {
+            theta: self.layout.straight(),
+            attached: vec![false; self.module_pairs().count()],
+            iterations: 0,
+            residual: 0.0,
+            stable: true,
+        }
+    }
+
+    fn module_pairs(&self) -> impl Iterator<Item = &Pair> {
+        self.pairs.iter().filter(|p| p.modules.is_some())
+    }
+
+    fn check_controls(&self, c: &Controls) -> Result<()> {
+        if c.psi.len() != self.layout.modules.len() {
+            return Err(Error::Invalid {
+                message: format!("{} psi values given for {} modules", c.psi.len(), self.layout.modules.len()),
+            });
+        }
+        if let Some(p) = c.psi.iter().find(|p| !p.is_finite()) {
+            return Err(Error::out_of_range("psi (rad)", *p, "a finite angle"));
+        }
+        if !(c.b.x.is_finite() && c.b.y.is_finite()) {
+            return Err(Error::out_of_range("field (T)", c.b.norm(), "finite"));
+        }
+        Ok(())
+    }
+
+    /// One Newton solve at `controls` warm-started from `start` (no continuation).
+    pub fn solve(&self, start: &RodState, controls: &Controls) -> Result<RodState> {
+        self.check_controls(controls)?;
+        let mut ws = Workspace::new(&self.layout);
+        let loads = Loads { b: controls.b, psi: &controls.psi, factor: 1.0 };
+        let m = self.minimise(&start.theta, &loads, &mut ws)?;
+        let attached = self.attachment(&m.theta, &start.attached, &mut ws);
+        Ok(RodState { theta: m.theta, attached, iterations: m.iterations, residual: m.residual, stable: m.stable })
+    }
+
+    /// Updated attachment flags of the module pairs for `theta` (with hysteresis).
+    fn attachment(&self, theta: &[f64], before: &[bool], ws: &mut Workspace) -> Vec<bool> {
+        self.layout.nodes(theta, &mut ws.nodes);
+        self.module_pairs()
+            .enumerate()
+            .map(|(i, p)| {
+                let gap = self.pair_state(p, &ws.nodes, theta).gap;
+                let was = before.get(i).copied().unwrap_or(false);
+                if was { gap < self.barrier.reach } else { gap < 0.5 * self.barrier.reach }
+            })
+            .collect()
+    }
+
+    /// Centre distance (mm) of the modules of module pair `i`.
+    fn module_distance_mm(&self, i: usize, theta: &[f64], ws: &mut Workspace) -> (f64, [String; 2]) {
+        let Some(p) = self.module_pairs().nth(i) else { return (f64::NAN, [String::new(), String::new()]) };
+        self.layout.nodes(theta, &mut ws.nodes);
+        let centre = |b: &contact::Body| {
+            self.layout.point(&ws.nodes, theta, b.element, 0.5 * self.layout.elements[b.element].length)
+        };
+        let d = (centre(&p.a) - centre(&p.b)).norm() / MM;
+        (d, [self.body_name(&p.a), self.body_name(&p.b)])
+    }
+
+    fn body_name(&self, b: &contact::Body) -> String {
+        self.robot.parts[self.layout.elements[b.element].part].name().to_string()
+    }
+
+    /// Tip pose of a state (mm, degrees).
+    fn tip(&self, theta: &[f64], ws: &mut Workspace) -> TipPose {
+        self.layout.nodes(theta, &mut ws.nodes);
+        let p = ws.nodes.last().copied().unwrap_or(self.layout.base);
+        TipPose { position_mm: to_mm(&p), angle_deg: self.tip_angle(theta).to_degrees() }
+    }
+
+    /// Tangent at the tip: the last element's angle, plus the half-element rotation of a
+    /// dead tip moment (M l / 2EI) that the midpoint angle does not see.
+    fn tip_angle(&self, theta: &[f64]) -> f64 {
+        let last = self.layout.elements.len() - 1;
+        let mut a = self.layout.angle(theta, last);
+        if let ElementKind::Flexible { ei, .. } = self.layout.elements[last].kind {
+            for l in self.dead_loads.iter().filter(|l| l.element == last) {
+                a += l.moment * l.offset * 0.5 / ei;
+            }
+        }
+        a
+    }
+
+    /// The MODEL.md §6 report of `state` at `controls` (events empty: the path adds them).
+    pub fn equilibrium(&self, state: &RodState, controls: &Controls) -> Result<Equilibrium> {
+        self.check_controls(controls)?;
+        let mut ws = Workspace::new(&self.layout);
+        let loads = Loads { b: controls.b, psi: &controls.psi, factor: 1.0 };
+        let theta = &state.theta;
+        if theta.len() != self.layout.n_dof {
+            return Err(Error::Invalid {
+                message: format!("rod state has {} angles, the model {}", theta.len(), self.layout.n_dof),
+            });
+        }
+        let Some(_) = self.evaluate(theta, &loads, &mut ws, true) else {
+            return Err(Error::Invalid { message: "the rod state interpenetrates".into() });
+        };
+        let split = ws.split;
+        let residual = ws.grad.iter().fold(0.0_f64, |m, g| m.max(g.abs())) / self.moment_scale(&loads);
+        let (min_eig, _) = Self::softest_mode(&ws);
+        let layout = &self.layout;
+        let nodes = ws.nodes.clone();
+        let mut modules = Vec::new();
+        let mut segments = Vec::new();
+        let mut module_index = 0;
+        for (pi, part) in self.robot.parts.iter().enumerate() {
+            let first = layout.elements.iter().position(|e| e.part == pi).unwrap_or(0);
+            let last = layout.elements.iter().rposition(|e| e.part == pi).unwrap_or(0);
+            match part {
+                Part::Module(m) => {
+                    let a = layout.angle(theta, first);
+                    let c = layout.point(&nodes, theta, first, 0.5 * layout.elements[first].length);
+                    modules.push(ModuleState {
+                        name: m.name.clone(),
+                        center_mm: to_mm(&c),
+                        axis_angle_deg: a.to_degrees(),
+                        moment_angle_deg: (a + controls.psi[module_index]).to_degrees(),
+                    });
+                    module_index += 1;
+                }
+                Part::Segment(s) => {
+                    let before = if first == 0 { layout.base_angle } else { layout.angle(theta, first - 1) };
+                    let after =
+                        if last + 1 < layout.elements.len() { layout.angle(theta, last + 1) } else { self.tip_angle(theta) };
+                    segments.push(SegmentState { name: s.name.clone(), curvature_per_mm: (after - before) / s.length * MM });
+                }
+            }
+        }
+        let contacts = self
+            .pairs
+            .iter()
+            .filter_map(|p| {
+                let st = self.pair_state(p, &nodes, theta);
+                (st.gap < self.barrier.reach).then(|| Contact {
+                    a: self.body_name(&p.a),
+                    b: self.body_name(&p.b),
+                    gap_mm: st.gap / MM,
+                    normal_force_mn: st.normal_force * 1e3,
+                })
+            })
+            .collect();
+        let mj = |e: f64| e * 1e3;
+        Ok(Equilibrium {
+            model: "rod".into(),
+            converged: residual <= self.options.tolerance,
+            stable: min_eig > 0.0,
+            iterations: state.iterations,
+            residual,
+            min_eigenvalue: min_eig * 1e3,
+            tip: self.tip(theta, &mut ws),
+            modules,
+            segments,
+            centerline_mm: nodes.iter().map(to_mm).collect(),
+            contacts,
+            energy_mj: Some(EnergySplit {
+                elastic: mj(split.elastic),
+                field: mj(split.field),
+                interaction: mj(split.interaction),
+                gravity: mj(split.gravity),
+                loads: mj(split.loads),
+                contact: mj(split.contact),
+            }),
+            events: Vec::new(),
+        })
+    }
+}
+
+fn to_mm(p: &Vector2<f64>) -> [f64; 2] {
+    [p.x / MM, p.y / MM]
+}
+
+impl PathModel for RodModel {
+    type State = RodState;
+
+    fn name(&self) -> &'static str {
+        "rod"
+    }
+
+    fn straight(&self) -> RodState {
+        self.straight_state()
+    }
+
+    fn follow(&self, state: &RodState, path: &dyn Fn(f64) -> Controls) -> Result<(RodState, Vec<Event>)> {
+        self.follow_loads(state, &|s| (path(s), 1.0))
+    }
+
+    fn report(&self, state: &RodState, controls: &Controls) -> Equilibrium {
+        match self.equilibrium(state, controls) {
+            Ok(eq) => eq,
+            Err(_) => {
+                // Only a malformed state gets here; report it as not converged.
+                let mut ws = Workspace::new(&self.layout);
+                Equilibrium {
+                    model: "rod".into(),
+                    converged: false,
+                    stable: false,
+                    iterations: state.iterations,
+                    residual: f64::INFINITY,
+                    min_eigenvalue: f64::NAN,
+                    tip: if state.theta.len() == self.layout.n_dof {
+                        self.tip(&state.theta, &mut ws)
+                    } else {
+                        TipPose { position_mm: [f64::NAN; 2], angle_deg: f64::NAN }
+                    },
+                    modules: Vec::new(),
+                    segments: Vec::new(),
+                    centerline_mm: Vec::new(),
+                    contacts: Vec::new(),
+                    energy_mj: None,
+                    events: Vec::new(),
+                }
+            }
+        }
+    }
+}
+
+/// The equilibrium reached by ramping every load (field, interaction, gravity, dead loads)
+/// up from zero at the robot's own psi values, starting from the straight robot
+/// (MODEL.md §6 `solve`), with the events met on the ramp.
+pub fn solve_from_straight(robot: &Robot, field: &UniformField, options: &RodOptions) -> Result<Equilibrium> {
+    let model = RodModel::new(robot, *options)?;
+    let psi = model.robot_psi();
+    let b = Vector2::new(field.b.x, field.b.y);
+    let controls = |s: f64| (Controls { b: b * s, psi: psi.clone() }, s);
+    let (state, events) = model.follow_loads(&model.straight_state(), &controls)?;
+    let mut eq = model.equilibrium(&state, &Controls { b, psi: psi.clone() })?;
+    eq.events = events;
+    Ok(eq)
+}

@@ -1,0 +1,192 @@
+//! Newton's method on the total potential energy with a modified-Newton shift and a
+//! backtracking (Armijo) line search that never accepts an interpenetrating state.
+//!
+//! Convergence: ‖∇E‖∞ ≤ tol · S and a Newton step below 1e-7 rad, where S is the load
+//! scale in N·m (EI_max/L plus Σ|m||B|; see [`RodModel::moment_scale`]). Stability: the
+//! unshifted Hessian admits a Cholesky factorisation (all eigenvalues > 0).
+
+use super::RodModel;
+use super::energy::{Loads, Workspace};
+use crate::{Error, Result};
+use nalgebra::DMatrix;
+
+/// A converged minimisation.
+#[derive(Debug, Clone, PartialEq)]
+pub(crate) struct Minimum {
+    pub theta: Vec<f64>,
+    pub iterations: usize,
+    /// ‖∇E‖∞ / S.
+    pub residual: f64,
+    pub stable: bool,
+    pub energy: f64,
+}
+
+/// In-place Cholesky of `a + shift·I` into the lower triangle of `l`; false if not positive
+/// definite.
+pub(crate) fn cholesky(a: &DMatrix<f64>, shift: f64, l: &mut DMatrix<f64>) -> bool {
+    let n = a.nrows();
+    for j in 0..n {
+        let mut d = a[(j, j)] + shift;
+        for k in 0..j {
+            d -= l[(j, k)] * l[(j, k)];
+        }
+        if !(d > 0.0) {
+            return false;
+        }
+        let d = d.sqrt();
+        l[(j, j)] = d;
+        for i in j + 1..n {
+            let mut s = a[(i, j)];
+            for k in 0..j {
+                s -= l[(i, k)] * l[(j, k)];
+            }
+            l[(i, j)] = s / d;
+        }
+    }
+    true
+}
+
+/// Solves L Lᵀ x = b in place.
+pub(crate) fn cholesky_solve(l: &DMatrix<f64>, x: &mut [f64]) {
+    let n = x.len();
+    for i in 0..n {
+        let mut s = x[i];
+        for k in 0..i {
+            s -= l[(i, k)] * x[k];
+        }
+        x[i] = s / l[(i, i)];
+    }
+    for i in (0..n).rev() {
+        let mut s = x[i];
+        for k in i + 1..n {
+            s -= l[(k, i)] * x[k];
+        }
+        x[i] = s / l[(i, i)];
+    }
+}
+
+fn inf_norm(v: &[f64]) -> f64 {
+    v.iter().fold(0.0, |m, x| m.max(x.abs()))
+}
+
+impl RodModel {
+    /// Load scale S in N·m: EI_max/L + Σ|m|(|B| + |B_background(base)|).
+    pub(crate) fn moment_scale(&self, loads: &Loads) -> f64 {
+        let l = &self.layout;
+        let m: f64 = l.modules.iter().map(|m| m.moment).sum();
+        l.ei_max / l.length + m * loads.b.norm()
+    }
+
+    /// Minimises the energy from `start` (which must be feasible); Newton with a shift that
+    /// makes the Hessian positive definite, so the iteration descends even at saddles.
+    pub(crate) fn minimise(&self, start: &[f64], loads: &Loads, ws: &mut Workspace) -> Result<Minimum> {
+        let n = self.layout.n_dof;
+        let opts = &self.options;
+        let scale = self.moment_scale(loads);
+        let mut theta = start.to_vec();
+        let Some(mut energy) = self.evaluate(&theta, loads, ws, true) else {
+            return Err(Error::Invalid { message: "the starting state interpenetrates".into() });
+        };
+        let mut residual = inf_norm(&ws.grad) / scale;
+        for it in 0..opts.max_iterations {
+            // Modified Newton: shift until positive definite.
+            let diag = (0..n).fold(0.0_f64, |m, i| m.max(ws.hess[(i, i)].abs())).max(1e-300);
+            let mut shift = 0.0;
+            let mut pd_unshifted = true;
+            while !cholesky(&ws.hess, shift, &mut ws.factor) {
+                pd_unshifted = false;
+                shift = if shift == 0.0 { 1e-8 * diag } else { shift * 10.0 };
+                if !shift.is_finite() || shift > 1e12 * diag {
+                    return Err(Error::NoConvergence {
+                        solver: "rod Newton",
+                        residual,
+                        iterations: it,
+                        detail: "the Hessian could not be made positive definite".into(),
+                    });
+                }
+            }
+            for i in 0..n {
+                ws.step[i] = -ws.grad[i];
+            }
+            cholesky_solve(&ws.factor, &mut ws.step);
+            let step_norm = inf_norm(&ws.step);
+            if residual <= opts.tolerance && (step_norm <= 1e-7 || residual == 0.0) {
+                return Ok(Minimum { theta, iterations: it, residual, stable: pd_unshifted, energy });
+            }
+            // Cap the step: at most `max_newton_step` rad per unknown, and a total node
+            // travel (Σ l|Δθ|) under half the smallest gap plus the thinnest radius, so no
+            // body can pass through another between two feasible states.
+            let mut alpha = (opts.max_newton_step / step_norm).min(1.0);
+            if opts.contact && !self.pairs.is_empty() {
+                let travel: f64 = self
+                    .layout
+                    .elements
+                    .iter()
+                    .filter_map(|e| e.dof.map(|d| e.length * ws.step[d].abs()))
+                    .sum();
+                let gap = self.min_gap(&ws.nodes, &theta).unwrap_or(0.0);
+                let limit = 0.5 * gap + self.thinnest_radius;
+                if alpha * travel > limit {
+                    alpha = limit / travel;
+                }
+            }
+            let slope: f64 = ws.grad.iter().zip(&ws.step).map(|(g, p)| g * p).sum();
+            let mut accepted = false;
+            for _ in 0..60 {
+                for i in 0..n {
+                    ws.trial[i] = theta[i] + alpha * ws.step[i];
+                }
+                let trial = std::mem::take(&mut ws.trial);
+                let e = self.evaluate(&trial, loads, ws, false);
+                ws.trial = trial;
+                if let Some(e) = e {
+                    let armijo = e <= energy + 1e-4 * alpha * slope;
+                    // At round-off level the energy cannot decide; accept tiny changes.
+                    let flat = (e - energy).abs() <= 1e-13 * (energy.abs() + scale);
+                    if armijo || flat {
+                        std::mem::swap(&mut theta, &mut ws.trial);
+                        accepted = true;
+                        break;
+                    }
+                }
+                alpha *= 0.5;
+            }
+            if !accepted {
+                return Err(Error::NoConvergence {
+                    solver: "rod Newton",
+                    residual,
+                    iterations: it,
+                    detail: "the line search found no decrease of the energy".into(),
+                });
+            }
+            let Some(e) = self.evaluate(&theta, loads, ws, true) else {
+                return Err(Error::NoConvergence {
+                    solver: "rod Newton",
+                    residual,
+                    iterations: it,
+                    detail: "an accepted state turned infeasible on re-evaluation".into(),
+                });
+            };
+            energy = e;
+            residual = inf_norm(&ws.grad) / scale;
+        }
+        Err(Error::NoConvergence {
+            solver: "rod Newton",
+            residual,
+            iterations: opts.max_iterations,
+            detail: "iteration limit reached".into(),
+        })
+    }
+
+    /// Smallest eigenvalue (N·m/rad²) and its eigenvector of the Hessian last assembled in `ws`.
+    pub(crate) fn softest_mode(ws: &Workspace) -> (f64, Vec<f64>) {
+        let eig = nalgebra::SymmetricEigen::new(ws.hess.clone());
+        let (i, &lam) = eig
+            .eigenvalues
+            .iter()
+            .enumerate()
+            .min_by(|a, b| a.1.total_cmp(b.1))
+            .unwrap_or((0, &0.0));
+        (lam, eig.eigenvectors.column(i).iter().copied().collect())
+    }
+}
