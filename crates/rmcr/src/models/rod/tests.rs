@@ -68,6 +68,172 @@ fn rod_agrees_with_pcc_without_interaction_contact_gravity() {
         let pcc = pcc::solve_from_straight(&robot, &field, &PccOptions::default()).unwrap();
         assert!(rod.converged && rod.stable);
         assert!((rod.tip.angle_deg - pcc.tip.angle_deg).abs() < 0.01, "psi ({p2}, {p1}): rod {} pcc {}", rod.tip.angle_deg, pcc.tip.angle_deg);
-        let _ = EventKind::Snap;
+        for (a, b) in rod.modules.iter().zip(&pcc.modules) {
+            assert!((a.axis_angle_deg - b.axis_angle_deg).abs() < 0.01);
+        }
+        for (a, b) in rod.segments.iter().zip(&pcc.segments) {
+            assert!((a.curvature_per_mm - b.curvature_per_mm).abs() < 1e-6, "{} {}", a.curvature_per_mm, b.curvature_per_mm);
+        }
     }
+}
+
+/// A straight cantilever: one solid segment of length `l_mm`, optionally magnetised
+/// along its axis, then (optionally) a tiny tip module carrying a dipole.
+pub(crate) fn cantilever(l_mm: f64, magnetization: Option<f64>, tip_moment: Option<f64>) -> Robot {
+    use crate::robot::{Base, Magnet, Magnetization, Material, Module, Segment};
+    let mut parts = vec![Part::Segment(Segment {
+        name: "rod".into(),
+        length: l_mm * MM,
+        outer_diameter: 1.0 * MM,
+        inner_diameter: 0.0,
+        material: Material { name: "test".into(), youngs_modulus: 1.0e6, density: 1000.0 },
+        magnetization: magnetization.map(|m| Magnetization { magnitude: m, angle: 0.0 }),
+    })];
+    if let Some(m) = tip_moment {
+        parts.push(Part::Module(Module {
+            name: "tip".into(),
+            length: 1e-5 * MM,
+            diameter: 1e-5 * MM,
+            mass: 0.0,
+            reprogrammable: true,
+            psi: 0.0,
+            magnet: Magnet { moment: m, geometry: None },
+        }));
+    }
+    Robot { name: "cantilever".into(), base: Base::default(), parts, loads: vec![] }
+}
+
+fn ei_of(robot: &Robot) -> f64 {
+    robot.segments().next().map(|s| s.bending_stiffness()).unwrap_or(f64::NAN)
+}
+
+#[test]
+fn elastica_table_case_4() {
+    // Bisshopp & Drucker (1945); Mattiasson (1981) Table 1: (α, w/L, 1 − x/L).
+    let table = [(1.0, 0.30172, 0.05643), (2.0, 0.49346, 0.16064), (5.0, 0.71379, 0.38763), (10.0, 0.81061, 0.55500)];
+    let l = 50.0 * MM;
+    for (alpha, w, x) in table {
+        let mut robot = cantilever(50.0, None, None);
+        let p = alpha * ei_of(&robot) / (l * l);
+        // base tangent +y; load along +x, perpendicular to it
+        robot.loads.push(crate::robot::DeadLoad { at: LoadPoint::Tip, force: Vector2::new(p, 0.0), moment: 0.0 });
+        let eq = solve_from_straight(&robot, &UniformField::from_mt_deg(0.0, 0.0), &RodOptions::default()).unwrap();
+        assert!(eq.converged && eq.stable);
+        let [tx, ty] = eq.tip.position_mm;
+        let (w_rod, x_rod) = (tx / 50.0, 1.0 - ty / 50.0);
+        assert!((w_rod - w).abs() < 1e-3, "α = {alpha}: w/L {w_rod} vs {w}");
+        assert!((x_rod - x).abs() < 1e-3, "α = {alpha}: 1 − x/L {x_rod} vs {x}");
+    }
+}
+
+#[test]
+fn end_moment_closes_a_circle_case_1() {
+    let mut robot = cantilever(50.0, None, None);
+    let ei = ei_of(&robot);
+    let m = std::f64::consts::PI * ei / (50.0 * MM); // half circle: tip angle π
+    robot.loads.push(crate::robot::DeadLoad { at: LoadPoint::Tip, force: Vector2::zeros(), moment: m });
+    let eq = solve_from_straight(&robot, &UniformField::from_mt_deg(0.0, 0.0), &RodOptions::default()).unwrap();
+    assert!((eq.tip.angle_deg - 270.0).abs() < 1e-6, "tip angle {}", eq.tip.angle_deg);
+    // a half circle of diameter 2L/π: tip at (−2L/π, 0)
+    assert!((eq.tip.position_mm[0] + 100.0 / std::f64::consts::PI).abs() < 0.02);
+    assert!(eq.tip.position_mm[1].abs() < 0.02);
+}
+
+#[test]
+fn tip_magnet_in_uniform_field_case_2() {
+    // k = mBL/EI = 1, field perpendicular to the base tangent (+x for a base along +y).
+    let probe = cantilever(50.0, None, Some(1.0));
+    let (ei, l, b) = (ei_of(&probe), 50.0 * MM, 5e-3);
+    let m = ei / (b * l);
+    let robot = cantilever(50.0, None, Some(m));
+    let eq = solve_from_straight(&robot, &UniformField::from_mt_deg(5.0, 0.0), &RodOptions::default()).unwrap();
+    let theta = 90.0 - eq.tip.angle_deg; // rotation toward the field, degrees
+    assert!((theta.to_radians() - 0.7390851).abs() < 1e-5, "tip rotation {theta}°");
+    let [x, y] = eq.tip.position_mm;
+    assert!((y / 50.0 - 0.91141).abs() < 2e-4 && (x / 50.0 - 0.35302).abs() < 2e-4, "tip ({x}, {y})");
+}
+
+/// θ'' + λ sin(φ − θ) = 0, θ(0) = 0, θ'(1) = 0: RK4 shooting on θ'(0) with bisection.
+/// Returns θ(1) on the branch with θ'(0) of the sign of `sign`.
+fn hard_magnetic_shooting(lambda: f64, phi: f64, sign: f64) -> f64 {
+    let n = 2000;
+    let run = |q: f64| {
+        let (mut th, mut dth) = (0.0_f64, q);
+        let h = 1.0 / n as f64;
+        let f = |t: f64| -lambda * (phi - t).sin();
+        for _ in 0..n {
+            let (k1t, k1d) = (dth, f(th));
+            let (k2t, k2d) = (dth + 0.5 * h * k1d, f(th + 0.5 * h * k1t));
+            let (k3t, k3d) = (dth + 0.5 * h * k2d, f(th + 0.5 * h * k2t));
+            let (k4t, k4d) = (dth + h * k3d, f(th + h * k3t));
+            th += h / 6.0 * (k1t + 2.0 * k2t + 2.0 * k3t + k4t);
+            dth += h / 6.0 * (k1d + 2.0 * k2d + 2.0 * k3d + k4d);
+        }
+        (th, dth)
+    };
+    // scan from 0 outward for the first sign change of θ'(1)
+    let mut lo = 1e-9 * sign;
+    let mut flo = run(lo).1;
+    let mut hi = lo;
+    for k in 1..4000 {
+        hi = sign * k as f64 * 0.005;
+        if run(hi).1.signum() != flo.signum() {
+            break;
+        }
+        lo = hi;
+        flo = run(lo).1;
+    }
+    for _ in 0..100 {
+        let mid = 0.5 * (lo + hi);
+        if run(mid).1.signum() == flo.signum() {
+            lo = mid;
+        } else {
+            hi = mid;
+        }
+    }
+    run(0.5 * (lo + hi)).0
+}
+
+fn hard_magnetic_rod(lambda: f64, field_deg_from_base: f64) -> Equilibrium {
+    let magnetization = 1.0e5;
+    let probe = cantilever(50.0, Some(magnetization), None);
+    let seg = probe.segments().next().cloned().unwrap();
+    let l = seg.length;
+    let b = lambda * seg.bending_stiffness() / (magnetization * seg.area() * l * l);
+    // base tangent at 90°: field at 90° − φ bends the rod clockwise toward it
+    let field = UniformField::from_mt_deg(b * 1e3, 90.0 - field_deg_from_base);
+    solve_from_straight(&probe, &field, &RodOptions::default()).unwrap()
+}
+
+#[test]
+fn hard_magnetic_elastica_case_5() {
+    for (lambda, phi) in [(1.0, 90.0), (3.0, 90.0), (2.0, 135.0)] {
+        let eq = hard_magnetic_rod(lambda, phi);
+        let rod = (90.0 - eq.tip.angle_deg).to_radians();
+        let shot = hard_magnetic_shooting(lambda, phi.to_radians(), 1.0);
+        assert!((rod - shot).abs() < 1e-3 * shot.abs().max(1.0), "λ {lambda}, φ {phi}: rod {rod} shooting {shot}");
+    }
+}
+
+#[test]
+fn hard_magnetic_buckling_at_pi_squared_over_four() {
+    let lc = std::f64::consts::PI.powi(2) / 4.0;
+    // below: the straight rod is stable; above: it buckles onto the shooting branch
+    let below = hard_magnetic_rod(0.98 * lc, 180.0);
+    assert!(below.stable && (below.tip.angle_deg - 90.0).abs() < 1e-9 && below.min_eigenvalue > 0.0);
+    let above = hard_magnetic_rod(1.3 * lc, 180.0);
+    assert!(above.stable);
+    let rod = (90.0 - above.tip.angle_deg).to_radians();
+    let shot = hard_magnetic_shooting(1.3 * lc, std::f64::consts::PI, rod.signum());
+    assert!(shot.abs() > 0.5 && (rod - shot).abs() < 2e-3, "rod {rod} shooting {shot}");
+    // discrete critical load: the straight state's smallest eigenvalue changes sign within 1 %
+    let eig_straight = |lambda: f64| {
+        let robot = cantilever(50.0, Some(1.0e5), None);
+        let seg = robot.segments().next().cloned().unwrap();
+        let b = lambda * seg.bending_stiffness() / (1.0e5 * seg.area() * seg.length * seg.length);
+        let model = RodModel::new(&robot, RodOptions::default()).unwrap();
+        let c = Controls { b: Vector2::new(0.0, -b), psi: vec![] };
+        model.equilibrium(&model.straight(), &c).unwrap().min_eigenvalue
+    };
+    assert!(eig_straight(0.99 * lc) > 0.0 && eig_straight(1.01 * lc) < 0.0);
 }
