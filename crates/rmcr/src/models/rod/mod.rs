@@ -19,6 +19,8 @@ mod jet;
 mod newton;
 #[cfg(test)]
 mod tests;
+#[cfg(test)]
+mod tests_derivatives;
 
 use super::{Contact, Controls, EnergySplit, Equilibrium, Event, ModuleState, PathModel, SegmentState, TipPose};
 use crate::magnetics::{FieldSource, UniformField};
