@@ -4,6 +4,7 @@ use super::{CliError, CliResult, print_json, write_file};
 use crate::figures::robot::{Scene, svg};
 use rmcr::magnetics::UniformField;
 use rmcr::models::pcc::{self, PccOptions};
+use rmcr::models::rod::{self, RodOptions};
 use rmcr::robot::{Robot, file};
 use std::path::PathBuf;
 
@@ -12,6 +13,8 @@ use std::path::PathBuf;
 pub enum ModelKind {
     /// The paper's piecewise constant curvature model (eqs. 6–9).
     Pcc,
+    /// Discretised Kirchhoff rod with magnet forces, interaction, contact and gravity.
+    Rod,
 }
 
 /// Flags of `rmcr solve`.
@@ -21,7 +24,7 @@ pub struct Args {
     #[arg(long, default_value = "paper-rmcr")]
     pub robot: String,
     /// Equilibrium model.
-    #[arg(long, value_enum, default_value_t = ModelKind::Pcc)]
+    #[arg(long, value_enum, default_value_t = ModelKind::Rod)]
     pub model: ModelKind,
     /// Uniform field magnitude, mT.
     #[arg(long, default_value_t = 4.0, allow_negative_numbers = true)]
@@ -32,6 +35,18 @@ pub struct Args {
     /// Body-frame magnetisation angle of a reprogrammable module, NAME=DEG (repeatable).
     #[arg(long = "psi", value_name = "NAME=DEG", allow_negative_numbers = true)]
     pub psi: Vec<String>,
+    /// Rod model: gravity on, along this direction in degrees (default −90: −y).
+    #[arg(long, value_name = "DEG", num_args = 0..=1, default_missing_value = "-90", allow_negative_numbers = true)]
+    pub gravity: Option<f64>,
+    /// Rod model: switch the magnet–magnet interaction off.
+    #[arg(long)]
+    pub no_interaction: bool,
+    /// Rod model: switch contact between bodies off.
+    #[arg(long)]
+    pub no_contact: bool,
+    /// Rod model: elements per millimetre of flexible segment.
+    #[arg(long, value_name = "N")]
+    pub elements_per_mm: Option<f64>,
     /// Print the MODEL.md §6 JSON object.
     #[arg(long)]
     pub json: bool,
@@ -81,7 +96,16 @@ pub fn run(args: Args) -> CliResult {
     let robot = robot_with_psi(&args.robot, &args.psi)?;
     let field = field_from_flags(args.field_mt, args.field_deg)?;
     let eq = match args.model {
-        ModelKind::Pcc => pcc::solve_from_straight(&robot, &field, &PccOptions::default())?,
+        ModelKind::Pcc => {
+            if args.gravity.is_some() || args.no_interaction || args.no_contact || args.elements_per_mm.is_some() {
+                return Err(CliError::Flag(
+                    "--model pcc".into(),
+                    "--gravity, --no-interaction, --no-contact and --elements-per-mm apply to --model rod only".into(),
+                ));
+            }
+            pcc::solve_from_straight(&robot, &field, &PccOptions::default())?
+        }
+        ModelKind::Rod => rod::solve_from_straight(&robot, &field, &rod_options(&args)?)?,
     };
     if let Some(path) = &args.svg {
         let title = format!("{} — {}", robot.name, psi_summary(&robot));
@@ -111,7 +135,41 @@ pub fn run(args: Args) -> CliResult {
     for s in &eq.segments {
         println!("  {:<10} curvature {:+.5} 1/mm", s.name, s.curvature_per_mm);
     }
+    if eq.model == "rod" {
+        println!("smallest Hessian eigenvalue {:.4e} N·mm/rad²", eq.min_eigenvalue);
+        for c in &eq.contacts {
+            println!("  contact {} – {}: gap {:.2e} mm, normal force {:.3} mN", c.a, c.b, c.gap_mm, c.normal_force_mn);
+        }
+        if let Some(e) = &eq.energy_mj {
+            println!(
+                "energy (mJ): elastic {:.4e}, field {:.4e}, interaction {:.4e}, gravity {:.4e}, loads {:.4e}, contact {:.4e}",
+                e.elastic, e.field, e.interaction, e.gravity, e.loads, e.contact
+            );
+        }
+        for ev in &eq.events {
+            println!(
+                "  event {:?} at {:.4} of the load ramp: tip {:.2}° → {:.2}°",
+                ev.kind, ev.at, ev.tip_before.angle_deg, ev.tip_after.angle_deg
+            );
+        }
+    }
     Ok(())
+}
+
+/// Rod options from the flags.
+pub fn rod_options(args: &Args) -> Result<RodOptions, CliError> {
+    let mut o = RodOptions::default().with_interaction(!args.no_interaction).with_contact(!args.no_contact);
+    if let Some(n) = args.elements_per_mm {
+        o = o.with_elements_per_mm(n).map_err(|e| CliError::Flag(format!("--elements-per-mm {n}"), e.to_string()))?;
+    }
+    if let Some(deg) = args.gravity {
+        if !deg.is_finite() {
+            return Err(CliError::Flag(format!("--gravity {deg}"), "the direction must be finite".into()));
+        }
+        let a = deg.to_radians();
+        o = o.with_gravity(Some([a.cos(), a.sin()])).map_err(|e| CliError::Flag(format!("--gravity {deg}"), e.to_string()))?;
+    }
+    Ok(o)
 }
 
 /// "MRM-2 ψ=0°, MRM-1 ψ=-90°".

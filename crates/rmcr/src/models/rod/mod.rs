@@ -406,19 +406,22 @@ impl RodModel {
                 }
             }
         }
-        let contacts = self
-            .pairs
-            .iter()
-            .filter_map(|p| {
-                let st = self.pair_state(p, &nodes, theta);
-                (st.gap < self.barrier.reach).then(|| Contact {
-                    a: self.body_name(&p.a),
-                    b: self.body_name(&p.b),
-                    gap_mm: st.gap / MM,
-                    normal_force_mn: st.normal_force * 1e3,
-                })
-            })
-            .collect();
+        // One entry per pair of bodies (a module against a whole segment sums its elements).
+        let mut contacts: Vec<Contact> = Vec::new();
+        for p in &self.pairs {
+            let st = self.pair_state(p, &nodes, theta);
+            if st.gap >= self.barrier.reach {
+                continue;
+            }
+            let (a, b) = (self.body_name(&p.a), self.body_name(&p.b));
+            match contacts.iter_mut().find(|c| c.a == a && c.b == b) {
+                Some(c) => {
+                    c.gap_mm = c.gap_mm.min(st.gap / MM);
+                    c.normal_force_mn += st.normal_force * 1e3;
+                }
+                None => contacts.push(Contact { a, b, gap_mm: st.gap / MM, normal_force_mn: st.normal_force * 1e3 }),
+            }
+        }
         let mj = |e: f64| e * 1e3;
         Ok(Equilibrium {
             model: "rod".into(),
