@@ -341,6 +341,17 @@ impl RodModel {
         self.robot.parts[self.layout.elements[b.element].part].name().to_string()
     }
 
+    /// Smallest surface gap over every body pair that may touch, mm (≤ 0 means
+    /// interpenetration, which the solver never accepts); infinite without contact pairs.
+    pub fn clearance_mm(&self, state: &RodState) -> f64 {
+        let mut nodes = Vec::new();
+        if state.theta.len() != self.layout.n_dof {
+            return f64::NAN;
+        }
+        self.layout.nodes(&state.theta, &mut nodes);
+        self.pairs.iter().map(|p| self.pair_state(p, &nodes, &state.theta).gap / MM).fold(f64::INFINITY, f64::min)
+    }
+
     /// Tip pose of a state (mm, degrees).
     fn tip(&self, theta: &[f64], ws: &mut Workspace) -> TipPose {
         self.layout.nodes(theta, &mut ws.nodes);

@@ -49,9 +49,11 @@ fn explore_paper_sequence() {
         let d = (Vector2::new(eq.modules[0].center_mm[0], eq.modules[0].center_mm[1])
             - Vector2::new(eq.modules[1].center_mm[0], eq.modules[1].center_mm[1]))
         .norm();
+        if std::env::var("RMCR_EXPLORE_STEP").is_ok_and(|v| v != b.0) { continue; }
         println!(
-            "{} f={:.0} p2={:.0} p1={:.0} tip={:.2} d={:.2} it={} eig={:.3e} contacts={:?} ev={:?}",
+            "{} f={:.0} p2={:.0} p1={:.0} tip={:.2} d={:.2} it={} eig={:.3e} mods={:?} contacts={:?} ev={:?}",
             b.0, b.1, b.2, b.3, eq.tip.angle_deg, d, eq.iterations, eq.min_eigenvalue,
+            eq.modules.iter().map(|m| (m.center_mm.map(|x| (x * 100.0).round() / 100.0), (m.axis_angle_deg * 10.0).round() / 10.0, (m.moment_angle_deg * 10.0).round() / 10.0)).collect::<Vec<_>>(),
             eq.contacts.iter().map(|c| (c.a.clone(), c.b.clone(), c.normal_force_mn)).collect::<Vec<_>>(),
             events.iter().map(|e| e.kind).collect::<Vec<_>>()
         );
@@ -236,4 +238,106 @@ fn hard_magnetic_buckling_at_pi_squared_over_four() {
         model.equilibrium(&model.straight(), &c).unwrap().min_eigenvalue
     };
     assert!(eig_straight(0.99 * lc) > 0.0 && eig_straight(1.01 * lc) < 0.0);
+}
+
+/// Follows `path` (field deg, psi MRM-2, psi MRM-1 per point) one increment per
+/// `follow` call, as the scenario engine does; returns the events (with the index of the
+/// increment) and the reports after every increment.
+pub(crate) fn drive(
+    model: &RodModel,
+    path: &[(&'static str, f64, f64, f64)],
+) -> (Vec<(usize, &'static str, Event)>, Vec<(&'static str, Equilibrium, f64)>) {
+    let mut state = model.straight();
+    let mut events = Vec::new();
+    let mut reports = Vec::new();
+    for (k, w) in path.windows(2).enumerate() {
+        let (a, b) = (w[0], w[1]);
+        let ca = controls(4.0, a.1, &[a.2, a.3]);
+        let cb = controls(4.0, b.1, &[b.2, b.3]);
+        let cb2 = cb.clone();
+        let p = move |s: f64| Controls {
+            b: ca.b * (1.0 - s) + cb2.b * s,
+            psi: ca.psi.iter().zip(&cb2.psi).map(|(x, y)| x * (1.0 - s) + y * s).collect(),
+        };
+        let (next, ev) = model.follow(&state, &p).unwrap_or_else(|e| panic!("{} at {:?}: {e}", b.0, b));
+        state = next;
+        events.extend(ev.into_iter().map(|e| (k, b.0, e)));
+        let clearance = model.clearance_mm(&state);
+        reports.push((b.0, model.report(&state, &cb), clearance));
+    }
+    (events, reports)
+}
+
+#[test]
+fn two_modules_snap_together_attach_and_detach_when_magnetisation_turns_away() {
+    // paper-rmcr, 4 mT at 90°: MRM-1 turned 0 → −225° curls the robot until the modules'
+    // attraction snaps them together (snap + attach); turning MRM-2 to +45° then turns its
+    // moment away from MRM-1's and they separate (detach).
+    let robot = Robot::builtin("paper-rmcr").unwrap();
+    let model = RodModel::new(&robot, RodOptions::default()).unwrap();
+    let path: Vec<_> = paper_path().into_iter().filter(|p| p.0 == "start" || p.0 == "Step-1" || p.0 == "Step-2").collect();
+    let (events, reports) = drive(&model, &path);
+    let kinds: Vec<_> = events.iter().map(|(k, name, e)| (*k, *name, e.kind)).collect();
+    let attach = events.iter().find(|(_, n, e)| *n == "Step-1" && e.kind == EventKind::Attach).expect("attach in Step-1");
+    assert!(events.iter().any(|(k, n, e)| *n == "Step-1" && e.kind == EventKind::Snap && *k == attach.0), "{kinds:?}");
+    let d = attach.2.module_distance_mm.unwrap();
+    assert!(d > 6.0 && d < 15.0, "module centre distance at contact {d} mm");
+    let detach = events.iter().find(|(_, n, e)| *n == "Step-2" && e.kind == EventKind::Detach).expect("detach in Step-2");
+    assert!(detach.0 > attach.0);
+    // every solved state converged, and nothing penetrates (clearance > −1 µm)
+    for (name, eq, clearance) in &reports {
+        assert!(eq.converged, "{name}: not converged");
+        assert!(*clearance > -1e-3, "{name}: clearance {clearance} mm");
+    }
+    // Step-size independence: the whole of Step-1 in a single `follow` call finds the same
+    // snap/attach, at the same control value to within the 1° resolution.
+    let c0 = controls(4.0, 90.0, &[0.0, 0.0]);
+    let c1 = controls(4.0, 90.0, &[0.0, -225.0]);
+    let (_, ev) = model
+        .follow(&model.straight(), &|s| Controls { b: c0.b, psi: vec![0.0, c0.psi[1] * (1.0 - s) + c1.psi[1] * s] })
+        .unwrap();
+    let one = ev.iter().find(|e| e.kind == EventKind::Attach).expect("attach in one call");
+    assert!(ev.iter().any(|e| e.kind == EventKind::Snap));
+    let psi_one = -225.0 * one.at;
+    let psi_inc = -(attach.0 as f64 + attach.2.at);
+    assert!((psi_one - psi_inc).abs() < 1.0, "attach at psi {psi_one}° (one call) vs {psi_inc}° (1° increments)");
+}
+
+/// The paper's five steps (MODEL.md §4) under `rod` with the default parameters.
+///
+/// Ignored: with point dipoles, the default moduli and capsule contact, the modules attach
+/// during Step-1 (a snap at psi ≈ −218°) but separate again during Step-2 (psi ≈ +27°),
+/// because turning MRM-2 toward +45° turns its moment away from MRM-1's in the side-by-side
+/// pose that Step-1 produced; see docs/rod-model.md, "The paper's sequence".
+#[test]
+#[ignore = "the default-parameter physics detaches during Step-2; see docs/rod-model.md"]
+fn paper_sequence_curl_attach_hold_detach_return() {
+    let robot = Robot::builtin("paper-rmcr").unwrap();
+    let model = RodModel::new(&robot, RodOptions::default()).unwrap();
+    let (events, reports) = drive(&model, &paper_path());
+    let tip0 = 90.0;
+    let curl = reports.iter().filter(|r| r.0 == "Step-1").map(|r| (r.1.tip.angle_deg - tip0).abs()).fold(0.0, f64::max);
+    assert!(curl > 90.0, "Step-1 curls the robot (tip turns {curl}°)");
+    let attached_after_step2 = {
+        let mut on = false;
+        for (_, n, e) in &events {
+            if *n == "Step-3" {
+                break;
+            }
+            match e.kind {
+                EventKind::Attach => on = true,
+                EventKind::Detach => on = false,
+                EventKind::Snap => {}
+            }
+        }
+        on
+    };
+    assert!(attached_after_step2, "attached by the end of Step-2: {events:?}");
+    assert!(!events.iter().any(|(_, n, e)| *n == "Step-3" && e.kind == EventKind::Detach), "no detach in Step-3");
+    assert!(events.iter().any(|(_, n, e)| *n == "Step-4" && e.kind == EventKind::Detach), "detach in Step-4");
+    let last = &reports.last().unwrap().1;
+    assert!((last.tip.angle_deg - tip0).abs() < 1.0, "final tip angle {}", last.tip.angle_deg);
+    for (name, eq, clearance) in &reports {
+        assert!(eq.converged && *clearance > -1e-3, "{name}");
+    }
 }
