@@ -11,6 +11,11 @@ pub(crate) fn controls(b_mt: f64, field_deg: f64, psi_deg: &[f64]) -> Controls {
 
 /// (field_deg, psi MRM-2, psi MRM-1) along the paper's five steps, 1° apart.
 pub(crate) fn paper_path() -> Vec<(&'static str, f64, f64, f64)> {
+    paper_path_with(45.0)
+}
+
+/// [`paper_path`] with MRM-2's Step-2 target `psi2` (degrees).
+pub(crate) fn paper_path_with(psi2: f64) -> Vec<(&'static str, f64, f64, f64)> {
     let mut out = vec![("start", 90.0, 0.0, 0.0)];
     let mut push = |name, f0: f64, f1: f64, p20: f64, p21: f64, p10: f64, p11: f64| {
         let n = [(f1 - f0).abs(), (p21 - p20).abs(), (p11 - p10).abs()].iter().fold(0.0_f64, |a, b| a.max(*b)).ceil()
@@ -21,41 +26,50 @@ pub(crate) fn paper_path() -> Vec<(&'static str, f64, f64, f64)> {
         }
     };
     push("Step-1", 90.0, 90.0, 0.0, 0.0, 0.0, -225.0);
-    push("Step-2", 90.0, 90.0, 0.0, 45.0, -225.0, -225.0);
-    push("Step-3", 90.0, 0.0, 45.0, 45.0, -225.0, -225.0);
-    push("Step-3", 0.0, 180.0, 45.0, 45.0, -225.0, -225.0);
-    push("Step-3", 180.0, 90.0, 45.0, 45.0, -225.0, -225.0);
-    push("Step-4", 90.0, 90.0, 45.0, 45.0, -225.0, 0.0);
-    push("Step-5", 90.0, 90.0, 45.0, 0.0, 0.0, 0.0);
+    push("Step-2", 90.0, 90.0, 0.0, psi2, -225.0, -225.0);
+    push("Step-3", 90.0, 0.0, psi2, psi2, -225.0, -225.0);
+    push("Step-3", 0.0, 180.0, psi2, psi2, -225.0, -225.0);
+    push("Step-3", 180.0, 90.0, psi2, psi2, -225.0, -225.0);
+    push("Step-4", 90.0, 90.0, psi2, psi2, -225.0, 0.0);
+    push("Step-5", 90.0, 90.0, psi2, 0.0, 0.0, 0.0);
     out
 }
 
+/// Diagnostic run of the paper's sequence with stiffness multipliers from the environment
+/// (RMCR_EXPLORE_E_ECOFLEX, RMCR_EXPLORE_E_DRAGON); prints the events and tip angles.
 #[test]
-#[ignore]
+#[ignore = "diagnostic printout, not a check"]
 fn explore_paper_sequence() {
-    let robot = Robot::builtin("paper-rmcr").unwrap();
+    let scale = |k: &str| std::env::var(k).ok().and_then(|v| v.parse::<f64>().ok()).unwrap_or(1.0);
+    let mut robot = Robot::builtin("paper-rmcr").unwrap();
+    for p in &mut robot.parts {
+        if let Part::Segment(s) = p {
+            s.material.youngs_modulus *= if s.material.name == "ecoflex-00-30" {
+                scale("RMCR_EXPLORE_E_ECOFLEX")
+            } else {
+                scale("RMCR_EXPLORE_E_DRAGON")
+            };
+        }
+    }
     let model = RodModel::new(&robot, RodOptions::default()).unwrap();
-    let path = paper_path();
-    let mut state = model.straight();
-    for w in path.windows(2) {
-        let (a, b) = (w[0], w[1]);
-        let ca = controls(4.0, a.1, &[a.2, a.3]);
-        let cb = controls(4.0, b.1, &[b.2, b.3]);
-        let (ca2, cb2) = (ca.clone(), cb.clone());
-        let p = move |s: f64| Controls { b: ca2.b * (1.0 - s) + cb2.b * s, psi: ca2.psi.iter().zip(&cb2.psi).map(|(x, y)| x * (1.0 - s) + y * s).collect() };
-        let (next, events) = model.follow(&state, &p).unwrap();
-        state = next;
-        let eq = model.report(&state, &cb);
-        let d = (Vector2::new(eq.modules[0].center_mm[0], eq.modules[0].center_mm[1])
-            - Vector2::new(eq.modules[1].center_mm[0], eq.modules[1].center_mm[1]))
-        .norm();
-        if std::env::var("RMCR_EXPLORE_STEP").is_ok_and(|v| v != b.0) { continue; }
+    let path = paper_path_with(scale("RMCR_EXPLORE_STEP2_DEG").clamp(-360.0, 360.0) * if std::env::var("RMCR_EXPLORE_STEP2_DEG").is_ok() { 1.0 } else { 45.0 });
+    let (events, reports) = drive(&model, &path);
+    for (k, name, e) in &events {
+        let p = path[k + 1];
         println!(
-            "{} f={:.0} p2={:.0} p1={:.0} tip={:.2} d={:.2} it={} eig={:.3e} mods={:?} contacts={:?} ev={:?}",
-            b.0, b.1, b.2, b.3, eq.tip.angle_deg, d, eq.iterations, eq.min_eigenvalue,
-            eq.modules.iter().map(|m| (m.center_mm.map(|x| (x * 100.0).round() / 100.0), (m.axis_angle_deg * 10.0).round() / 10.0, (m.moment_angle_deg * 10.0).round() / 10.0)).collect::<Vec<_>>(),
-            eq.contacts.iter().map(|c| (c.a.clone(), c.b.clone(), c.normal_force_mn)).collect::<Vec<_>>(),
-            events.iter().map(|e| e.kind).collect::<Vec<_>>()
+            "{name} (field {:.0}, psi2 {:.0}, psi1 {:.0}): {:?} tip {:.1} -> {:.1}, d {:?}",
+            p.1, p.2, p.3, e.kind, e.tip_before.angle_deg, e.tip_after.angle_deg, e.module_distance_mm
+        );
+    }
+    for step in ["Step-1", "Step-2", "Step-3", "Step-4", "Step-5"] {
+        let tips: Vec<f64> = reports.iter().filter(|r| r.0 == step).map(|r| r.1.tip.angle_deg).collect();
+        let last = reports.iter().rfind(|r| r.0 == step).unwrap();
+        println!(
+            "{step}: tip {:.1}..{:.1}, end {:.1}, contacts at end {:?}",
+            tips.iter().cloned().fold(f64::INFINITY, f64::min),
+            tips.iter().cloned().fold(f64::NEG_INFINITY, f64::max),
+            last.1.tip.angle_deg,
+            last.1.contacts.iter().map(|c| format!("{}-{} {:.1} mN", c.a, c.b, c.normal_force_mn)).collect::<Vec<_>>()
         );
     }
 }
@@ -303,41 +317,70 @@ fn two_modules_snap_together_attach_and_detach_when_magnetisation_turns_away() {
     assert!((psi_one - psi_inc).abs() < 1.0, "attach at psi {psi_one}° (one call) vs {psi_inc}° (1° increments)");
 }
 
-/// The paper's five steps (MODEL.md §4) under `rod` with the default parameters.
-///
-/// Ignored: with point dipoles, the default moduli and capsule contact, the modules attach
-/// during Step-1 (a snap at psi ≈ −218°) but separate again during Step-2 (psi ≈ +27°),
-/// because turning MRM-2 toward +45° turns its moment away from MRM-1's in the side-by-side
-/// pose that Step-1 produced; see docs/rod-model.md, "The paper's sequence".
-#[test]
-#[ignore = "the default-parameter physics detaches during Step-2; see docs/rod-model.md"]
-fn paper_sequence_curl_attach_hold_detach_return() {
+/// Drives the paper's five steps (MODEL.md §4) at 1° increments with MRM-2's Step-2
+/// target `psi2` and checks the paper's narrative: a curl in Step-1, attached at the end
+/// of Step-2, no detach in Step-3, a detach in Step-4, the final tip within 1° of the start.
+fn paper_narrative(psi2: f64) -> std::result::Result<(), String> {
     let robot = Robot::builtin("paper-rmcr").unwrap();
     let model = RodModel::new(&robot, RodOptions::default()).unwrap();
-    let (events, reports) = drive(&model, &paper_path());
+    let (events, reports) = drive(&model, &paper_path_with(psi2));
     let tip0 = 90.0;
     let curl = reports.iter().filter(|r| r.0 == "Step-1").map(|r| (r.1.tip.angle_deg - tip0).abs()).fold(0.0, f64::max);
-    assert!(curl > 90.0, "Step-1 curls the robot (tip turns {curl}°)");
-    let attached_after_step2 = {
-        let mut on = false;
-        for (_, n, e) in &events {
-            if *n == "Step-3" {
-                break;
-            }
-            match e.kind {
-                EventKind::Attach => on = true,
-                EventKind::Detach => on = false,
-                EventKind::Snap => {}
-            }
-        }
-        on
-    };
-    assert!(attached_after_step2, "attached by the end of Step-2: {events:?}");
-    assert!(!events.iter().any(|(_, n, e)| *n == "Step-3" && e.kind == EventKind::Detach), "no detach in Step-3");
-    assert!(events.iter().any(|(_, n, e)| *n == "Step-4" && e.kind == EventKind::Detach), "detach in Step-4");
-    let last = &reports.last().unwrap().1;
-    assert!((last.tip.angle_deg - tip0).abs() < 1.0, "final tip angle {}", last.tip.angle_deg);
-    for (name, eq, clearance) in &reports {
-        assert!(eq.converged && *clearance > -1e-3, "{name}");
+    if curl < 90.0 {
+        return Err(format!("Step-1 turns the tip by only {curl}°"));
     }
+    let mut attached = false;
+    for (_, n, e) in events.iter().filter(|(_, n, _)| *n == "Step-1" || *n == "Step-2") {
+        match e.kind {
+            EventKind::Attach => attached = true,
+            EventKind::Detach => attached = false,
+            EventKind::Snap => {}
+        }
+        if e.kind == EventKind::Detach {
+            return Err(format!("detach in {n} at {:.3} of an increment", e.at));
+        }
+    }
+    if !attached {
+        return Err("not attached at the end of Step-2".into());
+    }
+    if events.iter().any(|(_, n, e)| *n == "Step-3" && e.kind == EventKind::Detach) {
+        return Err("detach in Step-3".into());
+    }
+    if !events.iter().any(|(_, n, e)| *n == "Step-4" && e.kind == EventKind::Detach) {
+        return Err("no detach in Step-4".into());
+    }
+    let last = &reports.last().unwrap().1;
+    if (last.tip.angle_deg - tip0).abs() > 1.0 {
+        return Err(format!("final tip angle {}°", last.tip.angle_deg));
+    }
+    for (name, eq, clearance) in &reports {
+        if !(eq.converged && *clearance > -1e-3) {
+            return Err(format!("{name}: converged {} clearance {clearance} mm", eq.converged));
+        }
+    }
+    Ok(())
+}
+
+/// The paper's sequence exactly as MODEL.md §4 states it (Step-2: MRM-2 psi 0 → +45°).
+///
+/// Ignored because it fails with the default parameters: the modules attach during Step-1
+/// (snap at psi ≈ −218°) but separate during Step-2 at psi ≈ +27°. Step-1 curls the robot
+/// counter-clockwise and leaves MRM-1 on the −x side of MRM-2; turning MRM-2's moment
+/// counter-clockwise makes the field tilt MRM-2 clockwise, away from MRM-1, and turns its
+/// moment away from the attracting orientation. This holds for 2× changes of either
+/// modulus; see docs/rod-model.md, "The paper's sequence".
+#[test]
+#[ignore = "fails with the default physics (detach in Step-2); see docs/rod-model.md"]
+fn paper_sequence_as_specified() {
+    paper_narrative(45.0).unwrap();
+}
+
+/// The same sequence with MRM-2 turned clockwise in Step-2 (psi 0 → −45°, the mirror image
+/// of MODEL.md's +45°): the paper's narrative holds — attach in Step-1, held through Steps
+/// 2–3 (≈ 117 mN contact force), detach in Step-4, final tip within 1°. Kept as a
+/// regression test of the rod model's snap/attach/detach machinery along a long path;
+/// the sign question is reported in docs/rod-model.md.
+#[test]
+fn paper_sequence_with_mrm2_turned_clockwise() {
+    paper_narrative(-45.0).unwrap();
 }
