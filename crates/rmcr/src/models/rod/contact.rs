@@ -13,7 +13,7 @@
 //! its own ends) are excluded.
 
 use super::RodModel;
-use super::discretization::{ElementKind, Layout};
+use super::discretization::{ElementKind, Frames, Layout};
 use super::energy::{Local, Workspace};
 use super::jet::Jet;
 use nalgebra::Vector2;
@@ -138,11 +138,8 @@ fn point_segment_jet(p: Vector2<f64>, a: Vector2<f64>, b: Vector2<f64>) -> Jet<6
 }
 
 impl Body {
-    pub fn ends(&self, layout: &Layout, nodes: &[Vector2<f64>], theta: &[f64]) -> (Vector2<f64>, Vector2<f64>) {
-        (
-            layout.point(nodes, theta, self.element, self.offset0),
-            layout.point(nodes, theta, self.element, self.offset1),
-        )
+    pub fn ends(&self, layout: &Layout, f: &Frames) -> (Vector2<f64>, Vector2<f64>) {
+        (layout.point(f, self.element, self.offset0), layout.point(f, self.element, self.offset1))
     }
 }
 
@@ -155,11 +152,11 @@ pub(crate) struct PairState {
 
 impl RodModel {
     /// The smallest surface gap over all pairs, m; `None` when some pair interpenetrates.
-    pub(crate) fn min_gap(&self, nodes: &[Vector2<f64>], theta: &[f64]) -> Option<f64> {
+    pub(crate) fn min_gap(&self, nodes: &Frames) -> Option<f64> {
         let mut min = f64::INFINITY;
         for p in &self.pairs {
-            let (a0, a1) = p.a.ends(&self.layout, nodes, theta);
-            let (b0, b1) = p.b.ends(&self.layout, nodes, theta);
+            let (a0, a1) = p.a.ends(&self.layout, nodes);
+            let (b0, b1) = p.b.ends(&self.layout, nodes);
             let g = segment_segment(a0, a1, b0, b1) - p.a.radius - p.b.radius;
             if !(g > 0.0) {
                 return None;
@@ -169,14 +166,14 @@ impl RodModel {
         Some(min)
     }
 
-    pub(crate) fn feasible(&self, nodes: &[Vector2<f64>], theta: &[f64]) -> bool {
-        self.min_gap(nodes, theta).is_some()
+    pub(crate) fn feasible(&self, nodes: &Frames) -> bool {
+        self.min_gap(nodes).is_some()
     }
 
     /// Gap and normal force of pair `p` (force Σ −b′ over its active primitives, N).
-    pub(crate) fn pair_state(&self, p: &Pair, nodes: &[Vector2<f64>], theta: &[f64]) -> PairState {
-        let (a0, a1) = p.a.ends(&self.layout, nodes, theta);
-        let (b0, b1) = p.b.ends(&self.layout, nodes, theta);
+    pub(crate) fn pair_state(&self, p: &Pair, nodes: &Frames) -> PairState {
+        let (a0, a1) = p.a.ends(&self.layout, nodes);
+        let (b0, b1) = p.b.ends(&self.layout, nodes);
         let radii = p.a.radius + p.b.radius;
         let gap = segment_segment(a0, a1, b0, b1) - radii;
         let mut force = 0.0;
@@ -190,12 +187,12 @@ impl RodModel {
     }
 
     /// Σ of barriers over the active primitives, with derivatives into `ws`.
-    pub(crate) fn contact_energy(&self, theta: &[f64], ws: &mut Workspace, derivatives: bool) -> f64 {
+    pub(crate) fn contact_energy(&self, ws: &mut Workspace, derivatives: bool) -> f64 {
         let layout = &self.layout;
         let mut e = 0.0;
         for p in &self.pairs {
-            let (a0, a1) = p.a.ends(layout, &ws.nodes, theta);
-            let (b0, b1) = p.b.ends(layout, &ws.nodes, theta);
+            let (a0, a1) = p.a.ends(layout, &ws.nodes);
+            let (b0, b1) = p.b.ends(layout, &ws.nodes);
             let radii = p.a.radius + p.b.radius;
             // lower bound on the axis distance from the midpoints
             let cheap = (0.5 * (a0 + a1 - b0 - b1)).norm() - 0.5 * ((a1 - a0).norm() + (b1 - b0).norm());
@@ -225,7 +222,7 @@ impl RodModel {
                         Local::X(sb.element, sb.offset1),
                         Local::Y(sb.element, sb.offset1),
                     ];
-                    ws.add_local(layout, theta, &vars, &en);
+                    ws.add_local(layout, &vars, &en);
                 }
                 e += b;
             }

@@ -51,7 +51,7 @@ impl RodModel {
                     *p = t + r * (t - q);
                 }
                 self.layout.nodes(&predicted, &mut ws.nodes);
-                if self.options.contact && !self.feasible(&ws.nodes, &predicted) {
+                if self.options.contact && !self.feasible(&ws.nodes) {
                     predicted.copy_from_slice(&cur.theta);
                 }
             }

@@ -70,6 +70,15 @@ pub(crate) struct ModuleData {
     pub radius: f64,
 }
 
+/// Node positions and element tangents of one state (reused buffers).
+#[derive(Debug, Clone, Default)]
+pub(crate) struct Frames {
+    /// x_0 … x_n, m.
+    pub nodes: Vec<Vector2<f64>>,
+    /// Unit tangent of every element.
+    pub tangents: Vec<Vector2<f64>>,
+}
+
 /// The discretised robot.
 #[derive(Debug, Clone)]
 pub(crate) struct Layout {
@@ -187,22 +196,25 @@ impl Layout {
         self.elements[i].dof.map_or(self.base_angle, |d| theta[d])
     }
 
-    /// Node positions x_0 … x_n (n elements) into `out`.
-    pub fn nodes(&self, theta: &[f64], out: &mut Vec<Vector2<f64>>) {
-        out.clear();
+    /// Node positions x_0 … x_n (n elements) and element tangents into `frames`.
+    pub fn nodes(&self, theta: &[f64], frames: &mut Frames) {
+        frames.nodes.clear();
+        frames.tangents.clear();
         let mut p = self.base;
-        out.push(p);
+        frames.nodes.push(p);
         for (i, e) in self.elements.iter().enumerate() {
-            let a = self.angle(theta, i);
-            p += e.length * Vector2::new(a.cos(), a.sin());
-            out.push(p);
+            let (s, c) = self.angle(theta, i).sin_cos();
+            let t = Vector2::new(c, s);
+            p += e.length * t;
+            frames.nodes.push(p);
+            frames.tangents.push(t);
         }
     }
 
     /// The point `offset` metres along element `i` from its proximal node.
-    pub fn point(&self, nodes: &[Vector2<f64>], theta: &[f64], i: usize, offset: f64) -> Vector2<f64> {
-        let a = self.angle(theta, i);
-        nodes[i] + offset * Vector2::new(a.cos(), a.sin())
+    #[inline]
+    pub fn point(&self, f: &Frames, i: usize, offset: f64) -> Vector2<f64> {
+        f.nodes[i] + offset * f.tangents[i]
     }
 
     /// The element holding arc length `s` and the offset within it.

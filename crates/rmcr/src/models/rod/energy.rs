@@ -11,7 +11,7 @@
 //! tridiagonal, every magnet adds a low-rank block.
 
 use super::RodModel;
-use super::discretization::{ElementKind, Layout};
+use super::discretization::{ElementKind, Frames, Layout};
 use super::jet::Jet;
 use crate::magnetics::FieldSource;
 use crate::models::EnergySplit;
@@ -44,10 +44,11 @@ pub(crate) enum Local {
 /// Reused buffers of one solve (no allocation inside Newton iterations).
 #[derive(Debug, Clone)]
 pub(crate) struct Workspace {
-    pub nodes: Vec<Vector2<f64>>,
+    pub nodes: Frames,
     pub grad: Vec<f64>,
     pub hess: DMatrix<f64>,
-    pub factor: DMatrix<f64>,
+    /// Row-major Cholesky factor.
+    pub factor: Vec<f64>,
     pub step: Vec<f64>,
     pub trial: Vec<f64>,
     force_sum: Vec<Vector2<f64>>,
@@ -62,10 +63,10 @@ impl Workspace {
     pub fn new(layout: &Layout) -> Self {
         let (n, ne) = (layout.n_dof, layout.elements.len());
         Workspace {
-            nodes: Vec::with_capacity(ne + 1),
+            nodes: Frames { nodes: Vec::with_capacity(ne + 1), tangents: Vec::with_capacity(ne) },
             grad: vec![0.0; n],
             hess: DMatrix::zeros(n, n),
-            factor: DMatrix::zeros(n, n),
+            factor: vec![0.0; n * n],
             step: vec![0.0; n],
             trial: vec![0.0; n],
             force_sum: vec![Vector2::zeros(); ne],
@@ -77,7 +78,7 @@ impl Workspace {
     }
 
     /// Adds a local energy (its jet over `vars`) to the gradient and Hessian; returns its value.
-    pub fn add_local<const N: usize>(&mut self, layout: &Layout, theta: &[f64], vars: &[Local; N], e: &Jet<N>) -> f64 {
+    pub fn add_local<const N: usize>(&mut self, layout: &Layout, vars: &[Local; N], e: &Jet<N>) -> f64 {
         let n = layout.n_dof;
         let mut rows = 0;
         self.jac[..n * N].fill(0.0);
@@ -88,7 +89,8 @@ impl Workspace {
                     for i in 0..=k {
                         let Some(d) = layout.elements[i].dof else { continue };
                         let w = if i < k { layout.elements[i].length } else { a };
-                        let (s, co) = theta[d].sin_cos();
+                        let t = self.nodes.tangents[i];
+                        let (s, co) = (t.y, t.x);
                         self.jac[d * N + c] += w * if is_x { -s } else { co };
                         // ∂²P/∂θ² = −w t(θ)
                         self.hess[(d, d)] -= e.g[c] * w * if is_x { co } else { s };
@@ -134,19 +136,13 @@ impl Workspace {
     }
 }
 
-/// Unit tangent.
-#[inline]
-pub(crate) fn tangent(a: f64) -> Vector2<f64> {
-    Vector2::new(a.cos(), a.sin())
-}
-
 impl RodModel {
     /// Energy (J) at `theta`; with `derivatives`, also the gradient and Hessian into `ws`.
     /// `None` when the state is infeasible (bodies interpenetrate).
     pub(crate) fn evaluate(&self, theta: &[f64], loads: &Loads, ws: &mut Workspace, derivatives: bool) -> Option<f64> {
         let layout = &self.layout;
         layout.nodes(theta, &mut ws.nodes);
-        if self.options.contact && !self.feasible(&ws.nodes, theta) {
+        if self.options.contact && !self.feasible(&ws.nodes) {
             return None;
         }
         if derivatives {
@@ -154,7 +150,7 @@ impl RodModel {
             ws.hess.fill(0.0);
         }
         let mut split = EnergySplit { elastic: self.bending(theta, ws, derivatives), ..Default::default() };
-        split.field = self.uniform_field(theta, loads, ws, derivatives);
+        split.field = self.uniform_field(loads, ws, derivatives);
         let (gravity, dead) = self.linear_loads(theta, loads, ws, derivatives);
         split.gravity = gravity;
         split.loads = dead;
@@ -165,7 +161,7 @@ impl RodModel {
             split.interaction = self.interaction(theta, loads, ws, derivatives);
         }
         if self.options.contact {
-            split.contact = self.contact_energy(theta, ws, derivatives);
+            split.contact = self.contact_energy(ws, derivatives);
         }
         ws.split = split;
         let total = split.elastic + split.field + split.interaction + split.gravity + split.loads + split.contact;
@@ -202,7 +198,7 @@ impl RodModel {
 
     /// −m·B of every module magnet and magnetised element in the uniform field; depends on
     /// the element's own angle only.
-    fn uniform_field(&self, theta: &[f64], loads: &Loads, ws: &mut Workspace, derivatives: bool) -> f64 {
+    fn uniform_field(&self, loads: &Loads, ws: &mut Workspace, derivatives: bool) -> f64 {
         let layout = &self.layout;
         let b = loads.b;
         if b == Vector2::zeros() {
@@ -215,7 +211,10 @@ impl RodModel {
                 ElementKind::Flexible { magnetization: Some((ma, angle)), .. } => (ma * el.length, angle),
                 _ => continue,
             };
-            let (s, c) = (layout.angle(theta, i) + body_angle).sin_cos();
+            // t(θ + β) from the cached t(θ)
+            let t = ws.nodes.tangents[i];
+            let (sb, cb) = body_angle.sin_cos();
+            let (s, c) = (t.y * cb + t.x * sb, t.x * cb - t.y * sb);
             let mb = moment * (c * b.x + s * b.y);
             e -= mb;
             if derivatives && let Some(d) = el.dof {
@@ -245,7 +244,7 @@ impl RodModel {
                     ElementKind::Module { module } => layout.modules[module].mass,
                 };
                 let f = g * mass;
-                let p = layout.point(&ws.nodes, theta, i, 0.5 * el.length);
+                let p = layout.point(&ws.nodes, i, 0.5 * el.length);
                 e_gravity -= f.dot(&p);
                 ws.force_sum[i] += f;
                 ws.force_own[i] += f * (0.5 * el.length);
@@ -254,7 +253,7 @@ impl RodModel {
         }
         for load in &self.dead_loads {
             let f = load.force * loads.factor;
-            let p = layout.point(&ws.nodes, theta, load.element, load.offset);
+            let p = layout.point(&ws.nodes, load.element, load.offset);
             e_loads -= f.dot(&p) + load.moment * loads.factor * layout.angle(theta, load.element);
             ws.force_sum[load.element] += f;
             ws.force_own[load.element] += f * load.offset;
@@ -270,7 +269,7 @@ impl RodModel {
                 let arm = beyond * el.length + ws.force_own[i];
                 beyond += ws.force_sum[i];
                 let Some(d) = el.dof else { continue };
-                let t = tangent(theta[d]);
+                let t = ws.nodes.tangents[i];
                 ws.grad[d] -= Vector2::new(-t.y, t.x).dot(&arm);
                 ws.hess[(d, d)] += t.dot(&arm);
             }
@@ -297,7 +296,7 @@ impl RodModel {
                 _ => continue,
             };
             let a = 0.5 * el.length;
-            let p = layout.point(&ws.nodes, theta, i, a);
+            let p = layout.point(&ws.nodes, i, a);
             let p3 = Vector3::new(p.x, p.y, 0.0);
             let sample = src.sample(&p3);
             let second = if derivatives { src.second_derivatives(&p3) } else { [nalgebra::Matrix3::zeros(); 3] };
@@ -318,7 +317,7 @@ impl RodModel {
             let (s, c) = phi.sin_cos();
             let en = -(c * bj(0) + s * bj(1)) * (moment * loads.factor);
             e += if derivatives {
-                ws.add_local(layout, theta, &[Local::X(i, a), Local::Y(i, a), Local::Angle(i)], &en)
+                ws.add_local(layout, &[Local::X(i, a), Local::Y(i, a), Local::Angle(i)], &en)
             } else {
                 en.v
             };

@@ -42,8 +42,8 @@ impl RodModel {
             for (j, mj) in layout.modules.iter().enumerate().skip(i + 1) {
                 let (ki, kj) = (mi.element, mj.element);
                 let (ai, aj) = (0.5 * layout.elements[ki].length, 0.5 * layout.elements[kj].length);
-                let pi = layout.point(&ws.nodes, theta, ki, ai);
-                let pj = layout.point(&ws.nodes, theta, kj, aj);
+                let pi = layout.point(&ws.nodes, ki, ai);
+                let pj = layout.point(&ws.nodes, kj, aj);
                 let u = pair_energy(
                     [pi.x, pi.y],
                     [pj.x, pj.y],
@@ -61,7 +61,7 @@ impl RodModel {
                         Local::Angle(ki),
                         Local::Angle(kj),
                     ];
-                    ws.add_local(layout, theta, &vars, &u)
+                    ws.add_local(layout, &vars, &u)
                 } else {
                     u.v
                 };

@@ -319,7 +319,7 @@ impl RodModel {
         self.module_pairs()
             .enumerate()
             .map(|(i, p)| {
-                let gap = self.pair_state(p, &ws.nodes, theta).gap;
+                let gap = self.pair_state(p, &ws.nodes).gap;
                 let was = before.get(i).copied().unwrap_or(false);
                 if was { gap < self.barrier.reach } else { gap < 0.5 * self.barrier.reach }
             })
@@ -331,7 +331,7 @@ impl RodModel {
         let Some(p) = self.module_pairs().nth(i) else { return (f64::NAN, [String::new(), String::new()]) };
         self.layout.nodes(theta, &mut ws.nodes);
         let centre = |b: &contact::Body| {
-            self.layout.point(&ws.nodes, theta, b.element, 0.5 * self.layout.elements[b.element].length)
+            self.layout.point(&ws.nodes, b.element, 0.5 * self.layout.elements[b.element].length)
         };
         let d = (centre(&p.a) - centre(&p.b)).norm() / MM;
         (d, [self.body_name(&p.a), self.body_name(&p.b)])
@@ -344,18 +344,18 @@ impl RodModel {
     /// Smallest surface gap over every body pair that may touch, mm (≤ 0 means
     /// interpenetration, which the solver never accepts); infinite without contact pairs.
     pub fn clearance_mm(&self, state: &RodState) -> f64 {
-        let mut nodes = Vec::new();
+        let mut frames = discretization::Frames::default();
         if state.theta.len() != self.layout.n_dof {
             return f64::NAN;
         }
-        self.layout.nodes(&state.theta, &mut nodes);
-        self.pairs.iter().map(|p| self.pair_state(p, &nodes, &state.theta).gap / MM).fold(f64::INFINITY, f64::min)
+        self.layout.nodes(&state.theta, &mut frames);
+        self.pairs.iter().map(|p| self.pair_state(p, &frames).gap / MM).fold(f64::INFINITY, f64::min)
     }
 
     /// Tip pose of a state (mm, degrees).
     fn tip(&self, theta: &[f64], ws: &mut Workspace) -> TipPose {
         self.layout.nodes(theta, &mut ws.nodes);
-        let p = ws.nodes.last().copied().unwrap_or(self.layout.base);
+        let p = ws.nodes.nodes.last().copied().unwrap_or(self.layout.base);
         TipPose { position_mm: to_mm(&p), angle_deg: self.tip_angle(theta).to_degrees() }
     }
 
@@ -400,7 +400,7 @@ impl RodModel {
             match part {
                 Part::Module(m) => {
                     let a = layout.angle(theta, first);
-                    let c = layout.point(&nodes, theta, first, 0.5 * layout.elements[first].length);
+                    let c = layout.point(&nodes, first, 0.5 * layout.elements[first].length);
                     modules.push(ModuleState {
                         name: m.name.clone(),
                         center_mm: to_mm(&c),
@@ -420,7 +420,7 @@ impl RodModel {
         // One entry per pair of bodies (a module against a whole segment sums its elements).
         let mut contacts: Vec<Contact> = Vec::new();
         for p in &self.pairs {
-            let st = self.pair_state(p, &nodes, theta);
+            let st = self.pair_state(p, &nodes);
             if st.gap >= self.barrier.reach {
                 continue;
             }
@@ -444,7 +444,7 @@ impl RodModel {
             tip: self.tip(theta, &mut ws),
             modules,
             segments,
-            centerline_mm: nodes.iter().map(to_mm).collect(),
+            centerline_mm: nodes.nodes.iter().map(to_mm).collect(),
             contacts,
             energy_mj: Some(EnergySplit {
                 elastic: mj(split.elastic),

@@ -21,47 +21,44 @@ pub(crate) struct Minimum {
     pub energy: f64,
 }
 
-/// In-place Cholesky of `a + shift·I` into the lower triangle of `l`; false if not positive
-/// definite.
-pub(crate) fn cholesky(a: &DMatrix<f64>, shift: f64, l: &mut DMatrix<f64>) -> bool {
+/// Cholesky factor of `a + shift·I` (a symmetric, so its column-major storage reads as
+/// row-major) into the lower triangle of the row-major `l`; false if not positive definite.
+/// Rows are contiguous, so the inner products vectorise.
+pub(crate) fn cholesky(a: &DMatrix<f64>, shift: f64, l: &mut [f64]) -> bool {
     let n = a.nrows();
+    let a = a.as_slice();
     for j in 0..n {
-        let mut d = a[(j, j)] + shift;
+        let (head, rest) = l.split_at_mut(j * n);
+        let row_j = &mut rest[..n];
+        // off-diagonal entries of row j: L_jk = (a_jk − Σ_{m<k} L_jm L_km) / L_kk
         for k in 0..j {
-            d -= l[(j, k)] * l[(j, k)];
+            let row_k = &head[k * n..k * n + k + 1];
+            let s: f64 = row_j[..k].iter().zip(&row_k[..k]).map(|(x, y)| x * y).sum();
+            row_j[k] = (a[j * n + k] - s) / row_k[k];
         }
+        let d = a[j * n + j] + shift - row_j[..j].iter().map(|x| x * x).sum::<f64>();
         if !(d > 0.0) {
             return false;
         }
-        let d = d.sqrt();
-        l[(j, j)] = d;
-        for i in j + 1..n {
-            let mut s = a[(i, j)];
-            for k in 0..j {
-                s -= l[(i, k)] * l[(j, k)];
-            }
-            l[(i, j)] = s / d;
-        }
+        row_j[j] = d.sqrt();
     }
     true
 }
 
-/// Solves L Lᵀ x = b in place.
-pub(crate) fn cholesky_solve(l: &DMatrix<f64>, x: &mut [f64]) {
+/// Solves L Lᵀ x = b in place (L row-major lower triangular).
+pub(crate) fn cholesky_solve(l: &[f64], x: &mut [f64]) {
     let n = x.len();
     for i in 0..n {
-        let mut s = x[i];
-        for k in 0..i {
-            s -= l[(i, k)] * x[k];
-        }
-        x[i] = s / l[(i, i)];
+        let row = &l[i * n..i * n + i];
+        let s: f64 = row.iter().zip(&x[..i]).map(|(a, b)| a * b).sum();
+        x[i] = (x[i] - s) / l[i * n + i];
     }
     for i in (0..n).rev() {
         let mut s = x[i];
         for k in i + 1..n {
-            s -= l[(k, i)] * x[k];
+            s -= l[k * n + i] * x[k];
         }
-        x[i] = s / l[(i, i)];
+        x[i] = s / l[i * n + i];
     }
 }
 
@@ -124,7 +121,7 @@ impl RodModel {
                     .iter()
                     .filter_map(|e| e.dof.map(|d| e.length * ws.step[d].abs()))
                     .sum();
-                let gap = self.min_gap(&ws.nodes, &theta).unwrap_or(0.0);
+                let gap = self.min_gap(&ws.nodes).unwrap_or(0.0);
                 let limit = 0.5 * gap + self.thinnest_radius;
                 if alpha * travel > limit {
                     alpha = limit / travel;

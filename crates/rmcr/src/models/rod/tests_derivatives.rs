@@ -151,7 +151,7 @@ fn contact_barrier_derivatives_match_finite_differences() {
     let gap = |beta: f64, ws: &mut Workspace| {
         let th = shape(beta);
         model.layout.nodes(&th, &mut ws.nodes);
-        model.min_gap(&ws.nodes, &th).unwrap_or(-1.0)
+        model.min_gap(&ws.nodes).unwrap_or(-1.0)
     };
     let target = 0.5 * model.barrier.reach;
     let (mut lo, mut hi) = (0.0, 2.0 * std::f64::consts::PI);
