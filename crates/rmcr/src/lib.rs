@@ -18,6 +18,8 @@
 //! # Ok::<(), rmcr::Error>(())
 //! ```
 #![warn(missing_docs)]
+// `!(x > 0.0)` is used on purpose: it also rejects NaN.
+#![allow(clippy::neg_cmp_op_on_partial_ord)]
 
 pub mod error;
 pub mod magnetics;

@@ -52,6 +52,7 @@ pub fn write_file(path: &std::path::Path, contents: &str) -> CliResult {
 }
 
 /// One row of `rmcr reproduce`'s summary table: quantity | paper | rmcr | note.
+#[allow(dead_code)]
 #[derive(Debug, Clone, serde::Serialize)]
 pub struct SummaryRow {
     /// What is compared, with its unit.

@@ -167,7 +167,9 @@ pub fn rod_options(args: &Args) -> Result<RodOptions, CliError> {
             return Err(CliError::Flag(format!("--gravity {deg}"), "the direction must be finite".into()));
         }
         let a = deg.to_radians();
-        o = o.with_gravity(Some([a.cos(), a.sin()])).map_err(|e| CliError::Flag(format!("--gravity {deg}"), e.to_string()))?;
+        o = o
+            .with_gravity(Some([a.cos(), a.sin()]))
+            .map_err(|e| CliError::Flag(format!("--gravity {deg}"), e.to_string()))?;
     }
     Ok(o)
 }

@@ -17,6 +17,7 @@ impl Bounds {
         Bounds { min: [f64::INFINITY; 2], max: [f64::NEG_INFINITY; 2] }
     }
     /// Grows the box to hold `p` widened by `r`.
+    #[allow(clippy::needless_range_loop)]
     pub fn include(&mut self, p: [f64; 2], r: f64) {
         for i in 0..2 {
             self.min[i] = self.min[i].min(p[i] - r);
@@ -48,6 +49,7 @@ impl Canvas {
     }
 
     /// Pixels per millimetre.
+    #[allow(dead_code)]
     pub fn scale(&self) -> f64 {
         self.px_per_mm
     }
@@ -122,6 +124,7 @@ impl Canvas {
     }
 
     /// Raw SVG fragment in pixel coordinates.
+    #[allow(dead_code)]
     pub fn raw(&mut self, s: &str) {
         self.body.push_str(s);
         self.body.push('\n');

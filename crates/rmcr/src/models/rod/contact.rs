@@ -82,11 +82,8 @@ pub(crate) fn pairs(layout: &Layout) -> Vec<Pair> {
         let m = &layout.elements[mi.element];
         for (k, e) in layout.elements.iter().enumerate() {
             let ElementKind::Flexible { radius, .. } = e.kind else { continue };
-            let separation = if k < mi.element {
-                m.s_start - (e.s_start + e.length)
-            } else {
-                e.s_start - (m.s_start + m.length)
-            };
+            let separation =
+                if k < mi.element { m.s_start - (e.s_start + e.length) } else { e.s_start - (m.s_start + m.length) };
             if separation >= 2.0 * (mi.radius + radius) - 1e-12 {
                 out.push(Pair { a: body(mi.element), b: body(k), modules: None });
             }
@@ -116,7 +113,10 @@ pub(crate) fn segment_segment(p0: Vector2<f64>, p1: Vector2<f64>, q0: Vector2<f6
     if d1 * d2 < 0.0 && d3 * d4 < 0.0 {
         return 0.0;
     }
-    point_segment(p0, q0, q1).min(point_segment(p1, q0, q1)).min(point_segment(q0, p0, p1)).min(point_segment(q1, p0, p1))
+    point_segment(p0, q0, q1)
+        .min(point_segment(p1, q0, q1))
+        .min(point_segment(q0, p0, p1))
+        .min(point_segment(q1, p0, p1))
 }
 
 /// Distance from point (vars 0, 1) to segment (vars 2–5) as a jet.

@@ -57,6 +57,10 @@ pub(crate) struct Workspace {
     jh: Vec<f64>,
     /// Split of the last evaluation, J.
     pub split: EnergySplit,
+    /// Total energy of the last evaluation, J.
+    pub energy: f64,
+    /// Smallest surface gap of the last evaluation, m (∞ without contact).
+    pub min_gap: f64,
 }
 
 impl Workspace {
@@ -74,6 +78,8 @@ impl Workspace {
             jac: vec![0.0; n * 8],
             jh: vec![0.0; n * 8],
             split: EnergySplit::default(),
+            energy: 0.0,
+            min_gap: f64::INFINITY,
         }
     }
 
@@ -142,8 +148,9 @@ impl RodModel {
     pub(crate) fn evaluate(&self, theta: &[f64], loads: &Loads, ws: &mut Workspace, derivatives: bool) -> Option<f64> {
         let layout = &self.layout;
         layout.nodes(theta, &mut ws.nodes);
-        if self.options.contact && !self.feasible(&ws.nodes) {
-            return None;
+        ws.min_gap = f64::INFINITY;
+        if self.options.contact {
+            ws.min_gap = self.min_gap(&ws.nodes)?;
         }
         if derivatives {
             ws.grad.fill(0.0);
@@ -165,6 +172,7 @@ impl RodModel {
         }
         ws.split = split;
         let total = split.elastic + split.field + split.interaction + split.gravity + split.loads + split.contact;
+        ws.energy = total;
         total.is_finite().then_some(total)
     }
 

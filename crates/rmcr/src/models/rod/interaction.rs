@@ -7,7 +7,7 @@
 //! angles); [`pair_energy`] is the single formula.
 
 use super::RodModel;
-use super::energy::{Local, Loads, Workspace};
+use super::energy::{Loads, Local, Workspace};
 use super::jet::Jet;
 use crate::units::MU0;
 use std::f64::consts::PI;

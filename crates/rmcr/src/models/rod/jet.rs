@@ -105,8 +105,7 @@ impl<const N: usize> Mul for Jet<N> {
         for i in 0..N {
             out.g[i] = self.v * o.g[i] + o.v * self.g[i];
             for k in 0..N {
-                out.h[i][k] =
-                    self.v * o.h[i][k] + o.v * self.h[i][k] + self.g[i] * o.g[k] + o.g[i] * self.g[k];
+                out.h[i][k] = self.v * o.h[i][k] + o.v * self.h[i][k] + self.g[i] * o.g[k] + o.g[i] * self.g[k];
             }
         }
         out

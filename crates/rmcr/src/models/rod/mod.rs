@@ -228,7 +228,11 @@ impl RodModel {
                     LoadPoint::ArcLength(s) => s,
                 };
                 if !(s >= 0.0 && s <= layout.length * (1.0 + 1e-12)) {
-                    return Err(Error::out_of_range("dead load arc length (m)", s, format!("0 ≤ s ≤ {}", layout.length)));
+                    return Err(Error::out_of_range(
+                        "dead load arc length (m)",
+                        s,
+                        format!("0 ≤ s ≤ {}", layout.length),
+                    ));
                 }
                 let (element, offset) = layout.locate(s);
                 Ok(PlacedLoad { element, offset, force: l.force, moment: l.moment })
@@ -330,9 +334,8 @@ impl RodModel {
     fn module_distance_mm(&self, i: usize, theta: &[f64], ws: &mut Workspace) -> (f64, [String; 2]) {
         let Some(p) = self.module_pairs().nth(i) else { return (f64::NAN, [String::new(), String::new()]) };
         self.layout.nodes(theta, &mut ws.nodes);
-        let centre = |b: &contact::Body| {
-            self.layout.point(&ws.nodes, b.element, 0.5 * self.layout.elements[b.element].length)
-        };
+        let centre =
+            |b: &contact::Body| self.layout.point(&ws.nodes, b.element, 0.5 * self.layout.elements[b.element].length);
         let d = (centre(&p.a) - centre(&p.b)).norm() / MM;
         (d, [self.body_name(&p.a), self.body_name(&p.b)])
     }
@@ -411,9 +414,15 @@ impl RodModel {
                 }
                 Part::Segment(s) => {
                     let before = if first == 0 { layout.base_angle } else { layout.angle(theta, first - 1) };
-                    let after =
-                        if last + 1 < layout.elements.len() { layout.angle(theta, last + 1) } else { self.tip_angle(theta) };
-                    segments.push(SegmentState { name: s.name.clone(), curvature_per_mm: (after - before) / s.length * MM });
+                    let after = if last + 1 < layout.elements.len() {
+                        layout.angle(theta, last + 1)
+                    } else {
+                        self.tip_angle(theta)
+                    };
+                    segments.push(SegmentState {
+                        name: s.name.clone(),
+                        curvature_per_mm: (after - before) / s.length * MM,
+                    });
                 }
             }
         }

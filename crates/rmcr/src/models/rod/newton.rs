@@ -115,26 +115,25 @@ impl RodModel {
             // body can pass through another between two feasible states.
             let mut alpha = (opts.max_newton_step / step_norm).min(1.0);
             if opts.contact && !self.pairs.is_empty() {
-                let travel: f64 = self
-                    .layout
-                    .elements
-                    .iter()
-                    .filter_map(|e| e.dof.map(|d| e.length * ws.step[d].abs()))
-                    .sum();
-                let gap = self.min_gap(&ws.nodes).unwrap_or(0.0);
+                let travel: f64 =
+                    self.layout.elements.iter().filter_map(|e| e.dof.map(|d| e.length * ws.step[d].abs())).sum();
+                let gap = ws.min_gap;
                 let limit = 0.5 * gap + self.thinnest_radius;
                 if alpha * travel > limit {
                     alpha = limit / travel;
                 }
             }
             let slope: f64 = ws.grad.iter().zip(&ws.step).map(|(g, p)| g * p).sum();
+            // The first trial is evaluated with derivatives: it is usually accepted, and
+            // then the next iteration needs no second evaluation.
             let mut accepted = false;
+            let mut with_derivatives = true;
             for _ in 0..60 {
-                for i in 0..n {
-                    ws.trial[i] = theta[i] + alpha * ws.step[i];
+                for ((t, x), p) in ws.trial.iter_mut().zip(&theta).zip(&ws.step) {
+                    *t = x + alpha * p;
                 }
                 let trial = std::mem::take(&mut ws.trial);
-                let e = self.evaluate(&trial, loads, ws, false);
+                let e = self.evaluate(&trial, loads, ws, with_derivatives);
                 ws.trial = trial;
                 if let Some(e) = e {
                     let armijo = e <= energy + 1e-4 * alpha * slope;
@@ -146,6 +145,7 @@ impl RodModel {
                         break;
                     }
                 }
+                with_derivatives = false;
                 alpha *= 0.5;
             }
             if !accepted {
@@ -156,15 +156,19 @@ impl RodModel {
                     detail: "the line search found no decrease of the energy".into(),
                 });
             }
-            let Some(e) = self.evaluate(&theta, loads, ws, true) else {
-                return Err(Error::NoConvergence {
-                    solver: "rod Newton",
-                    residual,
-                    iterations: it,
-                    detail: "an accepted state turned infeasible on re-evaluation".into(),
-                });
-            };
-            energy = e;
+            if with_derivatives {
+                energy = ws.energy;
+            } else {
+                let Some(e) = self.evaluate(&theta, loads, ws, true) else {
+                    return Err(Error::NoConvergence {
+                        solver: "rod Newton",
+                        residual,
+                        iterations: it,
+                        detail: "an accepted state turned infeasible on re-evaluation".into(),
+                    });
+                };
+                energy = e;
+            }
             residual = inf_norm(&ws.grad) / scale;
         }
         Err(Error::NoConvergence {
@@ -178,12 +182,7 @@ impl RodModel {
     /// Smallest eigenvalue (N·m/rad²) and its eigenvector of the Hessian last assembled in `ws`.
     pub(crate) fn softest_mode(ws: &Workspace) -> (f64, Vec<f64>) {
         let eig = nalgebra::SymmetricEigen::new(ws.hess.clone());
-        let (i, &lam) = eig
-            .eigenvalues
-            .iter()
-            .enumerate()
-            .min_by(|a, b| a.1.total_cmp(b.1))
-            .unwrap_or((0, &0.0));
+        let (i, &lam) = eig.eigenvalues.iter().enumerate().min_by(|a, b| a.1.total_cmp(b.1)).unwrap_or((0, &0.0));
         (lam, eig.eigenvectors.column(i).iter().copied().collect())
     }
 }

@@ -52,7 +52,10 @@ fn explore_paper_sequence() {
         }
     }
     let model = RodModel::new(&robot, RodOptions::default()).unwrap();
-    let path = paper_path_with(scale("RMCR_EXPLORE_STEP2_DEG").clamp(-360.0, 360.0) * if std::env::var("RMCR_EXPLORE_STEP2_DEG").is_ok() { 1.0 } else { 45.0 });
+    let path = paper_path_with(
+        scale("RMCR_EXPLORE_STEP2_DEG").clamp(-360.0, 360.0)
+            * if std::env::var("RMCR_EXPLORE_STEP2_DEG").is_ok() { 1.0 } else { 45.0 },
+    );
     let (events, reports) = drive(&model, &path);
     for (k, name, e) in &events {
         let p = path[k + 1];
@@ -78,17 +81,28 @@ fn explore_paper_sequence() {
 fn rod_agrees_with_pcc_without_interaction_contact_gravity() {
     let opts = RodOptions::default().with_interaction(false).with_contact(false);
     for (p2, p1) in [(0.0, -90.0), (45.0, -225.0), (-60.0, 30.0)] {
-        let robot = Robot::builtin("paper-rmcr").unwrap().with_psi_deg("MRM-2", p2).unwrap().with_psi_deg("MRM-1", p1).unwrap();
+        let robot =
+            Robot::builtin("paper-rmcr").unwrap().with_psi_deg("MRM-2", p2).unwrap().with_psi_deg("MRM-1", p1).unwrap();
         let field = UniformField::from_mt_deg(4.0, 90.0);
         let rod = solve_from_straight(&robot, &field, &opts).unwrap();
         let pcc = pcc::solve_from_straight(&robot, &field, &PccOptions::default()).unwrap();
         assert!(rod.converged && rod.stable);
-        assert!((rod.tip.angle_deg - pcc.tip.angle_deg).abs() < 0.01, "psi ({p2}, {p1}): rod {} pcc {}", rod.tip.angle_deg, pcc.tip.angle_deg);
+        assert!(
+            (rod.tip.angle_deg - pcc.tip.angle_deg).abs() < 0.01,
+            "psi ({p2}, {p1}): rod {} pcc {}",
+            rod.tip.angle_deg,
+            pcc.tip.angle_deg
+        );
         for (a, b) in rod.modules.iter().zip(&pcc.modules) {
             assert!((a.axis_angle_deg - b.axis_angle_deg).abs() < 0.01);
         }
         for (a, b) in rod.segments.iter().zip(&pcc.segments) {
-            assert!((a.curvature_per_mm - b.curvature_per_mm).abs() < 1e-6, "{} {}", a.curvature_per_mm, b.curvature_per_mm);
+            assert!(
+                (a.curvature_per_mm - b.curvature_per_mm).abs() < 1e-6,
+                "{} {}",
+                a.curvature_per_mm,
+                b.curvature_per_mm
+            );
         }
     }
 }
@@ -254,13 +268,14 @@ fn hard_magnetic_buckling_at_pi_squared_over_four() {
     assert!(eig_straight(0.99 * lc) > 0.0 && eig_straight(1.01 * lc) < 0.0);
 }
 
+/// Events with the increment index and step name, and (step name, report, clearance mm)
+/// after every increment.
+type Driven = (Vec<(usize, &'static str, Event)>, Vec<(&'static str, Equilibrium, f64)>);
+
 /// Follows `path` (field deg, psi MRM-2, psi MRM-1 per point) one increment per
 /// `follow` call, as the scenario engine does; returns the events (with the index of the
 /// increment) and the reports after every increment.
-pub(crate) fn drive(
-    model: &RodModel,
-    path: &[(&'static str, f64, f64, f64)],
-) -> (Vec<(usize, &'static str, Event)>, Vec<(&'static str, Equilibrium, f64)>) {
+pub(crate) fn drive(model: &RodModel, path: &[(&'static str, f64, f64, f64)]) -> Driven {
     let mut state = model.straight();
     let mut events = Vec::new();
     let mut reports = Vec::new();
@@ -289,14 +304,17 @@ fn two_modules_snap_together_attach_and_detach_when_magnetisation_turns_away() {
     // moment away from MRM-1's and they separate (detach).
     let robot = Robot::builtin("paper-rmcr").unwrap();
     let model = RodModel::new(&robot, RodOptions::default()).unwrap();
-    let path: Vec<_> = paper_path().into_iter().filter(|p| p.0 == "start" || p.0 == "Step-1" || p.0 == "Step-2").collect();
+    let path: Vec<_> =
+        paper_path().into_iter().filter(|p| p.0 == "start" || p.0 == "Step-1" || p.0 == "Step-2").collect();
     let (events, reports) = drive(&model, &path);
     let kinds: Vec<_> = events.iter().map(|(k, name, e)| (*k, *name, e.kind)).collect();
-    let attach = events.iter().find(|(_, n, e)| *n == "Step-1" && e.kind == EventKind::Attach).expect("attach in Step-1");
+    let attach =
+        events.iter().find(|(_, n, e)| *n == "Step-1" && e.kind == EventKind::Attach).expect("attach in Step-1");
     assert!(events.iter().any(|(k, n, e)| *n == "Step-1" && e.kind == EventKind::Snap && *k == attach.0), "{kinds:?}");
     let d = attach.2.module_distance_mm.unwrap();
     assert!(d > 6.0 && d < 15.0, "module centre distance at contact {d} mm");
-    let detach = events.iter().find(|(_, n, e)| *n == "Step-2" && e.kind == EventKind::Detach).expect("detach in Step-2");
+    let detach =
+        events.iter().find(|(_, n, e)| *n == "Step-2" && e.kind == EventKind::Detach).expect("detach in Step-2");
     assert!(detach.0 > attach.0);
     // every solved state converged, and nothing penetrates (clearance > −1 µm)
     for (name, eq, clearance) in &reports {
@@ -383,4 +401,35 @@ fn paper_sequence_as_specified() {
 #[test]
 fn paper_sequence_with_mrm2_turned_clockwise() {
     paper_narrative(-45.0).unwrap();
+}
+
+#[test]
+fn bad_options_and_controls_are_refused_with_their_names() {
+    let e = RodOptions::default().with_elements_per_mm(0.0).unwrap_err().to_string();
+    assert!(e.contains("elements per mm"), "{e}");
+    let e = RodOptions::default().with_gravity(Some([0.0, 0.0])).unwrap_err().to_string();
+    assert!(e.contains("gravity"), "{e}");
+    let e = RodOptions::default().with_tolerance(0.1).unwrap_err().to_string();
+    assert!(e.contains("tolerance"), "{e}");
+    let e = RodOptions::default().with_barrier(5.0, 1.0).unwrap_err().to_string();
+    assert!(e.contains("barrier reach"), "{e}");
+    let robot = Robot::builtin("paper-rmcr").unwrap();
+    let model = RodModel::new(&robot, RodOptions::default()).unwrap();
+    let e = model.solve(&model.straight(), &controls(4.0, 90.0, &[0.0])).unwrap_err().to_string();
+    assert!(e.contains("1 psi values given for 2 modules"), "{e}");
+    let e = model.solve(&model.straight(), &controls(4.0, 90.0, &[0.0, f64::NAN])).unwrap_err().to_string();
+    assert!(e.contains("psi"), "{e}");
+}
+
+#[test]
+fn warm_started_solves_take_few_newton_iterations() {
+    // Pins solver effort: 1° of reprogramming from an equilibrium converges in ≤ 4 steps.
+    let robot = Robot::builtin("paper-rmcr").unwrap();
+    let model = RodModel::new(&robot, RodOptions::default()).unwrap();
+    let (state, _) = model.follow(&model.straight(), &|s| controls(4.0, 90.0, &[0.0, -90.0 * s])).unwrap();
+    let next = model.solve(&state, &controls(4.0, 90.0, &[0.0, -91.0])).unwrap();
+    assert!(next.stable && next.residual <= 1e-9);
+    assert!((1..=4).contains(&next.iterations), "{} iterations", next.iterations);
+    // an equilibrium is recognised as converged without a step
+    assert_eq!(model.solve(&next, &controls(4.0, 90.0, &[0.0, -91.0])).unwrap().iterations, 0);
 }

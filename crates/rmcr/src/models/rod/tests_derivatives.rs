@@ -64,7 +64,7 @@ proptest! {
         noise in proptest::collection::vec(-0.3f64..0.3, 64),
         psi2 in -3.0f64..3.0,
         psi1 in -3.0f64..3.0,
-        field in 0.0f64..6.283,
+        field in 0.0f64..std::f64::consts::TAU,
     ) {
         let model = loaded_model();
         let n = model.unknowns();
@@ -79,8 +79,8 @@ proptest! {
     #[test]
     fn interaction_forces_and_torques_are_minus_the_energy_gradient(
         x1 in -0.01f64..0.01, y1 in -0.01f64..0.01,
-        r in 0.005f64..0.03, dir in 0.0f64..6.283,
-        a1 in 0.0f64..6.283, a2 in 0.0f64..6.283,
+        r in 0.005f64..0.03, dir in 0.0f64..std::f64::consts::TAU,
+        a1 in 0.0f64..std::f64::consts::TAU, a2 in 0.0f64..std::f64::consts::TAU,
     ) {
         let (m1, m2) = (0.021, 0.018);
         let p1 = [x1, y1];
