@@ -55,7 +55,10 @@ impl RodModel {
                     predicted.copy_from_slice(&cur.theta);
                 }
             }
-            let trial = self.solve_at(&predicted, &c, &mut ws);
+            self.check_controls(&c.0)?;
+            let loads = Loads { b: c.0.b, psi: &c.0.psi, factor: c.1 };
+            let anchor = Some((cur.theta.as_slice(), 2.0 * opts.max_angle_change));
+            let trial = self.minimise_within(&predicted, &loads, &mut ws, 25, anchor);
             let accepted = trial.ok().filter(|m| {
                 let moved = m.theta.iter().zip(&cur.theta).fold(0.0_f64, |a, (x, y)| a.max((x - y).abs()));
                 m.iterations <= 25 && moved <= opts.max_angle_change && (m.stable || !cur.stable)

@@ -77,6 +77,20 @@ impl RodModel {
     /// Minimises the energy from `start` (which must be feasible); Newton with a shift that
     /// makes the Hessian positive definite, so the iteration descends even at saddles.
     pub(crate) fn minimise(&self, start: &[f64], loads: &Loads, ws: &mut Workspace) -> Result<Minimum> {
+        self.minimise_within(start, loads, ws, self.options.max_iterations, None)
+    }
+
+    /// [`RodModel::minimise`] with an iteration limit, giving up early (as not converged)
+    /// when an iterate strays more than `anchor.1` rad from `anchor.0` — a continuation
+    /// corrector that does so would be rejected anyway.
+    pub(crate) fn minimise_within(
+        &self,
+        start: &[f64],
+        loads: &Loads,
+        ws: &mut Workspace,
+        max_iterations: usize,
+        anchor: Option<(&[f64], f64)>,
+    ) -> Result<Minimum> {
         let n = self.layout.n_dof;
         let opts = &self.options;
         let scale = self.moment_scale(loads);
@@ -85,7 +99,17 @@ impl RodModel {
             return Err(Error::Invalid { message: "the starting state interpenetrates".into() });
         };
         let mut residual = inf_norm(&ws.grad) / scale;
-        for it in 0..opts.max_iterations {
+        for it in 0..max_iterations {
+            if let Some((a, limit)) = anchor
+                && theta.iter().zip(a).any(|(x, y)| (x - y).abs() > limit)
+            {
+                return Err(Error::NoConvergence {
+                    solver: "rod Newton",
+                    residual,
+                    iterations: it,
+                    detail: "the corrector left the neighbourhood of the branch".into(),
+                });
+            }
             // Modified Newton: shift until positive definite.
             let diag = (0..n).fold(0.0_f64, |m, i| m.max(ws.hess[(i, i)].abs())).max(1e-300);
             let mut shift = 0.0;
@@ -174,7 +198,7 @@ impl RodModel {
         Err(Error::NoConvergence {
             solver: "rod Newton",
             residual,
-            iterations: opts.max_iterations,
+            iterations: max_iterations,
             detail: "iteration limit reached".into(),
         })
     }
