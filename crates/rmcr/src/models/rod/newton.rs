@@ -21,6 +21,24 @@ pub(crate) struct Minimum {
     pub energy: f64,
 }
 
+/// Dot product with four independent accumulators (a plain sum is latency-bound: float
+/// addition is not reassociated by the compiler).
+#[inline]
+fn dot(a: &[f64], b: &[f64]) -> f64 {
+    let n = a.len().min(b.len());
+    let (a, b) = (&a[..n], &b[..n]);
+    let mut acc = [0.0; 4];
+    let (ca, cb) = (a.chunks_exact(4), b.chunks_exact(4));
+    let (ra, rb) = (ca.remainder(), cb.remainder());
+    for (x, y) in ca.zip(cb) {
+        for k in 0..4 {
+            acc[k] += x[k] * y[k];
+        }
+    }
+    let tail: f64 = ra.iter().zip(rb).map(|(x, y)| x * y).sum();
+    (acc[0] + acc[1]) + (acc[2] + acc[3]) + tail
+}
+
 /// Cholesky factor of `a + shift·I` (a symmetric, so its column-major storage reads as
 /// row-major) into the lower triangle of the row-major `l`; false if not positive definite.
 /// Rows are contiguous, so the inner products vectorise.
@@ -33,10 +51,10 @@ pub(crate) fn cholesky(a: &DMatrix<f64>, shift: f64, l: &mut [f64]) -> bool {
         // off-diagonal entries of row j: L_jk = (a_jk − Σ_{m<k} L_jm L_km) / L_kk
         for k in 0..j {
             let row_k = &head[k * n..k * n + k + 1];
-            let s: f64 = row_j[..k].iter().zip(&row_k[..k]).map(|(x, y)| x * y).sum();
+            let s = dot(&row_j[..k], &row_k[..k]);
             row_j[k] = (a[j * n + k] - s) / row_k[k];
         }
-        let d = a[j * n + j] + shift - row_j[..j].iter().map(|x| x * x).sum::<f64>();
+        let d = a[j * n + j] + shift - dot(&row_j[..j], &row_j[..j]);
         if !(d > 0.0) {
             return false;
         }
@@ -50,7 +68,7 @@ pub(crate) fn cholesky_solve(l: &[f64], x: &mut [f64]) {
     let n = x.len();
     for i in 0..n {
         let row = &l[i * n..i * n + i];
-        let s: f64 = row.iter().zip(&x[..i]).map(|(a, b)| a * b).sum();
+        let s = dot(row, &x[..i]);
         x[i] = (x[i] - s) / l[i * n + i];
     }
     for i in (0..n).rev() {
