@@ -39,44 +39,58 @@ fn dot(a: &[f64], b: &[f64]) -> f64 {
     (acc[0] + acc[1]) + (acc[2] + acc[3]) + tail
 }
 
-/// Cholesky factor of `a + shift·I` (a symmetric, so its column-major storage reads as
-/// row-major) into the lower triangle of the row-major `l`; false if not positive definite.
-/// Rows are contiguous, so the inner products vectorise.
+/// Cholesky factor of `a + shift·I` into `l`, column-major (column j holds L_ij, i ≥ j);
+/// false if not positive definite. Right-looking: each column update is an axpy on
+/// contiguous memory, which vectorises.
 pub(crate) fn cholesky(a: &DMatrix<f64>, shift: f64, l: &mut [f64]) -> bool {
     let n = a.nrows();
-    let a = a.as_slice();
+    l.copy_from_slice(a.as_slice());
     for j in 0..n {
-        let (head, rest) = l.split_at_mut(j * n);
-        let row_j = &mut rest[..n];
-        // off-diagonal entries of row j: L_jk = (a_jk − Σ_{m<k} L_jm L_km) / L_kk
-        for k in 0..j {
-            let row_k = &head[k * n..k * n + k + 1];
-            let s = dot(&row_j[..k], &row_k[..k]);
-            row_j[k] = (a[j * n + k] - s) / row_k[k];
-        }
-        let d = a[j * n + j] + shift - dot(&row_j[..j], &row_j[..j]);
+        l[j * n + j] += shift;
+    }
+    for j in 0..n {
+        let (done, rest) = l.split_at_mut((j + 1) * n);
+        let col_j = &mut done[j * n..];
+        let d = col_j[j];
         if !(d > 0.0) {
             return false;
         }
-        row_j[j] = d.sqrt();
+        let d = d.sqrt();
+        col_j[j] = d;
+        let inv = 1.0 / d;
+        for x in &mut col_j[j + 1..] {
+            *x *= inv;
+        }
+        let col_j = &done[j * n..];
+        for k in j + 1..n {
+            let lkj = col_j[k];
+            if lkj == 0.0 {
+                continue;
+            }
+            let col_k = &mut rest[(k - j - 1) * n..(k - j) * n];
+            for (x, y) in col_k[k..].iter_mut().zip(&col_j[k..]) {
+                *x -= lkj * y;
+            }
+        }
     }
     true
 }
 
-/// Solves L Lᵀ x = b in place (L row-major lower triangular).
+/// Solves L Lᵀ x = b in place (L column-major lower triangular from [`cholesky`]).
 pub(crate) fn cholesky_solve(l: &[f64], x: &mut [f64]) {
     let n = x.len();
-    for i in 0..n {
-        let row = &l[i * n..i * n + i];
-        let s = dot(row, &x[..i]);
-        x[i] = (x[i] - s) / l[i * n + i];
+    for j in 0..n {
+        let col = &l[j * n..(j + 1) * n];
+        x[j] /= col[j];
+        let xj = x[j];
+        for (xi, lij) in x[j + 1..].iter_mut().zip(&col[j + 1..]) {
+            *xi -= lij * xj;
+        }
     }
     for i in (0..n).rev() {
-        let mut s = x[i];
-        for k in i + 1..n {
-            s -= l[k * n + i] * x[k];
-        }
-        x[i] = s / l[i * n + i];
+        let col = &l[i * n..(i + 1) * n];
+        let s = dot(&col[i + 1..], &x[i + 1..]);
+        x[i] = (x[i] - s) / col[i];
     }
 }
 
