@@ -35,5 +35,6 @@ pub mod prelude {
     pub use crate::magnetics::{FieldSample, FieldSource, UniformField};
     pub use crate::models::Equilibrium;
     pub use crate::models::pcc::PccOptions;
+    pub use crate::models::rod::{RodModel, RodOptions, RodState};
     pub use crate::robot::{Module, Part, Robot, Segment};
 }

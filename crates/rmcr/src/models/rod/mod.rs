@@ -9,6 +9,21 @@
 //! With interaction, gravity and contact off, in a uniform field, the bending moment is
 //! piecewise constant and the discrete element angles coincide with the exact arcs of the
 //! `pcc` model at the element midpoints (VALIDATION case 3).
+//!
+//! ```
+//! use rmcr::prelude::*;
+//! use rmcr::models::{Controls, EventKind, PathModel};
+//!
+//! // Turn MRM-1 of the paper's robot from psi 0 to −225° at 4 mT (the paper's Step-1).
+//! let model = RodModel::new(&Robot::builtin("paper-rmcr")?, RodOptions::default())?;
+//! let b = nalgebra::Vector2::new(0.0, 4e-3);
+//! let path = |s: f64| Controls { b, psi: vec![0.0, (-225.0 * s).to_radians()] };
+//! let (state, events) = model.follow(&model.straight(), &path)?;
+//! assert!(events.iter().any(|e| e.kind == EventKind::Attach));
+//! let eq = model.report(&state, &path(1.0));
+//! assert!(eq.converged && eq.stable && !eq.contacts.is_empty());
+//! # Ok::<(), rmcr::Error>(())
+//! ```
 
 mod contact;
 mod continuation;
