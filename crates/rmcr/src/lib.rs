@@ -23,6 +23,7 @@ pub mod error;
 pub mod magnetics;
 pub mod models;
 pub mod robot;
+pub mod scenario;
 pub mod units;
 
 pub use error::{Error, Result};

@@ -2,9 +2,11 @@
 //! interface ([`PathModel`]) that path-following drivers (load ramps, scenarios) use.
 
 mod equilibrium;
+mod kind;
 pub mod pcc;
 
 pub use equilibrium::{Contact, EnergySplit, Equilibrium, Event, EventKind, ModuleState, SegmentState, TipPose};
+pub use kind::{ModelKind, WithModel};
 
 use crate::Result;
 use nalgebra::Vector2;

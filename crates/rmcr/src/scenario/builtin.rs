@@ -1,0 +1,83 @@
+//! The paper's sequences (Fig. 9; §IV-C/D), as scenario text. The shipped
+//! `examples/scenarios/*.toml` are tested to be identical to these.
+
+/// Built-in scenario names.
+pub(super) const NAMES: &[&str] = &["paper-sequence", "paper-mcr-sequence"];
+
+pub(super) fn text(name: &str) -> Option<&'static str> {
+    match name {
+        "paper-sequence" => Some(PAPER_SEQUENCE),
+        "paper-mcr-sequence" => Some(PAPER_MCR_SEQUENCE),
+        _ => None,
+    }
+}
+
+const PAPER_SEQUENCE: &str = r#"# The paper's motion sequence (Fig. 9) on the RMCR, in rmcr's conventions:
+# psi is body-frame (paper angle = 90 deg + psi), the field starts at 4 mT along +y.
+name = "paper-sequence"
+robot = "paper-rmcr"
+model = "pcc"
+resolution_deg = 1.0
+
+[field]
+magnitude_mt = 4.0
+angle_deg = 90.0
+
+# Step-1: MRM-1 from 90 to -135 deg (paper): psi 0 -> -225, clockwise; the robot curls.
+[[steps]]
+name = "Step-1"
+reprogram = { module = "MRM-1", to_deg = -225.0 }
+
+# Step-2: MRM-2 from 90 to 135 deg (paper): psi 0 -> +45; the modules approach.
+[[steps]]
+name = "Step-2"
+reprogram = { module = "MRM-2", to_deg = 45.0 }
+
+# Step-3: the field turns 90 deg clockwise, 180 deg counter-clockwise, 90 deg clockwise.
+[[steps]]
+name = "Step-3a"
+field = { to_deg = 0.0 }
+
+[[steps]]
+name = "Step-3b"
+field = { to_deg = 180.0 }
+
+[[steps]]
+name = "Step-3c"
+field = { to_deg = 90.0 }
+
+# Step-4: MRM-1 back counter-clockwise, psi -225 -> 0; the modules separate.
+[[steps]]
+name = "Step-4"
+reprogram = { module = "MRM-1", to_deg = 0.0 }
+
+# Step-5: MRM-2 back clockwise, psi +45 -> 0; the robot straightens.
+[[steps]]
+name = "Step-5"
+reprogram = { module = "MRM-2", to_deg = 0.0 }
+"#;
+
+const PAPER_MCR_SEQUENCE: &str = r#"# The paper's sequence on the regular MCR (Figs. 10-11): the same robot with both magnets
+# fixed at psi = 0. Steps 1, 2, 4 and 5 reprogram magnets, which an MCR cannot do, so they
+# are left out; only the field steps of Step-3 act.
+name = "paper-mcr-sequence"
+robot = "paper-mcr"
+model = "pcc"
+resolution_deg = 1.0
+
+[field]
+magnitude_mt = 4.0
+angle_deg = 90.0
+
+[[steps]]
+name = "Step-3a"
+field = { to_deg = 0.0 }
+
+[[steps]]
+name = "Step-3b"
+field = { to_deg = 180.0 }
+
+[[steps]]
+name = "Step-3c"
+field = { to_deg = 90.0 }
+"#;

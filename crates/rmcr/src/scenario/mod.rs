@@ -1,0 +1,93 @@
+//! Scenarios: a robot, an initial field and a sequence of steps (reprogram a module, turn or
+//! scale the field), followed quasi-statically (MODEL.md §4). The paper's motion sequence
+//! (Fig. 9) and its MCR counterpart (Figs. 10–11) are built in.
+//!
+//! - [`file`] reads scenario files (TOML) with located errors;
+//! - [`simulate`] follows a scenario with any [`PathModel`](crate::models::PathModel) and
+//!   records frames, events and a summary;
+//! - [`sweep`] maps the reachable tip poses over a grid of controls (beyond the paper).
+
+mod builtin;
+pub mod file;
+pub mod simulate;
+pub mod sweep;
+
+pub use simulate::{Frame, PairState, SimEvent, Simulation, StepRecord, Summary, simulate};
+
+use crate::models::ModelKind;
+use crate::robot::Robot;
+use crate::{Error, Result};
+
+/// What one step changes. Targets are absolute; the change is a continuous ramp from the
+/// present value (a psi of 0 → −225° passes −90° and −180°).
+#[derive(Debug, Clone, PartialEq)]
+pub enum Action {
+    /// Turn a reprogrammable module's body-frame psi to `to` (rad).
+    Reprogram {
+        /// Module name.
+        module: String,
+        /// Index among the robot's modules, base to tip.
+        index: usize,
+        /// Target psi, rad.
+        to: f64,
+    },
+    /// Turn and/or scale the uniform field.
+    Field {
+        /// Target direction, rad CCW from +x (None: unchanged).
+        to_angle: Option<f64>,
+        /// Target magnitude, T (None: unchanged).
+        to_magnitude: Option<f64>,
+    },
+}
+
+/// One named step of a scenario.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Step {
+    /// Step name (unique in the scenario).
+    pub name: String,
+    /// What it changes.
+    pub action: Action,
+}
+
+/// A scenario, validated against its robot.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Scenario {
+    /// Scenario name.
+    pub name: String,
+    /// The robot (its psi values are the initial ones).
+    pub robot: Robot,
+    /// The model the file asks for (the command line may override it).
+    pub model: ModelKind,
+    /// Largest angle increment (psi or field direction) per quasi-static step, rad.
+    pub resolution: f64,
+    /// Largest field-magnitude increment per quasi-static step, T.
+    pub resolution_magnitude: f64,
+    /// Initial field magnitude, T.
+    pub field_magnitude: f64,
+    /// Initial field direction, rad CCW from +x.
+    pub field_angle: f64,
+    /// Steps in order.
+    pub steps: Vec<Step>,
+}
+
+impl Scenario {
+    /// Names of the built-in scenarios.
+    pub const BUILTINS: &'static [&'static str] = builtin::NAMES;
+
+    /// A built-in scenario by name (`paper-sequence`, `paper-mcr-sequence`).
+    pub fn builtin(name: &str) -> Result<Scenario> {
+        match builtin::text(name) {
+            Some(text) => file::from_toml_str(text, &format!("<built-in {name}>"), None),
+            None => Err(Error::UnknownName {
+                what: "scenario",
+                name: name.to_string(),
+                valid: Self::BUILTINS.iter().map(|s| s.to_string()).collect(),
+            }),
+        }
+    }
+
+    /// The TOML text of a built-in scenario (what `examples/scenarios/NAME.toml` holds).
+    pub fn builtin_text(name: &str) -> Option<&'static str> {
+        builtin::text(name)
+    }
+}

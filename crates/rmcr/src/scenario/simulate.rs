@@ -1,0 +1,486 @@
+//! Following a scenario quasi-statically with any [`PathModel`]: every step is cut into
+//! increments of at most the scenario's resolution, each increment is followed by the
+//! model's continuation, and the state at its end is recorded as a [`Frame`].
+
+use super::{Action, Scenario};
+use crate::Result;
+use crate::models::{Contact, Controls, EventKind, ModelKind, PathModel, TipPose, WithModel};
+use crate::robot::Robot;
+use crate::units::{MM, MT};
+use nalgebra::Vector2;
+use serde::Serialize;
+
+/// A module in a frame: its control (psi) and its pose.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct FrameModule {
+    /// Module name.
+    pub name: String,
+    /// Body-frame psi, degrees.
+    pub psi_deg: f64,
+    /// Centre, mm.
+    pub center_mm: [f64; 2],
+    /// Global axis angle, degrees.
+    pub axis_angle_deg: f64,
+    /// Global moment direction, degrees.
+    pub moment_angle_deg: f64,
+}
+
+/// Distance between two module bodies.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct PairState {
+    /// First module (nearer the base).
+    pub a: String,
+    /// Second module.
+    pub b: String,
+    /// Distance between the module centres (the magnets), mm.
+    pub center_distance_mm: f64,
+    /// Surface gap between the capsule bodies, mm; negative when a model without contact
+    /// lets them overlap.
+    pub gap_mm: f64,
+}
+
+/// The state at the end of one increment.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Frame {
+    /// Frame number (0: the initial field ramped up on the straight robot).
+    pub index: usize,
+    /// Step name (`start` for frame 0).
+    pub step: String,
+    /// Field magnitude, mT.
+    pub field_mt: f64,
+    /// Field direction, degrees CCW from +x (as ramped: may leave [−180, 180]).
+    pub field_deg: f64,
+    /// Tip pose; the angle is unwrapped along the path.
+    pub tip: TipPose,
+    /// Modules, base to tip, with their psi.
+    pub modules: Vec<FrameModule>,
+    /// Every pair of modules.
+    pub pairs: Vec<PairState>,
+    /// Active contacts reported by the model (empty for models without contact).
+    pub contacts: Vec<Contact>,
+    /// Whether any two modules touch (a module–module contact is active).
+    pub in_contact: bool,
+    /// Solver converged.
+    pub converged: bool,
+    /// Equilibrium stable.
+    pub stable: bool,
+    /// Centreline, mm (not serialised: large; use the step ends or `rmcr solve`).
+    #[serde(skip)]
+    pub centerline_mm: Vec<[f64; 2]>,
+}
+
+/// An event (snap, attach, detach) located in the scenario.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct SimEvent {
+    /// Kind.
+    pub kind: EventKind,
+    /// Step in which it happened.
+    pub step: String,
+    /// The control being ramped (`psi MRM-1`, `field direction`, `field magnitude`).
+    pub control: String,
+    /// Its value at the event.
+    pub value: f64,
+    /// Unit of `value` (`deg` or `mT`).
+    pub unit: &'static str,
+    /// The first frame after the event.
+    pub frame: usize,
+    /// Tip pose just before.
+    pub tip_before: TipPose,
+    /// Tip pose just after.
+    pub tip_after: TipPose,
+    /// Modules involved (attach/detach).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub modules: Option<[String; 2]>,
+    /// Their centre distance at the event, mm.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub module_distance_mm: Option<f64>,
+}
+
+/// Where a step starts and ends in the frame list.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct StepRecord {
+    /// Step name.
+    pub name: String,
+    /// The control it ramps.
+    pub control: String,
+    /// Value before, in `unit`.
+    pub from: f64,
+    /// Value after.
+    pub to: f64,
+    /// `deg` or `mT`.
+    pub unit: &'static str,
+    /// First frame of the step.
+    pub first_frame: usize,
+    /// Last frame (the state at the step's end).
+    pub last_frame: usize,
+}
+
+/// Bounding box in mm.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct BoxMm {
+    /// Lower corner.
+    pub min_mm: [f64; 2],
+    /// Upper corner.
+    pub max_mm: [f64; 2],
+}
+
+/// Numbers that sum a simulation up.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Summary {
+    /// Scenario name.
+    pub scenario: String,
+    /// Robot name.
+    pub robot: String,
+    /// Model name.
+    pub model: String,
+    /// Number of frames.
+    pub frames: usize,
+    /// Number of events.
+    pub events: usize,
+    /// Smallest unwrapped tip angle, degrees.
+    pub tip_angle_min_deg: f64,
+    /// Largest unwrapped tip angle, degrees.
+    pub tip_angle_max_deg: f64,
+    /// max − min, degrees.
+    pub tip_angle_range_deg: f64,
+    /// Tip angle of frame 0.
+    pub initial_tip_angle_deg: f64,
+    /// Tip angle of the last frame.
+    pub final_tip_angle_deg: f64,
+    /// Bounding box of the tip positions.
+    pub tip_bbox: BoxMm,
+    /// Width and height of that box, mm.
+    pub tip_spread_mm: [f64; 2],
+    /// Smallest module–module surface gap over the run, mm (None with fewer than two modules).
+    pub min_module_gap_mm: Option<f64>,
+    /// Whether every frame converged and was stable.
+    pub all_converged_stable: bool,
+}
+
+/// Everything a simulation produces.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Simulation {
+    /// Frames, in order.
+    pub frames: Vec<Frame>,
+    /// Events, in order.
+    pub events: Vec<SimEvent>,
+    /// Steps and their frame ranges.
+    pub steps: Vec<StepRecord>,
+    /// Summary.
+    pub summary: Summary,
+}
+
+impl Simulation {
+    /// The last frame of every step, after frame 0 (the shapes of a filmstrip).
+    pub fn step_ends(&self) -> impl Iterator<Item = &Frame> {
+        std::iter::once(&self.frames[0]).chain(self.steps.iter().map(|s| &self.frames[s.last_frame]))
+    }
+}
+
+/// Runs `scenario` with the model `kind` (the one place that picks a concrete model).
+pub fn run(scenario: &Scenario, kind: ModelKind) -> Result<Simulation> {
+    struct Task<'a>(&'a Scenario);
+    impl WithModel for Task<'_> {
+        type Output = Simulation;
+        fn call<M: PathModel + Sync>(self, model: &M) -> Result<Simulation> {
+            simulate(model, self.0)
+        }
+    }
+    kind.with(&scenario.robot, Task(scenario))
+}
+
+/// The controls of a scenario, in SI: field magnitude (T), direction (rad), psi (rad).
+#[derive(Debug, Clone, PartialEq)]
+struct State {
+    magnitude: f64,
+    angle: f64,
+    psi: Vec<f64>,
+}
+
+impl State {
+    fn controls(&self) -> Controls {
+        Controls { b: Vector2::new(self.angle.cos(), self.angle.sin()) * self.magnitude, psi: self.psi.clone() }
+    }
+    fn lerp(&self, to: &State, s: f64) -> State {
+        State {
+            magnitude: self.magnitude + (to.magnitude - self.magnitude) * s,
+            angle: self.angle + (to.angle - self.angle) * s,
+            psi: self.psi.iter().zip(&to.psi).map(|(a, b)| a + (b - a) * s).collect(),
+        }
+    }
+}
+
+/// Follows `scenario` with `model` and records frames, events and the summary.
+///
+/// Frame 0 is the initial field ramped up from zero on the straight robot (the branch
+/// connected to the unloaded robot, as `rmcr solve`). Each step is cut into
+/// n = ⌈|Δ|/resolution⌉ (at least 1) equal increments, each followed by
+/// [`PathModel::follow`] from the previous state.
+pub fn simulate<M: PathModel>(model: &M, scenario: &Scenario) -> Result<Simulation> {
+    let robot = &scenario.robot;
+    let start = State {
+        magnitude: scenario.field_magnitude,
+        angle: scenario.field_angle,
+        psi: robot.modules().map(|m| m.psi).collect(),
+    };
+    let mut rec = Recorder { model, robot, frames: Vec::new(), events: Vec::new() };
+
+    // Frame 0: ramp the field up on the straight robot.
+    let zero = State { magnitude: 0.0, ..start.clone() };
+    let mut state =
+        rec.increment(&model.straight(), &zero, &start, "start", ("field magnitude", 0.0, start.magnitude / MT, "mT"))?;
+
+    let mut cur = start;
+    let mut steps = Vec::with_capacity(scenario.steps.len());
+    for step in &scenario.steps {
+        let mut to = cur.clone();
+        let (control, from_v, to_v, unit, n) = match &step.action {
+            Action::Reprogram { module, index, to: psi } => {
+                to.psi[*index] = *psi;
+                let d = (psi - cur.psi[*index]).abs();
+                (
+                    format!("psi {module}"),
+                    cur.psi[*index].to_degrees(),
+                    psi.to_degrees(),
+                    "deg",
+                    (d / scenario.resolution).ceil(),
+                )
+            }
+            Action::Field { to_angle, to_magnitude } => {
+                if let Some(a) = to_angle {
+                    to.angle = *a;
+                }
+                if let Some(m) = to_magnitude {
+                    to.magnitude = *m;
+                }
+                let na = ((to.angle - cur.angle).abs() / scenario.resolution).ceil();
+                let nm = ((to.magnitude - cur.magnitude).abs() / scenario.resolution_magnitude).ceil();
+                if to_angle.is_some() {
+                    ("field direction".to_string(), cur.angle.to_degrees(), to.angle.to_degrees(), "deg", na.max(nm))
+                } else {
+                    ("field magnitude".to_string(), cur.magnitude / MT, to.magnitude / MT, "mT", na.max(nm))
+                }
+            }
+        };
+        let n = (n as usize).max(1);
+        let first_frame = rec.frames.len();
+        let mut a = cur.clone();
+        for k in 1..=n {
+            let b = cur.lerp(&to, k as f64 / n as f64);
+            let s0 = (k - 1) as f64 / n as f64;
+            let value = |s: f64| from_v + (to_v - from_v) * (s0 + s / n as f64);
+            state = rec.increment_mapped(&state, &a, &b, &step.name, &control, unit, &value)?;
+            a = b;
+        }
+        steps.push(StepRecord {
+            name: step.name.clone(),
+            control,
+            from: from_v,
+            to: to_v,
+            unit,
+            first_frame,
+            last_frame: rec.frames.len() - 1,
+        });
+        cur = to;
+    }
+
+    let Recorder { frames, events, .. } = rec;
+    let summary = summarize(scenario, model.name(), &frames, events.len());
+    Ok(Simulation { frames, events, steps, summary })
+}
+
+struct Recorder<'a, M: PathModel> {
+    model: &'a M,
+    robot: &'a Robot,
+    frames: Vec<Frame>,
+    events: Vec<SimEvent>,
+}
+
+impl<M: PathModel> Recorder<'_, M> {
+    fn increment(
+        &mut self,
+        state: &M::State,
+        a: &State,
+        b: &State,
+        step: &str,
+        ctl: (&str, f64, f64, &'static str),
+    ) -> Result<M::State> {
+        let (control, v0, v1, unit) = ctl;
+        self.increment_mapped(state, a, b, step, control, unit, &|s| v0 + (v1 - v0) * s)
+    }
+
+    #[allow(clippy::too_many_arguments)]
+    fn increment_mapped(
+        &mut self,
+        state: &M::State,
+        a: &State,
+        b: &State,
+        step: &str,
+        control: &str,
+        unit: &'static str,
+        value: &dyn Fn(f64) -> f64,
+    ) -> Result<M::State> {
+        let path = |s: f64| a.lerp(b, s).controls();
+        let (next, events) = self.model.follow(state, &path)?;
+        let frame = self.frames.len();
+        for e in events {
+            self.events.push(SimEvent {
+                kind: e.kind,
+                step: step.to_string(),
+                control: control.to_string(),
+                value: value(e.at),
+                unit,
+                frame,
+                tip_before: e.tip_before,
+                tip_after: e.tip_after,
+                modules: e.modules,
+                module_distance_mm: e.module_distance_mm,
+            });
+        }
+        let eq = self.model.report(&next, &b.controls());
+        let prev_angle = self.frames.last().map(|f| f.tip.angle_deg);
+        let angle = match prev_angle {
+            Some(p) => p + wrap_deg(eq.tip.angle_deg - p),
+            None => eq.tip.angle_deg,
+        };
+        let modules: Vec<FrameModule> = eq
+            .modules
+            .iter()
+            .zip(&b.psi)
+            .map(|(m, psi)| FrameModule {
+                name: m.name.clone(),
+                psi_deg: psi.to_degrees(),
+                center_mm: m.center_mm,
+                axis_angle_deg: m.axis_angle_deg,
+                moment_angle_deg: m.moment_angle_deg,
+            })
+            .collect();
+        let module_names: Vec<&str> = self.robot.modules().map(|m| m.name.as_str()).collect();
+        let in_contact =
+            eq.contacts.iter().any(|c| module_names.contains(&c.a.as_str()) && module_names.contains(&c.b.as_str()));
+        self.frames.push(Frame {
+            index: frame,
+            step: step.to_string(),
+            field_mt: b.magnitude / MT,
+            field_deg: b.angle.to_degrees(),
+            tip: TipPose { position_mm: eq.tip.position_mm, angle_deg: angle },
+            pairs: pairs(self.robot, &modules),
+            modules,
+            contacts: eq.contacts,
+            in_contact,
+            converged: eq.converged,
+            stable: eq.stable,
+            centerline_mm: eq.centerline_mm,
+        });
+        Ok(next)
+    }
+}
+
+/// The angle `d` (degrees) wrapped into (−180, 180].
+fn wrap_deg(d: f64) -> f64 {
+    let w = d.rem_euclid(360.0);
+    if w > 180.0 { w - 360.0 } else { w }
+}
+
+/// Centre distance and capsule surface gap of every module pair. A module body is a
+/// capsule of radius r = diameter/2 and total length L: a core segment of length L − 2r.
+fn pairs(robot: &Robot, modules: &[FrameModule]) -> Vec<PairState> {
+    let shapes: Vec<(f64, f64)> = robot.modules().map(|m| (m.length / MM, m.diameter / MM / 2.0)).collect();
+    let core = |i: usize| {
+        let m = &modules[i];
+        let half = (0.5 * shapes[i].0 - shapes[i].1).max(0.0);
+        let t = m.axis_angle_deg.to_radians();
+        let d = Vector2::new(t.cos(), t.sin()) * half;
+        let c = Vector2::new(m.center_mm[0], m.center_mm[1]);
+        (c - d, c + d)
+    };
+    let mut out = Vec::new();
+    for i in 0..modules.len() {
+        for j in i + 1..modules.len() {
+            let (ci, cj) = (&modules[i].center_mm, &modules[j].center_mm);
+            let dist = ((ci[0] - cj[0]).powi(2) + (ci[1] - cj[1]).powi(2)).sqrt();
+            let (p0, p1) = core(i);
+            let (q0, q1) = core(j);
+            out.push(PairState {
+                a: modules[i].name.clone(),
+                b: modules[j].name.clone(),
+                center_distance_mm: dist,
+                gap_mm: segment_distance(p0, p1, q0, q1) - shapes[i].1 - shapes[j].1,
+            });
+        }
+    }
+    out
+}
+
+/// Shortest distance between segments [p0, p1] and [q0, q1] in the plane.
+pub(crate) fn segment_distance(p0: Vector2<f64>, p1: Vector2<f64>, q0: Vector2<f64>, q1: Vector2<f64>) -> f64 {
+    let cross = |a: Vector2<f64>, b: Vector2<f64>| a.x * b.y - a.y * b.x;
+    let (r, s) = (p1 - p0, q1 - q0);
+    let denom = cross(r, s);
+    if denom.abs() > 1e-15 {
+        let t = cross(q0 - p0, s) / denom;
+        let u = cross(q0 - p0, r) / denom;
+        if (0.0..=1.0).contains(&t) && (0.0..=1.0).contains(&u) {
+            return 0.0; // they cross
+        }
+    }
+    let point_seg = |p: Vector2<f64>, a: Vector2<f64>, b: Vector2<f64>| {
+        let ab = b - a;
+        let l2 = ab.norm_squared();
+        let t = if l2 > 0.0 { ((p - a).dot(&ab) / l2).clamp(0.0, 1.0) } else { 0.0 };
+        (p - (a + ab * t)).norm()
+    };
+    point_seg(p0, q0, q1).min(point_seg(p1, q0, q1)).min(point_seg(q0, p0, p1)).min(point_seg(q1, p0, p1))
+}
+
+fn summarize(scenario: &Scenario, model: &str, frames: &[Frame], events: usize) -> Summary {
+    let angles = frames.iter().map(|f| f.tip.angle_deg);
+    let min = angles.clone().fold(f64::INFINITY, f64::min);
+    let max = angles.fold(f64::NEG_INFINITY, f64::max);
+    let mut lo = [f64::INFINITY; 2];
+    let mut hi = [f64::NEG_INFINITY; 2];
+    for f in frames {
+        for i in 0..2 {
+            lo[i] = lo[i].min(f.tip.position_mm[i]);
+            hi[i] = hi[i].max(f.tip.position_mm[i]);
+        }
+    }
+    let gaps = frames.iter().flat_map(|f| f.pairs.iter().map(|p| p.gap_mm));
+    let min_gap = gaps.fold(None, |acc: Option<f64>, g| Some(acc.map_or(g, |a| a.min(g))));
+    Summary {
+        scenario: scenario.name.clone(),
+        robot: scenario.robot.name.clone(),
+        model: model.to_string(),
+        frames: frames.len(),
+        events,
+        tip_angle_min_deg: min,
+        tip_angle_max_deg: max,
+        tip_angle_range_deg: max - min,
+        initial_tip_angle_deg: frames[0].tip.angle_deg,
+        final_tip_angle_deg: frames[frames.len() - 1].tip.angle_deg,
+        tip_bbox: BoxMm { min_mm: lo, max_mm: hi },
+        tip_spread_mm: [hi[0] - lo[0], hi[1] - lo[1]],
+        min_module_gap_mm: min_gap,
+        all_converged_stable: frames.iter().all(|f| f.converged && f.stable),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn segment_distance_cases() {
+        let v = Vector2::new;
+        assert_eq!(segment_distance(v(0.0, 0.0), v(1.0, 0.0), v(0.0, 1.0), v(1.0, 1.0)), 1.0);
+        assert_eq!(segment_distance(v(0.0, 0.0), v(2.0, 2.0), v(0.0, 2.0), v(2.0, 0.0)), 0.0);
+        assert!((segment_distance(v(0.0, 0.0), v(1.0, 0.0), v(2.0, 1.0), v(3.0, 1.0)) - 2f64.sqrt()).abs() < 1e-15);
+    }
+
+    #[test]
+    fn wrap_is_into_half_open_interval() {
+        assert_eq!(wrap_deg(190.0), -170.0);
+        assert_eq!(wrap_deg(-190.0), 170.0);
+        assert_eq!(wrap_deg(180.0), 180.0);
+    }
+}

@@ -1,0 +1,220 @@
+//! The reachable workspace over a grid of controls (beyond the paper's single sequence):
+//! field direction over a full turn × every reprogrammable module's psi over a range.
+//!
+//! Each grid point's equilibrium is the one connected to the straight robot: the field is
+//! ramped up from zero at fixed direction and psi (as `rmcr solve`, MODEL.md §6), so the
+//! result of a point does not depend on the order of the sweep, and a parallel sweep is
+//! bit-identical to a serial one.
+
+use crate::models::{Controls, ModelKind, PathModel, WithModel};
+use crate::robot::Robot;
+use crate::units::MT;
+use crate::{Error, Result};
+use nalgebra::Vector2;
+use rayon::prelude::*;
+use serde::Serialize;
+
+/// The grid of a sweep.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct SweepGrid {
+    /// Field magnitude, mT.
+    pub field_mt: f64,
+    /// Grid spacing of the field direction and of every psi, degrees.
+    pub step_deg: f64,
+    /// Psi range of every reprogrammable module, degrees: [lo, hi).
+    pub psi_range_deg: [f64; 2],
+    /// Cell size of the reachable-area estimate, mm.
+    pub cell_mm: f64,
+}
+
+impl SweepGrid {
+    /// A grid, validated: 0 < step ≤ 90°, lo < hi, magnitude ≥ 0, cell > 0.
+    pub fn new(field_mt: f64, step_deg: f64, psi_range_deg: [f64; 2], cell_mm: f64) -> Result<Self> {
+        if !(field_mt.is_finite() && field_mt >= 0.0) {
+            return Err(Error::out_of_range("field magnitude (mT)", field_mt, "a finite number ≥ 0"));
+        }
+        if !(step_deg > 0.0 && step_deg <= 90.0) {
+            return Err(Error::out_of_range("grid step (deg)", step_deg, "0 < step ≤ 90"));
+        }
+        if !(psi_range_deg[0].is_finite() && psi_range_deg[1].is_finite() && psi_range_deg[0] < psi_range_deg[1]) {
+            return Err(Error::out_of_range("psi range start (deg)", psi_range_deg[0], "finite, below the range end"));
+        }
+        if !(cell_mm > 0.0 && cell_mm.is_finite()) {
+            return Err(Error::out_of_range("cell size (mm)", cell_mm, "> 0"));
+        }
+        Ok(SweepGrid { field_mt, step_deg, psi_range_deg, cell_mm })
+    }
+
+    fn axis(lo: f64, hi: f64, step: f64) -> Vec<f64> {
+        let n = ((hi - lo) / step - 1e-9).ceil().max(1.0) as usize;
+        (0..n).map(|i| lo + step * i as f64).collect()
+    }
+
+    /// Every grid point of `robot`: (field direction, psi of every module), degrees.
+    /// Fixed modules keep their psi.
+    pub fn points(&self, robot: &Robot) -> Vec<(f64, Vec<f64>)> {
+        let dirs = Self::axis(0.0, 360.0, self.step_deg);
+        let psi_axis = Self::axis(self.psi_range_deg[0], self.psi_range_deg[1], self.step_deg);
+        let mut combos: Vec<Vec<f64>> = vec![Vec::new()];
+        for m in robot.modules() {
+            let values = if m.reprogrammable { psi_axis.clone() } else { vec![m.psi.to_degrees()] };
+            combos = combos
+                .into_iter()
+                .flat_map(|c| {
+                    values.iter().map(move |v| {
+                        let mut c = c.clone();
+                        c.push(*v);
+                        c
+                    })
+                })
+                .collect();
+        }
+        dirs.iter().flat_map(|d| combos.iter().map(move |c| (*d, c.clone()))).collect()
+    }
+}
+
+/// One reached pose.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct SweepPoint {
+    /// Field direction, degrees.
+    pub field_deg: f64,
+    /// Psi of every module, degrees.
+    pub psi_deg: Vec<f64>,
+    /// Tip position, mm (None when the solve failed).
+    pub tip_mm: Option<[f64; 2]>,
+    /// Tip angle, degrees (as the model reports it: the winding from the base angle).
+    pub tip_angle_deg: Option<f64>,
+    /// Converged and stable (only such points count as reached).
+    pub ok: bool,
+}
+
+/// Numbers that sum a sweep up.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct SweepStats {
+    /// Grid points tried.
+    pub points: usize,
+    /// Grid points that gave a converged, stable equilibrium.
+    pub reached: usize,
+    /// Area of the cells holding a reached tip position, mm².
+    pub reachable_area_mm2: f64,
+    /// Smallest and largest tip angle, degrees.
+    pub tip_angle_min_deg: f64,
+    /// See `tip_angle_min_deg`.
+    pub tip_angle_max_deg: f64,
+    /// max − min, degrees.
+    pub tip_angle_range_deg: f64,
+    /// Fraction of a full turn of tip directions hit, in 1° bins.
+    pub direction_coverage: f64,
+    /// Bounding box of the tip positions: [x_min, y_min, x_max, y_max], mm.
+    pub tip_bbox_mm: [f64; 4],
+}
+
+/// A sweep's points and numbers.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Sweep {
+    /// Robot name.
+    pub robot: String,
+    /// Model name.
+    pub model: String,
+    /// The grid.
+    pub grid: SweepGrid,
+    /// Summary numbers.
+    pub stats: SweepStats,
+    /// Every grid point in grid order.
+    pub samples: Vec<SweepPoint>,
+}
+
+/// Sweeps `robot` over `grid` with model `kind`; `parallel` uses rayon. `progress` is called
+/// once per finished point (from any thread).
+pub fn run(
+    robot: &Robot,
+    kind: ModelKind,
+    grid: &SweepGrid,
+    parallel: bool,
+    progress: &(dyn Fn() + Sync),
+) -> Result<Sweep> {
+    struct Task<'a> {
+        robot: &'a Robot,
+        grid: &'a SweepGrid,
+        parallel: bool,
+        progress: &'a (dyn Fn() + Sync),
+    }
+    impl WithModel for Task<'_> {
+        type Output = Sweep;
+        fn call<M: PathModel + Sync>(self, model: &M) -> Result<Sweep> {
+            sweep(model, self.robot, self.grid, self.parallel, self.progress)
+        }
+    }
+    kind.with(robot, Task { robot, grid, parallel, progress })
+}
+
+/// The sweep with a given model (see the module docs for the branch each point is on).
+pub fn sweep<M: PathModel + Sync>(
+    model: &M,
+    robot: &Robot,
+    grid: &SweepGrid,
+    parallel: bool,
+    progress: &(dyn Fn() + Sync),
+) -> Result<Sweep> {
+    let points = grid.points(robot);
+    let solve = |(dir, psi): &(f64, Vec<f64>)| -> SweepPoint {
+        let a = dir.to_radians();
+        let b = Vector2::new(a.cos(), a.sin()) * grid.field_mt * MT;
+        let psi_rad: Vec<f64> = psi.iter().map(|p| p.to_radians()).collect();
+        let path = |s: f64| Controls { b: b * s, psi: psi_rad.clone() };
+        let out = match model.follow(&model.straight(), &path) {
+            Ok((state, _)) => {
+                let eq = model.report(&state, &path(1.0));
+                SweepPoint {
+                    field_deg: *dir,
+                    psi_deg: psi.clone(),
+                    tip_mm: Some(eq.tip.position_mm),
+                    tip_angle_deg: Some(eq.tip.angle_deg),
+                    ok: eq.converged && eq.stable,
+                }
+            }
+            Err(_) => {
+                SweepPoint { field_deg: *dir, psi_deg: psi.clone(), tip_mm: None, tip_angle_deg: None, ok: false }
+            }
+        };
+        progress();
+        out
+    };
+    let samples: Vec<SweepPoint> =
+        if parallel { points.par_iter().map(solve).collect() } else { points.iter().map(solve).collect() };
+    let stats = stats(&samples, grid.cell_mm);
+    Ok(Sweep { robot: robot.name.clone(), model: model.name().to_string(), grid: grid.clone(), stats, samples })
+}
+
+/// A reached pose: tip position (mm) and angle (deg).
+type Reached = ([f64; 2], f64);
+
+fn stats(samples: &[SweepPoint], cell: f64) -> SweepStats {
+    let ok: Vec<Reached> =
+        samples.iter().filter(|p| p.ok).filter_map(|p| Some((p.tip_mm?, p.tip_angle_deg?))).collect();
+    let mut cells: Vec<(i64, i64)> =
+        ok.iter().map(|(t, _)| ((t[0] / cell).floor() as i64, (t[1] / cell).floor() as i64)).collect();
+    cells.sort_unstable();
+    cells.dedup();
+    let mut bins = [false; 360];
+    for p in &ok {
+        bins[(p.1.rem_euclid(360.0).floor() as usize).min(359)] = true;
+    }
+    let fold = |f: fn(f64, f64) -> f64, init: f64, g: &dyn Fn(&Reached) -> f64| ok.iter().map(|p| g(p)).fold(init, f);
+    let (amin, amax) = (fold(f64::min, f64::INFINITY, &|p| p.1), fold(f64::max, f64::NEG_INFINITY, &|p| p.1));
+    SweepStats {
+        points: samples.len(),
+        reached: ok.len(),
+        reachable_area_mm2: cells.len() as f64 * cell * cell,
+        tip_angle_min_deg: amin,
+        tip_angle_max_deg: amax,
+        tip_angle_range_deg: amax - amin,
+        direction_coverage: bins.iter().filter(|b| **b).count() as f64 / 360.0,
+        tip_bbox_mm: [
+            fold(f64::min, f64::INFINITY, &|p| p.0[0]),
+            fold(f64::min, f64::INFINITY, &|p| p.0[1]),
+            fold(f64::max, f64::NEG_INFINITY, &|p| p.0[0]),
+            fold(f64::max, f64::NEG_INFINITY, &|p| p.0[1]),
+        ],
+    }
+}
