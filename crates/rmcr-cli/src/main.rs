@@ -25,6 +25,12 @@ enum Command {
     Robots(commands::robots::Args),
     /// Validate a robot file and summarise it.
     Check(commands::check::Args),
+    /// Follow a scenario (built-in name or file) and report frames, events and figures.
+    Simulate(commands::simulate::Args),
+    /// Compare RMCR and MCR workspaces: the paper's sequences and a full sweep.
+    Workspace(commands::workspace::Args),
+    /// Run the paper's experiments and write every figure and the summary table.
+    Reproduce(commands::reproduce::Args),
 }
 
 fn main() -> ExitCode {
@@ -33,6 +39,9 @@ fn main() -> ExitCode {
         Command::Solve(a) => commands::solve::run(a),
         Command::Robots(a) => commands::robots::run(a),
         Command::Check(a) => commands::check::run(a),
+        Command::Simulate(a) => commands::simulate::run(a),
+        Command::Workspace(a) => commands::workspace::run(a),
+        Command::Reproduce(a) => commands::reproduce::run(a),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -1,8 +1,11 @@
 //! One module per subcommand.
 
 pub mod check;
+pub mod reproduce;
 pub mod robots;
+pub mod simulate;
 pub mod solve;
+pub mod workspace;
 
 use std::fmt;
 

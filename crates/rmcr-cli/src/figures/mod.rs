@@ -1,4 +1,8 @@
-//! Figures: a small SVG canvas in millimetre world coordinates, and the robot drawing.
+//! Figures: a small SVG canvas in millimetre world coordinates, and the robot drawing;
+//! plotters figures (SVG + PNG + GIF) of sequences and workspaces.
 
+pub mod charts;
+pub mod plot;
 pub mod robot;
+pub mod sequence;
 pub mod svg;

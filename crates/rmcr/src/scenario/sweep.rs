@@ -103,7 +103,8 @@ pub struct SweepStats {
     pub tip_angle_max_deg: f64,
     /// max − min, degrees.
     pub tip_angle_range_deg: f64,
-    /// Fraction of a full turn of tip directions hit, in 1° bins.
+    /// Fraction of a full turn of tip directions hit, in bins as wide as the grid step
+    /// (finer bins would count the grid's own sparsity).
     pub direction_coverage: f64,
     /// Bounding box of the tip positions: [x_min, y_min, x_max, y_max], mm.
     pub tip_bbox_mm: [f64; 4],
@@ -182,23 +183,25 @@ pub fn sweep<M: PathModel + Sync>(
     };
     let samples: Vec<SweepPoint> =
         if parallel { points.par_iter().map(solve).collect() } else { points.iter().map(solve).collect() };
-    let stats = stats(&samples, grid.cell_mm);
+    let stats = stats(&samples, grid.cell_mm, grid.step_deg);
     Ok(Sweep { robot: robot.name.clone(), model: model.name().to_string(), grid: grid.clone(), stats, samples })
 }
 
 /// A reached pose: tip position (mm) and angle (deg).
 type Reached = ([f64; 2], f64);
 
-fn stats(samples: &[SweepPoint], cell: f64) -> SweepStats {
+fn stats(samples: &[SweepPoint], cell: f64, step_deg: f64) -> SweepStats {
     let ok: Vec<Reached> =
         samples.iter().filter(|p| p.ok).filter_map(|p| Some((p.tip_mm?, p.tip_angle_deg?))).collect();
     let mut cells: Vec<(i64, i64)> =
         ok.iter().map(|(t, _)| ((t[0] / cell).floor() as i64, (t[1] / cell).floor() as i64)).collect();
     cells.sort_unstable();
     cells.dedup();
-    let mut bins = [false; 360];
+    let width = step_deg.max(1.0);
+    let n_bins = (360.0 / width).ceil() as usize;
+    let mut bins = vec![false; n_bins];
     for p in &ok {
-        bins[(p.1.rem_euclid(360.0).floor() as usize).min(359)] = true;
+        bins[((p.1.rem_euclid(360.0) / width).floor() as usize).min(n_bins - 1)] = true;
     }
     let fold = |f: fn(f64, f64) -> f64, init: f64, g: &dyn Fn(&Reached) -> f64| ok.iter().map(|p| g(p)).fold(init, f);
     let (amin, amax) = (fold(f64::min, f64::INFINITY, &|p| p.1), fold(f64::max, f64::NEG_INFINITY, &|p| p.1));
@@ -209,7 +212,7 @@ fn stats(samples: &[SweepPoint], cell: f64) -> SweepStats {
         tip_angle_min_deg: amin,
         tip_angle_max_deg: amax,
         tip_angle_range_deg: amax - amin,
-        direction_coverage: bins.iter().filter(|b| **b).count() as f64 / 360.0,
+        direction_coverage: bins.iter().filter(|b| **b).count() as f64 / n_bins as f64,
         tip_bbox_mm: [
             fold(f64::min, f64::INFINITY, &|p| p.0[0]),
             fold(f64::min, f64::INFINITY, &|p| p.0[1]),

@@ -1,0 +1,137 @@
+//! `rmcr simulate`: follow a scenario (MODEL.md §4) quasi-statically, print frames, events
+//! and a summary, and draw the sequence.
+
+use super::solve::ModelKind;
+use super::{CliError, CliResult, print_json};
+use crate::figures::charts::{Series, TipAngleChart, TipPositionChart};
+use crate::figures::plot::write_svg_png;
+use crate::figures::sequence::{Filmstrip, Overlay, write_gif};
+use clap::ValueEnum;
+use rmcr::scenario::{Scenario, Simulation, file, simulate};
+use std::path::{Path, PathBuf};
+
+/// Flags of `rmcr simulate`.
+#[derive(clap::Args)]
+pub struct Args {
+    /// Built-in scenario name (paper-sequence, paper-mcr-sequence) or scenario file (TOML).
+    pub scenario: String,
+    /// Equilibrium model (default: the scenario's `model`).
+    #[arg(long, value_enum)]
+    pub model: Option<ModelKind>,
+    /// Print `{"frames": [...], "events": [...], "steps": [...], "summary": {...}}`.
+    #[arg(long)]
+    pub json: bool,
+    /// Write the figures (filmstrip, GIF, overlay, tip charts) and simulation.json here.
+    #[arg(long, value_name = "DIR")]
+    pub out: Option<PathBuf>,
+}
+
+/// The library model named by a `--model` value, or the scenario's own.
+pub fn model_kind(flag: Option<ModelKind>, scenario: &Scenario) -> Result<rmcr::models::ModelKind, CliError> {
+    match flag {
+        None => Ok(scenario.model),
+        Some(k) => {
+            let name = k.to_possible_value().map(|v| v.get_name().to_string()).unwrap_or_default();
+            rmcr::models::ModelKind::from_name(&name)
+                .map_err(|e| CliError::Flag(format!("--model {name}"), e.to_string()))
+        }
+    }
+}
+
+/// Loads a scenario named on the command line.
+pub fn load(name_or_path: &str) -> Result<Scenario, CliError> {
+    file::load(name_or_path).map_err(|e| match e {
+        rmcr::Error::UnknownName { .. } => CliError::Flag(format!("SCENARIO {name_or_path}"), e.to_string()),
+        e => CliError::Lib(e),
+    })
+}
+
+/// Loads and runs a scenario.
+pub fn run_scenario(name_or_path: &str, model: Option<ModelKind>) -> Result<(Scenario, Simulation), CliError> {
+    let scenario = load(name_or_path)?;
+    let kind = model_kind(model, &scenario)?;
+    let sim = simulate::run(&scenario, kind)?;
+    Ok((scenario, sim))
+}
+
+/// Writes the figures of one simulation to `out` under `prefix`; returns the files.
+pub fn write_figures(
+    out: &Path,
+    prefix: &str,
+    scenario: &Scenario,
+    sim: &Simulation,
+) -> Result<Vec<PathBuf>, CliError> {
+    let title = format!("{} on {} ({} model)", scenario.name, scenario.robot.name, sim.summary.model);
+    let mut files =
+        write_svg_png(&Filmstrip { robot: &scenario.robot, sim, title }, out, &format!("{prefix}filmstrip"))?;
+    let gif = out.join(format!("{prefix}sequence.gif"));
+    write_gif(&scenario.robot, sim, &gif, 120)?;
+    files.push(gif);
+    files.extend(write_svg_png(
+        &Overlay { panels: vec![(scenario.name.clone(), &scenario.robot, sim)] },
+        out,
+        &format!("{prefix}overlay"),
+    )?);
+    let series = || vec![Series { label: scenario.robot.name.clone(), sim }];
+    files.extend(write_svg_png(&TipAngleChart { series: series() }, out, &format!("{prefix}tip-angle"))?);
+    let base = (
+        [scenario.robot.base.position.x * 1e3, scenario.robot.base.position.y * 1e3],
+        scenario.robot.base.angle.to_degrees(),
+    );
+    files.extend(write_svg_png(&TipPositionChart { series: series(), base }, out, &format!("{prefix}tip-position"))?);
+    Ok(files)
+}
+
+pub fn run(args: Args) -> CliResult {
+    let (scenario, sim) = run_scenario(&args.scenario, args.model)?;
+    if let Some(out) = &args.out {
+        let mut files = write_figures(out, "", &scenario, &sim)?;
+        let json = out.join("simulation.json");
+        let text = serde_json::to_string_pretty(&sim).map_err(|e| CliError::Other(format!("JSON output: {e}")))?;
+        super::write_file(&json, &text)?;
+        files.push(json);
+        for f in &files {
+            eprintln!("wrote {}", f.display());
+        }
+    }
+    if args.json {
+        return print_json(&sim);
+    }
+    let s = &sim.summary;
+    println!(
+        "{} on {} ({} model): {} frames, {} events{}",
+        s.scenario,
+        s.robot,
+        s.model,
+        s.frames,
+        s.events,
+        if s.all_converged_stable { "" } else { " — some frames did NOT converge or are unstable" }
+    );
+    println!(
+        "tip angle {:.1}° … {:.1}° (range {:.1}°), initial {:.1}°, final {:.1}°",
+        s.tip_angle_min_deg, s.tip_angle_max_deg, s.tip_angle_range_deg, s.initial_tip_angle_deg, s.final_tip_angle_deg
+    );
+    println!(
+        "tip positions x {:.1} … {:.1} mm, y {:.1} … {:.1} mm",
+        s.tip_bbox.min_mm[0], s.tip_bbox.max_mm[0], s.tip_bbox.min_mm[1], s.tip_bbox.max_mm[1]
+    );
+    for st in &sim.steps {
+        let f = &sim.frames[st.last_frame];
+        println!(
+            "  {:<8} {} {:.1} → {:.1} {}: tip ({:.1}, {:.1}) mm, {:.1}°{}",
+            st.name,
+            st.control,
+            st.from,
+            st.to,
+            st.unit,
+            f.tip.position_mm[0],
+            f.tip.position_mm[1],
+            f.tip.angle_deg,
+            f.pairs.first().map(|p| format!(", module gap {:.2} mm", p.gap_mm)).unwrap_or_default()
+        );
+    }
+    for e in &sim.events {
+        println!("  event {:?} in {} at {} = {:.2} {}", e.kind, e.step, e.control, e.value, e.unit);
+    }
+    Ok(())
+}

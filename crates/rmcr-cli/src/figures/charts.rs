@@ -1,0 +1,290 @@
+//! Charts: tip angle and tip position along the sequences (like the paper's Fig. 11), and
+//! the maps of a workspace sweep.
+
+use super::plot::{DrawResult, Figure, de};
+use plotters::coord::Shift;
+use plotters::prelude::*;
+use rmcr::scenario::Simulation;
+use rmcr::scenario::sweep::Sweep;
+
+const RMCR_COLOR: RGBColor = RGBColor(0x1f, 0x4e, 0x9a);
+const MCR_COLOR: RGBColor = RGBColor(0xc0, 0x39, 0x2b);
+
+/// One labelled series.
+pub struct Series<'a> {
+    /// Legend label.
+    pub label: String,
+    /// The simulation.
+    pub sim: &'a Simulation,
+}
+
+fn color(i: usize) -> RGBColor {
+    if i == 0 { RMCR_COLOR } else { MCR_COLOR }
+}
+
+/// Tip angle along each sequence, with the step boundaries of the first.
+pub struct TipAngleChart<'a> {
+    /// Series (RMCR first).
+    pub series: Vec<Series<'a>>,
+}
+
+impl Figure for TipAngleChart<'_> {
+    fn size(&self) -> (u32, u32) {
+        (900, 500)
+    }
+
+    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> DrawResult {
+        let n = self.series.iter().map(|s| s.sim.frames.len()).max().unwrap_or(1).max(2);
+        let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
+        for s in &self.series {
+            lo = lo.min(s.sim.summary.tip_angle_min_deg);
+            hi = hi.max(s.sim.summary.tip_angle_max_deg);
+        }
+        let pad = 0.08 * (hi - lo).max(10.0);
+        let mut chart = ChartBuilder::on(root)
+            .caption("Tip angle along the sequence", ("sans-serif", 20))
+            .margin(12)
+            .x_label_area_size(40)
+            .y_label_area_size(60)
+            .build_cartesian_2d(0f64..(n - 1) as f64, (lo - pad)..(hi + pad))
+            .map_err(de)?;
+        chart
+            .configure_mesh()
+            .x_desc("quasi-static increment (≤ 1 resolution step each)")
+            .y_desc("tip angle (deg, unwrapped)")
+            .label_style(("sans-serif", 13))
+            .draw()
+            .map_err(de)?;
+        if let Some(first) = self.series.first() {
+            for st in &first.sim.steps {
+                let x = st.last_frame as f64;
+                chart
+                    .draw_series(std::iter::once(PathElement::new(
+                        vec![(x, lo - pad), (x, hi + pad)],
+                        RGBColor(0xbb, 0xbb, 0xbb).stroke_width(1),
+                    )))
+                    .map_err(de)?;
+                chart
+                    .draw_series(std::iter::once(Text::new(
+                        st.name.clone(),
+                        (x - 0.02 * n as f64, hi + 0.6 * pad),
+                        ("sans-serif", 11),
+                    )))
+                    .map_err(de)?;
+            }
+        }
+        for (i, s) in self.series.iter().enumerate() {
+            let c = color(i);
+            chart
+                .draw_series(LineSeries::new(
+                    s.sim.frames.iter().map(|f| (f.index as f64, f.tip.angle_deg)),
+                    c.stroke_width(2),
+                ))
+                .map_err(de)?
+                .label(format!(
+                    "{}: {:.0}° … {:.0}°",
+                    s.label, s.sim.summary.tip_angle_min_deg, s.sim.summary.tip_angle_max_deg
+                ))
+                .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], c.stroke_width(2)));
+        }
+        chart
+            .configure_series_labels()
+            .background_style(WHITE.mix(0.9))
+            .border_style(BLACK)
+            .label_font(("sans-serif", 13))
+            .position(SeriesLabelPosition::LowerRight)
+            .draw()
+            .map_err(de)?;
+        Ok(())
+    }
+}
+
+/// Tip positions along each sequence, and the same workspace after a 180° rotation of the
+/// base about its own axis, which mirrors the planar workspace across the base axis.
+pub struct TipPositionChart<'a> {
+    /// Series (RMCR first).
+    pub series: Vec<Series<'a>>,
+    /// Base position, mm, and base angle, degrees (the mirror line).
+    pub base: ([f64; 2], f64),
+}
+
+/// `p` mirrored across the line through `base` at `angle_deg`.
+pub fn mirror(p: [f64; 2], base: [f64; 2], angle_deg: f64) -> [f64; 2] {
+    let a = angle_deg.to_radians();
+    let (t0, t1) = (a.cos(), a.sin());
+    let d = [p[0] - base[0], p[1] - base[1]];
+    let along = d[0] * t0 + d[1] * t1;
+    [base[0] + 2.0 * along * t0 - d[0], base[1] + 2.0 * along * t1 - d[1]]
+}
+
+impl Figure for TipPositionChart<'_> {
+    fn size(&self) -> (u32, u32) {
+        (760, 640)
+    }
+
+    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> DrawResult {
+        let (base, angle) = self.base;
+        let mut b = [f64::INFINITY, f64::INFINITY, f64::NEG_INFINITY, f64::NEG_INFINITY];
+        for s in &self.series {
+            for f in &s.sim.frames {
+                for p in [f.tip.position_mm, mirror(f.tip.position_mm, base, angle)] {
+                    b = [b[0].min(p[0]), b[1].min(p[1]), b[2].max(p[0]), b[3].max(p[1])];
+                }
+            }
+        }
+        let span = (b[2] - b[0]).max(b[3] - b[1]) * 0.55 + 2.0;
+        let (cx, cy) = (0.5 * (b[0] + b[2]), 0.5 * (b[1] + b[3]));
+        let mut chart = ChartBuilder::on(root)
+            .caption("Tip position along the sequence (dotted: base turned 180° about its axis)", ("sans-serif", 18))
+            .margin(12)
+            .x_label_area_size(40)
+            .y_label_area_size(50)
+            .build_cartesian_2d((cx - span)..(cx + span), (cy - span)..(cy + span))
+            .map_err(de)?;
+        chart.configure_mesh().x_desc("x (mm)").y_desc("y (mm)").label_style(("sans-serif", 13)).draw().map_err(de)?;
+        let a = angle.to_radians();
+        let l = 2.0 * span;
+        chart
+            .draw_series(std::iter::once(PathElement::new(
+                vec![(base[0] - l * a.cos(), base[1] - l * a.sin()), (base[0] + l * a.cos(), base[1] + l * a.sin())],
+                BLACK.stroke_width(2),
+            )))
+            .map_err(de)?;
+        for (i, s) in self.series.iter().enumerate() {
+            let c = color(i);
+            chart
+                .draw_series(LineSeries::new(
+                    s.sim.frames.iter().map(|f| (f.tip.position_mm[0], f.tip.position_mm[1])),
+                    c.stroke_width(2),
+                ))
+                .map_err(de)?
+                .label(format!(
+                    "{}: box {:.0} × {:.0} mm",
+                    s.label, s.sim.summary.tip_spread_mm[0], s.sim.summary.tip_spread_mm[1]
+                ))
+                .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], c.stroke_width(2)));
+            // the mirrored workspace, drawn as dots (a dashed look on every backend)
+            chart
+                .draw_series(s.sim.frames.iter().step_by(3).map(|f| {
+                    let p = mirror(f.tip.position_mm, base, angle);
+                    Circle::new((p[0], p[1]), 1, c.mix(0.6).filled())
+                }))
+                .map_err(de)?;
+        }
+        chart
+            .configure_series_labels()
+            .background_style(WHITE.mix(0.9))
+            .border_style(BLACK)
+            .label_font(("sans-serif", 13))
+            .position(SeriesLabelPosition::LowerRight)
+            .draw()
+            .map_err(de)?;
+        Ok(())
+    }
+}
+
+/// Maps of one or more sweeps: reached tip positions, and the distribution of tip directions.
+pub struct SweepMaps<'a> {
+    /// (label, sweep), RMCR first.
+    pub sweeps: Vec<(String, &'a Sweep)>,
+}
+
+impl Figure for SweepMaps<'_> {
+    fn size(&self) -> (u32, u32) {
+        (1200, 560)
+    }
+
+    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> DrawResult {
+        let (left, right) = root.split_horizontally(620);
+        let mut b = [f64::INFINITY, f64::INFINITY, f64::NEG_INFINITY, f64::NEG_INFINITY];
+        for (_, s) in &self.sweeps {
+            let t = s.stats.tip_bbox_mm;
+            if t.iter().all(|x| x.is_finite()) {
+                b = [b[0].min(t[0]), b[1].min(t[1]), b[2].max(t[2]), b[3].max(t[3])];
+            }
+        }
+        if !b.iter().all(|x| x.is_finite()) {
+            b = [-1.0, -1.0, 1.0, 1.0];
+        }
+        let span = (b[2] - b[0]).max(b[3] - b[1]) * 0.55 + 2.0;
+        let (cx, cy) = (0.5 * (b[0] + b[2]), 0.5 * (b[1] + b[3]));
+        let mut chart = ChartBuilder::on(&left)
+            .caption("Reachable tip positions", ("sans-serif", 18))
+            .margin(12)
+            .x_label_area_size(40)
+            .y_label_area_size(50)
+            .build_cartesian_2d((cx - span)..(cx + span), (cy - span)..(cy + span))
+            .map_err(de)?;
+        chart.configure_mesh().x_desc("x (mm)").y_desc("y (mm)").label_style(("sans-serif", 13)).draw().map_err(de)?;
+        for (i, (name, s)) in self.sweeps.iter().enumerate() {
+            let c = color(i);
+            chart
+                .draw_series(
+                    s.samples
+                        .iter()
+                        .filter(|p| p.ok)
+                        .filter_map(|p| p.tip_mm)
+                        .map(|t| Circle::new((t[0], t[1]), 2, c.mix(0.5).filled())),
+                )
+                .map_err(de)?
+                .label(format!("{name}: {:.0} mm² ({} points)", s.stats.reachable_area_mm2, s.stats.reached))
+                .legend(move |(x, y)| Circle::new((x + 10, y), 4, c.filled()));
+        }
+        chart
+            .configure_series_labels()
+            .background_style(WHITE.mix(0.9))
+            .border_style(BLACK)
+            .label_font(("sans-serif", 13))
+            .draw()
+            .map_err(de)?;
+
+        // tip direction histogram, 10° bins of the wrapped angle, fraction of each sweep's points
+        let hist: Vec<Vec<f64>> = self
+            .sweeps
+            .iter()
+            .map(|(_, s)| {
+                let mut h = vec![0.0; 36];
+                let pts: Vec<f64> = s.samples.iter().filter(|p| p.ok).filter_map(|p| p.tip_angle_deg).collect();
+                for a in &pts {
+                    h[((a.rem_euclid(360.0) / 10.0) as usize).min(35)] += 1.0 / pts.len().max(1) as f64;
+                }
+                h
+            })
+            .collect();
+        let top = hist.iter().flatten().fold(0.01f64, |a, b| a.max(*b)) * 1.1;
+        let mut chart = ChartBuilder::on(&right)
+            .caption("Tip directions reached", ("sans-serif", 18))
+            .margin(12)
+            .x_label_area_size(40)
+            .y_label_area_size(50)
+            .build_cartesian_2d(0f64..360f64, 0f64..top)
+            .map_err(de)?;
+        chart
+            .configure_mesh()
+            .x_desc("tip direction (deg, wrapped to 0–360)")
+            .y_desc("fraction of points")
+            .label_style(("sans-serif", 13))
+            .draw()
+            .map_err(de)?;
+        for (i, ((name, s), h)) in self.sweeps.iter().zip(&hist).enumerate() {
+            let c = color(i);
+            let w = 10.0 / self.sweeps.len() as f64;
+            chart
+                .draw_series(h.iter().enumerate().map(|(k, v)| {
+                    let x0 = 10.0 * k as f64 + w * i as f64;
+                    Rectangle::new([(x0, 0.0), (x0 + w, *v)], c.mix(0.7).filled())
+                }))
+                .map_err(de)?
+                .label(format!("{name}: {:.0}% of directions", 100.0 * s.stats.direction_coverage))
+                .legend(move |(x, y)| Rectangle::new([(x, y - 4), (x + 12, y + 4)], c.filled()));
+        }
+        chart
+            .configure_series_labels()
+            .background_style(WHITE.mix(0.9))
+            .border_style(BLACK)
+            .label_font(("sans-serif", 13))
+            .draw()
+            .map_err(de)?;
+        Ok(())
+    }
+}

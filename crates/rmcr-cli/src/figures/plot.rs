@@ -1,0 +1,196 @@
+//! Shared plumbing for the plotters figures: the embedded font, writing one drawing as both
+//! SVG and PNG, a world-millimetre → pixel map, and the robot drawn with plotters
+//! primitives (so the same code makes SVG, PNG and GIF frames).
+
+use crate::commands::CliError;
+use plotters::coord::Shift;
+use plotters::prelude::*;
+use plotters::style::FontStyle;
+use rmcr::robot::Robot;
+use rmcr::units::MM;
+use std::path::{Path, PathBuf};
+use std::sync::Once;
+
+/// Registers DejaVu Sans as plotters' "sans-serif" (no system fonts needed).
+pub fn register_font() {
+    static ONCE: Once = Once::new();
+    ONCE.call_once(|| {
+        // The bytes are a valid TTF shipped by the dejavu crate; failure would be a build bug.
+        let _ = plotters::style::register_font("sans-serif", FontStyle::Normal, dejavu::sans::regular());
+    });
+}
+
+/// A drawing error from any backend, as text.
+pub type DrawResult = Result<(), String>;
+
+/// Turns a plotters error into text.
+pub fn de<E: std::fmt::Debug>(e: E) -> String {
+    format!("{e:?}")
+}
+
+/// A figure that can be drawn on any plotters backend.
+pub trait Figure {
+    /// Pixel size.
+    fn size(&self) -> (u32, u32);
+    /// Draws on `root`.
+    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> DrawResult;
+}
+
+/// Writes `fig` as `dir/stem.svg` and `dir/stem.png`; returns both paths.
+pub fn write_svg_png(fig: &impl Figure, dir: &Path, stem: &str) -> Result<Vec<PathBuf>, CliError> {
+    register_font();
+    std::fs::create_dir_all(dir).map_err(|e| CliError::Other(format!("{}: {e}", dir.display())))?;
+    let svg = dir.join(format!("{stem}.svg"));
+    let png = dir.join(format!("{stem}.png"));
+    let fail = |p: &Path, e: String| CliError::Other(format!("{}: {e}", p.display()));
+    {
+        let root = SVGBackend::new(&svg, fig.size()).into_drawing_area();
+        root.fill(&WHITE).map_err(|e| fail(&svg, de(e)))?;
+        fig.draw(&root).map_err(|e| fail(&svg, e))?;
+        root.present().map_err(|e| fail(&svg, de(e)))?;
+    }
+    {
+        let root = BitMapBackend::new(&png, fig.size()).into_drawing_area();
+        root.fill(&WHITE).map_err(|e| fail(&png, de(e)))?;
+        fig.draw(&root).map_err(|e| fail(&png, e))?;
+        root.present().map_err(|e| fail(&png, de(e)))?;
+    }
+    Ok(vec![svg, png])
+}
+
+/// Millimetres in the robot plane (y up) → pixels (y down) inside a panel.
+#[derive(Debug, Clone, Copy)]
+pub struct WorldMap {
+    /// World point at the panel's top-left corner, mm.
+    pub top_left_mm: [f64; 2],
+    /// Pixels per mm.
+    pub px_per_mm: f64,
+    /// The panel's top-left pixel.
+    pub origin_px: (i32, i32),
+}
+
+impl WorldMap {
+    /// A map fitting `bounds` ([x0, y0, x1, y1] mm) into a `w` × `h` pixel panel at `origin`,
+    /// same scale on both axes, centred.
+    pub fn fit(bounds: [f64; 4], origin: (i32, i32), w: u32, h: u32) -> Self {
+        let (bw, bh) = ((bounds[2] - bounds[0]).max(1e-6), (bounds[3] - bounds[1]).max(1e-6));
+        let s = (w as f64 / bw).min(h as f64 / bh);
+        let (cx, cy) = (0.5 * (bounds[0] + bounds[2]), 0.5 * (bounds[1] + bounds[3]));
+        WorldMap { top_left_mm: [cx - 0.5 * w as f64 / s, cy + 0.5 * h as f64 / s], px_per_mm: s, origin_px: origin }
+    }
+
+    /// Pixel of a world point.
+    pub fn px(&self, p: [f64; 2]) -> (i32, i32) {
+        (
+            self.origin_px.0 + ((p[0] - self.top_left_mm[0]) * self.px_per_mm).round() as i32,
+            self.origin_px.1 + ((self.top_left_mm[1] - p[1]) * self.px_per_mm).round() as i32,
+        )
+    }
+}
+
+/// A robot pose to draw: centreline and modules (centre, axis angle, moment angle), mm/deg.
+pub struct Pose<'a> {
+    /// Centreline, mm.
+    pub centerline_mm: &'a [[f64; 2]],
+    /// (centre, axis angle, moment angle) per module.
+    pub modules: Vec<([f64; 2], f64, f64)>,
+}
+
+/// Colours of a robot drawing.
+pub struct Look {
+    /// Rod colour.
+    pub rod: RGBColor,
+    /// Module body fill.
+    pub body: RGBColor,
+    /// Moment arrows.
+    pub arrow: RGBColor,
+    /// Opacity of everything.
+    pub alpha: f64,
+}
+
+/// The default look.
+pub const LOOK: Look = Look {
+    rod: RGBColor(0xe3, 0x9b, 0x5a),
+    body: RGBColor(0x9f, 0xb7, 0xd9),
+    arrow: RGBColor(0xc0, 0x39, 0x2b),
+    alpha: 1.0,
+};
+
+/// Draws the robot: the rod at its diameter, module capsules to scale, moment arrows.
+pub fn draw_robot<DB: DrawingBackend>(
+    area: &DrawingArea<DB, Shift>,
+    map: &WorldMap,
+    robot: &Robot,
+    pose: &Pose,
+    look: &Look,
+    arrows: bool,
+) -> DrawResult {
+    let rod_d = robot.segments().map(|s| s.outer_diameter / MM).fold(0.5, f64::max);
+    let w = ((rod_d * map.px_per_mm).round() as u32).max(1);
+    let pts: Vec<(i32, i32)> = pose.centerline_mm.iter().map(|p| map.px(*p)).collect();
+    area.draw(&PathElement::new(pts, look.rod.mix(look.alpha).stroke_width(w))).map_err(de)?;
+    for (m, (c, axis, moment)) in robot.modules().zip(&pose.modules) {
+        let poly = capsule(*c, *axis, m.length / MM, m.diameter / MM);
+        let px: Vec<(i32, i32)> = poly.iter().map(|p| map.px(*p)).collect();
+        area.draw(&Polygon::new(px.clone(), look.body.mix(look.alpha).filled())).map_err(de)?;
+        let mut outline = px;
+        outline.push(outline[0]);
+        area.draw(&PathElement::new(outline, RGBColor(0x2d, 0x4d, 0x7a).mix(look.alpha).stroke_width(1)))
+            .map_err(de)?;
+        if arrows {
+            arrow(area, map, *c, *moment, 0.6 * m.length / MM, &look.arrow, 2)?;
+        }
+    }
+    Ok(())
+}
+
+/// A stadium outline (capsule) centred at `c`, mm.
+fn capsule(c: [f64; 2], axis_deg: f64, length: f64, diameter: f64) -> Vec<[f64; 2]> {
+    let r = 0.5 * diameter;
+    let half = (0.5 * length - r).max(0.0);
+    let a = axis_deg.to_radians();
+    let (t, n) = ([a.cos(), a.sin()], [-a.sin(), a.cos()]);
+    let mut out = Vec::with_capacity(26);
+    for (end, sign) in [(half, 1.0), (-half, -1.0)] {
+        let e = [c[0] + t[0] * end, c[1] + t[1] * end];
+        for k in 0..=12 {
+            let phi = -std::f64::consts::FRAC_PI_2 + std::f64::consts::PI * k as f64 / 12.0;
+            let (u, v) = (sign * phi.cos(), sign * phi.sin());
+            out.push([e[0] + r * (u * t[0] + v * n[0]), e[1] + r * (u * t[1] + v * n[1])]);
+        }
+    }
+    out
+}
+
+/// An arrow from `from` (mm) along `angle_deg`, `length` mm long.
+pub fn arrow<DB: DrawingBackend>(
+    area: &DrawingArea<DB, Shift>,
+    map: &WorldMap,
+    from: [f64; 2],
+    angle_deg: f64,
+    length: f64,
+    color: &RGBColor,
+    width: u32,
+) -> DrawResult {
+    let a = angle_deg.to_radians();
+    let to = [from[0] + length * a.cos(), from[1] + length * a.sin()];
+    let (p0, p1) = (map.px(from), map.px(to));
+    let (dx, dy) = ((p1.0 - p0.0) as f64, (p1.1 - p0.1) as f64);
+    let n = (dx * dx + dy * dy).sqrt().max(1e-9);
+    let head = (0.35 * n).clamp(4.0, 12.0);
+    let (ux, uy) = (dx / n, dy / n);
+    let base = (p1.0 as f64 - ux * head, p1.1 as f64 - uy * head);
+    let (qx, qy) = (-uy * head * 0.45, ux * head * 0.45);
+    area.draw(&PathElement::new(vec![p0, (base.0 as i32, base.1 as i32)], color.stroke_width(width))).map_err(de)?;
+    area.draw(&Polygon::new(
+        vec![p1, ((base.0 + qx) as i32, (base.1 + qy) as i32), ((base.0 - qx) as i32, (base.1 - qy) as i32)],
+        color.filled(),
+    ))
+    .map_err(de)?;
+    Ok(())
+}
+
+/// Text at a pixel position.
+pub fn label<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, at: (i32, i32), size: u32, s: &str) -> DrawResult {
+    area.draw(&Text::new(s.to_string(), at, ("sans-serif", size).into_font().color(&BLACK))).map_err(de)
+}

@@ -1,0 +1,213 @@
+//! Figures of a simulated sequence: the filmstrip (like the paper's Fig. 9), the animated
+//! GIF, and the workspace overlay (like Fig. 10).
+
+use super::plot::{DrawResult, Figure, LOOK, Look, Pose, WorldMap, arrow, de, draw_robot, label, register_font};
+use crate::commands::CliError;
+use plotters::coord::Shift;
+use plotters::prelude::*;
+use rmcr::models::EventKind;
+use rmcr::robot::Robot;
+use rmcr::scenario::{Frame, Simulation};
+use rmcr::units::MM;
+use std::path::Path;
+
+/// The drawable pose of a frame.
+pub fn pose(f: &Frame) -> Pose<'_> {
+    Pose {
+        centerline_mm: &f.centerline_mm,
+        modules: f.modules.iter().map(|m| (m.center_mm, m.axis_angle_deg, m.moment_angle_deg)).collect(),
+    }
+}
+
+/// World box holding every shape of `frames`, widened for module bodies and arrows.
+pub fn bounds<'a>(robot: &Robot, frames: impl Iterator<Item = &'a Frame>) -> [f64; 4] {
+    let margin = robot.modules().map(|m| m.length / MM).fold(3.0, f64::max) * 0.7;
+    let mut b = [f64::INFINITY, f64::INFINITY, f64::NEG_INFINITY, f64::NEG_INFINITY];
+    for f in frames {
+        for p in &f.centerline_mm {
+            b = [b[0].min(p[0]), b[1].min(p[1]), b[2].max(p[0]), b[3].max(p[1])];
+        }
+    }
+    [b[0] - margin, b[1] - margin, b[2] + margin, b[3] + margin]
+}
+
+/// Short description of what a frame's step does, e.g. "psi MRM-1 0 → -225 deg".
+fn step_caption(sim: &Simulation, step: &str) -> String {
+    match sim.steps.iter().find(|s| s.name == step) {
+        Some(s) => format!("{}: {} {:.0} → {:.0} {}", s.name, s.control, s.from, s.to, s.unit),
+        None => format!("{step}: field ramped up"),
+    }
+}
+
+fn field_arrow<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, at: (i32, i32), f: &Frame) -> DrawResult {
+    let map = WorldMap { top_left_mm: [0.0, 0.0], px_per_mm: 1.0, origin_px: (0, 0) };
+    let a = f.field_deg.to_radians();
+    let c = [at.0 as f64, -(at.1 as f64)];
+    let from = [c[0] - 16.0 * a.cos(), c[1] - 16.0 * a.sin()];
+    arrow(area, &map, from, f.field_deg, 32.0, &RGBColor(0x1f, 0x6f, 0x3f), 3)?;
+    label(area, (at.0 + 22, at.1 - 6), 13, &format!("B {:.1} mT", f.field_mt))
+}
+
+/// The shape at the end of every step (Fig. 9), with events marked.
+pub struct Filmstrip<'a> {
+    /// The robot.
+    pub robot: &'a Robot,
+    /// The simulation.
+    pub sim: &'a Simulation,
+    /// Figure title.
+    pub title: String,
+}
+
+const PANEL: (u32, u32) = (300, 330);
+
+impl Filmstrip<'_> {
+    fn grid(&self) -> (u32, u32) {
+        let n = self.sim.steps.len() as u32 + 1;
+        let cols = n.min(4);
+        (cols, n.div_ceil(cols))
+    }
+}
+
+impl Figure for Filmstrip<'_> {
+    fn size(&self) -> (u32, u32) {
+        let (c, r) = self.grid();
+        (c * PANEL.0, r * PANEL.1 + 40)
+    }
+
+    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> DrawResult {
+        label(root, (10, 10), 18, &self.title)?;
+        let (cols, _) = self.grid();
+        let ends: Vec<&Frame> = self.sim.step_ends().collect();
+        let world = bounds(self.robot, ends.iter().copied());
+        for (i, f) in ends.iter().enumerate() {
+            let (col, row) = (i as u32 % cols, i as u32 / cols);
+            let origin = ((col * PANEL.0) as i32, (row * PANEL.1 + 40) as i32);
+            let map = WorldMap::fit(world, (origin.0 + 10, origin.1 + 50), PANEL.0 - 20, PANEL.1 - 60);
+            root.draw(&Rectangle::new(
+                [origin, (origin.0 + PANEL.0 as i32 - 2, origin.1 + PANEL.1 as i32 - 2)],
+                RGBColor(0xcc, 0xcc, 0xcc).stroke_width(1),
+            ))
+            .map_err(de)?;
+            let letter = (b'a' + (i as u8 % 26)) as char;
+            label(root, (origin.0 + 8, origin.1 + 6), 13, &format!("({letter}) {}", step_caption(self.sim, &f.step)))?;
+            label(
+                root,
+                (origin.0 + 8, origin.1 + 24),
+                12,
+                &format!("tip {:.0}°{}", f.tip.angle_deg, if f.in_contact { ", modules in contact" } else { "" }),
+            )?;
+            field_arrow(root, (origin.0 + PANEL.0 as i32 - 90, origin.1 + 60), f)?;
+            draw_robot(root, &map, self.robot, &pose(f), &LOOK, true)?;
+            let mut line = 0;
+            for e in self.sim.events.iter().filter(|e| e.step == f.step) {
+                let at = &self.sim.frames[e.frame];
+                let c = match at.modules.as_slice() {
+                    [a, b, ..] => [0.5 * (a.center_mm[0] + b.center_mm[0]), 0.5 * (a.center_mm[1] + b.center_mm[1])],
+                    _ => at.tip.position_mm,
+                };
+                let color = match e.kind {
+                    EventKind::Attach => RGBColor(0x1f, 0x6f, 0x3f),
+                    EventKind::Detach => RGBColor(0x8e, 0x44, 0xad),
+                    _ => RGBColor(0xd3, 0x54, 0x00),
+                };
+                root.draw(&Circle::new(map.px(c), 12, color.stroke_width(3))).map_err(de)?;
+                let kind = format!("{:?}", e.kind).to_lowercase();
+                label(
+                    root,
+                    (origin.0 + 8, origin.1 + PANEL.1 as i32 - 22 - 16 * line),
+                    12,
+                    &format!("{kind} at {} = {:.1} {}", e.control, e.value, e.unit),
+                )?;
+                line += 1;
+            }
+        }
+        Ok(())
+    }
+}
+
+/// Writes the animated GIF of a whole sequence: every frame up to `max_frames` (always the
+/// step ends), with the field arrow and a caption.
+pub fn write_gif(robot: &Robot, sim: &Simulation, path: &Path, max_frames: usize) -> Result<(), CliError> {
+    register_font();
+    let fail = |e: String| CliError::Other(format!("{}: {e}", path.display()));
+    let (w, h) = (480u32, 520u32);
+    let world = bounds(robot, sim.frames.iter());
+    let stride = sim.frames.len().div_ceil(max_frames.max(1)).max(1);
+    let ends: Vec<usize> = std::iter::once(0).chain(sim.steps.iter().map(|s| s.last_frame)).collect();
+    let root = BitMapBackend::gif(path, (w, h), 60).map_err(|e| fail(de(e)))?.into_drawing_area();
+    for (i, f) in sim.frames.iter().enumerate() {
+        if i % stride != 0 && !ends.contains(&i) {
+            continue;
+        }
+        root.fill(&WHITE).map_err(|e| fail(de(e)))?;
+        let map = WorldMap::fit(world, (10, 70), w - 20, h - 80);
+        label(&root, (10, 8), 16, &step_caption(sim, &f.step)).map_err(fail)?;
+        let psi: Vec<String> = f.modules.iter().map(|m| format!("{} ψ {:.0}°", m.name, m.psi_deg)).collect();
+        label(
+            &root,
+            (10, 30),
+            13,
+            &format!("{}  · field {:.0}°  · tip {:.0}°", psi.join(", "), f.field_deg, f.tip.angle_deg),
+        )
+        .map_err(fail)?;
+        field_arrow(&root, (w as i32 - 110, 80), f).map_err(fail)?;
+        draw_robot(&root, &map, robot, &pose(f), &LOOK, true).map_err(fail)?;
+        root.present().map_err(|e| fail(de(e)))?;
+    }
+    Ok(())
+}
+
+/// Shapes along the path and the tip trajectory, one panel per robot (Fig. 10).
+pub struct Overlay<'a> {
+    /// (title, robot, simulation) per panel.
+    pub panels: Vec<(String, &'a Robot, &'a Simulation)>,
+}
+
+const OVERLAY_PANEL: (u32, u32) = (460, 460);
+
+impl Figure for Overlay<'_> {
+    fn size(&self) -> (u32, u32) {
+        (OVERLAY_PANEL.0 * self.panels.len() as u32, OVERLAY_PANEL.1 + 30)
+    }
+
+    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> DrawResult {
+        // One scale for all panels, so the workspaces compare at a glance.
+        let mut world = [f64::INFINITY, f64::INFINITY, f64::NEG_INFINITY, f64::NEG_INFINITY];
+        for (_, robot, sim) in &self.panels {
+            let b = bounds(robot, sim.frames.iter());
+            world = [world[0].min(b[0]), world[1].min(b[1]), world[2].max(b[2]), world[3].max(b[3])];
+        }
+        for (i, (title, robot, sim)) in self.panels.iter().enumerate() {
+            let origin = ((i as u32 * OVERLAY_PANEL.0) as i32, 0);
+            let map = WorldMap::fit(world, (origin.0 + 10, 40), OVERLAY_PANEL.0 - 20, OVERLAY_PANEL.1 - 20);
+            label(root, (origin.0 + 10, 8), 15, title)?;
+            let stride = (sim.frames.len() / 60).max(1);
+            let ghost = RGBColor(0x7f, 0x8c, 0x8d).mix(0.35);
+            for f in sim.frames.iter().step_by(stride) {
+                let pts: Vec<(i32, i32)> = f.centerline_mm.iter().map(|p| map.px(*p)).collect();
+                root.draw(&PathElement::new(pts, ghost.stroke_width(1))).map_err(de)?;
+            }
+            let faint = Look { alpha: 0.5, ..LOOK };
+            for f in sim.step_ends() {
+                draw_robot(root, &map, robot, &pose(f), &faint, false)?;
+            }
+            let tip: Vec<(i32, i32)> = sim.frames.iter().map(|f| map.px(f.tip.position_mm)).collect();
+            root.draw(&PathElement::new(tip, RGBColor(0xc0, 0x39, 0x2b).stroke_width(3))).map_err(de)?;
+            let s = &sim.summary;
+            label(
+                root,
+                (origin.0 + 10, OVERLAY_PANEL.1 as i32 + 6),
+                13,
+                &format!(
+                    "tip angle {:.0}° … {:.0}° (range {:.0}°), tip box {:.0} × {:.0} mm",
+                    s.tip_angle_min_deg,
+                    s.tip_angle_max_deg,
+                    s.tip_angle_range_deg,
+                    s.tip_spread_mm[0],
+                    s.tip_spread_mm[1]
+                ),
+            )?;
+        }
+        Ok(())
+    }
+}
