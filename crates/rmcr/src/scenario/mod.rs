@@ -8,6 +8,7 @@
 //! - [`sweep`] maps the reachable tip poses over a grid of controls (beyond the paper).
 
 mod builtin;
+pub mod checks;
 pub mod file;
 pub mod simulate;
 pub mod sweep;

@@ -1,0 +1,63 @@
+//! The paper's qualitative findings for its motion sequence (§IV-C, Fig. 9), as checks any
+//! model's simulation of `paper-sequence` can be held to.
+//!
+//! A model with magnet–magnet attraction and contact (`rod`) should meet all of them; the
+//! `pcc` model has neither, so the attach/detach findings cannot hold for it.
+
+use super::{Scenario, Simulation, simulate};
+use crate::Result;
+use crate::models::{EventKind, PathModel};
+
+/// Smallest tip rotation during Step-1 that counts as curling into a C, degrees.
+pub const CURL_DEG: f64 = 90.0;
+/// Largest difference between the final and the initial tip angle, degrees.
+pub const RETURN_TOLERANCE_DEG: f64 = 1.0;
+
+/// The findings of Fig. 9 that `sim` (a run of `paper-sequence`) does not show, in the
+/// paper's order; empty when all hold:
+///
+/// 1. the robot curls during Step-1 (the tip turns by at least [`CURL_DEG`]);
+/// 2. the modules attach by the end of Step-2 (an attach event in Step-1 or Step-2);
+/// 3. they stay attached through Step-3 (no detach event in Step-3a/b/c);
+/// 4. they separate during Step-4 (a detach event there, after the attach);
+/// 5. the robot returns: final tip angle within [`RETURN_TOLERANCE_DEG`] of the initial.
+pub fn paper_sequence_findings(sim: &Simulation) -> Vec<String> {
+    let mut missing = Vec::new();
+    let initial = sim.frames[0].tip.angle_deg;
+    let curl =
+        sim.frames.iter().filter(|f| f.step == "Step-1").map(|f| (f.tip.angle_deg - initial).abs()).fold(0.0, f64::max);
+    if curl < CURL_DEG {
+        missing.push(format!("no curl during Step-1: the tip turned by at most {curl:.1}° (< {CURL_DEG}°)"));
+    }
+    let position = |kind: EventKind, prefixes: &[&str]| {
+        sim.events.iter().position(|e| e.kind == kind && prefixes.iter().any(|p| e.step.starts_with(p)))
+    };
+    let attach = position(EventKind::Attach, &["Step-1", "Step-2"]);
+    if attach.is_none() {
+        missing.push("no attach event by the end of Step-2".to_string());
+    }
+    if let Some(i) = position(EventKind::Detach, &["Step-3"]) {
+        let e = &sim.events[i];
+        missing.push(format!("a detach during {} at {} = {:.1} {}", e.step, e.control, e.value, e.unit));
+    }
+    match position(EventKind::Detach, &["Step-4"]) {
+        None => missing.push("no detach event during Step-4".to_string()),
+        Some(d) if attach.is_some_and(|a| d < a) => {
+            missing.push("the Step-4 detach comes before the attach".to_string())
+        }
+        Some(_) => {}
+    }
+    let last = sim.frames[sim.frames.len() - 1].tip.angle_deg;
+    if (last - initial).abs() > RETURN_TOLERANCE_DEG {
+        missing.push(format!(
+            "final tip angle {last:.2}° is not within {RETURN_TOLERANCE_DEG}° of the initial {initial:.2}°"
+        ));
+    }
+    missing
+}
+
+/// Runs the built-in `paper-sequence` with `model` and returns the findings it misses.
+pub fn check_paper_sequence<M: PathModel>(model: &M) -> Result<Vec<String>> {
+    let scenario = Scenario::builtin("paper-sequence")?;
+    Ok(paper_sequence_findings(&simulate(model, &scenario)?))
+}
