@@ -1,0 +1,182 @@
+//! `rmcr simulate`, `rmcr workspace` and `rmcr reproduce` end to end: outputs, errors, and
+//! every figure file parsed back (SVG as XML, PNG and GIF decoded).
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+fn rmcr(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_rmcr")).args(args).output().expect("run rmcr")
+}
+
+fn tmp(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("rmcr-cli-{name}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    d
+}
+
+fn stdout_json(o: &Output) -> serde_json::Value {
+    assert!(o.status.success(), "stderr: {}", String::from_utf8_lossy(&o.stderr));
+    serde_json::from_slice(&o.stdout).expect("stdout is JSON")
+}
+
+/// Parses one figure back; returns what kind it was.
+fn parse_figure(path: &Path) -> &'static str {
+    let bytes = std::fs::read(path).unwrap();
+    match path.extension().and_then(|e| e.to_str()) {
+        Some("svg") => {
+            let text = String::from_utf8(bytes).unwrap();
+            let doc = roxmltree::Document::parse(&text).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+            assert_eq!(doc.root_element().tag_name().name(), "svg", "{}", path.display());
+            assert!(doc.descendants().count() > 20, "{} is nearly empty", path.display());
+            "svg"
+        }
+        Some("png") => {
+            let mut reader = png::Decoder::new(std::io::Cursor::new(bytes)).read_info().unwrap();
+            let mut buf = vec![0; reader.output_buffer_size()];
+            let info = reader.next_frame(&mut buf).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+            assert!(info.width > 100 && info.height > 100);
+            // not a blank canvas
+            assert!(buf.iter().any(|&b| b < 128), "{} is blank", path.display());
+            "png"
+        }
+        Some("gif") => {
+            let mut opts = gif::DecodeOptions::new();
+            opts.set_color_output(gif::ColorOutput::RGBA);
+            let mut d = opts.read_info(std::io::Cursor::new(bytes)).unwrap();
+            let mut frames = 0;
+            while d.read_next_frame().unwrap_or_else(|e| panic!("{}: {e}", path.display())).is_some() {
+                frames += 1;
+            }
+            assert!(frames > 10, "{}: {frames} frames", path.display());
+            "gif"
+        }
+        Some("json") => {
+            let _: serde_json::Value = serde_json::from_slice(&bytes).unwrap();
+            "json"
+        }
+        _ => "other",
+    }
+}
+
+fn parse_all(dir: &Path) -> Vec<String> {
+    let mut names: Vec<String> = std::fs::read_dir(dir)
+        .unwrap()
+        .map(|e| {
+            let p = e.unwrap().path();
+            parse_figure(&p);
+            p.file_name().unwrap().to_string_lossy().into_owned()
+        })
+        .collect();
+    names.sort();
+    names
+}
+
+#[test]
+fn reproduce_writes_every_figure_and_the_summary_table() {
+    let out = tmp("reproduce");
+    let o = rmcr(&["reproduce", "--out", out.to_str().unwrap()]);
+    assert!(o.status.success(), "stderr: {}", String::from_utf8_lossy(&o.stderr));
+    let stdout = String::from_utf8_lossy(&o.stdout);
+    assert!(stdout.contains(out.to_str().unwrap()), "{stdout}");
+    let names = parse_all(&out);
+    for stem in [
+        "rmcr-filmstrip",
+        "mcr-filmstrip",
+        "rmcr-overlay",
+        "workspace-overlay",
+        "tip-angle",
+        "tip-position",
+        "workspace-sweep",
+    ] {
+        for ext in ["svg", "png"] {
+            assert!(names.contains(&format!("{stem}.{ext}")), "{stem}.{ext} missing from {names:?}");
+        }
+    }
+    for f in ["rmcr-sequence.gif", "mcr-sequence.gif", "summary.json", "summary.md", "workspace-sweep.json"] {
+        assert!(names.contains(&f.to_string()), "{f} missing");
+    }
+    let md = std::fs::read_to_string(out.join("summary.md")).unwrap();
+    assert!(md.contains("| quantity | paper | rmcr | note |"));
+    assert!(md.contains("| RMCR tip angle range (deg) | −166 … 343 |"), "{md}");
+    assert!(md.contains("| 193 |"), "{md}");
+    let rows: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    let rows = rows.as_array().unwrap();
+    assert!(rows.len() >= 8);
+    for r in rows {
+        for k in ["quantity", "paper", "rmcr", "note"] {
+            assert!(r[k].is_string(), "{r}");
+        }
+    }
+    std::fs::remove_dir_all(&out).ok();
+}
+
+#[test]
+fn simulate_json_has_frames_events_and_summary() {
+    let v = stdout_json(&rmcr(&["simulate", "paper-mcr-sequence", "--json"]));
+    let frames = v["frames"].as_array().unwrap();
+    assert_eq!(frames.len(), 361);
+    assert!(v["events"].is_array());
+    let s = &v["summary"];
+    for k in ["tip_angle_min_deg", "tip_angle_max_deg", "tip_angle_range_deg"] {
+        assert!(s[k].is_f64(), "{k}");
+    }
+    assert!(s["tip_bbox"]["min_mm"].is_array() && s["tip_bbox"]["max_mm"].is_array());
+    let f = &frames[50];
+    assert_eq!(f["step"], "Step-3a");
+    for k in ["field_mt", "field_deg", "tip", "modules", "pairs", "contacts", "in_contact"] {
+        assert!(!f[k].is_null(), "frame lacks {k}");
+    }
+    assert!(f["modules"][0]["psi_deg"].is_f64());
+    assert!(f["pairs"][0]["gap_mm"].is_f64());
+}
+
+#[test]
+fn simulate_out_writes_figures_that_parse() {
+    let out = tmp("simulate");
+    let o = rmcr(&["simulate", "paper-mcr-sequence", "--model", "pcc", "--out", out.to_str().unwrap()]);
+    assert!(o.status.success(), "stderr: {}", String::from_utf8_lossy(&o.stderr));
+    let names = parse_all(&out);
+    assert!(names.contains(&"filmstrip.svg".to_string()) && names.contains(&"sequence.gif".to_string()), "{names:?}");
+    std::fs::remove_dir_all(&out).ok();
+}
+
+#[test]
+fn simulate_bad_scenario_names_file_line_and_key() {
+    let dir = tmp("bad");
+    std::fs::create_dir_all(&dir).unwrap();
+    let path = dir.join("bad.toml");
+    std::fs::write(
+        &path,
+        "robot = \"paper-mcr\"\n[[steps]]\nname = \"s\"\nreprogram = { module = \"MRM-2\", to_deg = 45.0 }\n",
+    )
+    .unwrap();
+    let o = rmcr(&["simulate", path.to_str().unwrap()]);
+    assert!(!o.status.success());
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(err.contains(&format!("{}:4", path.display())) && err.contains("steps[1].reprogram.module"), "{err}");
+    let o = rmcr(&["simulate", "no-such-scenario"]);
+    assert!(!o.status.success());
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(err.contains("paper-sequence") && err.contains("paper-mcr-sequence"), "{err}");
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+#[test]
+fn workspace_compares_the_sequences_and_sweeps_identically_serial_and_parallel() {
+    let v = stdout_json(&rmcr(&["workspace", "--no-sweep", "--json"]));
+    let c = &v["comparison"];
+    let (r, m) =
+        (c["rmcr"]["tip_angle_range_deg"].as_f64().unwrap(), c["mcr"]["tip_angle_range_deg"].as_f64().unwrap());
+    let inc = c["tip_angle_range_increase_percent"].as_f64().unwrap();
+    assert!((inc - (r - m) / m * 100.0).abs() < 1e-9);
+    assert!(v["sweep"].is_null());
+    let args = ["workspace", "--grid-deg", "60", "--json"];
+    let par = rmcr(&args);
+    let ser = rmcr(&[&args[..], &["--serial"]].concat());
+    assert_eq!(stdout_json(&par), stdout_json(&ser));
+    assert!(stdout_json(&par)["sweep"]["rmcr"]["reached"].as_u64().unwrap() > 100);
+    let bad = rmcr(&["workspace", "--grid-deg", "0"]);
+    assert!(!bad.status.success());
+    assert!(String::from_utf8_lossy(&bad.stderr).contains("--grid-deg"));
+}
