@@ -50,7 +50,7 @@ impl Figure for TipAngleChart<'_> {
             .map_err(de)?;
         chart
             .configure_mesh()
-            .x_desc("quasi-static increment (≤ 1 resolution step each)")
+            .x_desc("frame of the first sequence (other sequences aligned by step name)")
             .y_desc("tip angle (deg, unwrapped)")
             .label_style(("sans-serif", 13))
             .draw()
@@ -64,22 +64,25 @@ impl Figure for TipAngleChart<'_> {
                         RGBColor(0xbb, 0xbb, 0xbb).stroke_width(1),
                     )))
                     .map_err(de)?;
+                let mid = 0.5 * (st.first_frame + st.last_frame) as f64;
                 chart
                     .draw_series(std::iter::once(Text::new(
                         st.name.clone(),
-                        (x - 0.02 * n as f64, hi + 0.6 * pad),
+                        (mid - 0.02 * n as f64, hi + 0.6 * pad),
                         ("sans-serif", 11),
                     )))
                     .map_err(de)?;
             }
         }
+        let first = self.series.first().map(|s| s.sim);
         for (i, s) in self.series.iter().enumerate() {
             let c = color(i);
+            let points = match first {
+                Some(f) if i > 0 => aligned(f, s.sim),
+                _ => s.sim.frames.iter().map(|f| (f.index as f64, f.tip.angle_deg)).collect(),
+            };
             chart
-                .draw_series(LineSeries::new(
-                    s.sim.frames.iter().map(|f| (f.index as f64, f.tip.angle_deg)),
-                    c.stroke_width(2),
-                ))
+                .draw_series(LineSeries::new(points, c.stroke_width(2)))
                 .map_err(de)?
                 .label(format!(
                     "{}: {:.0}° … {:.0}°",
@@ -97,6 +100,29 @@ impl Figure for TipAngleChart<'_> {
             .map_err(de)?;
         Ok(())
     }
+}
+
+/// `sim`'s tip angle placed on the frame axis of `reference`, step by step by name; through
+/// a step of `reference` that `sim` lacks (a reprogramming an MCR cannot do), `sim`'s
+/// controls do not change, so its tip angle is drawn constant.
+pub fn aligned(reference: &Simulation, sim: &Simulation) -> Vec<(f64, f64)> {
+    let mut cur = sim.frames[0].tip.angle_deg;
+    let mut out = vec![(0.0, cur)];
+    for st in &reference.steps {
+        let start = st.first_frame as f64 - 1.0;
+        let span = (st.last_frame + 1 - st.first_frame) as f64;
+        match sim.steps.iter().find(|o| o.name == st.name) {
+            Some(own) => {
+                let n = (own.last_frame + 1 - own.first_frame) as f64;
+                for (j, f) in sim.frames[own.first_frame..=own.last_frame].iter().enumerate() {
+                    out.push((start + (j + 1) as f64 * span / n, f.tip.angle_deg));
+                }
+                cur = sim.frames[own.last_frame].tip.angle_deg;
+            }
+            None => out.push((st.last_frame as f64, cur)),
+        }
+    }
+    out
 }
 
 /// Tip positions along each sequence, and the same workspace after a 180° rotation of the

@@ -98,8 +98,7 @@ impl Figure for Filmstrip<'_> {
             )?;
             field_arrow(root, (origin.0 + PANEL.0 as i32 - 90, origin.1 + 60), f)?;
             draw_robot(root, &map, self.robot, &pose(f), &LOOK, true)?;
-            let mut line = 0;
-            for e in self.sim.events.iter().filter(|e| e.step == f.step) {
+            for (line, e) in self.sim.events.iter().filter(|e| e.step == f.step).enumerate() {
                 let at = &self.sim.frames[e.frame];
                 let c = match at.modules.as_slice() {
                     [a, b, ..] => [0.5 * (a.center_mm[0] + b.center_mm[0]), 0.5 * (a.center_mm[1] + b.center_mm[1])],
@@ -114,11 +113,10 @@ impl Figure for Filmstrip<'_> {
                 let kind = format!("{:?}", e.kind).to_lowercase();
                 label(
                     root,
-                    (origin.0 + 8, origin.1 + PANEL.1 as i32 - 22 - 16 * line),
+                    (origin.0 + 8, origin.1 + PANEL.1 as i32 - 22 - 16 * line as i32),
                     12,
                     &format!("{kind} at {} = {:.1} {}", e.control, e.value, e.unit),
                 )?;
-                line += 1;
             }
         }
         Ok(())

@@ -18,9 +18,9 @@ impl Bounds {
     }
     /// Grows the box to hold `p` widened by `r`.
     pub fn include(&mut self, p: [f64; 2], r: f64) {
-        for i in 0..2 {
-            self.min[i] = self.min[i].min(p[i] - r);
-            self.max[i] = self.max[i].max(p[i] + r);
+        for ((lo, hi), x) in self.min.iter_mut().zip(self.max.iter_mut()).zip(p) {
+            *lo = lo.min(x - r);
+            *hi = hi.max(x + r);
         }
     }
     /// Width and height.
@@ -48,6 +48,7 @@ impl Canvas {
     }
 
     /// Pixels per millimetre.
+    #[allow(dead_code)]
     pub fn scale(&self) -> f64 {
         self.px_per_mm
     }
@@ -122,6 +123,7 @@ impl Canvas {
     }
 
     /// Raw SVG fragment in pixel coordinates.
+    #[allow(dead_code)]
     pub fn raw(&mut self, s: &str) {
         self.body.push_str(s);
         self.body.push('\n');

@@ -261,7 +261,7 @@ impl Robot {
                             "0 ≤ inner < outer diameter",
                         ));
                     }
-                    if !(s.material.youngs_modulus > 0.0) {
+                    if s.material.youngs_modulus.is_nan() || s.material.youngs_modulus <= 0.0 {
                         return Err(Error::out_of_range(
                             format!("Young's modulus of {} (Pa)", s.name),
                             s.material.youngs_modulus,

@@ -203,7 +203,7 @@ fn stats(samples: &[SweepPoint], cell: f64, step_deg: f64) -> SweepStats {
     for p in &ok {
         bins[((p.1.rem_euclid(360.0) / width).floor() as usize).min(n_bins - 1)] = true;
     }
-    let fold = |f: fn(f64, f64) -> f64, init: f64, g: &dyn Fn(&Reached) -> f64| ok.iter().map(|p| g(p)).fold(init, f);
+    let fold = |f: fn(f64, f64) -> f64, init: f64, g: &dyn Fn(&Reached) -> f64| ok.iter().map(g).fold(init, f);
     let (amin, amax) = (fold(f64::min, f64::INFINITY, &|p| p.1), fold(f64::max, f64::NEG_INFINITY, &|p| p.1));
     SweepStats {
         points: samples.len(),

@@ -199,7 +199,7 @@ pub(crate) fn is_positive_definite(h: &[f64], n: usize) -> bool {
         for k in 0..j {
             d -= a[j * n + k] * a[j * n + k] * a[k * n + k];
         }
-        if !(d > 0.0) {
+        if d.is_nan() || d <= 0.0 {
             return false;
         }
         a[j * n + j] = d;

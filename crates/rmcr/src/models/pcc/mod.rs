@@ -111,7 +111,7 @@ impl PccModel {
             if sw.residual.abs() <= tol {
                 return Ok(self.root(m0, it, sw.residual / scale, b, psi));
             }
-            if !(sw.derivative.abs() > 1e-300) {
+            if sw.derivative.is_nan() || sw.derivative.abs() <= 1e-300 {
                 break;
             }
             // Damped Newton: cap the step at a quarter of the admissible interval and
