@@ -45,10 +45,18 @@ impl ModelKind {
         })
     }
 
-    /// Builds this model for `robot` with default options and runs `task` with it.
+    /// Builds this model for `robot` with the options path drivers use, and runs `task`
+    /// with it.
+    ///
+    /// Drivers cut their paths into small increments themselves (a scenario's resolution,
+    /// a ramp), so `pcc` may try each increment in one continuation step (its adaptive
+    /// halving still guards the branch), and draws its centreline at 1 mm spacing.
     pub fn with<W: WithModel>(self, robot: &Robot, task: W) -> Result<W::Output> {
         match self {
-            ModelKind::Pcc => task.call(&PccModel::new(robot, PccOptions::default())?),
+            ModelKind::Pcc => {
+                let options = PccOptions { max_step: 1.0, centerline_spacing_mm: 1.0, ..PccOptions::default() };
+                task.call(&PccModel::new(robot, options)?)
+            }
         }
     }
 }
