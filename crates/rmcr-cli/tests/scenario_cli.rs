@@ -44,7 +44,12 @@ fn parse_figure(path: &Path) -> &'static str {
             opts.set_color_output(gif::ColorOutput::RGBA);
             let mut d = opts.read_info(std::io::Cursor::new(bytes)).unwrap();
             let mut frames = 0;
-            while d.read_next_frame().unwrap_or_else(|e| panic!("{}: {e}", path.display())).is_some() {
+            while let Some(f) = d.read_next_frame().unwrap_or_else(|e| panic!("{}: {e}", path.display())) {
+                // a drawn frame, not a blank one: white plus several colours
+                let mut colours: Vec<&[u8]> = f.buffer.chunks_exact(4).collect();
+                colours.sort_unstable();
+                colours.dedup();
+                assert!(colours.len() >= 4, "{}: frame {frames} has {} colours", path.display(), colours.len());
                 frames += 1;
             }
             assert!(frames > 10, "{}: {frames} frames", path.display());

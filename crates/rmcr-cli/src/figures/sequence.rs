@@ -125,6 +125,9 @@ impl Figure for Filmstrip<'_> {
 
 /// Writes the animated GIF of a whole sequence: every frame up to `max_frames` (always the
 /// step ends), with the field arrow and a caption.
+///
+/// Frames are drawn into an RGB buffer and mapped onto a fixed 6×6×6 colour cube, which is
+/// exact enough for flat figure colours and far faster than per-frame quantisation.
 pub fn write_gif(robot: &Robot, sim: &Simulation, path: &Path, max_frames: usize) -> Result<(), CliError> {
     register_font();
     let fail = |e: String| CliError::Other(format!("{}: {e}", path.display()));
@@ -132,25 +135,33 @@ pub fn write_gif(robot: &Robot, sim: &Simulation, path: &Path, max_frames: usize
     let world = bounds(robot, sim.frames.iter());
     let stride = sim.frames.len().div_ceil(max_frames.max(1)).max(1);
     let ends: Vec<usize> = std::iter::once(0).chain(sim.steps.iter().map(|s| s.last_frame)).collect();
-    let root = BitMapBackend::gif(path, (w, h), 60).map_err(|e| fail(de(e)))?.into_drawing_area();
+    let level = |v: u8| ((v as u32 * 5 + 127) / 255) as u8;
+    let palette: Vec<u8> = (0..216u32).flat_map(|i| [i / 36, (i / 6) % 6, i % 6].map(|c| (c * 51) as u8)).collect();
+    let file = std::fs::File::create(path).map_err(|e| fail(e.to_string()))?;
+    let mut enc =
+        gif::Encoder::new(std::io::BufWriter::new(file), w as u16, h as u16, &palette).map_err(|e| fail(de(e)))?;
+    enc.set_repeat(gif::Repeat::Infinite).map_err(|e| fail(de(e)))?;
+    let mut rgb = vec![0u8; (w * h * 3) as usize];
     for (i, f) in sim.frames.iter().enumerate() {
         if i % stride != 0 && !ends.contains(&i) {
             continue;
         }
-        root.fill(&WHITE).map_err(|e| fail(de(e)))?;
-        let map = WorldMap::fit(world, (10, 70), w - 20, h - 80);
-        label(&root, (10, 8), 16, &step_caption(sim, &f.step)).map_err(fail)?;
-        let psi: Vec<String> = f.modules.iter().map(|m| format!("{} ψ {:.0}°", m.name, m.psi_deg)).collect();
-        label(
-            &root,
-            (10, 30),
-            13,
-            &format!("{}  · field {:.0}°  · tip {:.0}°", psi.join(", "), f.field_deg, f.tip.angle_deg),
-        )
-        .map_err(fail)?;
-        field_arrow(&root, (w as i32 - 110, 80), f).map_err(fail)?;
-        draw_robot(&root, &map, robot, &pose(f), &LOOK, true).map_err(fail)?;
-        root.present().map_err(|e| fail(de(e)))?;
+        {
+            let root = BitMapBackend::with_buffer(&mut rgb, (w, h)).into_drawing_area();
+            root.fill(&WHITE).map_err(|e| fail(de(e)))?;
+            let map = WorldMap::fit(world, (10, 70), w - 20, h - 80);
+            label(&root, (10, 8), 16, &step_caption(sim, &f.step)).map_err(fail)?;
+            let psi: Vec<String> = f.modules.iter().map(|m| format!("{} ψ {:.0}°", m.name, m.psi_deg)).collect();
+            let caption = format!("{}  · field {:.0}°  · tip {:.0}°", psi.join(", "), f.field_deg, f.tip.angle_deg);
+            label(&root, (10, 30), 13, &caption).map_err(fail)?;
+            field_arrow(&root, (w as i32 - 110, 80), f).map_err(fail)?;
+            draw_robot(&root, &map, robot, &pose(f), &LOOK, true).map_err(fail)?;
+            root.present().map_err(|e| fail(de(e)))?;
+        }
+        let indexed: Vec<u8> = rgb.chunks_exact(3).map(|p| level(p[0]) * 36 + level(p[1]) * 6 + level(p[2])).collect();
+        let mut frame = gif::Frame::from_indexed_pixels(w as u16, h as u16, &indexed, None);
+        frame.delay = if ends.contains(&i) { 60 } else { 6 }; // hundredths of a second
+        enc.write_frame(&frame).map_err(|e| fail(de(e)))?;
     }
     Ok(())
 }

@@ -212,8 +212,9 @@ impl State {
 
 /// Follows `scenario` with `model` and records frames, events and the summary.
 ///
-/// Frame 0 is the initial field ramped up from zero on the straight robot (the branch
-/// connected to the unloaded robot, as `rmcr solve`). Each step is cut into
+/// Frame 0 is the initial field ramped up from zero on the straight robot, in increments
+/// of at most the magnitude resolution (the branch connected to the unloaded robot, as
+/// `rmcr solve`). Each step is cut into
 /// n = ⌈|Δ|/resolution⌉ (at least 1) equal increments, each followed by
 /// [`PathModel::follow`] from the previous state.
 pub fn simulate<M: PathModel>(model: &M, scenario: &Scenario) -> Result<Simulation> {
@@ -225,10 +226,22 @@ pub fn simulate<M: PathModel>(model: &M, scenario: &Scenario) -> Result<Simulati
     };
     let mut rec = Recorder { model, robot, frames: Vec::new(), events: Vec::new() };
 
-    // Frame 0: ramp the field up on the straight robot.
+    // Frame 0: ramp the field up on the straight robot, in increments of the magnitude
+    // resolution; only the end is a frame.
     let zero = State { magnitude: 0.0, ..start.clone() };
-    let mut state =
-        rec.increment(&model.straight(), &zero, &start, "start", ("field magnitude", 0.0, start.magnitude / MT, "mT"))?;
+    let n0 = ((start.magnitude / scenario.resolution_magnitude).ceil() as usize).max(1);
+    let mut state = model.straight();
+    for k in 1..=n0 {
+        let a = zero.lerp(&start, (k - 1) as f64 / n0 as f64);
+        let b = zero.lerp(&start, k as f64 / n0 as f64);
+        let (v0, v1) = (a.magnitude / MT, b.magnitude / MT);
+        let value = |s: f64| v0 + (v1 - v0) * s;
+        state = if k < n0 {
+            rec.follow_only(&state, &a, &b, "start", "field magnitude", "mT", &value)?
+        } else {
+            rec.increment_mapped(&state, &a, &b, "start", "field magnitude", "mT", &value)?
+        };
+    }
 
     let mut cur = start;
     let mut steps = Vec::with_capacity(scenario.steps.len());
@@ -297,20 +310,9 @@ struct Recorder<'a, M: PathModel> {
 }
 
 impl<M: PathModel> Recorder<'_, M> {
-    fn increment(
-        &mut self,
-        state: &M::State,
-        a: &State,
-        b: &State,
-        step: &str,
-        ctl: (&str, f64, f64, &'static str),
-    ) -> Result<M::State> {
-        let (control, v0, v1, unit) = ctl;
-        self.increment_mapped(state, a, b, step, control, unit, &|s| v0 + (v1 - v0) * s)
-    }
-
+    /// Follows from `a` to `b` and records the events (at the next frame), not the state.
     #[allow(clippy::too_many_arguments)]
-    fn increment_mapped(
+    fn follow_only(
         &mut self,
         state: &M::State,
         a: &State,
@@ -337,6 +339,23 @@ impl<M: PathModel> Recorder<'_, M> {
                 module_distance_mm: e.module_distance_mm,
             });
         }
+        Ok(next)
+    }
+
+    /// Follows from `a` to `b`, records the events and the state at `b` as a frame.
+    #[allow(clippy::too_many_arguments)]
+    fn increment_mapped(
+        &mut self,
+        state: &M::State,
+        a: &State,
+        b: &State,
+        step: &str,
+        control: &str,
+        unit: &'static str,
+        value: &dyn Fn(f64) -> f64,
+    ) -> Result<M::State> {
+        let next = self.follow_only(state, a, b, step, control, unit, value)?;
+        let frame = self.frames.len();
         let eq = self.model.report(&next, &b.controls());
         let prev_angle = self.frames.last().map(|f| f.tip.angle_deg);
         let angle = match prev_angle {

@@ -2,7 +2,8 @@
 //! field direction over a full turn × every reprogrammable module's psi over a range.
 //!
 //! Each grid point's equilibrium is the one connected to the straight robot: the field is
-//! ramped up from zero at fixed direction and psi (as `rmcr solve`, MODEL.md §6), so the
+//! ramped up from zero at fixed direction and psi (as `rmcr solve`, MODEL.md §6), in
+//! increments of at most [`RAMP_MT`], so the
 //! result of a point does not depend on the order of the sweep, and a parallel sweep is
 //! bit-identical to a serial one.
 
@@ -13,6 +14,9 @@ use crate::{Error, Result};
 use nalgebra::Vector2;
 use rayon::prelude::*;
 use serde::Serialize;
+
+/// Largest field increment of the ramp from the straight robot to each grid point, mT.
+pub const RAMP_MT: f64 = 0.5;
 
 /// The grid of a sweep.
 #[derive(Debug, Clone, PartialEq, Serialize)]
@@ -162,10 +166,15 @@ pub fn sweep<M: PathModel + Sync>(
         let a = dir.to_radians();
         let b = Vector2::new(a.cos(), a.sin()) * grid.field_mt * MT;
         let psi_rad: Vec<f64> = psi.iter().map(|p| p.to_radians()).collect();
-        let path = |s: f64| Controls { b: b * s, psi: psi_rad.clone() };
-        let out = match model.follow(&model.straight(), &path) {
-            Ok((state, _)) => {
-                let eq = model.report(&state, &path(1.0));
+        let n = ((grid.field_mt / RAMP_MT).ceil() as usize).max(1);
+        let mut state = Ok(model.straight());
+        for k in 0..n {
+            let path = |s: f64| Controls { b: b * ((k as f64 + s) / n as f64), psi: psi_rad.clone() };
+            state = state.and_then(|st| model.follow(&st, &path).map(|(next, _)| next));
+        }
+        let out = match state {
+            Ok(state) => {
+                let eq = model.report(&state, &Controls { b, psi: psi_rad.clone() });
                 SweepPoint {
                     field_deg: *dir,
                     psi_deg: psi.clone(),
