@@ -102,12 +102,12 @@ fn reproduce_writes_every_figure_and_the_summary_table() {
     }
     let md = std::fs::read_to_string(out.join("summary.md")).unwrap();
     assert!(md.contains("| quantity | paper | rmcr | note |"));
-    assert!(md.contains("| RMCR tip angle range (deg) | −166 … 343 |"), "{md}");
+    assert!(md.contains("| RMCR tip angle range, sequence as run (deg) | −166 … 343 |"), "{md}");
     assert!(md.contains("| 193 |"), "{md}");
     let rows: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
     let rows = rows.as_array().unwrap();
-    assert!(rows.len() >= 8);
+    assert!(rows.len() >= 12);
     for r in rows {
         for k in ["quantity", "paper", "rmcr", "note"] {
             assert!(r[k].is_string(), "{r}");
@@ -171,10 +171,14 @@ fn simulate_bad_scenario_names_file_line_and_key() {
 fn workspace_compares_the_sequences_and_sweeps_identically_serial_and_parallel() {
     let v = stdout_json(&rmcr(&["workspace", "--no-sweep", "--json"]));
     let c = &v["comparison"];
-    let (r, m) =
-        (c["rmcr"]["tip_angle_range_deg"].as_f64().unwrap(), c["mcr"]["tip_angle_range_deg"].as_f64().unwrap());
-    let inc = c["tip_angle_range_increase_percent"].as_f64().unwrap();
+    let (r, m) = (c["rmcr"]["range_deg"].as_f64().unwrap(), c["mcr"]["range_deg"].as_f64().unwrap());
+    let inc = c["increase_percent"].as_f64().unwrap();
     assert!((inc - (r - m) / m * 100.0).abs() < 1e-9);
+    // the base rotation mirrors about the base angle (90°): the joined range can only grow
+    let rb = &c["rmcr_with_base_rotation"];
+    assert!(rb["range_deg"].as_f64().unwrap() >= r);
+    let (lo, hi) = (c["rmcr"]["min_deg"].as_f64().unwrap(), c["rmcr"]["max_deg"].as_f64().unwrap());
+    assert!((rb["min_deg"].as_f64().unwrap() - lo.min(180.0 - hi)).abs() < 1e-9);
     assert!(v["sweep"].is_null());
     let args = ["workspace", "--grid-deg", "60", "--json"];
     let par = rmcr(&args);

@@ -7,10 +7,11 @@
 //! in [`EXPERIMENTS`].
 
 use super::simulate::{run_scenario, write_figures};
-use super::workspace::{Comparison, sweeps, write_comparison_figures, write_sweep_outputs};
+use super::workspace::{sweeps, write_comparison_figures, write_sweep_outputs};
 use super::{CliError, CliResult, SummaryRow, print_json, write_file};
 use rmcr::models::EventKind;
 use rmcr::scenario::Simulation;
+use rmcr::scenario::compare::Comparison;
 use rmcr::scenario::sweep::SweepGrid;
 use std::path::{Path, PathBuf};
 
@@ -49,40 +50,61 @@ pub fn sequences(out: &Path) -> Result<Vec<SummaryRow>, CliError> {
     write_figures(out, "rmcr-", &rs, &rsim)?;
     write_figures(out, "mcr-", &ms, &msim)?;
     write_comparison_figures(out, (&rs, &rsim), (&ms, &msim))?;
-    let c = Comparison::new(&rsim, &msim);
+    let c = Comparison::new(&rsim, &msim, rs.robot.base.angle.to_degrees());
     let (r, m) = (&c.rmcr, &c.mcr);
-    let model = format!("{} model, 4 mT, 1° increments", r.model);
+    let (rb, mb) = (&c.rmcr_with_base_rotation, &c.mcr_with_base_rotation);
+    let model = format!("{} model, 4 mT, 1° increments", c.model);
     let contact = if rsim.frames.iter().any(|f| !f.contacts.is_empty()) || !rsim.events.is_empty() {
         model.clone()
     } else {
         format!("{model}; this model has no magnet–magnet attraction or contact, so no attach/detach can occur")
     };
     let attach = count(&rsim, EventKind::Attach, "Step-1") + count(&rsim, EventKind::Attach, "Step-2");
+    let final_angle = rsim.summary.final_tip_angle_deg;
+    let mirror = "joined with the mirror image (base turned 180° about its axis, a ↦ 180° − a); the paper's −166…343 is symmetric about ≈ 90°, as such a union is";
     Ok(vec![
         row(
-            "RMCR tip angle range (deg)",
+            "RMCR tip angle range, sequence as run (deg)",
             "−166 … 343",
-            format!("{:.0} … {:.0}", r.tip_angle_min_deg, r.tip_angle_max_deg),
+            format!("{:.0} … {:.0}", r.min_deg, r.max_deg),
             &format!("{model}; unwrapped tip angle along paper-sequence"),
         ),
         row(
-            "MCR tip angle range (deg)",
+            "MCR tip angle range, sequence as run (deg)",
             "0 … 173",
-            format!("{:.0} … {:.0}", m.tip_angle_min_deg, m.tip_angle_max_deg),
+            format!("{:.0} … {:.0}", m.min_deg, m.max_deg),
             &format!("{model}; paper-mcr-sequence (field steps only)"),
         ),
         row(
             "tip-direction range increase, RMCR over MCR (%)",
             "193",
-            format!("{:.0}", c.tip_angle_range_increase_percent),
+            format!("{:.0}", c.increase_percent),
             "(range_RMCR − range_MCR) / range_MCR; the paper's own ranges give 194",
+        ),
+        row(
+            "RMCR tip angle range with the base rotation (deg)",
+            "−166 … 343",
+            format!("{:.0} … {:.0}", rb.min_deg, rb.max_deg),
+            mirror,
+        ),
+        row(
+            "MCR tip angle range with the base rotation (deg)",
+            "0 … 173",
+            format!("{:.0} … {:.0}", mb.min_deg, mb.max_deg),
+            mirror,
+        ),
+        row(
+            "range increase with the base rotation (%)",
+            "193",
+            format!("{:.0}", c.increase_with_base_rotation_percent),
+            "as above, on the joined ranges",
         ),
         row(
             "tip bounding box, RMCR / MCR (mm)",
             "RMCR more centralised",
             format!(
                 "{:.0} × {:.0} / {:.0} × {:.0}",
-                r.tip_spread_mm[0], r.tip_spread_mm[1], m.tip_spread_mm[0], m.tip_spread_mm[1]
+                c.rmcr_tip_spread_mm[0], c.rmcr_tip_spread_mm[1], c.mcr_tip_spread_mm[0], c.mcr_tip_spread_mm[1]
             ),
             "width × height of the tip positions along each sequence",
         ),
@@ -100,7 +122,7 @@ pub fn sequences(out: &Path) -> Result<Vec<SummaryRow>, CliError> {
         row(
             "tip angle after Step-5 (deg)",
             "90 (straight, Fig. 9g)",
-            format!("{:.1}", r.final_tip_angle_deg),
+            format!("{final_angle:.1}"),
             "the sequence is reversible when no branch jump is left behind",
         ),
     ])

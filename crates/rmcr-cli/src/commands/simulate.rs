@@ -73,7 +73,11 @@ pub fn write_figures(
         &format!("{prefix}overlay"),
     )?);
     let series = || vec![Series { label: scenario.robot.name.clone(), sim }];
-    files.extend(write_svg_png(&TipAngleChart { series: series() }, out, &format!("{prefix}tip-angle"))?);
+    files.extend(write_svg_png(
+        &TipAngleChart { series: series(), mirror_about_deg: Some(scenario.robot.base.angle.to_degrees()) },
+        out,
+        &format!("{prefix}tip-angle"),
+    )?);
     let base = (
         [scenario.robot.base.position.x * 1e3, scenario.robot.base.position.y * 1e3],
         scenario.robot.base.angle.to_degrees(),

@@ -7,8 +7,9 @@ use super::{CliError, CliResult, print_json, write_file};
 use crate::figures::charts::{Series, SweepMaps, TipAngleChart, TipPositionChart};
 use crate::figures::plot::write_svg_png;
 use crate::figures::sequence::Overlay;
+use rmcr::scenario::compare::Comparison;
 use rmcr::scenario::sweep::{self, Sweep, SweepGrid, SweepStats};
-use rmcr::scenario::{Scenario, Simulation, Summary};
+use rmcr::scenario::{Scenario, Simulation};
 use serde::Serialize;
 use std::path::{Path, PathBuf};
 
@@ -50,29 +51,6 @@ pub struct Args {
     pub out: Option<PathBuf>,
 }
 
-/// The paper's comparison, from the two sequences.
-#[derive(Debug, Clone, Serialize)]
-pub struct Comparison {
-    /// Summary of the RMCR sequence.
-    pub rmcr: Summary,
-    /// Summary of the MCR sequence.
-    pub mcr: Summary,
-    /// (RMCR range − MCR range) / MCR range × 100, percent (the paper's "+193 %").
-    pub tip_angle_range_increase_percent: f64,
-}
-
-impl Comparison {
-    /// From the two simulations.
-    pub fn new(rmcr: &Simulation, mcr: &Simulation) -> Self {
-        let (r, m) = (rmcr.summary.tip_angle_range_deg, mcr.summary.tip_angle_range_deg);
-        Comparison {
-            rmcr: rmcr.summary.clone(),
-            mcr: mcr.summary.clone(),
-            tip_angle_range_increase_percent: (r - m) / m * 100.0,
-        }
-    }
-}
-
 /// Numbers of a sweep pair.
 #[derive(Debug, Clone, Serialize)]
 pub struct SweepPair {
@@ -106,7 +84,11 @@ pub fn write_comparison_figures(
             Series { label: format!("MCR ({})", mcr.0.robot.name), sim: mcr.1 },
         ]
     };
-    files.extend(write_svg_png(&TipAngleChart { series: series() }, out, "tip-angle")?);
+    files.extend(write_svg_png(
+        &TipAngleChart { series: series(), mirror_about_deg: Some(rmcr.0.robot.base.angle.to_degrees()) },
+        out,
+        "tip-angle",
+    )?);
     let r = &rmcr.0.robot;
     let base = ([r.base.position.x * 1e3, r.base.position.y * 1e3], r.base.angle.to_degrees());
     files.extend(write_svg_png(&TipPositionChart { series: series(), base }, out, "tip-position")?);
@@ -158,7 +140,7 @@ pub fn grid_from(field_mt: f64, args: &Args) -> Result<SweepGrid, CliError> {
 pub fn run(args: Args) -> CliResult {
     let (rs, rsim) = run_scenario(&args.rmcr, args.model)?;
     let (ms, msim) = run_scenario(&args.mcr, args.model)?;
-    let comparison = Comparison::new(&rsim, &msim);
+    let comparison = Comparison::new(&rsim, &msim, rs.robot.base.angle.to_degrees());
     let mut files = Vec::new();
     if let Some(out) = &args.out {
         files.extend(write_comparison_figures(out, (&rs, &rsim), (&ms, &msim))?);
@@ -187,23 +169,20 @@ pub fn run(args: Args) -> CliResult {
     if args.json {
         return print_json(&report);
     }
-    let (r, m) = (&comparison.rmcr, &comparison.mcr);
-    println!("sequence comparison ({} model):", r.model);
+    let c = &comparison;
+    let (r, m) = (&c.rmcr, &c.mcr);
+    println!("sequence comparison ({} model):", c.model);
+    println!("  RMCR tip angle {:.1}° … {:.1}° (range {:.1}°)", r.min_deg, r.max_deg, r.range_deg);
+    println!("  MCR  tip angle {:.1}° … {:.1}° (range {:.1}°)", m.min_deg, m.max_deg, m.range_deg);
+    println!("  range increase {:+.0} % (paper: −166°…343° vs 0°…173°, +193 %)", c.increase_percent);
+    let (rb, mb) = (&c.rmcr_with_base_rotation, &c.mcr_with_base_rotation);
     println!(
-        "  RMCR tip angle {:.1}° … {:.1}° (range {:.1}°)",
-        r.tip_angle_min_deg, r.tip_angle_max_deg, r.tip_angle_range_deg
-    );
-    println!(
-        "  MCR  tip angle {:.1}° … {:.1}° (range {:.1}°)",
-        m.tip_angle_min_deg, m.tip_angle_max_deg, m.tip_angle_range_deg
-    );
-    println!(
-        "  range increase {:+.0} % (paper: −166°…343° vs 0°…173°, +193 %)",
-        comparison.tip_angle_range_increase_percent
+        "  with the base turned 180°: RMCR {:.1}° … {:.1}°, MCR {:.1}° … {:.1}°, increase {:+.0} %",
+        rb.min_deg, rb.max_deg, mb.min_deg, mb.max_deg, c.increase_with_base_rotation_percent
     );
     println!(
         "  tip box RMCR {:.1} × {:.1} mm, MCR {:.1} × {:.1} mm",
-        r.tip_spread_mm[0], r.tip_spread_mm[1], m.tip_spread_mm[0], m.tip_spread_mm[1]
+        c.rmcr_tip_spread_mm[0], c.rmcr_tip_spread_mm[1], c.mcr_tip_spread_mm[0], c.mcr_tip_spread_mm[1]
     );
     if let Some(p) = &pair {
         println!(

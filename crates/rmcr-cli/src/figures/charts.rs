@@ -26,6 +26,9 @@ fn color(i: usize) -> RGBColor {
 pub struct TipAngleChart<'a> {
     /// Series (RMCR first).
     pub series: Vec<Series<'a>>,
+    /// Base angle, degrees: when given, each series is also drawn (dotted) as it is with the
+    /// base turned 180° about its axis, a ↦ 2·base − a.
+    pub mirror_about_deg: Option<f64>,
 }
 
 impl Figure for TipAngleChart<'_> {
@@ -37,12 +40,24 @@ impl Figure for TipAngleChart<'_> {
         let n = self.series.iter().map(|s| s.sim.frames.len()).max().unwrap_or(1).max(2);
         let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
         for s in &self.series {
-            lo = lo.min(s.sim.summary.tip_angle_min_deg);
-            hi = hi.max(s.sim.summary.tip_angle_max_deg);
+            let (a, b) = (s.sim.summary.tip_angle_min_deg, s.sim.summary.tip_angle_max_deg);
+            lo = lo.min(a);
+            hi = hi.max(b);
+            if let Some(m) = self.mirror_about_deg {
+                lo = lo.min(2.0 * m - b);
+                hi = hi.max(2.0 * m - a);
+            }
         }
         let pad = 0.08 * (hi - lo).max(10.0);
         let mut chart = ChartBuilder::on(root)
-            .caption("Tip angle along the sequence", ("sans-serif", 20))
+            .caption(
+                if self.mirror_about_deg.is_some() {
+                    "Tip angle along the sequence (dotted: base turned 180° about its axis)"
+                } else {
+                    "Tip angle along the sequence"
+                },
+                ("sans-serif", 20),
+            )
             .margin(12)
             .x_label_area_size(40)
             .y_label_area_size(60)
@@ -81,6 +96,13 @@ impl Figure for TipAngleChart<'_> {
                 Some(f) if i > 0 => aligned(f, s.sim),
                 _ => s.sim.frames.iter().map(|f| (f.index as f64, f.tip.angle_deg)).collect(),
             };
+            if let Some(m) = self.mirror_about_deg {
+                chart
+                    .draw_series(
+                        points.iter().step_by(4).map(|(x, a)| Circle::new((*x, 2.0 * m - a), 1, c.mix(0.6).filled())),
+                    )
+                    .map_err(de)?;
+            }
             chart
                 .draw_series(LineSeries::new(points, c.stroke_width(2)))
                 .map_err(de)?

@@ -9,6 +9,7 @@
 
 mod builtin;
 pub mod checks;
+pub mod compare;
 pub mod file;
 pub mod simulate;
 pub mod sweep;
