@@ -220,3 +220,47 @@ impl Figure for Overlay<'_> {
         Ok(())
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use rmcr::models::ModelKind;
+    use rmcr::scenario::{Scenario, SimEvent, simulate};
+
+    /// `pcc` has no contact, so the attach/detach marks are checked on a real run with
+    /// events added by hand.
+    #[test]
+    fn filmstrip_marks_events_in_their_step_panel() {
+        register_font();
+        let scenario = Scenario::builtin("paper-sequence").unwrap();
+        let mut sim = simulate::run(&scenario, ModelKind::Pcc).unwrap();
+        let tip = sim.frames[0].tip;
+        for (kind, step, frame, value) in
+            [(EventKind::Attach, "Step-2", 250, 25.0), (EventKind::Detach, "Step-4", 700, -120.0)]
+        {
+            sim.events.push(SimEvent {
+                kind,
+                step: step.into(),
+                control: if step == "Step-2" { "psi MRM-2".into() } else { "psi MRM-1".into() },
+                value,
+                unit: "deg",
+                frame,
+                tip_before: tip,
+                tip_after: tip,
+                modules: Some(["MRM-2".into(), "MRM-1".into()]),
+                module_distance_mm: Some(6.0),
+            });
+        }
+        let fig = Filmstrip { robot: &scenario.robot, sim: &sim, title: "t".into() };
+        let mut svg = String::new();
+        {
+            let root = SVGBackend::with_string(&mut svg, fig.size()).into_drawing_area();
+            fig.draw(&root).unwrap();
+            root.present().unwrap();
+        }
+        assert!(svg.contains("attach at psi MRM-2 = 25.0 deg"), "attach not labelled");
+        assert!(svg.contains("detach at psi MRM-1 = -120.0 deg"), "detach not labelled");
+        // one ring per event, in the event's colour
+        assert_eq!(svg.matches("<circle").count(), 2);
+    }
+}
