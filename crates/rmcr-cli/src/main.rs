@@ -33,6 +33,12 @@ enum Command {
     Mrm(commands::mrm::Args),
     /// Least-squares fit of spring stiffness data (y = a/x, linear, power).
     Fit(commands::fit::Args),
+    /// Follow a scenario (built-in name or file) and report frames, events and figures.
+    Simulate(commands::simulate::Args),
+    /// Compare RMCR and MCR workspaces: the paper's sequences and a full sweep.
+    Workspace(commands::workspace::Args),
+    /// Run the paper's experiments and write every figure and the summary table.
+    Reproduce(commands::reproduce::Args),
 }
 
 fn main() -> ExitCode {
@@ -45,6 +51,9 @@ fn main() -> ExitCode {
         Command::Sma(a) => commands::sma::run(a),
         Command::Mrm(a) => commands::mrm::run(a),
         Command::Fit(a) => commands::fit::run(a),
+        Command::Simulate(a) => commands::simulate::run(a),
+        Command::Workspace(a) => commands::workspace::run(a),
+        Command::Reproduce(a) => commands::reproduce::run(a),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

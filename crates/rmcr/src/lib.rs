@@ -24,6 +24,7 @@ pub mod magnetics;
 pub mod mechanism;
 pub mod models;
 pub mod robot;
+pub mod scenario;
 pub mod units;
 
 pub use error::{Error, Result};

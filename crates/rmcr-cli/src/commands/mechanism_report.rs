@@ -24,7 +24,6 @@ fn row(quantity: &str, paper: &str, rmcr: String, note: &str) -> SummaryRow {
 /// summary rows. Files: `design_region.svg`, `sws_stiffness_synthetic.csv`,
 /// `stiffness_fit_synthetic.svg`, `sma_response_10_cycles.svg`, `sma_sweep.svg`,
 /// `sma_max_force.svg`, `mrm_reprogramming.svg`.
-#[cfg_attr(not(test), allow(dead_code))] // called by `rmcr reproduce`
 pub fn write_mechanism_figures(out: &Path) -> Result<Vec<SummaryRow>, CliError> {
     let mut rows = vec![];
 

@@ -5,9 +5,12 @@ pub mod design;
 pub mod fit;
 pub mod mechanism_report;
 pub mod mrm;
+pub mod reproduce;
 pub mod robots;
+pub mod simulate;
 pub mod sma;
 pub mod solve;
+pub mod workspace;
 
 use std::fmt;
 
@@ -57,7 +60,6 @@ pub fn write_file(path: &std::path::Path, contents: &str) -> CliResult {
 }
 
 /// One row of `rmcr reproduce`'s summary table: quantity | paper | rmcr | note.
-#[allow(dead_code)] // filled by the experiment commands as they land
 #[derive(Debug, Clone, serde::Serialize)]
 pub struct SummaryRow {
     /// What is compared, with its unit.
