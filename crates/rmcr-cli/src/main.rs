@@ -25,6 +25,20 @@ enum Command {
     Robots(commands::robots::Args),
     /// Validate a robot file and summarise it.
     Check(commands::check::Args),
+    /// Design MRM parts: `design spring` scans the steel-wire preload spring.
+    Design(commands::design::Args),
+    /// The SMA spring on the paper's test rig: `sma response`, `sma sweep` (Figs. 6–7).
+    Sma(commands::sma::Args),
+    /// One MRM driven by a heating profile: `mrm simulate` (magnet angle over time).
+    Mrm(commands::mrm::Args),
+    /// Least-squares fit of spring stiffness data (y = a/x, linear, power).
+    Fit(commands::fit::Args),
+    /// Follow a scenario (built-in name or file) and report frames, events and figures.
+    Simulate(commands::simulate::Args),
+    /// Compare RMCR and MCR workspaces: the paper's sequences and a full sweep.
+    Workspace(commands::workspace::Args),
+    /// Run the paper's experiments and write every figure and the summary table.
+    Reproduce(commands::reproduce::Args),
     /// Field and gradient of coils and magnets at points; `field map` plots a plane.
     Field(commands::field::Args),
     /// Currents of a three-axis coil system.
@@ -37,6 +51,13 @@ fn main() -> ExitCode {
         Command::Solve(a) => commands::solve::run(a),
         Command::Robots(a) => commands::robots::run(a),
         Command::Check(a) => commands::check::run(a),
+        Command::Design(a) => commands::design::run(a),
+        Command::Sma(a) => commands::sma::run(a),
+        Command::Mrm(a) => commands::mrm::run(a),
+        Command::Fit(a) => commands::fit::run(a),
+        Command::Simulate(a) => commands::simulate::run(a),
+        Command::Workspace(a) => commands::workspace::run(a),
+        Command::Reproduce(a) => commands::reproduce::run(a),
         Command::Field(a) => commands::field::run(a),
         Command::Coils(a) => commands::coils::run(a),
     };

@@ -2,9 +2,17 @@
 
 pub mod check;
 pub mod coils;
+pub mod design;
 pub mod field;
+pub mod fit;
+pub mod mechanism_report;
+pub mod mrm;
+pub mod reproduce;
 pub mod robots;
+pub mod simulate;
+pub mod sma;
 pub mod solve;
+pub mod workspace;
 
 use std::fmt;
 
@@ -54,7 +62,6 @@ pub fn write_file(path: &std::path::Path, contents: &str) -> CliResult {
 }
 
 /// One row of `rmcr reproduce`'s summary table: quantity | paper | rmcr | note.
-#[allow(dead_code)] // filled by the experiment commands as they land
 #[derive(Debug, Clone, serde::Serialize)]
 pub struct SummaryRow {
     /// What is compared, with its unit.
