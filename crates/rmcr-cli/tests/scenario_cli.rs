@@ -63,15 +63,21 @@ fn parse_figure(path: &Path) -> &'static str {
     }
 }
 
+/// Parses every file under `dir` (recursively); returns their paths relative to `dir`.
 fn parse_all(dir: &Path) -> Vec<String> {
-    let mut names: Vec<String> = std::fs::read_dir(dir)
-        .unwrap()
-        .map(|e| {
+    let mut names = Vec::new();
+    let mut stack = vec![dir.to_path_buf()];
+    while let Some(d) = stack.pop() {
+        for e in std::fs::read_dir(&d).unwrap() {
             let p = e.unwrap().path();
+            if p.is_dir() {
+                stack.push(p);
+                continue;
+            }
             parse_figure(&p);
-            p.file_name().unwrap().to_string_lossy().into_owned()
-        })
-        .collect();
+            names.push(p.strip_prefix(dir).unwrap().to_string_lossy().replace('\\', "/"));
+        }
+    }
     names.sort();
     names
 }
@@ -102,7 +108,11 @@ fn reproduce_writes_every_figure_and_the_summary_table() {
     }
     let md = std::fs::read_to_string(out.join("summary.md")).unwrap();
     assert!(md.contains("| quantity | paper | rmcr | note |"));
-    assert!(md.contains("| RMCR tip angle range, sequence as run (deg) | −166 … 343 |"), "{md}");
+    assert!(md.contains("| RMCR tip angle range, sequence as run (deg), rod | −166 … 343 |"), "{md}");
+    assert!(md.contains("| RMCR tip angle range, sequence as run (deg), pcc | −166 … 343 |"), "{md}");
+    for f in ["pcc/rmcr-filmstrip.svg", "mrm2-cw/rmcr-filmstrip.svg", "design_region.svg", "sma_sweep.svg"] {
+        assert!(names.contains(&f.to_string()), "{f} missing from {names:?}");
+    }
     assert!(md.contains("| 193 |"), "{md}");
     let rows: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();

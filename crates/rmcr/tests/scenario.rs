@@ -325,3 +325,35 @@ fn sweep_grid_rejects_bad_values() {
     assert!(SweepGrid::new(4.0, 10.0, [180.0, -180.0], 1.0).is_err());
     assert!(SweepGrid::new(4.0, 10.0, [-180.0, 180.0], 0.0).is_err());
 }
+
+/// Issue 4's test of the rod model on the paper's sequence. With MODEL.md §4's steps the rod
+/// model shows the curl and the return, and the modules attach in Step-1, but turning MRM-2
+/// counter-clockwise in Step-2 pulls it away from MRM-1 (docs/scenarios.md, "The paper's
+/// sequence under the rod model"). This pins exactly which findings are missed, so a change
+/// in the physics shows up here.
+#[test]
+fn rod_on_paper_sequence_curls_attaches_and_returns_but_separates_in_step_2() {
+    let scenario = Scenario::builtin("paper-sequence").unwrap();
+    let sim = rmcr::scenario::simulate::run(&scenario, ModelKind::Rod).unwrap();
+    assert!(sim.summary.all_converged_stable);
+    let missing = checks::paper_sequence_findings(&sim);
+    assert_eq!(missing.len(), 3, "{missing:#?}");
+    assert!(missing[0].starts_with("not attached at the end of Step-2: detach during Step-2"), "{missing:#?}");
+    assert!(missing[1].starts_with("a detach during Step-3"), "{missing:#?}");
+    assert_eq!(missing[2], "no detach event during Step-4");
+    // nothing penetrates along the whole path
+    let gap = sim.summary.min_module_gap_mm.unwrap();
+    assert!(gap > -1e-3, "{gap}");
+}
+
+/// With Step-2 turned clockwise (built-in `paper-sequence-mrm2-cw`) the rod
+/// model shows every finding of Fig. 9, in order: curl in Step-1, attached at the end of
+/// Step-2, no detach in Step-3, a detach in Step-4, final tip angle within 1° of the start.
+#[test]
+fn rod_on_the_mirrored_step_2_sequence_shows_every_finding_of_fig_9() {
+    let scenario = Scenario::builtin("paper-sequence-mrm2-cw").unwrap();
+    let sim = rmcr::scenario::simulate::run(&scenario, ModelKind::Rod).unwrap();
+    let missing = checks::paper_sequence_findings(&sim);
+    assert!(missing.is_empty(), "{missing:#?}");
+    assert!(sim.summary.min_module_gap_mm.unwrap() > -1e-3);
+}

@@ -9,7 +9,7 @@
 use super::simulate::{run_scenario, write_figures};
 use super::workspace::{sweeps, write_comparison_figures, write_sweep_outputs};
 use super::{CliError, CliResult, SummaryRow, print_json, write_file};
-use rmcr::models::EventKind;
+use rmcr::models::{EventKind, ModelKind};
 use rmcr::scenario::Simulation;
 use rmcr::scenario::compare::Comparison;
 use rmcr::scenario::sweep::SweepGrid;
@@ -31,7 +31,9 @@ pub type Experiment = fn(&Path) -> Result<Vec<SummaryRow>, CliError>;
 
 /// The experiments, in the order of the summary table.
 pub const EXPERIMENTS: &[(&str, Experiment)] = &[
-    ("motion sequence and workspace (Figs. 9–11)", sequences),
+    ("motion sequence and workspace (Figs. 9–11), rod model", sequences),
+    ("motion sequence and workspace (Figs. 9–11), the paper's pcc model", sequences_pcc),
+    ("motion sequence with Step-2 turned clockwise, rod model", sequence_mirrored),
     ("workspace sweep (beyond the paper)", workspace_sweep),
     ("MRM mechanism (Figs. 3, 6–8)", super::mechanism_report::write_mechanism_figures),
 ];
@@ -44,10 +46,20 @@ fn count(sim: &Simulation, kind: EventKind, step_prefix: &str) -> usize {
     sim.events.iter().filter(|e| e.kind == kind && e.step.starts_with(step_prefix)).count()
 }
 
-/// Fig. 9 sequence on the RMCR, and the Figs. 10–11 comparison with the MCR.
+/// Fig. 9 sequence on the RMCR, and the Figs. 10–11 comparison with the MCR, under the
+/// scenarios' own model (`rod`).
 pub fn sequences(out: &Path) -> Result<Vec<SummaryRow>, CliError> {
-    let (rs, rsim) = run_scenario("paper-sequence", None)?;
-    let (ms, msim) = run_scenario("paper-mcr-sequence", None)?;
+    sequences_with(out, None)
+}
+
+/// The same under the paper's PCC model, into `out/pcc/`.
+pub fn sequences_pcc(out: &Path) -> Result<Vec<SummaryRow>, CliError> {
+    sequences_with(&out.join("pcc"), Some(super::solve::ModelKind::Pcc))
+}
+
+fn sequences_with(out: &Path, model: Option<super::solve::ModelKind>) -> Result<Vec<SummaryRow>, CliError> {
+    let (rs, rsim) = run_scenario("paper-sequence", model)?;
+    let (ms, msim) = run_scenario("paper-mcr-sequence", model)?;
     write_figures(out, "rmcr-", &rs, &rsim)?;
     write_figures(out, "mcr-", &ms, &msim)?;
     write_comparison_figures(out, (&rs, &rsim), (&ms, &msim))?;
@@ -62,46 +74,47 @@ pub fn sequences(out: &Path) -> Result<Vec<SummaryRow>, CliError> {
     };
     let attach = count(&rsim, EventKind::Attach, "Step-1") + count(&rsim, EventKind::Attach, "Step-2");
     let final_angle = rsim.summary.final_tip_angle_deg;
+    let tag = |q: &str| format!("{q}, {}", c.model);
     let mirror = "joined with the mirror image (base turned 180° about its axis, a ↦ 180° − a); the paper's −166…343 is symmetric about ≈ 90°, as such a union is";
     Ok(vec![
         row(
-            "RMCR tip angle range, sequence as run (deg)",
+            &tag("RMCR tip angle range, sequence as run (deg)"),
             "−166 … 343",
             format!("{:.0} … {:.0}", r.min_deg, r.max_deg),
             &format!("{model}; unwrapped tip angle along paper-sequence"),
         ),
         row(
-            "MCR tip angle range, sequence as run (deg)",
+            &tag("MCR tip angle range, sequence as run (deg)"),
             "0 … 173",
             format!("{:.0} … {:.0}", m.min_deg, m.max_deg),
             &format!("{model}; paper-mcr-sequence (field steps only)"),
         ),
         row(
-            "tip-direction range increase, RMCR over MCR (%)",
+            &tag("tip-direction range increase, RMCR over MCR (%)"),
             "193",
             format!("{:.0}", c.increase_percent),
             "(range_RMCR − range_MCR) / range_MCR; the paper's own ranges give 194",
         ),
         row(
-            "RMCR tip angle range with the base rotation (deg)",
+            &tag("RMCR tip angle range with the base rotation (deg)"),
             "−166 … 343",
             format!("{:.0} … {:.0}", rb.min_deg, rb.max_deg),
             mirror,
         ),
         row(
-            "MCR tip angle range with the base rotation (deg)",
+            &tag("MCR tip angle range with the base rotation (deg)"),
             "0 … 173",
             format!("{:.0} … {:.0}", mb.min_deg, mb.max_deg),
             mirror,
         ),
         row(
-            "range increase with the base rotation (%)",
+            &tag("range increase with the base rotation (%)"),
             "193",
             format!("{:.0}", c.increase_with_base_rotation_percent),
             "as above, on the joined ranges",
         ),
         row(
-            "tip bounding box, RMCR / MCR (mm)",
+            &tag("tip bounding box, RMCR / MCR (mm)"),
             "RMCR more centralised",
             format!(
                 "{:.0} × {:.0} / {:.0} × {:.0}",
@@ -109,9 +122,14 @@ pub fn sequences(out: &Path) -> Result<Vec<SummaryRow>, CliError> {
             ),
             "width × height of the tip positions along each sequence",
         ),
-        row("modules attach by the end of Step-2", "yes (Fig. 9b)", format!("{attach} attach event(s)"), &contact),
         row(
-            "modules stay together in Step-3 / separate in Step-4",
+            &tag("modules attach by the end of Step-2"),
+            "yes (Fig. 9b)",
+            format!("{attach} attach event(s)"),
+            &contact,
+        ),
+        row(
+            &tag("modules stay together in Step-3 / separate in Step-4"),
             "yes / yes (Fig. 9c–f)",
             format!(
                 "{} detach in Step-3 / {} detach in Step-4",
@@ -121,10 +139,35 @@ pub fn sequences(out: &Path) -> Result<Vec<SummaryRow>, CliError> {
             &contact,
         ),
         row(
-            "tip angle after Step-5 (deg)",
+            &tag("tip angle after Step-5 (deg)"),
             "90 (straight, Fig. 9g)",
             format!("{final_angle:.1}"),
             "the sequence is reversible when no branch jump is left behind",
+        ),
+    ])
+}
+
+/// Fig. 9 with Step-2 turned the other way (`paper-sequence-mrm2-cw`), into `out/mrm2-cw/`:
+/// the sense of Step-2 under which the rod model shows the paper's narrative.
+pub fn sequence_mirrored(out: &Path) -> Result<Vec<SummaryRow>, CliError> {
+    let out = out.join("mrm2-cw");
+    let (s, sim) = run_scenario("paper-sequence-mrm2-cw", None)?;
+    write_figures(&out, "rmcr-", &s, &sim)?;
+    let missing = rmcr::scenario::checks::paper_sequence_findings(&sim);
+    let shown =
+        if missing.is_empty() { "all five shown".to_string() } else { format!("missing: {}", missing.join("; ")) };
+    Ok(vec![
+        row(
+            "Fig. 9 findings with Step-2 turned clockwise (MRM-2 psi 0 → −45°), rod",
+            "curl; stick in Step-2; together in Step-3; part in Step-4; straight again",
+            shown,
+            "paper-sequence-mrm2-cw: the mirror sense of Step-2, which brings MRM-2 toward MRM-1 after the counter-clockwise curl (docs/scenarios.md)",
+        ),
+        row(
+            "tip angle range with Step-2 turned clockwise (deg), rod",
+            "−166 … 343",
+            format!("{:.0} … {:.0}", sim.summary.tip_angle_min_deg, sim.summary.tip_angle_max_deg),
+            "unwrapped tip angle along paper-sequence-mrm2-cw",
         ),
     ])
 }
@@ -134,7 +177,8 @@ pub fn workspace_sweep(out: &Path) -> Result<Vec<SummaryRow>, CliError> {
     let rs = super::simulate::load("paper-sequence")?;
     let ms = super::simulate::load("paper-mcr-sequence")?;
     let grid = SweepGrid::new(rs.field_magnitude * 1e3, 15.0, [-180.0, 180.0], 1.0)?;
-    let (a, b) = sweeps(&rs, &ms, (rs.model, ms.model), &grid, true)?;
+    // pcc: the sweep ramps 2 × 13 824 points from straight, seconds under pcc, minutes under rod
+    let (a, b) = sweeps(&rs, &ms, (ModelKind::Pcc, ModelKind::Pcc), &grid, true)?;
     write_sweep_outputs(out, &a, &b)?;
     let note = format!(
         "{} model, {} mT; field direction 0–360° × every psi −180…180°, 15° grid; each point ramped up from the straight robot",

@@ -2,12 +2,13 @@
 //! `examples/scenarios/*.toml` are tested to be identical to these.
 
 /// Built-in scenario names.
-pub(super) const NAMES: &[&str] = &["paper-sequence", "paper-mcr-sequence"];
+pub(super) const NAMES: &[&str] = &["paper-sequence", "paper-mcr-sequence", "paper-sequence-mrm2-cw"];
 
 pub(super) fn text(name: &str) -> Option<&'static str> {
     match name {
         "paper-sequence" => Some(PAPER_SEQUENCE),
         "paper-mcr-sequence" => Some(PAPER_MCR_SEQUENCE),
+        "paper-sequence-mrm2-cw" => Some(PAPER_SEQUENCE_MRM2_CW),
         _ => None,
     }
 }
@@ -16,7 +17,7 @@ const PAPER_SEQUENCE: &str = r#"# The paper's motion sequence (Fig. 9) on the RM
 # psi is body-frame (paper angle = 90 deg + psi), the field starts at 4 mT along +y.
 name = "paper-sequence"
 robot = "paper-rmcr"
-model = "pcc"
+model = "rod"
 resolution_deg = 1.0
 
 [field]
@@ -62,7 +63,7 @@ const PAPER_MCR_SEQUENCE: &str = r#"# The paper's sequence on the regular MCR (F
 # are left out; only the field steps of Step-3 act.
 name = "paper-mcr-sequence"
 robot = "paper-mcr"
-model = "pcc"
+model = "rod"
 resolution_deg = 1.0
 
 [field]
@@ -80,4 +81,52 @@ field = { to_deg = 180.0 }
 [[steps]]
 name = "Step-3c"
 field = { to_deg = 90.0 }
+"#;
+
+const PAPER_SEQUENCE_MRM2_CW: &str = r#"# The paper's motion sequence (Fig. 9) with Step-2 turned the other way (MRM-2 psi 0 -> -45),
+# rmcr's reading of Fig. 9 under which the modules stick in Steps 2-3 and part in Step-4.
+# Otherwise as paper-sequence, in rmcr's conventions:
+# psi is body-frame (paper angle = 90 deg + psi), the field starts at 4 mT along +y.
+name = "paper-sequence-mrm2-cw"
+robot = "paper-rmcr"
+model = "rod"
+resolution_deg = 1.0
+
+[field]
+magnitude_mt = 4.0
+angle_deg = 90.0
+
+# Step-1: MRM-1 from 90 to -135 deg (paper): psi 0 -> -225, clockwise; the robot curls.
+[[steps]]
+name = "Step-1"
+reprogram = { module = "MRM-1", to_deg = -225.0 }
+
+# Step-2, mirrored: MRM-2 psi 0 -> -45 (clockwise), the sense that brings MRM-2 toward
+# MRM-1 after the counter-clockwise curl of Step-1 (see docs/scenarios.md).
+[[steps]]
+name = "Step-2"
+reprogram = { module = "MRM-2", to_deg = -45.0 }
+
+# Step-3: the field turns 90 deg clockwise, 180 deg counter-clockwise, 90 deg clockwise.
+[[steps]]
+name = "Step-3a"
+field = { to_deg = 0.0 }
+
+[[steps]]
+name = "Step-3b"
+field = { to_deg = 180.0 }
+
+[[steps]]
+name = "Step-3c"
+field = { to_deg = 90.0 }
+
+# Step-4: MRM-1 back counter-clockwise, psi -225 -> 0; the modules separate.
+[[steps]]
+name = "Step-4"
+reprogram = { module = "MRM-1", to_deg = 0.0 }
+
+# Step-5: MRM-2 back counter-clockwise, psi -45 -> 0; the robot straightens.
+[[steps]]
+name = "Step-5"
+reprogram = { module = "MRM-2", to_deg = 0.0 }
 "#;

@@ -17,7 +17,8 @@ pub const RETURN_TOLERANCE_DEG: f64 = 1.0;
 /// paper's order; empty when all hold:
 ///
 /// 1. the robot curls during Step-1 (the tip turns by at least [`CURL_DEG`]);
-/// 2. the modules attach by the end of Step-2 (an attach event in Step-1 or Step-2);
+/// 2. the modules are attached at the end of Step-2 (the last attach/detach event of
+///    Steps 1–2 is an attach);
 /// 3. they stay attached through Step-3 (no detach event in Step-3a/b/c);
 /// 4. they separate during Step-4 (a detach event there, after the attach);
 /// 5. the robot returns: final tip angle within [`RETURN_TOLERANCE_DEG`] of the initial.
@@ -33,8 +34,18 @@ pub fn paper_sequence_findings(sim: &Simulation) -> Vec<String> {
         sim.events.iter().position(|e| e.kind == kind && prefixes.iter().any(|p| e.step.starts_with(p)))
     };
     let attach = position(EventKind::Attach, &["Step-1", "Step-2"]);
-    if attach.is_none() {
-        missing.push("no attach event by the end of Step-2".to_string());
+    // attached at the end of Step-2: the last attach/detach up to then is an attach
+    let last_contact_change = sim
+        .events
+        .iter()
+        .rfind(|e| e.kind != EventKind::Snap && (e.step.starts_with("Step-1") || e.step.starts_with("Step-2")));
+    match last_contact_change {
+        None => missing.push("no attach event by the end of Step-2".to_string()),
+        Some(e) if e.kind == EventKind::Detach => missing.push(format!(
+            "not attached at the end of Step-2: detach during {} at {} = {:.1} {}",
+            e.step, e.control, e.value, e.unit
+        )),
+        Some(_) => {}
     }
     if let Some(i) = position(EventKind::Detach, &["Step-3"]) {
         let e = &sim.events[i];

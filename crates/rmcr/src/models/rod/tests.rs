@@ -379,18 +379,18 @@ fn paper_narrative(psi2: f64) -> std::result::Result<(), String> {
     Ok(())
 }
 
-/// The paper's sequence exactly as MODEL.md §4 states it (Step-2: MRM-2 psi 0 → +45°).
-///
-/// Ignored because it fails with the default parameters: the modules attach during Step-1
-/// (snap at psi ≈ −218°) but separate during Step-2 at psi ≈ +27°. Step-1 curls the robot
-/// counter-clockwise and leaves MRM-1 on the −x side of MRM-2; turning MRM-2's moment
-/// counter-clockwise makes the field tilt MRM-2 clockwise, away from MRM-1, and turns its
-/// moment away from the attracting orientation. This holds for 2× changes of either
-/// modulus; see docs/rod-model.md, "The paper's sequence".
+/// The paper's sequence exactly as MODEL.md §4 states it (Step-2: MRM-2 psi 0 → +45°)
+/// does not give the paper's narrative with the default physics, and this test pins what
+/// the model does instead: the modules attach during Step-1 (snap at psi ≈ −218°) and
+/// separate during Step-2 (psi ≈ +26°). Step-1 curls the robot counter-clockwise and leaves
+/// MRM-1 on the −x side of MRM-2; turning MRM-2's moment counter-clockwise makes the field
+/// tilt MRM-2 clockwise, away from MRM-1, and turns its moment away from the attracting
+/// orientation. This holds for 2× changes of either modulus; see docs/rod-model.md,
+/// "The paper's sequence".
 #[test]
-#[ignore = "fails with the default physics (detach in Step-2); see docs/rod-model.md"]
-fn paper_sequence_as_specified() {
-    paper_narrative(45.0).unwrap();
+fn paper_sequence_as_specified_separates_in_step_2() {
+    let e = paper_narrative(45.0).unwrap_err();
+    assert!(e.starts_with("detach in Step-2"), "{e}");
 }
 
 /// The same sequence with MRM-2 turned clockwise in Step-2 (psi 0 → −45°, the mirror image
