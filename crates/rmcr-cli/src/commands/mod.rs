@@ -47,8 +47,12 @@ pub type CliResult = Result<(), CliError>;
 /// Prints `value` as pretty JSON on stdout.
 pub fn print_json<T: serde::Serialize>(value: &T) -> CliResult {
     let s = serde_json::to_string_pretty(value).map_err(|e| CliError::Other(format!("JSON output: {e}")))?;
-    println!("{s}");
-    Ok(())
+    use std::io::Write;
+    match writeln!(std::io::stdout().lock(), "{s}") {
+        // a reader that stopped early (`rmcr ... --json | head`) is not an error
+        Err(e) if e.kind() != std::io::ErrorKind::BrokenPipe => Err(CliError::Other(format!("stdout: {e}"))),
+        _ => Ok(()),
+    }
 }
 
 /// Writes a text file, naming it in the error.
