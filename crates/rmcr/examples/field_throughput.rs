@@ -3,7 +3,7 @@
 //!
 //! `cargo build --release -p rmcr --example field_throughput &&
 //!  time target/release/examples/field_throughput loop 20000000`
-//! (`loop`, `cylinder`, `ring` or `tilted`).
+//! (`loop`, `cylinder`, `ring` or `tilted`; a third argument `field-only` times B alone).
 
 use nalgebra::Vector3;
 use rmcr::magnetics::{CurrentLoop, CylinderMagnet, FieldSource};
@@ -32,9 +32,15 @@ fn main() -> rmcr::Result<()> {
     };
     let pts: Vec<Vector3<f64>> = (0..1024).map(|_| Vector3::new(next(), next(), next()) * scale).collect();
     let mut acc = 0.0;
-    for i in 0..n {
-        let smp = source.sample(black_box(&pts[i & 1023]));
-        acc += smp.b.x + smp.gradient[(2, 1)];
+    if args.get(3).map(String::as_str) == Some("field-only") {
+        for i in 0..n {
+            acc += source.field(black_box(&pts[i & 1023])).x;
+        }
+    } else {
+        for i in 0..n {
+            let smp = source.sample(black_box(&pts[i & 1023]));
+            acc += smp.b.x + smp.gradient[(2, 1)];
+        }
     }
     println!("{which}: {n} field+gradient evaluations (checksum {acc:.6e})");
     Ok(())
