@@ -65,19 +65,7 @@ impl CylinderMagnet {
         position: Vector3<f64>,
         axis: Vector3<f64>,
     ) -> Result<Self> {
-        if !(outer_diameter > 0.0 && outer_diameter.is_finite()) {
-            return Err(Error::out_of_range("magnet outer diameter (m)", outer_diameter, "> 0"));
-        }
-        if !(inner_diameter >= 0.0 && inner_diameter < outer_diameter) {
-            return Err(Error::out_of_range(
-                "magnet inner diameter (m)",
-                inner_diameter,
-                format!("0 ≤ inner < outer diameter {outer_diameter}"),
-            ));
-        }
-        if !(height > 0.0 && height.is_finite()) {
-            return Err(Error::out_of_range("magnet height (m)", height, "> 0"));
-        }
+        super::dipole::check_ring_dimensions(outer_diameter, inner_diameter, height)?;
         if !polarization.iter().all(|x| x.is_finite()) {
             return Err(Error::Invalid {
                 message: format!("magnet polarisation must be finite, got {polarization:?}"),

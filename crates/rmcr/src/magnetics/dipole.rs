@@ -23,19 +23,7 @@ pub struct MagnetGeometry {
 impl MagnetGeometry {
     /// Checked constructor: positive sizes, inner < outer, Br > 0.
     pub fn new(outer_diameter: f64, inner_diameter: f64, height: f64, remanence: f64) -> Result<Self> {
-        if !(outer_diameter > 0.0 && outer_diameter.is_finite()) {
-            return Err(Error::out_of_range("magnet outer diameter (m)", outer_diameter, "> 0"));
-        }
-        if !(inner_diameter >= 0.0 && inner_diameter < outer_diameter) {
-            return Err(Error::out_of_range(
-                "magnet inner diameter (m)",
-                inner_diameter,
-                format!("0 ≤ inner < outer diameter {outer_diameter}"),
-            ));
-        }
-        if !(height > 0.0 && height.is_finite()) {
-            return Err(Error::out_of_range("magnet height (m)", height, "> 0"));
-        }
+        check_ring_dimensions(outer_diameter, inner_diameter, height)?;
         if !(remanence > 0.0 && remanence.is_finite()) {
             return Err(Error::out_of_range("magnet remanence (T)", remanence, "> 0"));
         }
@@ -51,6 +39,25 @@ impl MagnetGeometry {
     pub fn moment(&self) -> f64 {
         self.remanence * self.volume() / MU0
     }
+}
+
+/// Checks the size of a ring or cylinder magnet (m): outer diameter and height positive and
+/// finite, 0 ≤ inner < outer diameter.
+pub(crate) fn check_ring_dimensions(outer_diameter: f64, inner_diameter: f64, height: f64) -> Result<()> {
+    if !(outer_diameter > 0.0 && outer_diameter.is_finite()) {
+        return Err(Error::out_of_range("magnet outer diameter (m)", outer_diameter, "> 0"));
+    }
+    if !(inner_diameter >= 0.0 && inner_diameter < outer_diameter) {
+        return Err(Error::out_of_range(
+            "magnet inner diameter (m)",
+            inner_diameter,
+            format!("0 ≤ inner < outer diameter {outer_diameter}"),
+        ));
+    }
+    if !(height > 0.0 && height.is_finite()) {
+        return Err(Error::out_of_range("magnet height (m)", height, "> 0"));
+    }
+    Ok(())
 }
 
 /// Flux density of a point dipole `m` at offset `r` from it,
