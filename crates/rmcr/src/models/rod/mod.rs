@@ -406,7 +406,7 @@ impl RodModel {
         };
         let split = ws.split;
         let residual = ws.grad.iter().fold(0.0_f64, |m, g| m.max(g.abs())) / self.moment_scale(&loads);
-        let (min_eig, _) = Self::softest_mode(&ws);
+        let min_eig = Self::smallest_eigenvalue(&ws);
         let layout = &self.layout;
         let nodes = ws.nodes.clone();
         let mut modules = Vec::new();

@@ -235,6 +235,12 @@ impl RodModel {
         })
     }
 
+    /// Smallest eigenvalue (N·m/rad²) of the Hessian last assembled in `ws`; cheaper than
+    /// [`RodModel::softest_mode`], which also forms the eigenvectors.
+    pub(crate) fn smallest_eigenvalue(ws: &Workspace) -> f64 {
+        ws.hess.clone().symmetric_eigenvalues().iter().copied().fold(f64::INFINITY, f64::min)
+    }
+
     /// Smallest eigenvalue (N·m/rad²) and its eigenvector of the Hessian last assembled in `ws`.
     pub(crate) fn softest_mode(ws: &Workspace) -> (f64, Vec<f64>) {
         let eig = nalgebra::SymmetricEigen::new(ws.hess.clone());
