@@ -33,9 +33,16 @@ impl RodModel {
             });
         }
         let mut events = Vec::new();
-        let m0 = self.solve_at(&start.theta, &path(0.0), &mut ws)?;
-        let mut cur = self.state_from(m0, &start.attached, &mut ws);
-        self.contact_events(start, &cur, 0.0, &mut ws, &mut events);
+        let c0 = path(0.0);
+        let mut cur = if start.solved_at.as_ref() == Some(&c0) {
+            // the previous path ended exactly here: already converged
+            start.clone()
+        } else {
+            let m0 = self.solve_at(&start.theta, &c0, &mut ws)?;
+            let cur = self.state_from(m0, &start.attached, &mut ws);
+            self.contact_events(start, &cur, 0.0, &mut ws, &mut events);
+            cur
+        };
         let mut s = 0.0;
         let mut ds = opts.max_step;
         let mut prev: Option<(f64, Vec<f64>)> = None;
@@ -95,12 +102,20 @@ impl RodModel {
                 ds = (opts.min_step * 64.0).min(opts.max_step);
             }
         }
+        cur.solved_at = Some(path(1.0));
         Ok((cur, events))
     }
 
     fn state_from(&self, m: super::newton::Minimum, attached_before: &[bool], ws: &mut Workspace) -> RodState {
         let attached = self.attachment(&m.theta, attached_before, ws);
-        RodState { theta: m.theta, attached, iterations: m.iterations, residual: m.residual, stable: m.stable }
+        RodState {
+            theta: m.theta,
+            attached,
+            iterations: m.iterations,
+            residual: m.residual,
+            stable: m.stable,
+            solved_at: None,
+        }
     }
 
     /// The state after a fold: push along the softest mode (the side of lower energy) and

@@ -214,6 +214,9 @@ pub struct RodState {
     pub residual: f64,
     /// Whether the Hessian was positive definite.
     pub stable: bool,
+    /// The controls and load factor this state was last converged at, so that a path
+    /// starting there need not solve its first point again.
+    pub(crate) solved_at: Option<(Controls, f64)>,
 }
 
 /// The rod model of one robot.
@@ -300,6 +303,7 @@ impl RodModel {
             iterations: 0,
             residual: 0.0,
             stable: true,
+            solved_at: None,
         }
     }
 
@@ -329,7 +333,14 @@ impl RodModel {
         let loads = Loads { b: controls.b, psi: &controls.psi, factor: 1.0 };
         let m = self.minimise(&start.theta, &loads, &mut ws)?;
         let attached = self.attachment(&m.theta, &start.attached, &mut ws);
-        Ok(RodState { theta: m.theta, attached, iterations: m.iterations, residual: m.residual, stable: m.stable })
+        Ok(RodState {
+            theta: m.theta,
+            attached,
+            iterations: m.iterations,
+            residual: m.residual,
+            stable: m.stable,
+            solved_at: Some((controls.clone(), 1.0)),
+        })
     }
 
     /// Updated attachment flags of the module pairs for `theta` (with hysteresis).
