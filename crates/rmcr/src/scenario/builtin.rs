@@ -2,12 +2,14 @@
 //! `examples/scenarios/*.toml` are tested to be identical to these.
 
 /// Built-in scenario names.
-pub(super) const NAMES: &[&str] = &["paper-sequence", "paper-mcr-sequence"];
+pub(super) const NAMES: &[&str] = &["paper-sequence", "paper-mcr-sequence", "paper-sequence-heated", "mrm1-heat-cool"];
 
 pub(super) fn text(name: &str) -> Option<&'static str> {
     match name {
         "paper-sequence" => Some(PAPER_SEQUENCE),
         "paper-mcr-sequence" => Some(PAPER_MCR_SEQUENCE),
+        "paper-sequence-heated" => Some(PAPER_SEQUENCE_HEATED),
+        "mrm1-heat-cool" => Some(MRM1_HEAT_COOL),
         _ => None,
     }
 }
@@ -80,4 +82,70 @@ field = { to_deg = 180.0 }
 [[steps]]
 name = "Step-3c"
 field = { to_deg = 90.0 }
+"#;
+
+const PAPER_SEQUENCE_HEATED: &str = r#"# The paper's motion sequence (Fig. 9) with MRM-1 turned by heating its SMA spring instead of
+# by a prescribed angle: 130 mA for 8 s in Step-1 (the current then stays off, the module is
+# held by friction while the next steps take no time), cooling for 10 s in Step-4. MRM-2 is
+# still reprogrammed by angle. psi(t) of MRM-1 follows from the MRM mechanism coupled to the
+# robot's shape (docs/mechanism.md, docs/scenarios.md).
+name = "paper-sequence-heated"
+robot = "paper-rmcr"
+model = "pcc"
+resolution_deg = 1.0
+
+[field]
+magnitude_mt = 4.0
+angle_deg = 90.0
+
+# Step-1: heat MRM-1; it turns clockwise (psi decreasing) and the robot curls.
+[[steps]]
+name = "Step-1"
+heat = { module = "MRM-1", current_ma = 130.0, duration_s = 8.0 }
+
+# Step-2: MRM-2 from 90 to 135 deg (paper): psi 0 -> +45.
+[[steps]]
+name = "Step-2"
+reprogram = { module = "MRM-2", to_deg = 45.0 }
+
+# Step-3: the field turns 90 deg clockwise, 180 deg counter-clockwise, 90 deg clockwise.
+[[steps]]
+name = "Step-3a"
+field = { to_deg = 0.0 }
+
+[[steps]]
+name = "Step-3b"
+field = { to_deg = 180.0 }
+
+[[steps]]
+name = "Step-3c"
+field = { to_deg = 90.0 }
+
+# Step-4: MRM-1 cools (current 0 for 10 s); the SWS turns it back.
+[[steps]]
+name = "Step-4"
+heat = { module = "MRM-1", current_ma = 0.0, duration_s = 10.0 }
+
+# Step-5: MRM-2 back, psi +45 -> 0.
+[[steps]]
+name = "Step-5"
+reprogram = { module = "MRM-2", to_deg = 0.0 }
+"#;
+
+const MRM1_HEAT_COOL: &str = r#"# One reprogramming of MRM-1 on the robot, as in the paper's Step-1 (4 mT along +y): 130 mA
+# for 8 s, then 8 s with the current off. The summary's reprogramming_time_s is the rise time
+# (current on -> 90 % of the turn) plus the return time (current off -> back within 10 %);
+# the paper measured about 10 s for heating plus cooling (Fig. 7).
+name = "mrm1-heat-cool"
+robot = "paper-rmcr"
+model = "pcc"
+resolution_deg = 1.0
+
+[field]
+magnitude_mt = 4.0
+angle_deg = 90.0
+
+[[steps]]
+name = "Step-1"
+heat = { module = "MRM-1", current_ma = 130.0, duration_s = 8.0, cool_s = 8.0 }
 "#;

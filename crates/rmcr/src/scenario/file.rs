@@ -43,6 +43,7 @@ struct RawStep {
     name: Spanned<String>,
     reprogram: Option<Spanned<RawReprogram>>,
     field: Option<Spanned<RawFieldStep>>,
+    heat: Option<Spanned<super::heat::RawHeat>>,
 }
 
 #[derive(Deserialize)]
@@ -114,6 +115,7 @@ pub fn from_toml_str(text: &str, file: &str, dir: Option<&Path>) -> Result<Scena
     }
     let mut steps = Vec::with_capacity(raw.steps.len());
     let mut seen: HashMap<String, usize> = HashMap::new();
+    let mut senses = HashMap::new();
     for (i, s) in raw.steps.iter().enumerate() {
         let prefix = format!("steps[{}]", i + 1);
         let sname = s.name.get_ref().clone();
@@ -127,6 +129,18 @@ pub fn from_toml_str(text: &str, file: &str, dir: Option<&Path>) -> Result<Scena
                 format!("step name '{sname}' is already used on line {first}; step names must be unique"),
             ));
         }
+        if let Some(h) = &s.heat {
+            if let Some(other) = s.reprogram.as_ref().map(|r| r.span()).or(s.field.as_ref().map(|f| f.span())) {
+                return Err(src.error(
+                    other,
+                    format!("{prefix}.heat"),
+                    "a heat step cannot also reprogram a module or change the field; split it into two steps",
+                ));
+            }
+            let action = super::heat::parse(&src, &robot, h, &prefix, &mut senses)?;
+            steps.push(Step { name: sname, action });
+            continue;
+        }
         let action = match (&s.reprogram, &s.field) {
             (Some(_), Some(f)) => {
                 return Err(src.error(
@@ -136,7 +150,7 @@ pub fn from_toml_str(text: &str, file: &str, dir: Option<&Path>) -> Result<Scena
                 ));
             }
             (None, None) => {
-                return Err(src.error(s.name.span(), prefix, "a step needs reprogram = { module = \"NAME\", to_deg = ... } or field = { to_deg = ... } / { magnitude_mt = ... }"));
+                return Err(src.error(s.name.span(), prefix, "a step needs reprogram = { module = \"NAME\", to_deg = ... }, heat = { module = \"NAME\", current_ma = ..., duration_s = ... } or field = { to_deg = ... } / { magnitude_mt = ... }"));
             }
             (Some(r), None) => reprogram(&src, &robot, r.get_ref(), &prefix)?,
             (None, Some(f)) => {
@@ -204,23 +218,23 @@ fn load_robot(src: &SourceText, key: &Spanned<String>, dir: Option<&Path>) -> Re
     Ok(robot)
 }
 
-fn reprogram(src: &SourceText, robot: &Robot, r: &RawReprogram, prefix: &str) -> Result<Action> {
-    let module = r.module.get_ref();
-    let key = format!("{prefix}.reprogram.module");
+/// The index of a reprogrammable module named by `module` (errors at its span under `key`).
+pub(super) fn module_index(src: &SourceText, robot: &Robot, module_key: &Spanned<String>, key: &str) -> Result<usize> {
+    let module = module_key.get_ref();
     let modules: Vec<_> = robot.modules().collect();
     let index = modules.iter().position(|m| &m.name == module).ok_or_else(|| {
         let valid: Vec<&str> = modules.iter().map(|m| m.name.as_str()).collect();
         src.error(
-            r.module.span(),
-            &key,
+            module_key.span(),
+            key,
             format!("robot '{}' has no module '{module}'; modules: {}", robot.name, valid.join(", ")),
         )
     })?;
     if !modules[index].reprogrammable {
         let valid: Vec<&str> = modules.iter().filter(|m| m.reprogrammable).map(|m| m.name.as_str()).collect();
         return Err(src.error(
-            r.module.span(),
-            &key,
+            module_key.span(),
+            key,
             format!(
                 "module '{module}' of robot '{}' has a fixed magnet and cannot be reprogrammed; reprogrammable modules: {}",
                 robot.name,
@@ -228,6 +242,12 @@ fn reprogram(src: &SourceText, robot: &Robot, r: &RawReprogram, prefix: &str) ->
             ),
         ));
     }
+    Ok(index)
+}
+
+fn reprogram(src: &SourceText, robot: &Robot, r: &RawReprogram, prefix: &str) -> Result<Action> {
+    let module = r.module.get_ref();
+    let index = module_index(src, robot, &r.module, &format!("{prefix}.reprogram.module"))?;
     let to =
         src.number(&r.to_deg, &format!("{prefix}.reprogram.to_deg"), |_| true, "an angle in degrees")?.to_radians();
     Ok(Action::Reprogram { module: module.clone(), index, to })

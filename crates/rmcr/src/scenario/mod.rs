@@ -11,9 +11,11 @@ mod builtin;
 pub mod checks;
 pub mod compare;
 pub mod file;
+pub mod heat;
 pub mod simulate;
 pub mod sweep;
 
+pub use heat::{FrameHeat, HeatRecord};
 pub use simulate::{Frame, PairState, SimEvent, Simulation, StepRecord, Summary, simulate};
 
 use crate::models::ModelKind;
@@ -39,6 +41,22 @@ pub enum Action {
         to_angle: Option<f64>,
         /// Target magnitude, T (None: unchanged).
         to_magnitude: Option<f64>,
+    },
+    /// Heat a module's SMA spring: the magnet angle follows from the MRM mechanism
+    /// ([`crate::mechanism::MrmActuator`]) coupled to the robot's shape (see [`heat`]).
+    Heat {
+        /// Module name.
+        module: String,
+        /// Index among the robot's modules, base to tip.
+        index: usize,
+        /// Heating current, A (0: the step only cools).
+        current: f64,
+        /// Time the current is on, s.
+        duration: f64,
+        /// Time with the current off after the heating, s (0: none).
+        cool: f64,
+        /// +1 if heating turns the moment counter-clockwise, −1 if clockwise.
+        sense: f64,
     },
 }
 

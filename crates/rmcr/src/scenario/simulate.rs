@@ -2,6 +2,7 @@
 //! increments of at most the scenario's resolution, each increment is followed by the
 //! model's continuation, and the state at its end is recorded as a [`Frame`].
 
+use super::heat::{self, FrameHeat, HeatRecord, Mrms};
 use super::{Action, Scenario};
 use crate::Result;
 use crate::models::{Contact, Controls, EventKind, ModelKind, PathModel, TipPose, WithModel};
@@ -46,6 +47,8 @@ pub struct Frame {
     pub index: usize,
     /// Step name (`start` for frame 0).
     pub step: String,
+    /// Time, s: advanced by heat steps only (the other steps take no time).
+    pub t_s: f64,
     /// Field magnitude, mT.
     pub field_mt: f64,
     /// Field direction, degrees CCW from +x (as ramped: may leave [−180, 180]).
@@ -64,6 +67,9 @@ pub struct Frame {
     pub converged: bool,
     /// Equilibrium stable.
     pub stable: bool,
+    /// The heated MRM's state (frames of heat steps only).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub heat: Option<FrameHeat>,
     /// Centreline, mm (not serialised: large; use the step ends or `rmcr solve`).
     #[serde(skip)]
     pub centerline_mm: Vec<[f64; 2]>,
@@ -155,6 +161,12 @@ pub struct Summary {
     pub min_module_gap_mm: Option<f64>,
     /// Whether every frame converged and was stable.
     pub all_converged_stable: bool,
+    /// Time of one reprogramming by heating, s: the rise time of the first heat step that
+    /// turns a module plus the return time of that module's first cooling after it (None
+    /// without heat steps, or when the module never returns).
+    pub reprogramming_time_s: Option<f64>,
+    /// Time simulated by the heat steps, s.
+    pub duration_s: f64,
 }
 
 /// Everything a simulation produces.
@@ -166,6 +178,9 @@ pub struct Simulation {
     pub events: Vec<SimEvent>,
     /// Steps and their frame ranges.
     pub steps: Vec<StepRecord>,
+    /// One record per heat step: rise and return times, psi reached.
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub heat: Vec<HeatRecord>,
     /// Summary.
     pub summary: Summary,
 }
@@ -191,17 +206,17 @@ pub fn run(scenario: &Scenario, kind: ModelKind) -> Result<Simulation> {
 
 /// The controls of a scenario, in SI: field magnitude (T), direction (rad), psi (rad).
 #[derive(Debug, Clone, PartialEq)]
-struct State {
+pub(super) struct State {
     magnitude: f64,
     angle: f64,
-    psi: Vec<f64>,
+    pub(super) psi: Vec<f64>,
 }
 
 impl State {
-    fn controls(&self) -> Controls {
+    pub(super) fn controls(&self) -> Controls {
         Controls { b: Vector2::new(self.angle.cos(), self.angle.sin()) * self.magnitude, psi: self.psi.clone() }
     }
-    fn lerp(&self, to: &State, s: f64) -> State {
+    pub(super) fn lerp(&self, to: &State, s: f64) -> State {
         State {
             magnitude: self.magnitude + (to.magnitude - self.magnitude) * s,
             angle: self.angle + (to.angle - self.angle) * s,
@@ -224,7 +239,7 @@ pub fn simulate<M: PathModel>(model: &M, scenario: &Scenario) -> Result<Simulati
         angle: scenario.field_angle,
         psi: robot.modules().map(|m| m.psi).collect(),
     };
-    let mut rec = Recorder { model, robot, frames: Vec::new(), events: Vec::new() };
+    let mut rec = Recorder { model, robot, frames: Vec::new(), events: Vec::new(), t: 0.0 };
 
     // Frame 0: ramp the field up on the straight robot, in increments of the magnitude
     // resolution; only the end is a frame.
@@ -245,7 +260,27 @@ pub fn simulate<M: PathModel>(model: &M, scenario: &Scenario) -> Result<Simulati
 
     let mut cur = start;
     let mut steps = Vec::with_capacity(scenario.steps.len());
+    let (mut mrms, mut heat_records) = (Mrms::default(), Vec::new());
     for step in &scenario.steps {
+        if let Action::Heat { .. } = &step.action {
+            let first_frame = rec.frames.len();
+            let (next, record) = heat::run_step(&mut rec, state, &mut cur, &mut mrms, scenario, step)?;
+            state = next;
+            steps.push(StepRecord {
+                name: step.name.clone(),
+                control: format!("psi {}", record.module),
+                from: record.psi_start_deg,
+                to: record.psi_end_deg,
+                unit: "deg",
+                first_frame,
+                last_frame: rec.frames.len() - 1,
+            });
+            heat_records.push(record);
+            continue;
+        }
+        if let Action::Reprogram { index, to, .. } = &step.action {
+            mrms.prescribed(*index, *to);
+        }
         let mut to = cur.clone();
         let (control, from_v, to_v, unit, n) = match &step.action {
             Action::Reprogram { module, index, to: psi } => {
@@ -259,6 +294,7 @@ pub fn simulate<M: PathModel>(model: &M, scenario: &Scenario) -> Result<Simulati
                     (d / scenario.resolution).ceil(),
                 )
             }
+            Action::Heat { .. } => unreachable!("heat steps are run above"),
             Action::Field { to_angle, to_magnitude } => {
                 if let Some(a) = to_angle {
                     to.angle = *a;
@@ -297,22 +333,26 @@ pub fn simulate<M: PathModel>(model: &M, scenario: &Scenario) -> Result<Simulati
         cur = to;
     }
 
-    let Recorder { frames, events, .. } = rec;
-    let summary = summarize(scenario, model.name(), &frames, events.len());
-    Ok(Simulation { frames, events, steps, summary })
+    let Recorder { frames, events, t, .. } = rec;
+    let mut summary = summarize(scenario, model.name(), &frames, events.len());
+    summary.reprogramming_time_s = heat::reprogramming_time(&heat_records);
+    summary.duration_s = t;
+    Ok(Simulation { frames, events, steps, heat: heat_records, summary })
 }
 
-struct Recorder<'a, M: PathModel> {
-    model: &'a M,
+pub(super) struct Recorder<'a, M: PathModel> {
+    pub(super) model: &'a M,
     robot: &'a Robot,
-    frames: Vec<Frame>,
+    pub(super) frames: Vec<Frame>,
     events: Vec<SimEvent>,
+    /// Simulated time, s.
+    pub(super) t: f64,
 }
 
 impl<M: PathModel> Recorder<'_, M> {
     /// Follows from `a` to `b` and records the events (at the next frame), not the state.
     #[allow(clippy::too_many_arguments)]
-    fn follow_only(
+    pub(super) fn follow_only(
         &mut self,
         state: &M::State,
         a: &State,
@@ -355,8 +395,14 @@ impl<M: PathModel> Recorder<'_, M> {
         value: &dyn Fn(f64) -> f64,
     ) -> Result<M::State> {
         let next = self.follow_only(state, a, b, step, control, unit, value)?;
+        self.record(&next, b, step);
+        Ok(next)
+    }
+
+    /// Records the state `next` at the controls `b` as a frame, at the present time.
+    pub(super) fn record(&mut self, next: &M::State, b: &State, step: &str) {
         let frame = self.frames.len();
-        let eq = self.model.report(&next, &b.controls());
+        let eq = self.model.report(next, &b.controls());
         let prev_angle = self.frames.last().map(|f| f.tip.angle_deg);
         let angle = match prev_angle {
             Some(p) => p + wrap_deg(eq.tip.angle_deg - p),
@@ -380,6 +426,7 @@ impl<M: PathModel> Recorder<'_, M> {
         self.frames.push(Frame {
             index: frame,
             step: step.to_string(),
+            t_s: self.t,
             field_mt: b.magnitude / MT,
             field_deg: b.angle.to_degrees(),
             tip: TipPose { position_mm: eq.tip.position_mm, angle_deg: angle },
@@ -389,9 +436,9 @@ impl<M: PathModel> Recorder<'_, M> {
             in_contact,
             converged: eq.converged,
             stable: eq.stable,
+            heat: None,
             centerline_mm: eq.centerline_mm,
         });
-        Ok(next)
     }
 }
 
@@ -481,6 +528,8 @@ fn summarize(scenario: &Scenario, model: &str, frames: &[Frame], events: usize) 
         tip_spread_mm: [hi[0] - lo[0], hi[1] - lo[1]],
         min_module_gap_mm: min_gap,
         all_converged_stable: frames.iter().all(|f| f.converged && f.stable),
+        reprogramming_time_s: None,
+        duration_s: 0.0,
     }
 }
 

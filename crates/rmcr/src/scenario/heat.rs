@@ -1,0 +1,391 @@
+//! Heat steps: a module's magnet turned by heating its SMA spring instead of by a prescribed
+//! angle (paper §II-B, Fig. 2, coupled to the robot as in Fig. 9).
+//!
+//! The MRM mechanism ([`MrmActuator`]) and the robot's quasi-static shape are advanced
+//! together, with a lagged (staggered) coupling. At each time increment:
+//!
+//! 1. the magnetic torque on the module's magnet about its NiTi wire is taken from the present
+//!    equilibrium: `T_z = (m × B)_z` with B the applied field plus, when the model's energy has
+//!    a magnet–magnet term, the dipole fields of the other modules at this one (eq. 1); as a
+//!    function of the housing angle θ with the shape held, `φ_m(θ) = φ_m,eq + s (θ − θ_eq)`;
+//! 2. the actuator is advanced by dt with that torque (`+ in +θ` is `s · T_z`);
+//! 3. the module's psi becomes `psi_rest + s θ` and the model follows its equilibrium to it
+//!    (warm start; events recorded as for any step).
+//!
+//! dt is [`MRM_DT_S`], the step of `rmcr mrm simulate`. While the housing sticks psi does
+//! not change; it moves only in slides, which are rate-independent (a smaller dt does not
+//! make them shorter), so instead of shrinking dt the model follows every change of psi in
+//! increments of at most the scenario's resolution.
+//! Steps other than heat steps take no time, and a module left hot keeps its state through
+//! them.
+
+use super::simulate::{Recorder, State};
+use super::{Action, Scenario, Step};
+use crate::magnetics::dipole::dipole_field;
+use crate::mechanism::mrm::Motion;
+use crate::mechanism::{MrmActuator, MrmParams};
+use crate::models::{Equilibrium, PathModel};
+use crate::robot::Robot;
+use crate::robot::file::SourceText;
+use crate::{Error, Result};
+use nalgebra::{Vector2, Vector3};
+use serde::{Deserialize, Serialize};
+use std::collections::HashMap;
+use std::collections::hash_map::Entry;
+use toml::Spanned;
+
+/// Time step of the MRM mechanism in a heat step, s (as `rmcr mrm simulate`).
+pub const MRM_DT_S: f64 = 0.005;
+/// Largest time between recorded frames in a heat step, s (a frame is also recorded each
+/// time psi has moved by the resolution, and at the end of heating and of cooling).
+pub const FRAME_DT_S: f64 = 0.1;
+
+/// `heat = { module, current_ma, duration_s, cool_s, turns_clockwise }` as written.
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(super) struct RawHeat {
+    module: Spanned<String>,
+    current_ma: Spanned<f64>,
+    duration_s: Spanned<f64>,
+    cool_s: Option<Spanned<f64>>,
+    turns_clockwise: Option<Spanned<bool>>,
+}
+
+/// Parses a heat step. `senses` keeps each module's turning sense and the line that set it:
+/// a module turns one way for the whole scenario.
+pub(super) fn parse(
+    src: &SourceText,
+    robot: &Robot,
+    h: &Spanned<RawHeat>,
+    prefix: &str,
+    senses: &mut HashMap<String, (bool, usize)>,
+) -> Result<Action> {
+    let raw = h.get_ref();
+    let key = |k: &str| format!("{prefix}.heat.{k}");
+    let index = super::file::module_index(src, robot, &raw.module, &key("module"))?;
+    let current_ma = src.number(
+        &raw.current_ma,
+        &key("current_ma"),
+        |x| (0.0..=2000.0).contains(&x),
+        "a current 0 ≤ I ≤ 2000 mA (0: cooling only)",
+    )?;
+    let duration =
+        src.number(&raw.duration_s, &key("duration_s"), |x| x > 0.0 && x <= 3600.0, "a duration 0 < t ≤ 3600 s")?;
+    let cool = match &raw.cool_s {
+        Some(c) => src.number(c, &key("cool_s"), |x| (0.0..=3600.0).contains(&x), "a cooling time 0 ≤ t ≤ 3600 s")?,
+        None => 0.0,
+    };
+    let module = raw.module.get_ref().clone();
+    let clockwise = match (&raw.turns_clockwise, senses.get(&module)) {
+        (Some(c), Some(&(before, line))) if *c.get_ref() != before => {
+            return Err(src.error(
+                c.span(),
+                key("turns_clockwise"),
+                format!(
+                    "module '{module}' was set to turn {} on line {line}; a module turns one way for the whole scenario",
+                    if before { "clockwise" } else { "counter-clockwise" }
+                ),
+            ));
+        }
+        (Some(c), _) => {
+            senses.entry(module.clone()).or_insert((*c.get_ref(), src.line_of(c.span().start)));
+            *c.get_ref()
+        }
+        (None, Some(&(before, _))) => before,
+        (None, None) => true,
+    };
+    Ok(Action::Heat {
+        module,
+        index,
+        current: current_ma * 1e-3,
+        duration,
+        cool,
+        sense: if clockwise { -1.0 } else { 1.0 },
+    })
+}
+
+/// The heated MRM's state in a frame.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct FrameHeat {
+    /// Module name.
+    pub module: String,
+    /// Current at this instant, mA.
+    pub current_ma: f64,
+    /// SMAS temperature, °C.
+    pub temperature_c: f64,
+    /// SMAS martensite fraction.
+    pub martensite_fraction: f64,
+    /// Housing angle from rest, degrees (+ in the SMAS's pulling sense).
+    pub housing_angle_deg: f64,
+    /// Magnetic torque on the magnet about the wire (+ in the SMAS sense), mN·mm.
+    pub magnetic_torque_mn_mm: f64,
+    /// What the housing did in the last time increment.
+    pub motion: Motion,
+}
+
+/// What one heat step did.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct HeatRecord {
+    /// Step name.
+    pub step: String,
+    /// Module heated.
+    pub module: String,
+    /// Heating current, mA.
+    pub current_ma: f64,
+    /// Time the current was on, s (0 for a cooling-only step).
+    pub heat_s: f64,
+    /// Time with the current off, s.
+    pub cool_s: f64,
+    /// Time at the start of the step, s.
+    pub start_t_s: f64,
+    /// psi at the start, degrees.
+    pub psi_start_deg: f64,
+    /// psi farthest from rest during the step, degrees.
+    pub psi_peak_deg: f64,
+    /// psi at the end, degrees.
+    pub psi_end_deg: f64,
+    /// Highest SMAS temperature, °C.
+    pub peak_temperature_c: f64,
+    /// Time from current on until the housing has made 90 % of its turn in the heating, s
+    /// (None when it did not turn).
+    pub rise_time_s: Option<f64>,
+    /// Time from current off until the housing is back within 10 % of its angle at current
+    /// off, s (None without cooling, or when it does not return in the step).
+    pub return_time_s: Option<f64>,
+    /// Slides of the housing (stick–slip events).
+    pub slips: usize,
+    /// MRM time increments.
+    pub time_steps: usize,
+    /// Largest |torque balance residual| of the MRM over the step, N·m.
+    pub max_balance_residual_nm: f64,
+}
+
+/// The MRMs driven so far, by module index: actuator state and psi at θ = 0.
+#[derive(Debug, Clone, Default)]
+pub(super) struct Mrms {
+    map: HashMap<usize, Mrm>,
+}
+
+#[derive(Debug, Clone)]
+struct Mrm {
+    act: MrmActuator,
+    rest_psi: f64,
+}
+
+impl Mrms {
+    /// A prescribed reprogram step set the psi of module `index`: the actuator keeps its
+    /// angle and its rest psi shifts.
+    pub(super) fn prescribed(&mut self, index: usize, psi: f64) {
+        if let Some(m) = self.map.get_mut(&index) {
+            m.rest_psi = psi - m.act.psi_change();
+        }
+    }
+}
+
+/// The torque about the wire on module `index` (+ in +θ, N·m) as a function of θ, with the
+/// shape of `eq` held: applied field `b` plus the other magnets when `eq` has an interaction
+/// energy.
+fn torque_about_wire(
+    eq: &Equilibrium,
+    robot: &Robot,
+    index: usize,
+    b: Vector2<f64>,
+    theta_eq: f64,
+    sense: f64,
+    moment: f64,
+) -> impl Fn(f64) -> f64 + use<> {
+    let phi_eq = eq.modules[index].moment_angle_deg.to_radians();
+    let mut bt = Vector3::new(b.x, b.y, 0.0);
+    if eq.energy_mj.is_some_and(|e| e.interaction != 0.0) {
+        let at = eq.modules[index].center_mm;
+        for (j, (m, other)) in robot.modules().zip(&eq.modules).enumerate() {
+            let r = Vector3::new(at[0] - other.center_mm[0], at[1] - other.center_mm[1], 0.0) * 1e-3;
+            if j == index || r.norm() == 0.0 {
+                continue;
+            }
+            let phi = other.moment_angle_deg.to_radians();
+            bt += dipole_field(&(Vector3::new(phi.cos(), phi.sin(), 0.0) * m.magnet.moment), &r);
+        }
+    }
+    move |theta: f64| {
+        let phi = phi_eq + sense * (theta - theta_eq);
+        sense * moment * (bt.y * phi.cos() - bt.x * phi.sin())
+    }
+}
+
+/// Runs one heat step from `state` (the equilibrium at `cur`); `cur` ends at the step's
+/// final controls.
+pub(super) fn run_step<M: PathModel>(
+    rec: &mut Recorder<M>,
+    state: M::State,
+    cur: &mut State,
+    mrms: &mut Mrms,
+    scenario: &Scenario,
+    step: &Step,
+) -> Result<(M::State, HeatRecord)> {
+    let Action::Heat { module, index, current, duration, cool, sense } = &step.action else {
+        return Err(Error::out_of_range("heat step", 0.0, "a heat action"));
+    };
+    let (index, sense) = (*index, *sense);
+    let robot = &scenario.robot;
+    let moment = robot.modules().nth(index).map(|m| m.magnet.moment).unwrap_or(0.0);
+    let mrm = match mrms.map.entry(index) {
+        Entry::Occupied(e) => e.into_mut(),
+        Entry::Vacant(v) => {
+            let params = MrmParams { moment, sense, ..MrmParams::paper_mrm() };
+            v.insert(Mrm { act: MrmActuator::new(params)?, rest_psi: cur.psi[index] })
+        }
+    };
+    let (res, control) = (scenario.resolution, format!("psi {module}"));
+    let mut state = state;
+    let mut eq = rec.model.report(&state, &cur.controls());
+    let (t0, psi_start, theta_start) = (rec.t, cur.psi[index], mrm.act.angle());
+    let (mut t_frame, mut psi_frame) = (rec.t, psi_start);
+    let mut samples = vec![(0.0, theta_start)];
+    let mut peak_temp = mrm.act.sma_state().temperature_c;
+    let (mut slips, mut steps, mut max_res) = (0, 0, 0.0f64);
+    let mut peak = (0.0f64, psi_start);
+    let phases = [(*current, *duration), (0.0, *cool)];
+    for &(amps, length) in phases.iter().filter(|p| p.1 > 0.0) {
+        let t_end = rec.t + length;
+        while t_end - rec.t > 1e-9 {
+            let theta_eq = mrm.act.angle();
+            let torque = torque_about_wire(&eq, robot, index, cur.controls().b, theta_eq, sense, moment);
+            let dt = MRM_DT_S.min(t_end - rec.t);
+            let s = mrm.act.advance(dt, amps, &torque)?;
+            rec.t += dt;
+            steps += 1;
+            slips += usize::from(s.motion == Motion::Slid);
+            max_res = max_res.max(s.balance.residual().abs());
+            peak_temp = peak_temp.max(mrm.act.sma_state().temperature_c);
+            samples.push((rec.t - t0, mrm.act.angle()));
+
+            let psi_new = mrm.rest_psi + mrm.act.psi_change();
+            if (mrm.act.angle() - theta_start).abs() > peak.0 {
+                peak = ((mrm.act.angle() - theta_start).abs(), psi_new);
+            }
+            let d = psi_new - cur.psi[index];
+            if d != 0.0 {
+                let n = ((d.abs() / res).ceil() as usize).max(1);
+                let from = cur.clone();
+                let mut to = cur.clone();
+                to.psi[index] = psi_new;
+                let mut a = from.clone();
+                for k in 1..=n {
+                    let b = from.lerp(&to, k as f64 / n as f64);
+                    let (v0, v1) = (a.psi[index].to_degrees(), b.psi[index].to_degrees());
+                    state = rec.follow_only(&state, &a, &b, &step.name, &control, "deg", &|s| v0 + (v1 - v0) * s)?;
+                    a = b;
+                }
+                *cur = to;
+                eq = rec.model.report(&state, &cur.controls());
+            }
+            let phase_end = t_end - rec.t <= 1e-9;
+            if phase_end || rec.t - t_frame >= FRAME_DT_S - 1e-9 || (cur.psi[index] - psi_frame).abs() >= res {
+                rec.record(&state, cur, &step.name);
+                let st = mrm.act.sma_state();
+                if let Some(f) = rec.frames.last_mut() {
+                    f.heat = Some(FrameHeat {
+                        module: module.clone(),
+                        current_ma: amps * 1e3,
+                        temperature_c: st.temperature_c,
+                        martensite_fraction: st.xi,
+                        housing_angle_deg: mrm.act.angle().to_degrees(),
+                        magnetic_torque_mn_mm: s.balance.external_nm * 1e6,
+                        motion: s.motion,
+                    });
+                }
+                (t_frame, psi_frame) = (rec.t, cur.psi[index]);
+            }
+        }
+    }
+
+    let heat_s = if *current > 0.0 { *duration } else { 0.0 };
+    let cool_s = if *current > 0.0 { *cool } else { *duration + *cool };
+    Ok((
+        state,
+        HeatRecord {
+            step: step.name.clone(),
+            module: module.clone(),
+            current_ma: current * 1e3,
+            heat_s,
+            cool_s,
+            start_t_s: t0,
+            psi_start_deg: psi_start.to_degrees(),
+            psi_peak_deg: peak.1.to_degrees(),
+            psi_end_deg: cur.psi[index].to_degrees(),
+            peak_temperature_c: peak_temp,
+            rise_time_s: rise_time(&samples, heat_s),
+            return_time_s: return_time(&samples, heat_s, cool_s),
+            slips,
+            time_steps: steps,
+            max_balance_residual_nm: max_res,
+        },
+    ))
+}
+
+/// Time (from the step's start) at which θ first reaches 90 % of its largest change over the
+/// heating `[0, heat_s]`; `samples` are (time from the step's start, θ).
+fn rise_time(samples: &[(f64, f64)], heat_s: f64) -> Option<f64> {
+    let theta0 = samples.first()?.1;
+    let heating = samples.iter().filter(|(t, _)| *t <= heat_s + 1e-9);
+    let turn = heating.clone().map(|(_, th)| th - theta0).fold(0.0f64, |a, d| if d.abs() > a.abs() { d } else { a });
+    if heat_s <= 0.0 || turn.abs() < 1e-6 {
+        return None;
+    }
+    heating.clone().find(|(_, th)| (th - theta0) / turn >= 0.9).map(|(t, _)| *t)
+}
+
+/// Time from current off (`heat_s`) until θ is within 10 % of its value at current off,
+/// measured from rest (θ = 0), within the cooling `[heat_s, heat_s + cool_s]`.
+fn return_time(samples: &[(f64, f64)], heat_s: f64, cool_s: f64) -> Option<f64> {
+    if cool_s <= 0.0 {
+        return None;
+    }
+    let off = samples.iter().rev().find(|(t, _)| *t <= heat_s + 1e-9)?.1;
+    if off.abs() < 1e-6 {
+        return None;
+    }
+    samples
+        .iter()
+        .filter(|(t, _)| *t > heat_s + 1e-9)
+        .find(|(_, th)| th.abs() <= 0.1 * off.abs())
+        .map(|(t, _)| t - heat_s)
+}
+
+/// Rise time of the first heat step that turned a module plus the return time of the first
+/// cooling of that module from then on (the same step or a later one), s.
+pub(super) fn reprogramming_time(records: &[HeatRecord]) -> Option<f64> {
+    let (i, first) = records.iter().enumerate().find(|(_, r)| r.rise_time_s.is_some())?;
+    let back = records[i..].iter().filter(|r| r.module == first.module).find_map(|r| r.return_time_s)?;
+    Some(first.rise_time_s? + back)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn rise_and_return_times_from_samples() {
+        // θ ramps 0 → 1 over 0..1 s of heating, holds, then falls linearly to 0 by t = 3 s.
+        let s: Vec<(f64, f64)> = (0..=30)
+            .map(|k| {
+                let t = k as f64 * 0.1;
+                (
+                    t,
+                    if t <= 1.0 {
+                        t
+                    } else if t <= 2.0 {
+                        1.0
+                    } else {
+                        3.0 - t
+                    },
+                )
+            })
+            .collect();
+        assert!((rise_time(&s, 2.0).unwrap() - 0.9).abs() < 1e-9);
+        assert!((return_time(&s, 2.0, 1.0).unwrap() - 0.9).abs() < 1e-9);
+        assert_eq!(return_time(&s, 2.0, 0.0), None);
+        assert_eq!(rise_time(&s, 0.0), None);
+    }
+}

@@ -1,0 +1,182 @@
+//! Heat steps: the MRM mechanism coupled to the robot (psi(t), rise and return times, the
+//! paper's ≈ 10 s reprogramming) and the step's input errors.
+
+use rmcr::mechanism::MrmParams;
+use rmcr::mechanism::mrm::{CurrentProfile, simulate_fixed_module};
+use rmcr::models::ModelKind;
+use rmcr::robot::Robot;
+use rmcr::scenario::{Scenario, Simulation, file, simulate};
+use rmcr::{Error, Result};
+
+fn parse(text: &str) -> Result<Scenario> {
+    file::from_toml_str(text, "test.toml", None)
+}
+
+/// The error's (line, key, message); panics on a non-input error.
+fn input_error(text: &str) -> (Option<usize>, String, String) {
+    match parse(text) {
+        Err(Error::Input { line, key, message, file }) => {
+            assert_eq!(file, "test.toml");
+            (line, key, message)
+        }
+        other => panic!("expected an input error, got {other:?}"),
+    }
+}
+
+const HEAD: &str = "robot = \"paper-rmcr\"\n[field]\nmagnitude_mt = 4.0\nangle_deg = 90.0\n";
+
+fn heat_step(body: &str) -> String {
+    format!("{HEAD}[[steps]]\nname = \"h\"\nheat = {{ {body} }}\n")
+}
+
+/// (t, psi of MRM-1 in degrees) of the frames of `step`.
+fn psi_series(sim: &Simulation, step: &str) -> Vec<(f64, f64)> {
+    sim.frames
+        .iter()
+        .filter(|f| f.step == step)
+        .map(|f| (f.t_s, f.modules.iter().find(|m| m.name == "MRM-1").unwrap().psi_deg))
+        .collect()
+}
+
+#[test]
+fn heat_then_cool_on_the_robot_under_pcc_and_rod() {
+    let s = Scenario::builtin("mrm1-heat-cool").unwrap();
+    for kind in [ModelKind::Pcc, ModelKind::Rod] {
+        let sim = simulate::run(&s, kind).unwrap();
+        let psi = psi_series(&sim, "Step-1");
+        let h = &sim.heat[0];
+        assert_eq!((h.heat_s, h.cool_s), (8.0, 8.0));
+        assert!(psi.windows(2).all(|w| w[1].0 >= w[0].0), "{kind:?}: time runs forward");
+        // MRM-1 turns clockwise: psi falls while heating, rises while cooling.
+        let heating: Vec<_> = psi.iter().filter(|p| p.0 <= 8.0 + 1e-9).collect();
+        let cooling: Vec<_> = psi.iter().filter(|p| p.0 >= 8.0 - 1e-9).collect();
+        assert!(heating.windows(2).all(|w| w[1].1 <= w[0].1 + 1e-9), "{kind:?}: psi monotone while heating");
+        for w in cooling.windows(2) {
+            assert!(w[1].1 >= w[0].1 - 1e-9, "{kind:?}: psi monotone while cooling: {w:?}");
+        }
+        let peak = h.psi_peak_deg;
+        assert!(peak < -60.0 && peak > -225.0, "{kind:?}: peak psi {peak}");
+        assert!(h.psi_end_deg.abs() <= 0.1 * peak.abs(), "{kind:?}: returns, end {}", h.psi_end_deg);
+        assert!((70.0..=85.0).contains(&h.peak_temperature_c), "{kind:?}: {}", h.peak_temperature_c);
+        let (rise, ret) = (h.rise_time_s.unwrap(), h.return_time_s.unwrap());
+        assert!(rise > 2.0 && rise < 8.0 && ret > 1.0 && ret < 8.0, "{kind:?}: rise {rise}, return {ret}");
+        let total = sim.summary.reprogramming_time_s.unwrap();
+        assert!((total - (rise + ret)).abs() < 1e-12);
+        assert!((8.0..=14.0).contains(&total), "{kind:?}: reprogramming time {total} s (paper ≈ 10 s)");
+        assert!((sim.summary.duration_s - 16.0).abs() < 1e-6);
+        assert_eq!(h.max_balance_residual_nm, 0.0, "{kind:?}: the MRM's torque balance holds");
+        assert!(sim.summary.all_converged_stable, "{kind:?}");
+        let last = sim.frames.last().unwrap();
+        assert!((last.t_s - 16.0).abs() < 1e-6 && last.heat.as_ref().unwrap().current_ma == 0.0);
+    }
+}
+
+#[test]
+fn the_robot_relieves_the_magnetic_load_of_a_clamped_module() {
+    // Clamped with its axis along +y in 4 mT along +y, the module turns 42°; with no field,
+    // 180°. On the robot the body turns with the magnet, so it turns in between.
+    let profile = CurrentProfile::parse_spec("130:8").unwrap();
+    let clamped = |b: f64| {
+        simulate_fixed_module(MrmParams::paper_mrm(), &profile, b, 90.0, 90.0, 0.0, 0.005)
+            .unwrap()
+            .summary
+            .max_angle_deg
+    };
+    let (held, free) = (clamped(4e-3), clamped(0.0));
+    let mut s = Scenario::builtin("mrm1-heat-cool").unwrap();
+    let sim = simulate::run(&s, ModelKind::Pcc).unwrap();
+    let on_robot = -sim.heat[0].psi_peak_deg;
+    assert!(held < on_robot && on_robot < free, "clamped {held}°, robot {on_robot}°, no field {free}°");
+    // With no field the robot stays straight and the module turns as if free.
+    s.field_magnitude = 0.0;
+    let sim = simulate::run(&s, ModelKind::Pcc).unwrap();
+    assert!((-sim.heat[0].psi_peak_deg - free).abs() < 1.0, "{} vs {free}", sim.heat[0].psi_peak_deg);
+    assert!(sim.frames.iter().all(|f| (f.tip.angle_deg - 90.0).abs() < 1e-6));
+}
+
+#[test]
+fn the_heated_paper_sequence_runs_under_pcc_and_rod() {
+    let s = Scenario::builtin("paper-sequence-heated").unwrap();
+    for kind in [ModelKind::Pcc, ModelKind::Rod] {
+        let sim = simulate::run(&s, kind).unwrap();
+        let psi = psi_series(&sim, "Step-1");
+        assert!(psi.windows(2).all(|w| w[1].1 <= w[0].1 + 1e-9), "{kind:?}: psi monotone while heating");
+        assert!(psi.last().unwrap().1 < -60.0, "{kind:?}: MRM-1 turned, psi {}", psi.last().unwrap().1);
+        // Only heat steps take time: 8 s of heating, 10 s of cooling.
+        let t_end = |step: &str| sim.frames[sim.steps.iter().find(|r| r.name == step).unwrap().last_frame].t_s;
+        assert!((t_end("Step-1") - 8.0).abs() < 1e-6 && (t_end("Step-3c") - 8.0).abs() < 1e-6);
+        assert!((t_end("Step-5") - 18.0).abs() < 1e-6);
+        // The field steps keep MRM-1 where heating left it.
+        assert_eq!(sim.heat[1].psi_start_deg, sim.heat[0].psi_end_deg);
+        assert!(sim.summary.all_converged_stable, "{kind:?}");
+    }
+    // Without magnet–magnet interaction (pcc) the SWS turns MRM-1 back on cooling.
+    let sim = simulate::run(&s, ModelKind::Pcc).unwrap();
+    let t = sim.summary.reprogramming_time_s.unwrap();
+    assert!((8.0..=14.0).contains(&t), "{t}");
+    assert!(sim.heat[1].psi_end_deg.abs() < 0.1 * sim.heat[0].psi_end_deg.abs());
+}
+
+#[test]
+fn heat_step_errors_are_located() {
+    let (line, key, msg) = input_error(&heat_step("module = \"MRM-9\", current_ma = 130.0, duration_s = 5.0"));
+    assert_eq!((line, key.as_str()), (Some(7), "steps[1].heat.module"));
+    assert!(msg.contains("no module 'MRM-9'") && msg.contains("MRM-1"), "{msg}");
+
+    let (line, key, msg) = input_error(&heat_step("module = \"MRM-1\", current_ma = -1.0, duration_s = 5.0"));
+    assert_eq!((line, key.as_str()), (Some(7), "steps[1].heat.current_ma"));
+    assert!(msg.contains("-1") && msg.contains("0 ≤ I"), "{msg}");
+
+    for d in ["0.0", "-2.0"] {
+        let (_, key, msg) =
+            input_error(&heat_step(&format!("module = \"MRM-1\", current_ma = 130.0, duration_s = {d}")));
+        assert_eq!(key, "steps[1].heat.duration_s");
+        assert!(msg.contains("0 < t"), "{msg}");
+    }
+    let (_, key, _) =
+        input_error(&heat_step("module = \"MRM-1\", current_ma = 130.0, duration_s = 5.0, cool_s = -1.0"));
+    assert_eq!(key, "steps[1].heat.cool_s");
+
+    // Unknown and missing keys.
+    let (line, _, msg) = input_error(&heat_step("module = \"MRM-1\", current_ma = 130.0, duration_s = 5.0, volts = 3"));
+    assert_eq!(line, Some(7));
+    assert!(msg.contains("volts"), "{msg}");
+    let (_, _, msg) = input_error(&heat_step("module = \"MRM-1\", duration_s = 5.0"));
+    assert!(msg.contains("current_ma"), "{msg}");
+
+    // A fixed magnet cannot be heated.
+    let text = "robot = \"paper-mcr\"\n[[steps]]\nname = \"h\"\nheat = { module = \"MRM-1\", current_ma = 130.0, duration_s = 5.0 }\n";
+    assert!(Robot::builtin("paper-mcr").is_ok());
+    let (line, key, msg) = input_error(text);
+    assert_eq!((line, key.as_str()), (Some(4), "steps[1].heat.module"));
+    assert!(msg.contains("fixed magnet"), "{msg}");
+
+    // One action per step.
+    let text = format!(
+        "{HEAD}[[steps]]\nname = \"h\"\nheat = {{ module = \"MRM-1\", current_ma = 130.0, duration_s = 5.0 }}\nreprogram = {{ module = \"MRM-1\", to_deg = 10.0 }}\n"
+    );
+    let (line, key, msg) = input_error(&text);
+    assert_eq!((line, key.as_str()), (Some(8), "steps[1].heat"));
+    assert!(msg.contains("split it"), "{msg}");
+
+    // A module turns one way.
+    let text = format!(
+        "{HEAD}[[steps]]\nname = \"a\"\nheat = {{ module = \"MRM-2\", current_ma = 130.0, duration_s = 5.0, turns_clockwise = false }}\n[[steps]]\nname = \"b\"\nheat = {{ module = \"MRM-2\", current_ma = 0.0, duration_s = 5.0, turns_clockwise = true }}\n"
+    );
+    let (line, key, msg) = input_error(&text);
+    assert_eq!((line, key.as_str()), (Some(10), "steps[2].heat.turns_clockwise"));
+    assert!(msg.contains("line 7") && msg.contains("counter-clockwise"), "{msg}");
+}
+
+#[test]
+fn a_counter_clockwise_module_turns_psi_up() {
+    let text = format!(
+        "{HEAD}[[steps]]\nname = \"a\"\nheat = {{ module = \"MRM-2\", current_ma = 130.0, duration_s = 4.0, turns_clockwise = false }}\n"
+    );
+    let s = parse(&text).unwrap();
+    let sim = simulate::run(&s, ModelKind::Pcc).unwrap();
+    let h = &sim.heat[0];
+    assert_eq!(h.module, "MRM-2");
+    assert!(h.psi_end_deg > 1.0, "{}", h.psi_end_deg);
+    assert_eq!(h.return_time_s, None);
+}
