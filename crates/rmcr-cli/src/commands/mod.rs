@@ -3,6 +3,7 @@
 pub mod check;
 pub mod design;
 pub mod fit;
+pub mod heat_report;
 pub mod mechanism_report;
 pub mod mrm;
 pub mod reproduce;

@@ -34,6 +34,7 @@ pub const EXPERIMENTS: &[(&str, Experiment)] = &[
     ("motion sequence and workspace (Figs. 9–11)", sequences),
     ("workspace sweep (beyond the paper)", workspace_sweep),
     ("MRM mechanism (Figs. 3, 6–8)", super::mechanism_report::write_mechanism_figures),
+    ("reprogramming by heating on the robot (Figs. 7, 9)", super::heat_report::heat_cool),
 ];
 
 fn row(quantity: &str, paper: &str, rmcr: String, note: &str) -> SummaryRow {

@@ -137,5 +137,30 @@ pub fn run(args: Args) -> CliResult {
     for e in &sim.events {
         println!("  event {:?} in {} at {} = {:.2} {}", e.kind, e.step, e.control, e.value, e.unit);
     }
+    let secs = |t: Option<f64>| t.map_or("—".to_string(), |t| format!("{t:.2} s"));
+    for h in &sim.heat {
+        println!(
+            "  heat {} {}: {:.0} mA {:.1} s + {:.1} s off from t = {:.2} s; psi {:.1} → peak {:.1} → {:.1}°, rise {}, return {}, peak {:.0} °C",
+            h.step,
+            h.module,
+            h.current_ma,
+            h.heat_s,
+            h.cool_s,
+            h.start_t_s,
+            h.psi_start_deg,
+            h.psi_peak_deg,
+            h.psi_end_deg,
+            secs(h.rise_time_s),
+            secs(h.return_time_s),
+            h.peak_temperature_c
+        );
+    }
+    if !sim.heat.is_empty() {
+        println!(
+            "simulated time {:.2} s; reprogramming time (heat + cool) {}",
+            s.duration_s,
+            secs(s.reprogramming_time_s)
+        );
+    }
     Ok(())
 }

@@ -244,7 +244,7 @@ pub(super) fn run_step<M: PathModel>(
     let mut samples = vec![(0.0, theta_start)];
     let mut peak_temp = mrm.act.sma_state().temperature_c;
     let (mut slips, mut steps, mut max_res) = (0, 0, 0.0f64);
-    let mut peak = (0.0f64, psi_start);
+    let mut peak = (theta_start.abs(), psi_start);
     let phases = [(*current, *duration), (0.0, *cool)];
     for &(amps, length) in phases.iter().filter(|p| p.1 > 0.0) {
         let t_end = rec.t + length;
@@ -261,8 +261,8 @@ pub(super) fn run_step<M: PathModel>(
             samples.push((rec.t - t0, mrm.act.angle()));
 
             let psi_new = mrm.rest_psi + mrm.act.psi_change();
-            if (mrm.act.angle() - theta_start).abs() > peak.0 {
-                peak = ((mrm.act.angle() - theta_start).abs(), psi_new);
+            if mrm.act.angle().abs() > peak.0 {
+                peak = (mrm.act.angle().abs(), psi_new);
             }
             let d = psi_new - cur.psi[index];
             if d != 0.0 {
