@@ -100,8 +100,10 @@ fn reproduce_writes_every_figure_and_the_summary_table() {
     for f in ["rmcr-sequence.gif", "mcr-sequence.gif", "summary.json", "summary.md", "workspace-sweep.json"] {
         assert!(names.contains(&f.to_string()), "{f} missing");
     }
+    assert!(names.contains(&"heat-cool.svg".to_string()), "heat-cool.svg missing");
     let md = std::fs::read_to_string(out.join("summary.md")).unwrap();
     assert!(md.contains("| quantity | paper | rmcr | note |"));
+    assert!(md.contains("| reprogramming time, heat + cool (s), pcc / rod | ≈ 10 |"), "{md}");
     assert!(md.contains("| RMCR tip angle range, sequence as run (deg) | −166 … 343 |"), "{md}");
     assert!(md.contains("| 193 |"), "{md}");
     let rows: serde_json::Value =
@@ -134,6 +136,39 @@ fn simulate_json_has_frames_events_and_summary() {
     }
     assert!(f["modules"][0]["psi_deg"].is_f64());
     assert!(f["pairs"][0]["gap_mm"].is_f64());
+}
+
+#[test]
+fn simulate_heat_step_reports_time_and_reprogramming() {
+    let v = stdout_json(&rmcr(&["simulate", "mrm1-heat-cool", "--json"]));
+    let frames = v["frames"].as_array().unwrap();
+    let last = frames.last().unwrap();
+    assert!((last["t_s"].as_f64().unwrap() - 16.0).abs() < 1e-6);
+    assert!(last["heat"]["temperature_c"].is_f64() && last["heat"]["motion"].is_string());
+    assert!(frames[0]["heat"].is_null() && frames[0]["t_s"] == 0.0);
+    let h = &v["heat"][0];
+    assert_eq!(h["module"], "MRM-1");
+    assert!(h["rise_time_s"].is_f64() && h["return_time_s"].is_f64());
+    let t = v["summary"]["reprogramming_time_s"].as_f64().unwrap();
+    assert!((8.0..=14.0).contains(&t), "{t}");
+    let o = rmcr(&["simulate", "mrm1-heat-cool"]);
+    let text = String::from_utf8_lossy(&o.stdout);
+    assert!(text.contains("heat Step-1 MRM-1: 130 mA") && text.contains("reprogramming time (heat + cool)"), "{text}");
+
+    // A bad heat step names file, line and key.
+    let dir = tmp("heat-bad");
+    std::fs::create_dir_all(&dir).unwrap();
+    let path = dir.join("bad.toml");
+    std::fs::write(
+        &path,
+        "robot = \"paper-rmcr\"\n[[steps]]\nname = \"h\"\nheat = { module = \"MRM-1\", current_ma = -5.0, duration_s = 1.0 }\n",
+    )
+    .unwrap();
+    let o = rmcr(&["simulate", path.to_str().unwrap()]);
+    assert!(!o.status.success());
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(err.contains("bad.toml:4") && err.contains("steps[1].heat.current_ma"), "{err}");
+    std::fs::remove_dir_all(&dir).ok();
 }
 
 #[test]
