@@ -3,7 +3,7 @@
 
 use rmcr::mechanism::MrmParams;
 use rmcr::mechanism::mrm::{CurrentProfile, simulate_fixed_module};
-use rmcr::models::ModelKind;
+use rmcr::models::{Controls, Equilibrium, Event, ModelKind, ModuleState, PathModel, TipPose};
 use rmcr::robot::Robot;
 use rmcr::scenario::{Scenario, Simulation, file, simulate};
 use rmcr::{Error, Result};
@@ -179,4 +179,71 @@ fn a_counter_clockwise_module_turns_psi_up() {
     assert_eq!(h.module, "MRM-2");
     assert!(h.psi_end_deg > 1.0, "{}", h.psi_end_deg);
     assert_eq!(h.return_time_s, None);
+}
+
+/// A stand-in robot that never bends (every module's axis along +y, moment at 90° + psi)
+/// and records the largest psi change it is asked to follow in one call.
+struct Clamped {
+    largest_step: std::cell::Cell<f64>,
+}
+
+impl PathModel for Clamped {
+    type State = ();
+    fn name(&self) -> &'static str {
+        "clamped"
+    }
+    fn straight(&self) {}
+    fn follow(&self, _: &(), path: &dyn Fn(f64) -> Controls) -> Result<((), Vec<Event>)> {
+        let (a, b) = (path(0.0), path(1.0));
+        let d = a.psi.iter().zip(&b.psi).map(|(x, y)| (y - x).abs()).fold(0.0, f64::max);
+        self.largest_step.set(self.largest_step.get().max(d));
+        Ok(((), vec![]))
+    }
+    fn report(&self, _: &(), c: &Controls) -> Equilibrium {
+        let module = |name: &str, y: f64, psi: f64| ModuleState {
+            name: name.into(),
+            center_mm: [0.0, y],
+            axis_angle_deg: 90.0,
+            moment_angle_deg: 90.0 + psi.to_degrees(),
+        };
+        Equilibrium {
+            model: "clamped".into(),
+            converged: true,
+            stable: true,
+            iterations: 0,
+            residual: 0.0,
+            min_eigenvalue: 1.0,
+            tip: TipPose { position_mm: [0.0, 78.0], angle_deg: 90.0 },
+            modules: vec![module("MRM-2", 19.5, c.psi[0]), module("MRM-1", 60.5, c.psi[1])],
+            segments: vec![],
+            centerline_mm: vec![[0.0, 0.0], [0.0, 78.0]],
+            contacts: vec![],
+            energy_mj: None,
+            events: vec![],
+        }
+    }
+}
+
+/// On a robot that cannot bend, the coupled heat step is the clamped module of
+/// `rmcr mrm simulate`, step for step; and no followed psi increment exceeds the resolution.
+#[test]
+fn on_a_rigid_robot_the_heat_step_is_the_clamped_module() {
+    let s = Scenario::builtin("mrm1-heat-cool").unwrap();
+    let model = Clamped { largest_step: std::cell::Cell::new(0.0) };
+    let sim = simulate::simulate(&model, &s).unwrap();
+    let moment = s.robot.modules().find(|m| m.name == "MRM-1").unwrap().magnet.moment;
+    let params = MrmParams { moment, ..MrmParams::paper_mrm() };
+    let profile = CurrentProfile::parse_spec("130:8,0:8").unwrap();
+    let run = simulate_fixed_module(params, &profile, 4e-3, 90.0, 90.0, 0.0, 0.005).unwrap();
+    let h = &sim.heat[0];
+    assert!((-h.psi_peak_deg - run.summary.max_angle_deg).abs() < 1e-9, "{} vs {:?}", h.psi_peak_deg, run.summary);
+    assert!((-h.psi_end_deg - run.summary.final_angle_deg).abs() < 1e-9);
+    assert_eq!(h.time_steps, run.summary.steps);
+    assert_eq!(h.slips, run.summary.slips);
+    let res = s.resolution;
+    assert!(model.largest_step.get() <= res * (1.0 + 1e-12), "{} > {res}", model.largest_step.get());
+    // frames at most 0.1 s apart in time, and the heating/cooling ends are frames
+    let ts: Vec<f64> = sim.frames.iter().map(|f| f.t_s).collect();
+    assert!(ts.windows(2).all(|w| w[1] - w[0] <= 0.1 + 1e-9));
+    assert!(ts.iter().any(|t| (t - 8.0).abs() < 1e-9) && (ts.last().unwrap() - 16.0).abs() < 1e-9);
 }

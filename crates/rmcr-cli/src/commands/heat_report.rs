@@ -46,14 +46,17 @@ fn heat_svg(runs: &[(&str, &Simulation)]) -> String {
     let mut tip = Chart::new("Tip angle", "time (s)", "tip angle (°)");
     let mut temp = Chart::new("SMAS temperature", "time (s)", "°C");
     for ((label, sim), color) in runs.iter().zip(colors) {
-        let heated: Vec<_> = sim.frames.iter().filter(|f| f.heat.is_some()).collect();
-        let module = heated.first().and_then(|f| f.heat.as_ref()).map(|h| h.module.clone()).unwrap_or_default();
+        // The frames of the heat steps, with the frame before the first one (t = its start).
+        let first = sim.frames.iter().position(|f| f.heat.is_some()).unwrap_or(0);
+        let heated: Vec<_> =
+            sim.frames[first.saturating_sub(1)..].iter().filter(|f| f.heat.is_some() || f.index + 1 == first).collect();
+        let module = sim.frames.get(first).and_then(|f| f.heat.as_ref()).map(|h| h.module.clone()).unwrap_or_default();
         let psi_of =
             |f: &rmcr::scenario::Frame| f.modules.iter().find(|m| m.name == module).map_or(f64::NAN, |m| m.psi_deg);
         psi.add(label, heated.iter().map(|f| [f.t_s, psi_of(f)]).collect(), color, Style::Line);
         tip.add(label, heated.iter().map(|f| [f.t_s, f.tip.angle_deg]).collect(), color, Style::Line);
-        let t = |f: &&rmcr::scenario::Frame| f.heat.as_ref().map_or(f64::NAN, |h| h.temperature_c);
-        temp.add(label, heated.iter().map(|f| [f.t_s, t(f)]).collect(), color, Style::Line);
+        let temps = heated.iter().filter_map(|f| f.heat.as_ref().map(|h| [f.t_s, h.temperature_c]));
+        temp.add(label, temps.collect(), color, Style::Line);
     }
     chart::row(&[psi, tip, temp], 500.0, 380.0)
 }

@@ -364,6 +364,59 @@ pub(super) fn reprogramming_time(records: &[HeatRecord]) -> Option<f64> {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::magnetics::dipole::interaction_energy;
+    use crate::models::{EnergySplit, ModuleState, TipPose};
+
+    /// The torque about the wire is −dU/dφ of the magnet's energy in the applied field and
+    /// the other magnet's field (eq. 1), checked by central differences.
+    #[test]
+    fn torque_about_wire_is_minus_the_energy_derivative() {
+        let robot = Robot::builtin("paper-rmcr").unwrap();
+        let ms: Vec<f64> = robot.modules().map(|m| m.magnet.moment).collect();
+        let module = |name: &str, c: [f64; 2], phi: f64| ModuleState {
+            name: name.into(),
+            center_mm: c,
+            axis_angle_deg: 90.0,
+            moment_angle_deg: phi,
+        };
+        let (c0, c1, phi0) = ([1.0, 20.0], [-4.0, 27.0], 130.0);
+        let eq = Equilibrium {
+            model: "test".into(),
+            converged: true,
+            stable: true,
+            iterations: 0,
+            residual: 0.0,
+            min_eigenvalue: 1.0,
+            tip: TipPose { position_mm: [0.0, 0.0], angle_deg: 90.0 },
+            modules: vec![module("MRM-2", c0, phi0), module("MRM-1", c1, 40.0)],
+            segments: vec![],
+            centerline_mm: vec![],
+            contacts: vec![],
+            energy_mj: Some(EnergySplit { interaction: -1.0, ..EnergySplit::default() }),
+            events: vec![],
+        };
+        let b = Vector2::new(1e-3, 3e-3);
+        let m1 = Vector3::new(40f64.to_radians().cos(), 40f64.to_radians().sin(), 0.0) * ms[1];
+        let r = Vector3::new(c1[0] - c0[0], c1[1] - c0[1], 0.0) * 1e-3;
+        let energy = |phi_deg: f64| {
+            let m = Vector3::new(phi_deg.to_radians().cos(), phi_deg.to_radians().sin(), 0.0) * ms[0];
+            -(m.x * b.x + m.y * b.y) + interaction_energy(&m, &m1, &r)
+        };
+        for sense in [-1.0, 1.0] {
+            let t = torque_about_wire(&eq, &robot, 0, b, 0.3, sense, ms[0]);
+            for theta in [0.3, 0.5] {
+                let phi = phi0 + sense * (theta - 0.3f64).to_degrees();
+                let h = 1e-4;
+                let tz = -(energy(phi + h) - energy(phi - h)) / (2.0 * h.to_radians());
+                assert!((t(theta) - sense * tz).abs() < 1e-6 * tz.abs().max(1e-9), "{} vs {}", t(theta), sense * tz);
+            }
+        }
+        // Without an interaction energy only the applied field acts.
+        let eq = Equilibrium { energy_mj: None, ..eq };
+        let t = torque_about_wire(&eq, &robot, 0, b, 0.0, 1.0, ms[0]);
+        let phi = phi0.to_radians();
+        assert!((t(0.0) - ms[0] * (b.y * phi.cos() - b.x * phi.sin())).abs() < 1e-15);
+    }
 
     #[test]
     fn rise_and_return_times_from_samples() {
