@@ -247,3 +247,20 @@ fn on_a_rigid_robot_the_heat_step_is_the_clamped_module() {
     assert!(ts.windows(2).all(|w| w[1] - w[0] <= 0.1 + 1e-9));
     assert!(ts.iter().any(|t| (t - 8.0).abs() < 1e-9) && (ts.last().unwrap() - 16.0).abs() < 1e-9);
 }
+
+/// A module driven by heating cannot then be given a psi by angle (the MRM state would no
+/// longer match its magnet); before its first heat step it can.
+#[test]
+fn a_heated_module_cannot_be_reprogrammed_by_angle() {
+    let text = format!(
+        "{HEAD}[[steps]]\nname = \"a\"\nreprogram = {{ module = \"MRM-1\", to_deg = -10.0 }}\n[[steps]]\nname = \"b\"\nheat = {{ module = \"MRM-1\", current_ma = 130.0, duration_s = 5.0 }}\n[[steps]]\nname = \"c\"\nreprogram = {{ module = \"MRM-1\", to_deg = -10.0 }}\n"
+    );
+    let (line, key, msg) = input_error(&text);
+    assert_eq!((line, key.as_str()), (Some(13), "steps[3].reprogram.module"));
+    assert!(msg.contains("driven by heating since line 10"), "{msg}");
+    // The first two steps alone are fine, and the heating starts from psi = −10°.
+    let ok = text.rsplit_once("[[steps]]\nname = \"c\"").unwrap().0.to_string();
+    let sim = simulate::run(&parse(&ok).unwrap(), ModelKind::Pcc).unwrap();
+    assert_eq!(sim.heat[0].psi_start_deg, -10.0);
+    assert!(sim.heat[0].psi_end_deg < -20.0);
+}

@@ -13,12 +13,13 @@ use std::path::{Path, PathBuf};
 /// Flags of `rmcr simulate`.
 #[derive(clap::Args)]
 pub struct Args {
-    /// Built-in scenario name (paper-sequence, paper-mcr-sequence) or scenario file (TOML).
+    /// Built-in scenario name (paper-sequence, paper-mcr-sequence, paper-sequence-heated,
+    /// mrm1-heat-cool) or scenario file (TOML).
     pub scenario: String,
     /// Equilibrium model (default: the scenario's `model`).
     #[arg(long, value_enum)]
     pub model: Option<ModelKind>,
-    /// Print `{"frames": [...], "events": [...], "steps": [...], "summary": {...}}`.
+    /// Print `{"frames": [...], "events": [...], "steps": [...], "heat": [...], "summary": {...}}`.
     #[arg(long)]
     pub json: bool,
     /// Write the figures (filmstrip, GIF, overlay, tip charts) and simulation.json here.

@@ -152,7 +152,20 @@ pub fn from_toml_str(text: &str, file: &str, dir: Option<&Path>) -> Result<Scena
             (None, None) => {
                 return Err(src.error(s.name.span(), prefix, "a step needs reprogram = { module = \"NAME\", to_deg = ... }, heat = { module = \"NAME\", current_ma = ..., duration_s = ... } or field = { to_deg = ... } / { magnitude_mt = ... }"));
             }
-            (Some(r), None) => reprogram(&src, &robot, r.get_ref(), &prefix)?,
+            (Some(r), None) => {
+                let r = r.get_ref();
+                if let Some((_, line)) = senses.get(r.module.get_ref()) {
+                    return Err(src.error(
+                        r.module.span(),
+                        format!("{prefix}.reprogram.module"),
+                        format!(
+                            "module '{}' is driven by heating since line {line}: its psi follows the MRM and cannot also be prescribed; use a heat step (current_ma = 0 to cool)",
+                            r.module.get_ref()
+                        ),
+                    ));
+                }
+                reprogram(&src, &robot, r, &prefix)?
+            }
             (None, Some(f)) => {
                 let f = f.get_ref();
                 if f.to_deg.is_none() && f.magnitude_mt.is_none() {

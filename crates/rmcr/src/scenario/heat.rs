@@ -87,13 +87,12 @@ pub(super) fn parse(
                 ),
             ));
         }
-        (Some(c), _) => {
-            senses.entry(module.clone()).or_insert((*c.get_ref(), src.line_of(c.span().start)));
-            *c.get_ref()
-        }
+        (Some(c), _) => *c.get_ref(),
         (None, Some(&(before, _))) => before,
         (None, None) => true,
     };
+    // The first heat step of a module fixes its sense.
+    senses.entry(module.clone()).or_insert((clockwise, src.line_of(raw.module.span().start)));
     Ok(Action::Heat {
         module,
         index,
@@ -170,16 +169,6 @@ pub(super) struct Mrms {
 struct Mrm {
     act: MrmActuator,
     rest_psi: f64,
-}
-
-impl Mrms {
-    /// A prescribed reprogram step set the psi of module `index`: the actuator keeps its
-    /// angle and its rest psi shifts.
-    pub(super) fn prescribed(&mut self, index: usize, psi: f64) {
-        if let Some(m) = self.map.get_mut(&index) {
-            m.rest_psi = psi - m.act.psi_change();
-        }
-    }
 }
 
 /// The torque about the wire on module `index` (+ in +θ, N·m) as a function of θ, with the

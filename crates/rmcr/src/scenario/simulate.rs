@@ -278,9 +278,6 @@ pub fn simulate<M: PathModel>(model: &M, scenario: &Scenario) -> Result<Simulati
             heat_records.push(record);
             continue;
         }
-        if let Action::Reprogram { index, to, .. } = &step.action {
-            mrms.prescribed(*index, *to);
-        }
         let mut to = cur.clone();
         let (control, from_v, to_v, unit, n) = match &step.action {
             Action::Reprogram { module, index, to: psi } => {
