@@ -65,6 +65,7 @@ fn heat_then_cool_on_the_robot_under_pcc_and_rod() {
         assert!((8.0..=14.0).contains(&total), "{kind:?}: reprogramming time {total} s (paper ≈ 10 s)");
         assert!((sim.summary.duration_s - 16.0).abs() < 1e-6);
         assert_eq!(h.max_balance_residual_nm, 0.0, "{kind:?}: the MRM's torque balance holds");
+        assert_eq!(h.reversals, 0, "{kind:?}: the housing never turns back while heating");
         assert!(sim.summary.all_converged_stable, "{kind:?}");
         let last = sim.frames.last().unwrap();
         assert!((last.t_s - 16.0).abs() < 1e-6 && last.heat.as_ref().unwrap().current_ma == 0.0);
@@ -263,4 +264,24 @@ fn a_heated_module_cannot_be_reprogrammed_by_angle() {
     let sim = simulate::run(&parse(&ok).unwrap(), ModelKind::Pcc).unwrap();
     assert_eq!(sim.heat[0].psi_start_deg, -10.0);
     assert!(sim.heat[0].psi_end_deg < -20.0);
+}
+
+/// A hard case for the staggered coupling: 150 mA for 12 s at 2 mT turns MRM-1 to its end
+/// stop and curls the robot strongly; under both models the housing still turns one way while
+/// heating and the other while cooling, and returns.
+#[test]
+fn a_full_turn_is_followed_without_back_and_forth() {
+    let mut s = Scenario::builtin("mrm1-heat-cool").unwrap();
+    s.field_magnitude = 2e-3;
+    if let rmcr::scenario::Action::Heat { current, duration, cool, .. } = &mut s.steps[0].action {
+        (*current, *duration, *cool) = (0.150, 12.0, 10.0);
+    }
+    for kind in [ModelKind::Pcc, ModelKind::Rod] {
+        let sim = simulate::run(&s, kind).unwrap();
+        let h = &sim.heat[0];
+        assert_eq!(h.reversals, 0, "{kind:?}");
+        assert!(h.psi_peak_deg < -200.0, "{kind:?}: {}", h.psi_peak_deg);
+        assert!(h.return_time_s.is_some(), "{kind:?}: {h:?}");
+        assert!(h.peak_temperature_c < 100.0, "{kind:?}: {}", h.peak_temperature_c);
+    }
 }

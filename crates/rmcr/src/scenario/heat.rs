@@ -9,7 +9,11 @@
 //!    a magnet–magnet term, the dipole fields of the other modules at this one (eq. 1); as a
 //!    function of the housing angle θ with the shape held, `φ_m(θ) = φ_m,eq + s (θ − θ_eq)`;
 //! 2. the actuator is advanced by dt with that torque (`+ in +θ` is `s · T_z`);
-//! 3. the module's psi becomes `psi_rest + s θ` and the model follows its equilibrium to it
+//! 3. if psi moved, a predictor follows the model (quietly) to the predicted psi, the torque
+//!    is taken again at that shape, and the actuator step is redone from its saved state with
+//!    the mean of the two torques (a trapezoidal corrector: without it the lagged torque lets
+//!    large slides flip back and forth once the robot bends strongly or the magnets meet);
+//! 4. the module's psi becomes `psi_rest + s θ` and the model follows its equilibrium to it
 //!    (warm start; events recorded as for any step).
 //!
 //! dt is [`MRM_DT_S`], the step of `rmcr mrm simulate`. While the housing sticks psi does
@@ -153,6 +157,9 @@ pub struct HeatRecord {
     pub return_time_s: Option<f64>,
     /// Slides of the housing (stick–slip events).
     pub slips: usize,
+    /// Time increments in which the housing turned against the phase's sense (back while
+    /// heating, on while cooling): 0 in a well-resolved run; a diagnostic of the coupling.
+    pub reversals: usize,
     /// MRM time increments.
     pub time_steps: usize,
     /// Largest |torque balance residual| of the MRM over the step, N·m.
@@ -202,6 +209,19 @@ fn torque_about_wire(
     }
 }
 
+/// Follows from `state` at `from` to `to` in increments of at most `res` in psi, without
+/// recording events (a predictor).
+fn follow_quiet<M: PathModel>(model: &M, state: &M::State, from: &State, to: &State, res: f64) -> Result<M::State> {
+    let d = from.psi.iter().zip(&to.psi).map(|(a, b)| (b - a).abs()).fold(0.0, f64::max);
+    let n = ((d / res).ceil() as usize).max(1);
+    let mut st = state.clone();
+    for k in 1..=n {
+        let (a, b) = (from.lerp(to, (k - 1) as f64 / n as f64), from.lerp(to, k as f64 / n as f64));
+        st = model.follow(&st, &|s: f64| a.lerp(&b, s).controls())?.0;
+    }
+    Ok(st)
+}
+
 /// Runs one heat step from `state` (the equilibrium at `cur`); `cur` ends at the step's
 /// final controls.
 pub(super) fn run_step<M: PathModel>(
@@ -232,7 +252,7 @@ pub(super) fn run_step<M: PathModel>(
     let (mut t_frame, mut psi_frame) = (rec.t, psi_start);
     let mut samples = vec![(0.0, theta_start)];
     let mut peak_temp = mrm.act.sma_state().temperature_c;
-    let (mut slips, mut steps, mut max_res) = (0, 0, 0.0f64);
+    let (mut slips, mut steps, mut max_res, mut reversals) = (0, 0, 0.0f64, 0);
     let mut peak = (theta_start.abs(), psi_start);
     let phases = [(*current, *duration), (0.0, *cool)];
     for &(amps, length) in phases.iter().filter(|p| p.1 > 0.0) {
@@ -241,12 +261,27 @@ pub(super) fn run_step<M: PathModel>(
             let theta_eq = mrm.act.angle();
             let torque = torque_about_wire(&eq, robot, index, cur.controls().b, theta_eq, sense, moment);
             let dt = MRM_DT_S.min(t_end - rec.t);
-            let s = mrm.act.advance(dt, amps, &torque)?;
+            let (saved, saved_angle) = (mrm.act.clone(), mrm.act.angle());
+            let mut s = mrm.act.advance(dt, amps, &torque)?;
+            let psi_pred = mrm.rest_psi + mrm.act.psi_change();
+            if psi_pred != cur.psi[index] {
+                // Corrector: the shape at the predicted psi gives a second torque; the step
+                // is redone with the mean of the two (trapezoidal in the shape).
+                let (theta_pred, mut at) = (mrm.act.angle(), cur.clone());
+                at.psi[index] = psi_pred;
+                let st = follow_quiet(rec.model, &state, cur, &at, res)?;
+                let eq_pred = rec.model.report(&st, &at.controls());
+                let t_pred = torque_about_wire(&eq_pred, robot, index, at.controls().b, theta_pred, sense, moment);
+                mrm.act = saved;
+                s = mrm.act.advance(dt, amps, |th| 0.5 * (torque(th) + t_pred(th)))?;
+            }
             rec.t += dt;
             steps += 1;
             slips += usize::from(s.motion == Motion::Slid);
             max_res = max_res.max(s.balance.residual().abs());
             peak_temp = peak_temp.max(mrm.act.sma_state().temperature_c);
+            let turn = mrm.act.angle() - saved_angle;
+            reversals += usize::from(if amps > 0.0 { turn < -1e-12 } else { turn > 1e-12 });
             samples.push((rec.t - t0, mrm.act.angle()));
 
             let psi_new = mrm.rest_psi + mrm.act.psi_change();
@@ -307,6 +342,7 @@ pub(super) fn run_step<M: PathModel>(
             rise_time_s: rise_time(&samples, heat_s),
             return_time_s: return_time(&samples, heat_s, cool_s),
             slips,
+            reversals,
             time_steps: steps,
             max_balance_residual_nm: max_res,
         },
