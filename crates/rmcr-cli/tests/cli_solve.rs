@@ -22,7 +22,7 @@ fn assert_clean_failure(o: &Output, says: &[&str]) {
 
 #[test]
 fn solve_json_has_every_model_md_field() {
-    let o = rmcr(&["solve", "--robot", "paper-rmcr", "--psi", "MRM-1=-90", "--json"]);
+    let o = rmcr(&["solve", "--robot", "paper-rmcr", "--model", "pcc", "--psi", "MRM-1=-90", "--json"]);
     assert!(o.status.success(), "{}", stderr(&o));
     let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
     assert_eq!(v["model"], "pcc");
