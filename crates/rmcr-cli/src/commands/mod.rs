@@ -5,6 +5,7 @@ pub mod coils;
 pub mod design;
 pub mod field;
 pub mod fit;
+pub mod heat_report;
 pub mod mechanism_report;
 pub mod mrm;
 pub mod reproduce;

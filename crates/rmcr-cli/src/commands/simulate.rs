@@ -13,12 +13,13 @@ use std::path::{Path, PathBuf};
 /// Flags of `rmcr simulate`.
 #[derive(clap::Args)]
 pub struct Args {
-    /// Built-in scenario name (paper-sequence, paper-mcr-sequence) or scenario file (TOML).
+    /// Built-in scenario name (paper-sequence, paper-mcr-sequence, paper-sequence-heated,
+    /// mrm1-heat-cool) or scenario file (TOML).
     pub scenario: String,
     /// Equilibrium model (default: the scenario's `model`).
     #[arg(long, value_enum)]
     pub model: Option<ModelKind>,
-    /// Print `{"frames": [...], "events": [...], "steps": [...], "summary": {...}}`.
+    /// Print `{"frames": [...], "events": [...], "steps": [...], "heat": [...], "summary": {...}}`.
     #[arg(long)]
     pub json: bool,
     /// Write the figures (filmstrip, GIF, overlay, tip charts) and simulation.json here.
@@ -136,6 +137,31 @@ pub fn run(args: Args) -> CliResult {
     }
     for e in &sim.events {
         println!("  event {:?} in {} at {} = {:.2} {}", e.kind, e.step, e.control, e.value, e.unit);
+    }
+    let secs = |t: Option<f64>| t.map_or("—".to_string(), |t| format!("{t:.2} s"));
+    for h in &sim.heat {
+        println!(
+            "  heat {} {}: {:.0} mA {:.1} s + {:.1} s off from t = {:.2} s; psi {:.1} → peak {:.1} → {:.1}°, rise {}, return {}, peak {:.0} °C",
+            h.step,
+            h.module,
+            h.current_ma,
+            h.heat_s,
+            h.cool_s,
+            h.start_t_s,
+            h.psi_start_deg,
+            h.psi_peak_deg,
+            h.psi_end_deg,
+            secs(h.rise_time_s),
+            secs(h.return_time_s),
+            h.peak_temperature_c
+        );
+    }
+    if !sim.heat.is_empty() {
+        println!(
+            "simulated time {:.2} s; reprogramming time (heat + cool) {}",
+            s.duration_s,
+            secs(s.reprogramming_time_s)
+        );
     }
     Ok(())
 }
