@@ -86,7 +86,11 @@ fn psi_without_equals_or_number() {
 
 #[test]
 fn negative_field() {
-    assert_clean_failure(&rmcr(&["solve", "--field-mt", "-4"]), &["--field-mt -4", "≥ 0"]);
+    assert_clean_failure(&rmcr(&["solve", "--field-mt", "-4"]), &["--field-mt -4", "between 0 and"]);
+    assert_clean_failure(
+        &rmcr(&["solve", "--field-mt", "1e308", "--psi", "MRM-1=-90"]),
+        &["--field-mt", "between 0 and"],
+    );
 }
 
 #[test]

@@ -228,3 +228,16 @@ fn wrong_number_of_psi_values_is_an_error_not_a_panic() {
     assert!(model.newton(&Vector2::new(0.0, 4e-3), &[0.0], 0.0).is_err());
     assert!(model.newton(&Vector2::new(0.0, 4e-3), &[0.0, f64::NAN], 0.0).is_err());
 }
+
+/// A field no laboratory makes would overflow the energies: both models refuse it instead of
+/// reporting a straight or NaN "equilibrium".
+#[test]
+fn absurd_fields_are_refused_not_solved() {
+    let robot = Robot::builtin("paper-rmcr").unwrap().with_psi_deg("MRM-1", -90.0).unwrap();
+    let field = UniformField { b: nalgebra::Vector3::new(0.0, 1e305, 0.0) };
+    let e = pcc::solve_from_straight(&robot, &field, &PccOptions::default()).unwrap_err();
+    assert!(e.to_string().contains("field magnitude"), "{e}");
+    let e =
+        rmcr::models::rod::solve_from_straight(&robot, &field, &rmcr::models::rod::RodOptions::default()).unwrap_err();
+    assert!(e.to_string().contains("field magnitude"), "{e}");
+}

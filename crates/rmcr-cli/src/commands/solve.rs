@@ -45,7 +45,7 @@ pub struct Args {
     #[arg(long)]
     pub no_contact: bool,
     /// Rod model: elements per millimetre of flexible segment.
-    #[arg(long, value_name = "N")]
+    #[arg(long, value_name = "N", allow_negative_numbers = true)]
     pub elements_per_mm: Option<f64>,
     /// Print the MODEL.md §6 JSON object.
     #[arg(long)]
@@ -80,10 +80,13 @@ pub fn robot_with_psi(robot: &str, psi: &[String]) -> Result<Robot, CliError> {
 
 /// Checks the field flags.
 pub fn field_from_flags(field_mt: f64, field_deg: f64) -> Result<UniformField, CliError> {
-    if !(field_mt.is_finite() && field_mt >= 0.0) {
+    if !(field_mt.is_finite() && (0.0..=rmcr::magnetics::MAX_FIELD_T * 1e3).contains(&field_mt)) {
         return Err(CliError::Flag(
             format!("--field-mt {field_mt}"),
-            "the field magnitude must be a finite number ≥ 0 mT (reverse it with --field-deg)".into(),
+            format!(
+                "the field magnitude must be between 0 and {} mT (reverse it with --field-deg)",
+                rmcr::magnetics::MAX_FIELD_T * 1e3
+            ),
         ));
     }
     if !field_deg.is_finite() {

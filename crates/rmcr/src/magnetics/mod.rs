@@ -74,6 +74,19 @@ pub trait FieldSource: Send + Sync + std::fmt::Debug {
     }
 }
 
+/// Largest applied field magnitude the models accept, T: beyond any laboratory magnet, and
+/// far below where the energies would overflow.
+pub const MAX_FIELD_T: f64 = 100.0;
+
+/// Checks an applied in-plane field: finite and at most [`MAX_FIELD_T`].
+pub fn check_applied_field(b: &nalgebra::Vector2<f64>) -> crate::Result<()> {
+    let n = b.norm();
+    if !(n.is_finite() && n <= MAX_FIELD_T) {
+        return Err(crate::Error::out_of_range("field magnitude (T)", n, format!("finite and ≤ {MAX_FIELD_T} T")));
+    }
+    Ok(())
+}
+
 /// Torque on a dipole `m` in the field `b`, τ = m × B (paper eq. 1), in N·m.
 pub fn torque(m: &Vector3<f64>, b: &Vector3<f64>) -> Vector3<f64> {
     m.cross(b)

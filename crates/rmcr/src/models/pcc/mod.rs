@@ -118,6 +118,7 @@ impl PccModel {
 
     pub(crate) fn newton_load(&self, l: &Load, guess: f64) -> Result<PccRoot> {
         self.check_psi(l.psi)?;
+        crate::magnetics::check_applied_field(&l.b)?;
         let scale = self.chain.load_scale(l);
         if scale == 0.0 {
             return Ok(PccRoot { base_moment: 0.0, iterations: 0, residual: 0.0, stable: true });
@@ -179,6 +180,7 @@ impl PccModel {
     /// Bracketing scan: the nearest stable root to `guess`, or the nearest root at all.
     fn scan(&self, l: &Load, guess: f64) -> Result<PccRoot> {
         self.check_psi(l.psi)?;
+        crate::magnetics::check_applied_field(&l.b)?;
         let scale = self.chain.load_scale(l);
         if scale == 0.0 {
             return Ok(PccRoot { base_moment: 0.0, iterations: 0, residual: 0.0, stable: true });

@@ -320,9 +320,7 @@ impl RodModel {
         if let Some(p) = c.psi.iter().find(|p| !p.is_finite()) {
             return Err(Error::out_of_range("psi (rad)", *p, "a finite angle"));
         }
-        if !(c.b.x.is_finite() && c.b.y.is_finite()) {
-            return Err(Error::out_of_range("field (T)", c.b.norm(), "finite"));
-        }
+        crate::magnetics::check_applied_field(&c.b)?;
         Ok(())
     }
 
