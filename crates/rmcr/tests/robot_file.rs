@@ -169,3 +169,13 @@ fn psi_for_a_missing_or_fixed_module() {
     let e = r.with_psi_deg("MRM-3", 10.0).unwrap_err();
     assert!(e.to_string().contains("valid: MRM-2, MRM-1"), "{e}");
 }
+
+#[test]
+fn magnet_strength_beyond_any_real_magnet() {
+    expect_error(&GOOD.replace("moment_a_m2 = 0.02", "moment_a_m2 = 1e300"), 15, "parts[2].moment_a_m2", "≤ 1000");
+    let text = GOOD.replace(
+        "moment_a_m2 = 0.02",
+        "magnet = { outer_diameter_mm = 3.0, inner_diameter_mm = 1.0, height_mm = 3.3, remanence_t = 13.0 }",
+    );
+    expect_error(&text, 15, "parts[2].magnet.remanence_t", "≤ 3 T");
+}

@@ -462,8 +462,12 @@ fn module(src: &SourceText, p: &RawPart, prefix: &str) -> Result<Module> {
                 None => 0.0,
             };
             let h = src.number(&g.height_mm, &mkey("height_mm"), |x| x > 0.0, POSITIVE)?;
-            let br =
-                src.number(&g.remanence_t, &mkey("remanence_t"), |x| x > 0.0, "a remanence > 0 T (NdFeB: 1.2–1.45)")?;
+            let br = src.number(
+                &g.remanence_t,
+                &mkey("remanence_t"),
+                |x| x > 0.0 && x <= 3.0,
+                "0 < remanence ≤ 3 T (NdFeB: 1.2–1.45)",
+            )?;
             Magnet::from_geometry(MagnetGeometry {
                 outer_diameter: od * MM,
                 inner_diameter: id * MM,
@@ -471,9 +475,10 @@ fn module(src: &SourceText, p: &RawPart, prefix: &str) -> Result<Module> {
                 remanence: br,
             })
         }
-        (None, Some(m)) => {
-            Magnet { moment: src.number(m, &key("moment_a_m2"), |x| x >= 0.0, "a number ≥ 0")?, geometry: None }
-        }
+        (None, Some(m)) => Magnet {
+            moment: src.number(m, &key("moment_a_m2"), |x| (0.0..=1e3).contains(&x), "0 ≤ moment ≤ 1000 A·m²")?,
+            geometry: None,
+        },
         (None, None) => {
             return Err(src.error(
                 p.name.span(),

@@ -270,11 +270,11 @@ impl Robot {
                     }
                 }
                 Part::Module(m) => {
-                    if !(m.magnet.moment >= 0.0 && m.magnet.moment.is_finite()) {
+                    if !(0.0..=1e3).contains(&m.magnet.moment) {
                         return Err(Error::out_of_range(
                             format!("magnet moment of {} (A·m²)", m.name),
                             m.magnet.moment,
-                            "≥ 0",
+                            "0 ≤ moment ≤ 1000",
                         ));
                     }
                 }
