@@ -16,19 +16,6 @@ use crate::{Error, Result};
 
 type LoadPath<'a> = dyn Fn(f64) -> (Controls, f64) + 'a;
 
-/// Whether going from `b` to `c` changes the controls exactly as going from `a` to `b` did.
-fn same_change(a: &(Controls, f64), b: &(Controls, f64), c: &(Controls, f64)) -> bool {
-    let close = |x0: f64, x1: f64, x2: f64| {
-        let (d1, d2) = (x1 - x0, x2 - x1);
-        (d2 - d1).abs() <= 1e-9 * (d1.abs() + d2.abs()) + 1e-300
-    };
-    a.0.psi.len() == c.0.psi.len()
-        && close(a.1, b.1, c.1)
-        && close(a.0.b.x, b.0.b.x, c.0.b.x)
-        && close(a.0.b.y, b.0.b.y, c.0.b.y)
-        && a.0.psi.iter().zip(&b.0.psi).zip(&c.0.psi).all(|((x, y), z)| close(*x, *y, *z))
-}
-
 impl RodModel {
     fn solve_at(&self, start: &[f64], c: &(Controls, f64), ws: &mut Workspace) -> Result<super::newton::Minimum> {
         self.check_controls(&c.0)?;
@@ -58,13 +45,7 @@ impl RodModel {
         };
         let mut s = 0.0;
         let mut ds = opts.max_step;
-        let theta0 = cur.theta.clone();
-        // A path that repeats the previous one's control change (the next increment of a
-        // scenario step) starts with the secant through the previous start, at s = −1.
-        let mut prev: Option<(f64, Vec<f64>)> = match (&start.came_from, start.solved_at.as_ref() == Some(&c0)) {
-            (Some((theta, before)), true) if same_change(before, &c0, &path(1.0)) => Some((-1.0, theta.clone())),
-            _ => None,
-        };
+        let mut prev: Option<(f64, Vec<f64>)> = None;
         let mut predicted = vec![0.0; self.layout.n_dof];
         while s < 1.0 {
             let s_new = (s + ds).min(1.0);
@@ -122,7 +103,6 @@ impl RodModel {
             }
         }
         cur.solved_at = Some(path(1.0));
-        cur.came_from = Some((theta0, c0));
         Ok((cur, events))
     }
 
@@ -135,7 +115,6 @@ impl RodModel {
             residual: m.residual,
             stable: m.stable,
             solved_at: None,
-            came_from: None,
         }
     }
 

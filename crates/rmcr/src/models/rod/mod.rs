@@ -217,10 +217,6 @@ pub struct RodState {
     /// The controls and load factor this state was last converged at, so that a path
     /// starting there need not solve its first point again.
     pub(crate) solved_at: Option<(Controls, f64)>,
-    /// Where the path that produced this state started (angles and controls): when the next
-    /// path continues in the same direction by the same amount, it predicts its first step
-    /// by the secant through both.
-    pub(crate) came_from: Option<(Vec<f64>, (Controls, f64))>,
 }
 
 /// The rod model of one robot.
@@ -308,7 +304,6 @@ impl RodModel {
             residual: 0.0,
             stable: true,
             solved_at: None,
-            came_from: None,
         }
     }
 
@@ -343,7 +338,6 @@ impl RodModel {
             residual: m.residual,
             stable: m.stable,
             solved_at: Some((controls.clone(), 1.0)),
-            came_from: None,
         })
     }
 
