@@ -63,6 +63,47 @@ impl Source {
         }
     }
 
+    /// Places the source's centre at `p` (metres), orientation unchanged. A uniform field
+    /// has no place and a three-axis coil system is the fixed frame of the workspace: both
+    /// refuse.
+    pub fn set_position(&mut self, p: Vector3<f64>) -> Result<()> {
+        if !(p.x.is_finite() && p.y.is_finite() && p.z.is_finite()) {
+            return Err(Error::out_of_range("source position (m)", p.norm(), "finite"));
+        }
+        match self {
+            Source::Loop(s) => s.frame.origin = p,
+            Source::Helmholtz(s) => s.frame.origin = p,
+            Source::Cylinder(s) => s.frame.origin = p,
+            Source::Dipole(s) => s.position = p,
+            Source::System(_) | Source::Uniform(_) => {
+                return Err(Error::Invalid {
+                    message: format!(
+                        "a {} source cannot be moved (movable: loop, coil, helmholtz, cylinder, dipole)",
+                        self.kind()
+                    ),
+                });
+            }
+        }
+        Ok(())
+    }
+
+    /// Shifts the source by `d` (metres), orientation unchanged (a uniform field stays).
+    pub fn translate(&mut self, d: &Vector3<f64>) {
+        match self {
+            Source::Loop(s) => s.frame.origin += d,
+            Source::Helmholtz(s) => s.frame.origin += d,
+            Source::System(s) => {
+                s.frame.origin += d;
+                for p in &mut s.pairs {
+                    p.frame.origin += d;
+                }
+            }
+            Source::Cylinder(s) => s.frame.origin += d,
+            Source::Dipole(s) => s.position += d,
+            Source::Uniform(_) => {}
+        }
+    }
+
     /// The kind name used in sources files.
     pub fn kind(&self) -> &'static str {
         match self {
@@ -84,6 +125,8 @@ pub struct SourceSet {
     pub name: String,
     /// The sources.
     pub sources: Vec<Source>,
+    /// One name per source: its `name` key in the file, else `sources[N]` (1-based).
+    pub labels: Vec<String>,
 }
 
 impl SourceSet {
@@ -93,7 +136,11 @@ impl SourceSet {
     /// A built-in set by name.
     pub fn builtin(name: &str) -> Result<Self> {
         match name {
-            "paper-hcs" => Ok(SourceSet { name: name.into(), sources: vec![Source::System(Box::new(paper_hcs()))] }),
+            "paper-hcs" => Ok(SourceSet {
+                name: name.into(),
+                sources: vec![Source::System(Box::new(paper_hcs()))],
+                labels: vec!["coils".into()],
+            }),
             _ => Err(Error::UnknownName {
                 what: "source set",
                 name: name.into(),
@@ -127,6 +174,20 @@ impl SourceSet {
     /// Parses sources-file text; `file` names it in errors.
     pub fn from_toml_str(text: &str, file: &str) -> Result<Self> {
         super::sources_file::from_toml_str(text, file)
+    }
+
+    /// Index of the source called `label` (see [`labels`](Self::labels)).
+    pub fn index_of(&self, label: &str) -> Option<usize> {
+        self.labels.iter().position(|l| l == label)
+    }
+
+    /// Mutable access to the set's only three-axis coil system.
+    pub fn coil_system_mut(&mut self) -> Result<&mut HelmholtzSystem> {
+        self.coil_system()?;
+        match self.sources.iter_mut().find_map(|s| if let Source::System(c) = s { Some(c) } else { None }) {
+            Some(c) => Ok(c),
+            None => unreachable!("checked above"),
+        }
     }
 
     /// The set's only three-axis coil system, if it has exactly one.

@@ -4,6 +4,7 @@
 //! ```toml
 //! name = "bench"
 //! [[sources]]
+//! name = "big-coil"       # optional; scenarios move a source by name (default: "sources[N]")
 //! kind = "coil"            # loop | coil | helmholtz | helmholtz-system | cylinder | dipole | uniform
 //! radius_mm = 40.0
 //! turns = 100
@@ -43,6 +44,7 @@ enum Num {
 #[serde(deny_unknown_fields)]
 struct RawSource {
     kind: Spanned<String>,
+    name: Option<Spanned<String>>,
     radius_mm: Option<Spanned<Num>>,
     turns: Option<Spanned<Num>>,
     current_a: Option<Spanned<Num>>,
@@ -197,6 +199,7 @@ pub fn from_toml_str(text: &str, file: &str) -> Result<SourceSet> {
         );
     }
     let mut sources = Vec::with_capacity(raw.sources.len());
+    let mut labels: Vec<String> = Vec::with_capacity(raw.sources.len());
     for (i, r) in raw.sources.iter().enumerate() {
         let cx = Ctx { src, prefix: format!("sources[{}]", i + 1), kind: &r.kind };
         let kind = r.kind.get_ref().as_str();
@@ -219,8 +222,23 @@ pub fn from_toml_str(text: &str, file: &str) -> Result<SourceSet> {
             }
         }
         sources.push(source(&cx, r, kind)?);
+        let label = match &r.name {
+            None => cx.prefix.clone(),
+            Some(n) => {
+                let label = n.get_ref().trim().to_string();
+                if label.is_empty() || labels.contains(&label) {
+                    return Err(src.error(
+                        n.span(),
+                        cx.key("name"),
+                        format!("source name '{label}' is empty or already used; names must be unique"),
+                    ));
+                }
+                label
+            }
+        };
+        labels.push(label);
     }
-    Ok(SourceSet { name, sources })
+    Ok(SourceSet { name, sources, labels })
 }
 
 fn source(cx: &Ctx, r: &RawSource, kind: &str) -> Result<Source> {

@@ -9,8 +9,10 @@ pub mod rod;
 pub use equilibrium::{Contact, EnergySplit, Equilibrium, Event, EventKind, ModuleState, SegmentState, TipPose};
 pub use kind::{ModelKind, WithModel};
 
-use crate::Result;
+use crate::magnetics::FieldSource;
+use crate::{Error, Result};
 use nalgebra::Vector2;
+use std::sync::Arc;
 
 /// The controls of a robot in a uniform field: the field and every module's psi.
 #[derive(Debug, Clone, PartialEq)]
@@ -41,4 +43,30 @@ pub trait PathModel {
 
     /// The report of a state at `controls`.
     fn report(&self, state: &Self::State, controls: &Controls) -> Equilibrium;
+
+    /// Follows the equilibrium along `path`, whose points also carry a (generally
+    /// non-uniform) field source acting on every magnet besides the controls' uniform field
+    /// (coil currents or magnet positions varying along the path). Models that take
+    /// uniform fields only refuse ([`Error::Invalid`] naming the model).
+    fn follow_in(&self, state: &Self::State, path: &SourcePath) -> Result<(Self::State, Vec<Event>)> {
+        let _ = (state, path);
+        Err(uniform_only(self.name()))
+    }
+
+    /// The report of a state at `controls` with `source` acting besides the uniform field.
+    fn report_in(&self, state: &Self::State, controls: &Controls, source: &dyn FieldSource) -> Result<Equilibrium> {
+        let _ = (state, controls, source);
+        Err(uniform_only(self.name()))
+    }
+}
+
+/// A path of controls with a field source at every point (see [`PathModel::follow_in`]).
+pub type SourcePath<'a> = dyn Fn(f64) -> (Controls, Arc<dyn FieldSource>) + 'a;
+
+fn uniform_only(model: &str) -> Error {
+    Error::Invalid {
+        message: format!(
+            "the {model} model takes uniform fields only and cannot follow a non-uniform source (coils, magnets); use the rod model"
+        ),
+    }
 }

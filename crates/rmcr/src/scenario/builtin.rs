@@ -2,13 +2,15 @@
 //! `examples/scenarios/*.toml` are tested to be identical to these.
 
 /// Built-in scenario names.
-pub(super) const NAMES: &[&str] = &["paper-sequence", "paper-mcr-sequence", "paper-sequence-mrm2-cw"];
+pub(super) const NAMES: &[&str] =
+    &["paper-sequence", "paper-mcr-sequence", "paper-sequence-mrm2-cw", "paper-hcs-sequence"];
 
 pub(super) fn text(name: &str) -> Option<&'static str> {
     match name {
         "paper-sequence" => Some(PAPER_SEQUENCE),
         "paper-mcr-sequence" => Some(PAPER_MCR_SEQUENCE),
         "paper-sequence-mrm2-cw" => Some(PAPER_SEQUENCE_MRM2_CW),
+        "paper-hcs-sequence" => Some(PAPER_HCS_SEQUENCE),
         _ => None,
     }
 }
@@ -126,6 +128,56 @@ name = "Step-4"
 reprogram = { module = "MRM-1", to_deg = 0.0 }
 
 # Step-5: MRM-2 back counter-clockwise, psi -45 -> 0; the robot straightens.
+[[steps]]
+name = "Step-5"
+reprogram = { module = "MRM-2", to_deg = 0.0 }
+"#;
+
+const PAPER_HCS_SEQUENCE: &str = r#"# The paper's motion sequence (Fig. 9) driven by the built-in coil system paper-hcs
+# instead of an ideal uniform field: the coils' currents are solved for the 4 mT centre
+# field, and Step-3 turns that field by setting the currents (ramped 1 deg at a time).
+# The workspace centre sits at the middle of the 78 mm robot (base at the origin).
+name = "paper-hcs-sequence"
+robot = "paper-rmcr"
+model = "rod"
+resolution_deg = 1.0
+sources = "paper-hcs"
+sources_offset_mm = [0.0, 39.0, 0.0]
+
+[coils]
+field_mt = 4.0
+angle_deg = 90.0
+
+# Step-1: MRM-1 from 90 to -135 deg (paper): psi 0 -> -225, clockwise; the robot curls.
+[[steps]]
+name = "Step-1"
+reprogram = { module = "MRM-1", to_deg = -225.0 }
+
+# Step-2: MRM-2 from 90 to 135 deg (paper): psi 0 -> +45; the modules approach.
+[[steps]]
+name = "Step-2"
+reprogram = { module = "MRM-2", to_deg = 45.0 }
+
+# Step-3: the coils turn the field 90 deg clockwise, 180 deg counter-clockwise, 90 deg
+# clockwise.
+[[steps]]
+name = "Step-3a"
+coils = { to_deg = 0.0 }
+
+[[steps]]
+name = "Step-3b"
+coils = { to_deg = 180.0 }
+
+[[steps]]
+name = "Step-3c"
+coils = { to_deg = 90.0 }
+
+# Step-4: MRM-1 back counter-clockwise, psi -225 -> 0; the modules separate.
+[[steps]]
+name = "Step-4"
+reprogram = { module = "MRM-1", to_deg = 0.0 }
+
+# Step-5: MRM-2 back clockwise, psi +45 -> 0; the robot straightens.
 [[steps]]
 name = "Step-5"
 reprogram = { module = "MRM-2", to_deg = 0.0 }

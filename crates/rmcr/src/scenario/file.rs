@@ -1,11 +1,12 @@
 //! Reading scenario files (TOML, MODEL.md §4), with the same located errors as robot files:
 //! unknown keys are errors, and every error names the file, line and key.
 
+use super::drive::{self, RawCoils, RawMove};
 use super::{Action, Scenario, Step};
 use crate::models::ModelKind;
 use crate::robot::Robot;
 use crate::robot::file::{self as robot_file, SourceText};
-use crate::units::MT;
+use crate::units::{MM, MT};
 use crate::{Error, Result};
 use serde::Deserialize;
 use std::collections::HashMap;
@@ -26,6 +27,10 @@ struct RawScenario {
     resolution_deg: Option<Spanned<f64>>,
     resolution_mt: Option<Spanned<f64>>,
     field: Option<RawField>,
+    sources: Option<Spanned<String>>,
+    sources_offset_mm: Option<Spanned<Vec<f64>>>,
+    coils: Option<Spanned<RawCoils>>,
+    resolution_mm: Option<Spanned<f64>>,
     #[serde(default)]
     steps: Vec<RawStep>,
 }
@@ -43,6 +48,9 @@ struct RawStep {
     name: Spanned<String>,
     reprogram: Option<Spanned<RawReprogram>>,
     field: Option<Spanned<RawFieldStep>>,
+    coils: Option<Spanned<RawCoils>>,
+    #[serde(rename = "move")]
+    move_to: Option<Spanned<RawMove>>,
 }
 
 #[derive(Deserialize)]
@@ -84,6 +92,25 @@ pub fn from_toml_str(text: &str, file: &str, dir: Option<&Path>) -> Result<Scena
         None => ModelKind::Pcc,
         Some(m) => ModelKind::from_name(m.get_ref()).map_err(|e| src.error(m.span(), "model", e.to_string()))?,
     };
+    let drive = match (&raw.sources, &raw.sources_offset_mm, &raw.coils) {
+        (Some(k), offset, coils) => Some(drive::parse_drive(&src, k, offset.as_ref(), coils.as_ref(), dir)?),
+        (None, Some(o), _) => return Err(src.error(o.span(), "sources_offset_mm", "sources_offset_mm needs sources")),
+        (None, None, Some(c)) => {
+            return Err(src.error(c.span(), "coils", "[coils] needs sources = \"paper-hcs\" (or a sources file)"));
+        }
+        (None, None, None) => None,
+    };
+    if let (Some(d), ModelKind::Pcc) = (&drive, model)
+        && !d.is_uniform()
+    {
+        let span = raw.model.as_ref().map(|m| m.span()).or(raw.sources.as_ref().map(|s| s.span())).unwrap_or(0..0);
+        return Err(src.error(span, "model", drive::pcc_refuses(&d.sources.name)));
+    }
+    let resolution_mm = match &raw.resolution_mm {
+        Some(r) => src.number(r, "resolution_mm", |x| x > 0.0, "a length increment > 0 mm")?,
+        None => drive::DEFAULT_RESOLUTION_MM,
+    };
+    let mut coils_now = drive.as_ref().and_then(|d| d.coils);
     let resolution_deg = match &raw.resolution_deg {
         Some(r) => {
             src.number(r, "resolution_deg", |x| x > 0.0 && x <= 90.0, "an angle increment 0 < resolution ≤ 90 degrees")?
@@ -126,6 +153,24 @@ pub fn from_toml_str(text: &str, file: &str, dir: Option<&Path>) -> Result<Scena
                 format!("{prefix}.name"),
                 format!("step name '{sname}' is already used on line {first}; step names must be unique"),
             ));
+        }
+        let kinds = [s.reprogram.is_some(), s.field.is_some(), s.coils.is_some(), s.move_to.is_some()];
+        if kinds.iter().filter(|k| **k).count() > 1 {
+            return Err(src.error(
+                s.name.span(),
+                prefix,
+                "a step does one thing (reprogram, field, coils or move); split it into several steps",
+            ));
+        }
+        if let Some(c) = &s.coils {
+            let action = drive::parse_coil_step(&src, drive.as_ref(), &mut coils_now, c, &prefix)?;
+            steps.push(Step { name: sname, action });
+            continue;
+        }
+        if let Some(m) = &s.move_to {
+            let action = drive::parse_move(&src, drive.as_ref(), m, &prefix)?;
+            steps.push(Step { name: sname, action });
+            continue;
         }
         let action = match (&s.reprogram, &s.field) {
             (Some(_), Some(f)) => {
@@ -176,6 +221,8 @@ pub fn from_toml_str(text: &str, file: &str, dir: Option<&Path>) -> Result<Scena
         field_magnitude: magnitude_mt * MT,
         field_angle: angle_deg.to_radians(),
         steps,
+        drive,
+        resolution_length: resolution_mm * MM,
     })
 }
 

@@ -10,6 +10,7 @@
 mod builtin;
 pub mod checks;
 pub mod compare;
+pub mod drive;
 pub mod file;
 pub mod simulate;
 pub mod sweep;
@@ -39,6 +40,20 @@ pub enum Action {
         to_angle: Option<f64>,
         /// Target magnitude, T (None: unchanged).
         to_magnitude: Option<f64>,
+    },
+    /// Set the coil system's currents (needs [`Scenario::drive`] with a coil system).
+    Coils {
+        /// Target centre field or currents.
+        target: drive::CoilTarget,
+    },
+    /// Move a source of [`Scenario::drive`] to `to` (m), along the straight segment.
+    Move {
+        /// Source name.
+        source: String,
+        /// Index in the source set.
+        index: usize,
+        /// Target centre, m.
+        to: nalgebra::Vector3<f64>,
     },
 }
 
@@ -70,6 +85,10 @@ pub struct Scenario {
     pub field_angle: f64,
     /// Steps in order.
     pub steps: Vec<Step>,
+    /// Real field sources driving the robot besides the uniform field (None: uniform only).
+    pub drive: Option<drive::Drive>,
+    /// Largest source displacement per quasi-static step of a `move`, m.
+    pub resolution_length: f64,
 }
 
 impl Scenario {

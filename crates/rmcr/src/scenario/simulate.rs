@@ -2,6 +2,7 @@
 //! increments of at most the scenario's resolution, each increment is followed by the
 //! model's continuation, and the state at its end is recorded as a [`Frame`].
 
+use super::drive::{Drive, DriveState, FrameDrive};
 use super::{Action, Scenario};
 use crate::Result;
 use crate::models::{Contact, Controls, EventKind, ModelKind, PathModel, TipPose, WithModel};
@@ -64,6 +65,9 @@ pub struct Frame {
     pub converged: bool,
     /// Equilibrium stable.
     pub stable: bool,
+    /// The driven sources (coil currents, source positions) when the scenario has sources.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub drive: Option<FrameDrive>,
     /// Centreline, mm (not serialised: large; use the step ends or `rmcr solve`).
     #[serde(skip)]
     pub centerline_mm: Vec<[f64; 2]>,
@@ -195,6 +199,7 @@ struct State {
     magnitude: f64,
     angle: f64,
     psi: Vec<f64>,
+    drive: Option<DriveState>,
 }
 
 impl State {
@@ -206,6 +211,10 @@ impl State {
             magnitude: self.magnitude + (to.magnitude - self.magnitude) * s,
             angle: self.angle + (to.angle - self.angle) * s,
             psi: self.psi.iter().zip(&to.psi).map(|(a, b)| a + (b - a) * s).collect(),
+            drive: match (&self.drive, &to.drive) {
+                (Some(a), Some(b)) => Some(a.lerp(b, s)),
+                _ => None,
+            },
         }
     }
 }
@@ -223,13 +232,31 @@ pub fn simulate<M: PathModel>(model: &M, scenario: &Scenario) -> Result<Simulati
         magnitude: scenario.field_magnitude,
         angle: scenario.field_angle,
         psi: robot.modules().map(|m| m.psi).collect(),
+        drive: scenario.drive.as_ref().map(Drive::initial),
     };
-    let mut rec = Recorder { model, robot, frames: Vec::new(), events: Vec::new() };
+    let drive = scenario.drive.as_ref();
+    let mut rec = Recorder { model, robot, drive, frames: Vec::new(), events: Vec::new() };
 
     // Frame 0: ramp the field up on the straight robot, in increments of the magnitude
     // resolution; only the end is a frame.
-    let zero = State { magnitude: 0.0, ..start.clone() };
-    let n0 = ((start.magnitude / scenario.resolution_magnitude).ceil() as usize).max(1);
+    // With sources, they ramp up with it (scaled 0 → 1), in increments of at most the
+    // magnitude resolution of their largest field at a module of the straight robot.
+    let zero = State {
+        magnitude: 0.0,
+        drive: start.drive.as_ref().map(|d| DriveState { scale: 0.0, ..d.clone() }),
+        ..start.clone()
+    };
+    let mut n0 = ((start.magnitude / scenario.resolution_magnitude).ceil() as usize).max(1);
+    if let (Some(d), Some(ds)) = (drive, &start.drive) {
+        let straight = model.report(&model.straight(), &start.controls());
+        let src = d.source(ds);
+        let peak = straight
+            .modules
+            .iter()
+            .map(|m| src.field(&nalgebra::Vector3::new(m.center_mm[0] * MM, m.center_mm[1] * MM, 0.0)).norm())
+            .fold(0.0, f64::max);
+        n0 = n0.max((peak / scenario.resolution_magnitude).ceil().min(1e6) as usize);
+    }
     let mut state = model.straight();
     for k in 1..=n0 {
         let a = zero.lerp(&start, (k - 1) as f64 / n0 as f64);
@@ -274,6 +301,16 @@ pub fn simulate<M: PathModel>(model: &M, scenario: &Scenario) -> Result<Simulati
                     ("field magnitude".to_string(), cur.magnitude / MT, to.magnitude / MT, "mT", na.max(nm))
                 }
             }
+            Action::Coils { target } => coil_step(scenario, &cur, &mut to, target)?,
+            Action::Move { source, index, to: p } => {
+                let (Some(d), Some(ds)) = (drive, to.drive.as_mut()) else {
+                    return Err(no_sources(&step.name));
+                };
+                let dist = (p - ds.positions[*index]).norm();
+                ds.positions[*index] = *p;
+                let n = d.increments(cur.drive.as_ref().unwrap_or(ds), ds, 1.0, 1.0, scenario.resolution_length);
+                (format!("move {source}"), 0.0, dist / MM, "mm", n)
+            }
         };
         let n = (n as usize).max(1);
         let first_frame = rec.frames.len();
@@ -305,6 +342,7 @@ pub fn simulate<M: PathModel>(model: &M, scenario: &Scenario) -> Result<Simulati
 struct Recorder<'a, M: PathModel> {
     model: &'a M,
     robot: &'a Robot,
+    drive: Option<&'a Drive>,
     frames: Vec<Frame>,
     events: Vec<SimEvent>,
 }
@@ -322,8 +360,17 @@ impl<M: PathModel> Recorder<'_, M> {
         unit: &'static str,
         value: &dyn Fn(f64) -> f64,
     ) -> Result<M::State> {
-        let path = |s: f64| a.lerp(b, s).controls();
-        let (next, events) = self.model.follow(state, &path)?;
+        let (next, events) = match (self.drive, &a.drive) {
+            (Some(d), Some(_)) if !d.is_uniform() => {
+                let path = |s: f64| {
+                    let st = a.lerp(b, s);
+                    let src = st.drive.as_ref().map(|ds| d.source(ds));
+                    (st.controls(), src.unwrap_or_else(|| d.source(&d.initial())))
+                };
+                self.model.follow_in(state, &path)?
+            }
+            _ => self.model.follow(state, &|s: f64| self.controls(&a.lerp(b, s)))?,
+        };
         let frame = self.frames.len();
         for e in events {
             self.events.push(SimEvent {
@@ -356,7 +403,12 @@ impl<M: PathModel> Recorder<'_, M> {
     ) -> Result<M::State> {
         let next = self.follow_only(state, a, b, step, control, unit, value)?;
         let frame = self.frames.len();
-        let eq = self.model.report(&next, &b.controls());
+        let eq = match (self.drive, &b.drive) {
+            (Some(d), Some(ds)) if !d.is_uniform() => {
+                self.model.report_in(&next, &b.controls(), d.source(ds).as_ref())?
+            }
+            _ => self.model.report(&next, &self.controls(b)),
+        };
         let prev_angle = self.frames.last().map(|f| f.tip.angle_deg);
         let angle = match prev_angle {
             Some(p) => p + wrap_deg(eq.tip.angle_deg - p),
@@ -390,9 +442,62 @@ impl<M: PathModel> Recorder<'_, M> {
             converged: eq.converged,
             stable: eq.stable,
             centerline_mm: eq.centerline_mm,
+            drive: self.drive.zip(b.drive.as_ref()).map(|(d, ds)| d.frame(ds)),
         });
         Ok(next)
     }
+}
+
+impl<M: PathModel> Recorder<'_, M> {
+    /// The uniform controls of a state, with a uniform source set folded in.
+    fn controls(&self, st: &State) -> Controls {
+        let mut c = st.controls();
+        if let (Some(d), Some(ds)) = (self.drive, &st.drive)
+            && d.is_uniform()
+        {
+            c.b += d.uniform_b() * ds.scale;
+        }
+        c
+    }
+}
+
+fn no_sources(step: &str) -> crate::Error {
+    crate::Error::Invalid { message: format!("step '{step}' drives sources, but the scenario has none") }
+}
+
+/// Control name, from, to, unit and increment count of a `coils` step; sets `to`'s coils.
+fn coil_step(
+    scenario: &Scenario,
+    cur: &State,
+    to: &mut State,
+    target: &super::drive::CoilTarget,
+) -> Result<(String, f64, f64, &'static str, f64)> {
+    use super::drive::{CoilSetting, CoilTarget};
+    let d = scenario.drive.as_ref();
+    let (Some(d), Some(now), Some(ds)) = (d, cur.drive.as_ref().and_then(|s| s.coils), to.drive.as_mut()) else {
+        return Err(crate::Error::Invalid { message: "a coils step needs sources with a coil system".into() });
+    };
+    let next = d.resolve(&now, target);
+    d.check(&next)?;
+    ds.coils = Some(next);
+    let n = d.increments(cur.drive.as_ref().unwrap_or(ds), ds, scenario.resolution, scenario.resolution_magnitude, 1.0);
+    let polar = |c: &CoilSetting| {
+        let b = d.centre_field(c);
+        (nalgebra::Vector2::new(b.x, b.y).norm(), b.y.atan2(b.x))
+    };
+    let ((m0, a0), (m1, a1)) = match (now, next) {
+        (CoilSetting::Field { magnitude: m0, angle: a0 }, CoilSetting::Field { magnitude: m1, angle: a1 }) => {
+            ((m0, a0), (m1, a1))
+        }
+        _ => (polar(&now), polar(&next)),
+    };
+    Ok(match target {
+        CoilTarget::Field { to_angle: Some(_), .. } => {
+            ("coil field direction".into(), a0.to_degrees(), a1.to_degrees(), "deg", n)
+        }
+        CoilTarget::Field { .. } => ("coil field magnitude".into(), m0 / MT, m1 / MT, "mT", n),
+        CoilTarget::Currents(_) => ("coil currents".into(), 0.0, 100.0, "%", n),
+    })
 }
 
 /// The angle `d` (degrees) wrapped into (−180, 180].

@@ -11,15 +11,19 @@
 
 use super::energy::{Loads, Workspace};
 use super::{RodModel, RodState};
+use crate::magnetics::FieldSource;
 use crate::models::{Controls, Event, EventKind};
 use crate::{Error, Result};
+use std::sync::Arc;
 
-type LoadPath<'a> = dyn Fn(f64) -> (Controls, f64) + 'a;
+/// A point of a load path: controls, load factor, and an optional source of that point.
+pub(crate) type PathPoint = (Controls, f64, Option<Arc<dyn FieldSource>>);
+type LoadPath<'a> = dyn Fn(f64) -> PathPoint + 'a;
 
 impl RodModel {
-    fn solve_at(&self, start: &[f64], c: &(Controls, f64), ws: &mut Workspace) -> Result<super::newton::Minimum> {
+    fn solve_at(&self, start: &[f64], c: &PathPoint, ws: &mut Workspace) -> Result<super::newton::Minimum> {
         self.check_controls(&c.0)?;
-        let loads = Loads { b: c.0.b, psi: &c.0.psi, factor: c.1 };
+        let loads = Loads { b: c.0.b, psi: &c.0.psi, factor: c.1, extra: c.2.as_deref() };
         self.minimise(start, &loads, ws)
     }
 
@@ -56,7 +60,7 @@ impl RodModel {
                 }
             }
             self.check_controls(&c.0)?;
-            let loads = Loads { b: c.0.b, psi: &c.0.psi, factor: c.1 };
+            let loads = Loads { b: c.0.b, psi: &c.0.psi, factor: c.1, extra: c.2.as_deref() };
             let anchor = Some((cur.theta.as_slice(), 2.0 * opts.max_angle_change));
             let trial = self.minimise_within(&predicted, &loads, &mut ws, 25, anchor);
             let accepted = trial.ok().filter(|m| {
@@ -105,8 +109,8 @@ impl RodModel {
 
     /// The state after a fold: push along the softest mode (the side of lower energy) and
     /// minimise; repeat from saddles until a stable minimum is reached.
-    fn snap(&self, cur: &RodState, c: &(Controls, f64), ws: &mut Workspace) -> Result<RodState> {
-        let loads = Loads { b: c.0.b, psi: &c.0.psi, factor: c.1 };
+    fn snap(&self, cur: &RodState, c: &PathPoint, ws: &mut Workspace) -> Result<RodState> {
+        let loads = Loads { b: c.0.b, psi: &c.0.psi, factor: c.1, extra: c.2.as_deref() };
         let mut theta = cur.theta.clone();
         let mut last_err = None;
         for _ in 0..6 {

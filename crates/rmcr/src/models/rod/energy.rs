@@ -28,6 +28,9 @@ pub(crate) struct Loads<'a> {
     /// Multiplies every load but the uniform field (interaction, background source,
     /// gravity, dead loads): 1 except during the load ramp from straight.
     pub factor: f64,
+    /// A source of this path point acting besides the model's background (scenarios that
+    /// drive coils or move magnets), scaled by `factor` like the background.
+    pub extra: Option<&'a dyn FieldSource>,
 }
 
 /// A local variable of a term: a coordinate of a point on the rod, or an element angle.
@@ -163,6 +166,9 @@ impl RodModel {
         split.loads = dead;
         if let Some(src) = &self.background {
             split.field += self.background_field(src.as_ref(), theta, loads, ws, derivatives);
+        }
+        if let Some(src) = loads.extra {
+            split.field += self.background_field(src, theta, loads, ws, derivatives);
         }
         if self.options.interaction {
             split.interaction = self.interaction(theta, loads, ws, derivatives);

@@ -37,7 +37,9 @@ mod tests;
 #[cfg(test)]
 mod tests_derivatives;
 
-use super::{Contact, Controls, EnergySplit, Equilibrium, Event, ModuleState, PathModel, SegmentState, TipPose};
+use super::{
+    Contact, Controls, EnergySplit, Equilibrium, Event, ModuleState, PathModel, SegmentState, SourcePath, TipPose,
+};
 use crate::magnetics::{FieldSource, UniformField};
 use crate::robot::{LoadPoint, Part, Robot};
 use crate::units::MM;
@@ -326,7 +328,7 @@ impl RodModel {
     pub fn solve(&self, start: &RodState, controls: &Controls) -> Result<RodState> {
         self.check_controls(controls)?;
         let mut ws = Workspace::new(&self.layout);
-        let loads = Loads { b: controls.b, psi: &controls.psi, factor: 1.0 };
+        let loads = Loads { b: controls.b, psi: &controls.psi, factor: 1.0, extra: None };
         let m = self.minimise(&start.theta, &loads, &mut ws)?;
         let attached = self.attachment(&m.theta, &start.attached, &mut ws);
         Ok(RodState { theta: m.theta, attached, iterations: m.iterations, residual: m.residual, stable: m.stable })
@@ -392,9 +394,19 @@ impl RodModel {
 
     /// The MODEL.md §6 report of `state` at `controls` (events empty: the path adds them).
     pub fn equilibrium(&self, state: &RodState, controls: &Controls) -> Result<Equilibrium> {
+        self.equilibrium_in(state, controls, None)
+    }
+
+    /// [`equilibrium`](Self::equilibrium) with `extra` acting besides the background.
+    pub fn equilibrium_in(
+        &self,
+        state: &RodState,
+        controls: &Controls,
+        extra: Option<&dyn FieldSource>,
+    ) -> Result<Equilibrium> {
         self.check_controls(controls)?;
         let mut ws = Workspace::new(&self.layout);
-        let loads = Loads { b: controls.b, psi: &controls.psi, factor: 1.0 };
+        let loads = Loads { b: controls.b, psi: &controls.psi, factor: 1.0, extra };
         let theta = &state.theta;
         if theta.len() != self.layout.n_dof {
             return Err(Error::Invalid {
@@ -499,7 +511,18 @@ impl PathModel for RodModel {
     }
 
     fn follow(&self, state: &RodState, path: &dyn Fn(f64) -> Controls) -> Result<(RodState, Vec<Event>)> {
-        self.follow_loads(state, &|s| (path(s), 1.0))
+        self.follow_loads(state, &|s| (path(s), 1.0, None))
+    }
+
+    fn follow_in(&self, state: &RodState, path: &SourcePath) -> Result<(RodState, Vec<Event>)> {
+        self.follow_loads(state, &|s| {
+            let (c, src) = path(s);
+            (c, 1.0, Some(src))
+        })
+    }
+
+    fn report_in(&self, state: &RodState, controls: &Controls, source: &dyn FieldSource) -> Result<Equilibrium> {
+        self.equilibrium_in(state, controls, Some(source))
     }
 
     fn report(&self, state: &RodState, controls: &Controls) -> Equilibrium {
@@ -539,7 +562,7 @@ pub fn solve_from_straight(robot: &Robot, field: &UniformField, options: &RodOpt
     let model = RodModel::new(robot, *options)?;
     let psi = model.robot_psi();
     let b = Vector2::new(field.b.x, field.b.y);
-    let controls = |s: f64| (Controls { b: b * s, psi: psi.clone() }, s);
+    let controls = |s: f64| (Controls { b: b * s, psi: psi.clone() }, s, None);
     let (state, events) = model.follow_loads(&model.straight_state(), &controls)?;
     let mut eq = model.equilibrium(&state, &Controls { b, psi: psi.clone() })?;
     eq.events = events;

@@ -70,7 +70,7 @@ proptest! {
         let n = model.unknowns();
         let theta: Vec<f64> = (0..n).map(|i| model.layout.base_angle + curl * i as f64 + noise[i % 64]).collect();
         let psi = [psi2, psi1];
-        let loads = Loads { b: Vector2::new(field.cos(), field.sin()) * 4e-3, psi: &psi, factor: 0.8 };
+        let loads = Loads { b: Vector2::new(field.cos(), field.sin()) * 4e-3, psi: &psi, factor: 0.8, extra: None };
         let mut ws = Workspace::new(&model.layout);
         prop_assume!(model.evaluate(&theta, &loads, &mut ws, false).is_some());
         prop_assert!(check_derivatives(&model, &theta, &loads, 1e-6).is_ok(), "{:?}", check_derivatives(&model, &theta, &loads, 1e-6));
@@ -162,7 +162,7 @@ fn contact_barrier_derivatives_match_finite_differences() {
     }
     let theta = shape(lo);
     let psi = [0.0, 0.0];
-    let loads = Loads { b: Vector2::new(0.0, 4e-3), psi: &psi, factor: 1.0 };
+    let loads = Loads { b: Vector2::new(0.0, 4e-3), psi: &psi, factor: 1.0, extra: None };
     model.evaluate(&theta, &loads, &mut ws, false).unwrap();
     assert!(ws.split.contact > 0.0, "the barrier is active");
     check_derivatives(&model, &theta, &loads, 1e-8).unwrap();
