@@ -155,10 +155,17 @@ pub fn from_toml_str(text: &str, file: &str, dir: Option<&Path>) -> Result<Scena
             ));
         }
         let kinds = [s.reprogram.is_some(), s.field.is_some(), s.coils.is_some(), s.move_to.is_some()];
-        if kinds.iter().filter(|k| **k).count() > 1 {
+        let driven = match (&s.coils, &s.move_to) {
+            (Some(c), _) => Some((c.span(), "coils")),
+            (None, Some(m)) => Some((m.span(), "move")),
+            (None, None) => None,
+        };
+        if let Some((span, k)) = driven
+            && kinds.iter().filter(|k| **k).count() > 1
+        {
             return Err(src.error(
-                s.name.span(),
-                prefix,
+                span,
+                format!("{prefix}.{k}"),
                 "a step does one thing (reprogram, field, coils or move); split it into several steps",
             ));
         }
