@@ -41,6 +41,9 @@ pub struct Args {
     /// Rod model: switch the magnet–magnet interaction off.
     #[arg(long)]
     pub no_interaction: bool,
+    /// Rod model: module–module interaction from point dipoles or the exact ring fields.
+    #[arg(long, value_name = "dipole|exact")]
+    pub interaction: Option<String>,
     /// Rod model: switch contact between bodies off.
     #[arg(long)]
     pub no_contact: bool,
@@ -97,10 +100,15 @@ pub fn run(args: Args) -> CliResult {
     let field = field_from_flags(args.field_mt, args.field_deg)?;
     let eq = match args.model {
         ModelKind::Pcc => {
-            if args.gravity.is_some() || args.no_interaction || args.no_contact || args.elements_per_mm.is_some() {
+            if args.gravity.is_some()
+                || args.no_interaction
+                || args.interaction.is_some()
+                || args.no_contact
+                || args.elements_per_mm.is_some()
+            {
                 return Err(CliError::Flag(
                     "--model pcc".into(),
-                    "--gravity, --no-interaction, --no-contact and --elements-per-mm apply to --model rod only".into(),
+                    "--gravity, --no-interaction, --interaction, --no-contact and --elements-per-mm apply to --model rod only".into(),
                 ));
             }
             pcc::solve_from_straight(&robot, &field, &PccOptions::default())?
@@ -159,6 +167,11 @@ pub fn run(args: Args) -> CliResult {
 /// Rod options from the flags.
 pub fn rod_options(args: &Args) -> Result<RodOptions, CliError> {
     let mut o = RodOptions::default().with_interaction(!args.no_interaction).with_contact(!args.no_contact);
+    if let Some(name) = &args.interaction {
+        let m = rod::InteractionModel::from_name(name)
+            .map_err(|e| CliError::Flag(format!("--interaction {name}"), e.to_string()))?;
+        o = o.with_interaction_model(m);
+    }
     if let Some(n) = args.elements_per_mm {
         o = o.with_elements_per_mm(n).map_err(|e| CliError::Flag(format!("--elements-per-mm {n}"), e.to_string()))?;
     }

@@ -73,6 +73,12 @@ pub fn gauss_legendre(n: usize) -> Vec<(f64, f64)> {
 /// Force and torque on `magnet` in the field of `source` (the magnet's own field is not
 /// part of `source`), by quadrature of the exact field over the magnet's volume.
 pub fn magnet_wrench(source: &dyn FieldSource, magnet: &CylinderMagnet, q: Quadrature) -> Wrench {
+    magnet_wrench_energy(source, magnet, q).0
+}
+
+/// [`magnet_wrench`] and the magnet's energy in the field, U = −∫_V M·B dV (J), from the
+/// same quadrature points.
+pub fn magnet_wrench_energy(source: &dyn FieldSource, magnet: &CylinderMagnet, q: Quadrature) -> (Wrench, f64) {
     let m_density = magnet.polarization / MU0; // A/m
     let (a0, a1, h) = (magnet.inner_radius, magnet.outer_radius, magnet.height);
     let gr = gauss_legendre(q.radial.max(1));
@@ -80,6 +86,7 @@ pub fn magnet_wrench(source: &dyn FieldSource, magnet: &CylinderMagnet, q: Quadr
     let nphi = q.angular.max(1);
     let mut force = Vector3::zeros();
     let mut tau = Vector3::zeros();
+    let mut energy = 0.0;
     for &(xr, wr) in &gr {
         let rho = 0.5 * (a0 + a1) + 0.5 * (a1 - a0) * xr;
         for &(xz, wz) in &gz {
@@ -93,10 +100,11 @@ pub fn magnet_wrench(source: &dyn FieldSource, magnet: &CylinderMagnet, q: Quadr
                 let f = s.gradient.transpose() * m_density * dv;
                 force += f;
                 tau += torque(&(m_density * dv), &s.b) + offset.cross(&f);
+                energy -= (m_density * dv).dot(&s.b);
             }
         }
     }
-    Wrench { force, torque: tau }
+    (Wrench { force, torque: tau }, energy)
 }
 
 /// How two identical ring magnets are arranged for [`dipole_vs_exact`].

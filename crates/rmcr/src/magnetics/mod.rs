@@ -20,7 +20,7 @@ pub use cylinder::CylinderMagnet;
 pub use dipole::{Dipole, MagnetGeometry};
 pub use frame::Frame;
 pub use helmholtz::{HelmholtzPair, HelmholtzSystem};
-pub use interaction::{Quadrature, Wrench, magnet_wrench};
+pub use interaction::{Quadrature, Wrench, magnet_wrench, magnet_wrench_energy};
 pub use sources::{Source, SourceSet};
 pub use superposition::Superposition;
 pub use uniform::UniformField;

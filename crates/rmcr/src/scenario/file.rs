@@ -4,6 +4,7 @@
 use super::drive::{self, RawCoils, RawMove};
 use super::{Action, Scenario, Step};
 use crate::models::ModelKind;
+use crate::models::rod::InteractionModel;
 use crate::robot::Robot;
 use crate::robot::file::{self as robot_file, SourceText};
 use crate::units::{MM, MT};
@@ -31,6 +32,7 @@ struct RawScenario {
     sources_offset_mm: Option<Spanned<Vec<f64>>>,
     coils: Option<Spanned<RawCoils>>,
     resolution_mm: Option<Spanned<f64>>,
+    interaction: Option<Spanned<String>>,
     #[serde(default)]
     steps: Vec<RawStep>,
 }
@@ -110,6 +112,19 @@ pub fn from_toml_str(text: &str, file: &str, dir: Option<&Path>) -> Result<Scena
         Some(r) => src.number(r, "resolution_mm", |x| x > 0.0, "a length increment > 0 mm")?,
         None => drive::DEFAULT_RESOLUTION_MM,
     };
+    let interaction = match &raw.interaction {
+        None => InteractionModel::Dipole,
+        Some(i) => {
+            InteractionModel::from_name(i.get_ref()).map_err(|e| src.error(i.span(), "interaction", e.to_string()))?
+        }
+    };
+    if let (InteractionModel::Exact, ModelKind::Pcc, Some(i)) = (interaction, model, &raw.interaction) {
+        return Err(src.error(
+            i.span(),
+            "interaction",
+            "interaction = \"exact\" needs model = \"rod\" (pcc has no interaction)",
+        ));
+    }
     let mut coils_now = drive.as_ref().and_then(|d| d.coils);
     let resolution_deg = match &raw.resolution_deg {
         Some(r) => {
@@ -230,6 +245,7 @@ pub fn from_toml_str(text: &str, file: &str, dir: Option<&Path>) -> Result<Scena
         steps,
         drive,
         resolution_length: resolution_mm * MM,
+        interaction,
     })
 }
 

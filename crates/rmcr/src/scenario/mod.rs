@@ -89,6 +89,8 @@ pub struct Scenario {
     pub drive: Option<drive::Drive>,
     /// Largest source displacement per quasi-static step of a `move`, m.
     pub resolution_length: f64,
+    /// Module–module interaction of the rod model (`interaction = "dipole" | "exact"`).
+    pub interaction: crate::models::rod::InteractionModel,
 }
 
 impl Scenario {

@@ -5,6 +5,7 @@
 use super::drive::{Drive, DriveState, FrameDrive};
 use super::{Action, Scenario};
 use crate::Result;
+use crate::models::rod::{InteractionModel, RodModel, RodOptions};
 use crate::models::{Contact, Controls, EventKind, ModelKind, PathModel, TipPose, WithModel};
 use crate::robot::Robot;
 use crate::units::{MM, MT};
@@ -189,6 +190,10 @@ pub fn run(scenario: &Scenario, kind: ModelKind) -> Result<Simulation> {
         fn call<M: PathModel + Sync>(self, model: &M) -> Result<Simulation> {
             simulate(model, self.0)
         }
+    }
+    if kind == ModelKind::Rod && scenario.interaction != InteractionModel::Dipole {
+        let options = RodOptions::default().with_interaction_model(scenario.interaction);
+        return simulate(&RodModel::new(&scenario.robot, options)?, scenario);
     }
     kind.with(&scenario.robot, Task(scenario))
 }

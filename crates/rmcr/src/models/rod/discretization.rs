@@ -68,6 +68,8 @@ pub(crate) struct ModuleData {
     pub mass: f64,
     /// Capsule radius, m.
     pub radius: f64,
+    /// Magnet shape, when the robot gives it (the exact interaction needs it).
+    pub geometry: Option<crate::magnetics::MagnetGeometry>,
 }
 
 /// Node positions and element tangents of one state (reused buffers).
@@ -140,6 +142,7 @@ impl Layout {
                         moment: m.magnet.moment,
                         mass: m.mass,
                         radius: 0.5 * m.diameter,
+                        geometry: m.magnet.geometry,
                     });
                     elements.push(Element {
                         kind: ElementKind::Module { module: modules.len() - 1 },

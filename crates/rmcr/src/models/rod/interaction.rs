@@ -6,10 +6,13 @@
 //! solver only ever uses the derivatives of U (through jets in the magnets' positions and
 //! angles); [`pair_energy`] is the single formula.
 
+use super::InteractionModel;
 use super::RodModel;
 use super::energy::{Loads, Local, Workspace};
 use super::jet::Jet;
+use crate::magnetics::{CylinderMagnet, MagnetGeometry, Quadrature, magnet_wrench_energy};
 use crate::units::MU0;
+use nalgebra::Vector3;
 use std::f64::consts::PI;
 
 /// Interaction energy (J) of two in-plane dipoles of magnitudes `m1`, `m2` at angles `a1`,
@@ -51,7 +54,15 @@ impl RodModel {
                     layout.angle(theta, kj) + loads.psi[j],
                     mi.moment,
                     mj.moment,
-                ) * loads.factor;
+                );
+                let u = match (self.options.interaction_model, mi.geometry, mj.geometry) {
+                    (InteractionModel::Exact, Some(gi), Some(gj)) => {
+                        let ai_ = layout.angle(theta, ki) + loads.psi[i];
+                        let aj_ = layout.angle(theta, kj) + loads.psi[j];
+                        exact_pair(&u, [pi.x, pi.y], [pj.x, pj.y], ai_, aj_, &gi, &gj)
+                    }
+                    _ => u,
+                } * loads.factor;
                 e += if derivatives {
                     let vars = [
                         Local::X(ki, ai),
@@ -68,5 +79,99 @@ impl RodModel {
             }
         }
         e
+    }
+}
+
+/// The exact ring–ring term: energy and gradient in (x₁, y₁, x₂, y₂, a₁, a₂) from ring 1's
+/// exact field integrated over ring 2 (force F₂, torque τ₂ about its centre; F₁ = −F₂ and
+/// τ₁ = −τ₂ − (x₂ − x₁) × F₂), with the Hessian of the dipole term `dipole`. Falls back to
+/// the dipole term if a ring cannot be built (never for validated geometries).
+pub(crate) fn exact_pair(
+    dipole: &Jet<6>,
+    p1: [f64; 2],
+    p2: [f64; 2],
+    a1: f64,
+    a2: f64,
+    g1: &MagnetGeometry,
+    g2: &MagnetGeometry,
+) -> Jet<6> {
+    let ring = |g: &MagnetGeometry, p: [f64; 2], a: f64| {
+        let dir = Vector3::new(a.cos(), a.sin(), 0.0);
+        CylinderMagnet::new(
+            g.outer_diameter,
+            g.inner_diameter,
+            g.height,
+            dir * g.remanence,
+            Vector3::new(p[0], p[1], 0.0),
+            dir,
+        )
+    };
+    let (Ok(r1), Ok(r2)) = (ring(g1, p1, a1), ring(g2, p2, a2)) else { return *dipole };
+    let (w, energy) = magnet_wrench_energy(&r1, &r2, Quadrature::default());
+    let r = Vector3::new(p2[0] - p1[0], p2[1] - p1[1], 0.0);
+    let tau1 = -w.torque - r.cross(&w.force);
+    let mut u = *dipole;
+    u.v = energy;
+    u.g = [w.force.x, w.force.y, -w.force.x, -w.force.y, -tau1.z, -w.torque.z];
+    u
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn paper_ring() -> MagnetGeometry {
+        MagnetGeometry::new(3e-3, 1e-3, 3.3e-3, 1.3).unwrap()
+    }
+
+    fn both(p2: [f64; 2], a1: f64, a2: f64) -> (Jet<6>, Jet<6>) {
+        let g = paper_ring();
+        let m = g.moment();
+        let d = pair_energy([0.0, 0.0], p2, a1, a2, m, m);
+        (d, exact_pair(&d, [0.0, 0.0], p2, a1, a2, &g, &g))
+    }
+
+    #[test]
+    fn exact_and_dipole_agree_far_apart() {
+        let (d, e) = both([0.04, 0.01], 0.3, -1.1);
+        assert!((e.v - d.v).abs() < 2e-3 * d.v.abs(), "{} vs {}", e.v, d.v);
+        let scale = d.g.iter().fold(0.0_f64, |m, x| m.max(x.abs()));
+        for k in 0..6 {
+            assert!((e.g[k] - d.g[k]).abs() < 5e-3 * scale, "{k}: {} vs {}", e.g[k], d.g[k]);
+        }
+    }
+
+    #[test]
+    fn coaxial_force_differs_by_the_documented_amounts() {
+        // docs/field-sources.md: dipole force error −8.29 % at 6 mm, −6.37 % at 8 mm,
+        // −4.64 % at 10 mm (coaxial, both along the axis).
+        for (d_mm, err) in [(6.0, -0.0829), (8.0, -0.0637), (10.0, -0.0464)] {
+            let (d, e) = both([d_mm * 1e-3, 0.0], 0.0, 0.0);
+            let (fd, fe) = (-d.g[2], -e.g[2]);
+            assert!(fe < 0.0, "attracting");
+            assert!(((fd - fe) / fe - err).abs() < 1e-3, "{d_mm} mm: {}", (fd - fe) / fe);
+        }
+    }
+
+    #[test]
+    fn exact_gradient_is_the_derivative_of_the_exact_energy() {
+        let g = paper_ring();
+        let base = ([0.0005, -0.0003], [0.006, 0.004], 0.4, 2.0);
+        let energy = |x: [f64; 6]| {
+            let d = pair_energy([x[0], x[1]], [x[2], x[3]], x[4], x[5], 1.0, 1.0);
+            exact_pair(&d, [x[0], x[1]], [x[2], x[3]], x[4], x[5], &g, &g)
+        };
+        let x0 = [base.0[0], base.0[1], base.1[0], base.1[1], base.2, base.3];
+        let j = energy(x0);
+        let scale = j.g.iter().fold(0.0_f64, |m, x| m.max(x.abs()));
+        for k in 0..6 {
+            let h = if k < 4 { 1e-7 } else { 1e-5 };
+            let (mut xp, mut xm) = (x0, x0);
+            xp[k] += h;
+            xm[k] -= h;
+            let fd = (energy(xp).v - energy(xm).v) / (2.0 * h);
+            let tol = if k < 4 { 1e-5 * scale } else { 1e-5 * scale * 1e-2 };
+            assert!((fd - j.g[k]).abs() < tol.max(1e-6 * j.g[k].abs()), "{k}: fd {fd} vs {}", j.g[k]);
+        }
     }
 }

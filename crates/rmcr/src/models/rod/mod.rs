@@ -56,6 +56,7 @@ pub struct RodOptions {
     elements_per_mm: f64,
     gravity: Option<Vector2<f64>>,
     interaction: bool,
+    interaction_model: InteractionModel,
     contact: bool,
     tolerance: f64,
     max_iterations: usize,
@@ -75,6 +76,7 @@ impl Default for RodOptions {
             elements_per_mm: 1.0,
             gravity: None,
             interaction: true,
+            interaction_model: InteractionModel::Dipole,
             contact: true,
             tolerance: 1e-9,
             max_iterations: 200,
@@ -118,6 +120,12 @@ impl RodOptions {
     /// Magnet–magnet interaction on or off.
     pub fn with_interaction(mut self, on: bool) -> Self {
         self.interaction = on;
+        self
+    }
+
+    /// How module magnets interact: point dipoles (default) or the exact ring fields.
+    pub fn with_interaction_model(mut self, model: InteractionModel) -> Self {
+        self.interaction_model = model;
         self
     }
 
@@ -183,6 +191,10 @@ impl RodOptions {
     pub fn interaction(&self) -> bool {
         self.interaction
     }
+    /// How module magnets interact.
+    pub fn interaction_model(&self) -> InteractionModel {
+        self.interaction_model
+    }
     /// Whether contact is on.
     pub fn contact(&self) -> bool {
         self.contact
@@ -190,6 +202,42 @@ impl RodOptions {
     /// Relative convergence tolerance.
     pub fn tolerance(&self) -> f64 {
         self.tolerance
+    }
+}
+
+/// The module–module interaction model (`interaction = "dipole" | "exact"`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum InteractionModel {
+    /// Point dipoles at the magnet centres: exact energy, gradient and Hessian of the
+    /// dipole–dipole energy (VALIDATION case 6).
+    #[default]
+    Dipole,
+    /// The finite ring magnets: energy, forces and torques from the exact field of one
+    /// ring integrated over the other (`magnet_wrench_energy`); the Hessian of this term is
+    /// the dipole one (a quasi-Newton approximation, docs/rod-model.md). Needs every
+    /// module's magnet geometry.
+    Exact,
+}
+
+impl InteractionModel {
+    /// Every model, in the order they are listed.
+    pub const ALL: &'static [InteractionModel] = &[InteractionModel::Dipole, InteractionModel::Exact];
+
+    /// Name in files and on the command line.
+    pub fn name(self) -> &'static str {
+        match self {
+            InteractionModel::Dipole => "dipole",
+            InteractionModel::Exact => "exact",
+        }
+    }
+
+    /// The model called `name`.
+    pub fn from_name(name: &str) -> Result<Self> {
+        Self::ALL.iter().copied().find(|k| k.name() == name).ok_or_else(|| Error::UnknownName {
+            what: "interaction model",
+            name: name.to_string(),
+            valid: Self::ALL.iter().map(|k| k.name().to_string()).collect(),
+        })
     }
 }
 
@@ -235,6 +283,17 @@ impl RodModel {
     /// Discretises `robot`.
     pub fn new(robot: &Robot, options: RodOptions) -> Result<Self> {
         let layout = Layout::new(robot, options.elements_per_mm)?;
+        if options.interaction
+            && options.interaction_model == InteractionModel::Exact
+            && let Some(m) = robot.modules().find(|m| m.magnet.geometry.is_none())
+        {
+            return Err(Error::Invalid {
+                message: format!(
+                    "interaction = \"exact\" needs every module's magnet shape; module '{}' gives only its moment",
+                    m.name
+                ),
+            });
+        }
         let pairs = if options.contact { contact::pairs(&layout) } else { Vec::new() };
         let dead_loads = robot
             .loads
