@@ -46,3 +46,21 @@ fn rod_flags_are_checked() {
     let v: serde_json::Value = serde_json::from_str(&out).unwrap();
     assert!(v["energy_mj"]["gravity"].as_f64().unwrap() != 0.0);
 }
+
+#[test]
+fn interaction_flag_switches_to_the_exact_ring_interaction() {
+    let energy = |model: &str| {
+        let (ok, out, err) = rmcr(&["solve", "--interaction", model, "--json"]);
+        assert!(ok, "{err}");
+        let v: serde_json::Value = serde_json::from_str(&out).unwrap();
+        assert_eq!(v["converged"], true);
+        v["energy_mj"]["interaction"].as_f64().unwrap()
+    };
+    let (d, e) = (energy("dipole"), energy("exact"));
+    // Straight robot, coaxial rings 41 mm apart: within 0.5 %, but not equal.
+    assert!(d != e && ((d - e) / e).abs() < 5e-3, "{d} vs {e}");
+    let (ok, _, err) = rmcr(&["solve", "--interaction", "exakt"]);
+    assert!(!ok && err.contains("--interaction exakt") && err.contains("dipole"), "{err}");
+    let (ok, _, err) = rmcr(&["solve", "--model", "pcc", "--interaction", "exact"]);
+    assert!(!ok && err.contains("rod"), "{err}");
+}

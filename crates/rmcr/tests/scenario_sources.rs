@@ -183,3 +183,23 @@ fn bad_source_inputs_are_located() {
     let (_, key, _) = input_error(&format!("{HEAD}sources_offset_mm = [1, 2]\n{hcs}{coil_step}"));
     assert_eq!(key, "sources_offset_mm");
 }
+
+#[test]
+fn interaction_key_picks_the_rod_interaction() {
+    use rmcr::models::rod::InteractionModel;
+    let step = "[[steps]]\nname = \"bend\"\nreprogram = { module = \"MRM-1\", to_deg = -10.0 }\n";
+    let s =
+        parse(&format!("{HEAD}model = \"rod\"\ninteraction = \"exact\"\n[field]\nmagnitude_mt = 4.0\n{step}")).unwrap();
+    assert_eq!(s.interaction, InteractionModel::Exact);
+    let sim = run(&s);
+    assert!(sim.summary.all_converged_stable);
+    assert_eq!(
+        parse(&format!("{HEAD}[field]\nmagnitude_mt = 4.0\n{step}")).unwrap().interaction,
+        InteractionModel::Dipole
+    );
+    let (line, key, msg) = input_error(&format!("{HEAD}model = \"rod\"\ninteraction = \"exakt\"\n{step}"));
+    assert_eq!((line, key.as_str()), (Some(4), "interaction"));
+    assert!(msg.contains("dipole") && msg.contains("exact"), "{msg}");
+    let (_, key, msg) = input_error(&format!("{HEAD}model = \"pcc\"\ninteraction = \"exact\"\n{step}"));
+    assert!(key == "interaction" && msg.contains("rod"), "{msg}");
+}
