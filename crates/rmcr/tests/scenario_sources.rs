@@ -203,3 +203,24 @@ fn interaction_key_picks_the_rod_interaction() {
     let (_, key, msg) = input_error(&format!("{HEAD}model = \"pcc\"\ninteraction = \"exact\"\n{step}"));
     assert!(key == "interaction" && msg.contains("rod"), "{msg}");
 }
+
+#[test]
+fn a_turn_through_a_forbidden_direction_stops_at_the_increment() {
+    // x pair allowed to 5 A, y pair only to 0.5 A: 4 mT along ±x is fine, along y is not.
+    let dir = std::env::temp_dir().join(format!("rmcr-limits-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    std::fs::write(
+        dir.join("c.toml"),
+        "[[sources]]\nkind = \"helmholtz-system\"\nradius_mm = [150, 170, 190]\nturns = [300, 340, 380]\n\
+         max_current_a = [5, 0.5, 5]\nposition_mm = [0, 39, 0]\n",
+    )
+    .unwrap();
+    let text = format!(
+        "{HEAD}model = \"rod\"\nsources = \"c.toml\"\n[coils]\nfield_mt = 4.0\nangle_deg = 0.0\n\
+         [[steps]]\nname = \"half-turn\"\ncoils = {{ to_deg = 180.0 }}\n"
+    );
+    let s = file::from_toml_str(&text, "t.toml", Some(&dir)).unwrap();
+    let e = simulate::run(&s, ModelKind::Rod).unwrap_err().to_string();
+    assert!(e.contains("half-turn") && e.contains("increment") && e.contains("y pair"), "{e}");
+    std::fs::remove_dir_all(&dir).ok();
+}

@@ -322,6 +322,11 @@ pub fn simulate<M: PathModel>(model: &M, scenario: &Scenario) -> Result<Simulati
         let mut a = cur.clone();
         for k in 1..=n {
             let b = cur.lerp(&to, k as f64 / n as f64);
+            if let (Some(d), Some(c)) = (drive, b.drive.as_ref().and_then(|ds| ds.coils)) {
+                d.check(&c).map_err(|e| crate::Error::Invalid {
+                    message: format!("step '{}' (increment {k} of {n}): {e}", step.name),
+                })?;
+            }
             let s0 = (k - 1) as f64 / n as f64;
             let value = |s: f64| from_v + (to_v - from_v) * (s0 + s / n as f64);
             state = rec.increment_mapped(&state, &a, &b, &step.name, &control, unit, &value)?;
