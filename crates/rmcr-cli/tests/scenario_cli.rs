@@ -199,3 +199,21 @@ fn workspace_compares_the_sequences_and_sweeps_identically_serial_and_parallel()
     assert!(!bad.status.success());
     assert!(String::from_utf8_lossy(&bad.stderr).contains("--grid-deg"));
 }
+
+#[test]
+fn coil_driven_scenario_frames_carry_the_currents() {
+    let o = rmcr(&["simulate", "paper-hcs-sequence", "--json"]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let v = stdout_json(&o);
+    assert_eq!(v["summary"]["all_converged_stable"], true);
+    let f0 = &v["frames"][0]["drive"];
+    assert_eq!(f0["sources"], "paper-hcs");
+    let iy = f0["coil_currents_a"][1].as_f64().unwrap();
+    assert!(iy > 2.0 && iy < 2.5, "{iy}");
+    assert!((f0["coil_field_mt"][1].as_f64().unwrap() - 4.0).abs() < 1e-9);
+    // pcc cannot take the coils' non-uniform field.
+    let o = rmcr(&["simulate", "paper-hcs-sequence", "--model", "pcc"]);
+    assert!(!o.status.success());
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(err.contains("pcc") && err.contains("uniform"), "{err}");
+}

@@ -44,6 +44,8 @@ fn paper_hcs_runs_the_paper_sequence_like_the_uniform_field() {
     for (x, y) in a.frames.iter().zip(&b.frames) {
         worst = worst.max(tip_distance(x, y));
         worst_angle = worst_angle.max((x.tip.angle_deg - y.tip.angle_deg).abs());
+        // Frames report the coils' centre field like the ideal run's uniform field.
+        assert!((x.field_mt - y.field_mt).abs() < 1e-9 && (x.field_deg - y.field_deg).abs() < 1e-9, "{}", x.index);
     }
     assert!(worst > 1e-5, "the real coils should differ a little from the ideal field");
     assert!(worst < 0.3 && worst_angle < 0.5, "tip differs by {worst} mm, {worst_angle} deg");

@@ -13,7 +13,8 @@ use std::path::{Path, PathBuf};
 /// Flags of `rmcr simulate`.
 #[derive(clap::Args)]
 pub struct Args {
-    /// Built-in scenario name (paper-sequence, paper-mcr-sequence) or scenario file (TOML).
+    /// Built-in scenario name (paper-sequence, paper-mcr-sequence, paper-sequence-mrm2-cw,
+    /// paper-hcs-sequence) or scenario file (TOML).
     pub scenario: String,
     /// Equilibrium model (default: the scenario's `model`).
     #[arg(long, value_enum)]

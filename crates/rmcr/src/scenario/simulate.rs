@@ -48,7 +48,8 @@ pub struct Frame {
     pub index: usize,
     /// Step name (`start` for frame 0).
     pub step: String,
-    /// Field magnitude, mT.
+    /// Field magnitude, mT: the uniform field, plus the coils' centre field when the
+    /// scenario drives a coil system (permanent magnets are not included: see `drive`).
     pub field_mt: f64,
     /// Field direction, degrees CCW from +x (as ramped: may leave [−180, 180]).
     pub field_deg: f64,
@@ -419,6 +420,23 @@ impl<M: PathModel> Recorder<'_, M> {
             }
             _ => self.model.report(&next, &self.controls(b)),
         };
+        let field = match (self.drive, &b.drive) {
+            (Some(d), Some(ds)) => match ds.coils {
+                Some(c) => {
+                    let coil = d.centre_field(&c) * ds.scale;
+                    let total = Vector2::new(coil.x, coil.y) + self.controls(b).b;
+                    match c {
+                        // A ramped coil direction stays unwrapped, as the uniform one.
+                        super::drive::CoilSetting::Field { magnitude, angle } if b.magnitude == 0.0 => {
+                            (magnitude * ds.scale, angle)
+                        }
+                        _ => (total.norm(), total.y.atan2(total.x)),
+                    }
+                }
+                None => (b.magnitude, b.angle),
+            },
+            _ => (b.magnitude, b.angle),
+        };
         let prev_angle = self.frames.last().map(|f| f.tip.angle_deg);
         let angle = match prev_angle {
             Some(p) => p + wrap_deg(eq.tip.angle_deg - p),
@@ -442,8 +460,8 @@ impl<M: PathModel> Recorder<'_, M> {
         self.frames.push(Frame {
             index: frame,
             step: step.to_string(),
-            field_mt: b.magnitude / MT,
-            field_deg: b.angle.to_degrees(),
+            field_mt: field.0 / MT,
+            field_deg: field.1.to_degrees(),
             tip: TipPose { position_mm: eq.tip.position_mm, angle_deg: angle },
             pairs: pairs(self.robot, &modules),
             modules,
