@@ -276,4 +276,28 @@ mod tests {
         assert!(dev < 0.03, "{corner:?}"); // 2.4 % at the corner for a field along x
         assert!(SourceSet::builtin("nope").is_err());
     }
+
+    #[test]
+    fn translating_and_moving_shift_the_field_with_the_source() {
+        let mut set = SourceSet::builtin("paper-hcs").unwrap();
+        set.set_coil_field(&Vector3::new(3e-3, 1e-3, 0.5e-3)).unwrap();
+        let d = Vector3::new(0.01, 0.039, -0.002);
+        let p = Vector3::new(0.02, -0.01, 0.03);
+        let before = set.sample(&p);
+        let mut moved = set.clone();
+        for s in &mut moved.sources {
+            s.translate(&d);
+        }
+        let after = moved.sample(&(p + d));
+        assert!((after.b - before.b).norm() < 1e-15 && (after.gradient - before.gradient).norm() < 1e-12);
+        assert!((moved.centre() - d).norm() < 1e-15);
+        // A coil system does not move by name; a dipole does.
+        assert!(set.sources[0].set_position(d).is_err());
+        let mut dip = Source::Dipole(Dipole { position: Vector3::zeros(), moment: Vector3::new(0.0, 0.0, 1.0) });
+        let b0 = dip.as_dyn().field(&Vector3::new(0.0, 0.0, 0.05));
+        dip.set_position(d).unwrap();
+        assert!((dip.as_dyn().field(&(d + Vector3::new(0.0, 0.0, 0.05))) - b0).norm() < 1e-18);
+        assert!(dip.set_position(Vector3::new(f64::NAN, 0.0, 0.0)).is_err());
+        assert_eq!(set.index_of("coils"), Some(0));
+    }
 }

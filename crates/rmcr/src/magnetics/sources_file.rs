@@ -437,6 +437,12 @@ turns = 30
             "[[sources]]\nkind = \"helmholtz-system\"\nradius_mm = [100, 100, 100]\nturns = [10, 10, 10]\nmax_current_a = [1, 1, 1]\nfield_mt = [0, 0, 8]\n",
         );
         assert!(e.starts_with("s.toml:6: sources[1].field_mt") && e.contains("z pair") && e.contains("limit"), "{e}");
+        let e = err(
+            "[[sources]]\nname = \"m\"\nkind = \"uniform\"\nb_mt = [0, 0, 1]\n[[sources]]\nname = \"m\"\nkind = \"uniform\"\nb_mt = [0, 0, 1]\n",
+        );
+        assert!(e.starts_with("s.toml:6: sources[2].name") && e.contains("already used"), "{e}");
+        let named = from_toml_str("[[sources]]\nname = \"m\"\nkind = \"uniform\"\nb_mt = [0, 0, 1]\n[[sources]]\nkind = \"uniform\"\nb_mt = [0, 0, 1]\n", "s.toml").unwrap();
+        assert_eq!(named.labels, ["m", "sources[2]"]);
         let e = err("name = \"x\"\n");
         assert!(e.contains("no sources"), "{e}");
         let e = err("[[sources]]\nkind = \"uniform\"\nb_mt = \"north\"\n");
