@@ -9,7 +9,7 @@
 //! along the straight segment — and the model follows the equilibrium through every
 //! increment with the source of each path point.
 
-use super::Action;
+use super::{Action, Scenario};
 use crate::magnetics::{FieldSample, FieldSource, Source, SourceSet};
 use crate::robot::file::SourceText;
 use crate::units::{MM, MT};
@@ -510,4 +510,38 @@ pub(super) fn parse_move(
 /// Message for a model that cannot take the scenario's sources.
 pub(super) fn pcc_refuses(set: &str) -> String {
     format!("the pcc model takes uniform fields only, and source set '{set}' is not uniform; use model = \"rod\"")
+}
+
+/// Control name, from, to, unit and increment count of a `coils` step; sets `to`'s coils.
+pub(super) fn coil_step(
+    scenario: &Scenario,
+    cur: Option<&DriveState>,
+    to: Option<&mut DriveState>,
+    target: &CoilTarget,
+) -> Result<(String, f64, f64, &'static str, f64)> {
+    let d = scenario.drive.as_ref();
+    let (Some(d), Some(now), Some(ds)) = (d, cur.and_then(|s| s.coils), to) else {
+        return Err(Error::Invalid { message: "a coils step needs sources with a coil system".into() });
+    };
+    let next = d.resolve(&now, target);
+    d.check(&next)?;
+    ds.coils = Some(next);
+    let n = d.increments(cur.unwrap_or(ds), ds, scenario.resolution, scenario.resolution_magnitude, 1.0);
+    let polar = |c: &CoilSetting| {
+        let b = d.centre_field(c);
+        (Vector2::new(b.x, b.y).norm(), b.y.atan2(b.x))
+    };
+    let ((m0, a0), (m1, a1)) = match (now, next) {
+        (CoilSetting::Field { magnitude: m0, angle: a0 }, CoilSetting::Field { magnitude: m1, angle: a1 }) => {
+            ((m0, a0), (m1, a1))
+        }
+        _ => (polar(&now), polar(&next)),
+    };
+    Ok(match target {
+        CoilTarget::Field { to_angle: Some(_), .. } => {
+            ("coil field direction".into(), a0.to_degrees(), a1.to_degrees(), "deg", n)
+        }
+        CoilTarget::Field { .. } => ("coil field magnitude".into(), m0 / MT, m1 / MT, "mT", n),
+        CoilTarget::Currents(_) => ("coil currents".into(), 0.0, 100.0, "%", n),
+    })
 }

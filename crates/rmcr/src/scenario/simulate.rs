@@ -307,7 +307,9 @@ pub fn simulate<M: PathModel>(model: &M, scenario: &Scenario) -> Result<Simulati
                     ("field magnitude".to_string(), cur.magnitude / MT, to.magnitude / MT, "mT", na.max(nm))
                 }
             }
-            Action::Coils { target } => coil_step(scenario, &cur, &mut to, target)?,
+            Action::Coils { target } => {
+                super::drive::coil_step(scenario, cur.drive.as_ref(), to.drive.as_mut(), target)?
+            }
             Action::Move { source, index, to: p } => {
                 let (Some(d), Some(ds)) = (drive, to.drive.as_mut()) else {
                     return Err(no_sources(&step.name));
@@ -491,41 +493,6 @@ impl<M: PathModel> Recorder<'_, M> {
 
 fn no_sources(step: &str) -> crate::Error {
     crate::Error::Invalid { message: format!("step '{step}' drives sources, but the scenario has none") }
-}
-
-/// Control name, from, to, unit and increment count of a `coils` step; sets `to`'s coils.
-fn coil_step(
-    scenario: &Scenario,
-    cur: &State,
-    to: &mut State,
-    target: &super::drive::CoilTarget,
-) -> Result<(String, f64, f64, &'static str, f64)> {
-    use super::drive::{CoilSetting, CoilTarget};
-    let d = scenario.drive.as_ref();
-    let (Some(d), Some(now), Some(ds)) = (d, cur.drive.as_ref().and_then(|s| s.coils), to.drive.as_mut()) else {
-        return Err(crate::Error::Invalid { message: "a coils step needs sources with a coil system".into() });
-    };
-    let next = d.resolve(&now, target);
-    d.check(&next)?;
-    ds.coils = Some(next);
-    let n = d.increments(cur.drive.as_ref().unwrap_or(ds), ds, scenario.resolution, scenario.resolution_magnitude, 1.0);
-    let polar = |c: &CoilSetting| {
-        let b = d.centre_field(c);
-        (nalgebra::Vector2::new(b.x, b.y).norm(), b.y.atan2(b.x))
-    };
-    let ((m0, a0), (m1, a1)) = match (now, next) {
-        (CoilSetting::Field { magnitude: m0, angle: a0 }, CoilSetting::Field { magnitude: m1, angle: a1 }) => {
-            ((m0, a0), (m1, a1))
-        }
-        _ => (polar(&now), polar(&next)),
-    };
-    Ok(match target {
-        CoilTarget::Field { to_angle: Some(_), .. } => {
-            ("coil field direction".into(), a0.to_degrees(), a1.to_degrees(), "deg", n)
-        }
-        CoilTarget::Field { .. } => ("coil field magnitude".into(), m0 / MT, m1 / MT, "mT", n),
-        CoilTarget::Currents(_) => ("coil currents".into(), 0.0, 100.0, "%", n),
-    })
 }
 
 /// The angle `d` (degrees) wrapped into (−180, 180].

@@ -6,14 +6,50 @@
 //! solver only ever uses the derivatives of U (through jets in the magnets' positions and
 //! angles); [`pair_energy`] is the single formula.
 
-use super::InteractionModel;
 use super::RodModel;
 use super::energy::{Loads, Local, Workspace};
 use super::jet::Jet;
 use crate::magnetics::{CylinderMagnet, MagnetGeometry, Quadrature, magnet_wrench_energy};
 use crate::units::MU0;
+use crate::{Error, Result};
 use nalgebra::Vector3;
 use std::f64::consts::PI;
+
+/// The module–module interaction model (`interaction = "dipole" | "exact"`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum InteractionModel {
+    /// Point dipoles at the magnet centres: exact energy, gradient and Hessian of the
+    /// dipole–dipole energy (VALIDATION case 6).
+    #[default]
+    Dipole,
+    /// The finite ring magnets: energy, forces and torques from the exact field of one
+    /// ring integrated over the other (`magnet_wrench_energy`); the Hessian of this term is
+    /// the dipole one (a quasi-Newton approximation, docs/rod-model.md). Needs every
+    /// module's magnet geometry.
+    Exact,
+}
+
+impl InteractionModel {
+    /// Every model, in the order they are listed.
+    pub const ALL: &'static [InteractionModel] = &[InteractionModel::Dipole, InteractionModel::Exact];
+
+    /// Name in files and on the command line.
+    pub fn name(self) -> &'static str {
+        match self {
+            InteractionModel::Dipole => "dipole",
+            InteractionModel::Exact => "exact",
+        }
+    }
+
+    /// The model called `name`.
+    pub fn from_name(name: &str) -> Result<Self> {
+        Self::ALL.iter().copied().find(|k| k.name() == name).ok_or_else(|| Error::UnknownName {
+            what: "interaction model",
+            name: name.to_string(),
+            valid: Self::ALL.iter().map(|k| k.name().to_string()).collect(),
+        })
+    }
+}
 
 /// Interaction energy (J) of two in-plane dipoles of magnitudes `m1`, `m2` at angles `a1`,
 /// `a2`, separated by `r` (from 1 to 2), as a jet in (x₁, y₁, x₂, y₂, a₁, a₂).

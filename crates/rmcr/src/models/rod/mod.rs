@@ -47,6 +47,7 @@ use crate::{Error, Result};
 use contact::{Barrier, Pair};
 use discretization::{ElementKind, Layout};
 use energy::{Loads, Workspace};
+pub use interaction::InteractionModel;
 use nalgebra::Vector2;
 use std::sync::Arc;
 
@@ -202,42 +203,6 @@ impl RodOptions {
     /// Relative convergence tolerance.
     pub fn tolerance(&self) -> f64 {
         self.tolerance
-    }
-}
-
-/// The module–module interaction model (`interaction = "dipole" | "exact"`).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
-pub enum InteractionModel {
-    /// Point dipoles at the magnet centres: exact energy, gradient and Hessian of the
-    /// dipole–dipole energy (VALIDATION case 6).
-    #[default]
-    Dipole,
-    /// The finite ring magnets: energy, forces and torques from the exact field of one
-    /// ring integrated over the other (`magnet_wrench_energy`); the Hessian of this term is
-    /// the dipole one (a quasi-Newton approximation, docs/rod-model.md). Needs every
-    /// module's magnet geometry.
-    Exact,
-}
-
-impl InteractionModel {
-    /// Every model, in the order they are listed.
-    pub const ALL: &'static [InteractionModel] = &[InteractionModel::Dipole, InteractionModel::Exact];
-
-    /// Name in files and on the command line.
-    pub fn name(self) -> &'static str {
-        match self {
-            InteractionModel::Dipole => "dipole",
-            InteractionModel::Exact => "exact",
-        }
-    }
-
-    /// The model called `name`.
-    pub fn from_name(name: &str) -> Result<Self> {
-        Self::ALL.iter().copied().find(|k| k.name() == name).ok_or_else(|| Error::UnknownName {
-            what: "interaction model",
-            name: name.to_string(),
-            valid: Self::ALL.iter().map(|k| k.name().to_string()).collect(),
-        })
     }
 }
 
