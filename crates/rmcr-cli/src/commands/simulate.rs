@@ -13,8 +13,8 @@ use std::path::{Path, PathBuf};
 /// Flags of `rmcr simulate`.
 #[derive(clap::Args)]
 pub struct Args {
-    /// Built-in scenario name (paper-sequence, paper-mcr-sequence, paper-sequence-heated,
-    /// mrm1-heat-cool) or scenario file (TOML).
+    /// Built-in scenario name (paper-sequence, paper-mcr-sequence, paper-sequence-mrm2-cw,
+    /// paper-sequence-heated, mrm1-heat-cool, paper-hcs-sequence) or scenario file (TOML).
     pub scenario: String,
     /// Equilibrium model (default: the scenario's `model`).
     #[arg(long, value_enum)]

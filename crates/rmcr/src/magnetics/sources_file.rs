@@ -4,6 +4,7 @@
 //! ```toml
 //! name = "bench"
 //! [[sources]]
+//! name = "big-coil"       # optional; scenarios move a source by name (default: "sources[N]")
 //! kind = "coil"            # loop | coil | helmholtz | helmholtz-system | cylinder | dipole | uniform
 //! radius_mm = 40.0
 //! turns = 100
@@ -43,6 +44,7 @@ enum Num {
 #[serde(deny_unknown_fields)]
 struct RawSource {
     kind: Spanned<String>,
+    name: Option<Spanned<String>>,
     radius_mm: Option<Spanned<Num>>,
     turns: Option<Spanned<Num>>,
     current_a: Option<Spanned<Num>>,
@@ -197,6 +199,7 @@ pub fn from_toml_str(text: &str, file: &str) -> Result<SourceSet> {
         );
     }
     let mut sources = Vec::with_capacity(raw.sources.len());
+    let mut labels: Vec<String> = Vec::with_capacity(raw.sources.len());
     for (i, r) in raw.sources.iter().enumerate() {
         let cx = Ctx { src, prefix: format!("sources[{}]", i + 1), kind: &r.kind };
         let kind = r.kind.get_ref().as_str();
@@ -219,8 +222,23 @@ pub fn from_toml_str(text: &str, file: &str) -> Result<SourceSet> {
             }
         }
         sources.push(source(&cx, r, kind)?);
+        let label = match &r.name {
+            None => cx.prefix.clone(),
+            Some(n) => {
+                let label = n.get_ref().trim().to_string();
+                if label.is_empty() || labels.contains(&label) {
+                    return Err(src.error(
+                        n.span(),
+                        cx.key("name"),
+                        format!("source name '{label}' is empty or already used; names must be unique"),
+                    ));
+                }
+                label
+            }
+        };
+        labels.push(label);
     }
-    Ok(SourceSet { name, sources })
+    Ok(SourceSet { name, sources, labels })
 }
 
 fn source(cx: &Ctx, r: &RawSource, kind: &str) -> Result<Source> {
@@ -419,6 +437,12 @@ turns = 30
             "[[sources]]\nkind = \"helmholtz-system\"\nradius_mm = [100, 100, 100]\nturns = [10, 10, 10]\nmax_current_a = [1, 1, 1]\nfield_mt = [0, 0, 8]\n",
         );
         assert!(e.starts_with("s.toml:6: sources[1].field_mt") && e.contains("z pair") && e.contains("limit"), "{e}");
+        let e = err(
+            "[[sources]]\nname = \"m\"\nkind = \"uniform\"\nb_mt = [0, 0, 1]\n[[sources]]\nname = \"m\"\nkind = \"uniform\"\nb_mt = [0, 0, 1]\n",
+        );
+        assert!(e.starts_with("s.toml:6: sources[2].name") && e.contains("already used"), "{e}");
+        let named = from_toml_str("[[sources]]\nname = \"m\"\nkind = \"uniform\"\nb_mt = [0, 0, 1]\n[[sources]]\nkind = \"uniform\"\nb_mt = [0, 0, 1]\n", "s.toml").unwrap();
+        assert_eq!(named.labels, ["m", "sources[2]"]);
         let e = err("name = \"x\"\n");
         assert!(e.contains("no sources"), "{e}");
         let e = err("[[sources]]\nkind = \"uniform\"\nb_mt = \"north\"\n");

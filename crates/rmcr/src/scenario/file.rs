@@ -1,11 +1,13 @@
 //! Reading scenario files (TOML, MODEL.md §4), with the same located errors as robot files:
 //! unknown keys are errors, and every error names the file, line and key.
 
+use super::drive::{self, RawCoils, RawMove};
 use super::{Action, Scenario, Step};
 use crate::models::ModelKind;
+use crate::models::rod::InteractionModel;
 use crate::robot::Robot;
 use crate::robot::file::{self as robot_file, SourceText};
-use crate::units::MT;
+use crate::units::{MM, MT};
 use crate::{Error, Result};
 use serde::Deserialize;
 use std::collections::HashMap;
@@ -26,6 +28,11 @@ struct RawScenario {
     resolution_deg: Option<Spanned<f64>>,
     resolution_mt: Option<Spanned<f64>>,
     field: Option<RawField>,
+    sources: Option<Spanned<String>>,
+    sources_offset_mm: Option<Spanned<Vec<f64>>>,
+    coils: Option<Spanned<RawCoils>>,
+    resolution_mm: Option<Spanned<f64>>,
+    interaction: Option<Spanned<String>>,
     #[serde(default)]
     steps: Vec<RawStep>,
 }
@@ -44,6 +51,9 @@ struct RawStep {
     reprogram: Option<Spanned<RawReprogram>>,
     field: Option<Spanned<RawFieldStep>>,
     heat: Option<Spanned<super::heat::RawHeat>>,
+    coils: Option<Spanned<RawCoils>>,
+    #[serde(rename = "move")]
+    move_to: Option<Spanned<RawMove>>,
 }
 
 #[derive(Deserialize)]
@@ -85,6 +95,38 @@ pub fn from_toml_str(text: &str, file: &str, dir: Option<&Path>) -> Result<Scena
         None => ModelKind::Pcc,
         Some(m) => ModelKind::from_name(m.get_ref()).map_err(|e| src.error(m.span(), "model", e.to_string()))?,
     };
+    let drive = match (&raw.sources, &raw.sources_offset_mm, &raw.coils) {
+        (Some(k), offset, coils) => Some(drive::parse_drive(&src, k, offset.as_ref(), coils.as_ref(), dir)?),
+        (None, Some(o), _) => return Err(src.error(o.span(), "sources_offset_mm", "sources_offset_mm needs sources")),
+        (None, None, Some(c)) => {
+            return Err(src.error(c.span(), "coils", "[coils] needs sources = \"paper-hcs\" (or a sources file)"));
+        }
+        (None, None, None) => None,
+    };
+    if let (Some(d), ModelKind::Pcc) = (&drive, model)
+        && !d.is_uniform()
+    {
+        let span = raw.model.as_ref().map(|m| m.span()).or(raw.sources.as_ref().map(|s| s.span())).unwrap_or(0..0);
+        return Err(src.error(span, "model", drive::pcc_refuses(&d.sources.name)));
+    }
+    let resolution_mm = match &raw.resolution_mm {
+        Some(r) => src.number(r, "resolution_mm", |x| x > 0.0, "a length increment > 0 mm")?,
+        None => drive::DEFAULT_RESOLUTION_MM,
+    };
+    let interaction = match &raw.interaction {
+        None => InteractionModel::Dipole,
+        Some(i) => {
+            InteractionModel::from_name(i.get_ref()).map_err(|e| src.error(i.span(), "interaction", e.to_string()))?
+        }
+    };
+    if let (InteractionModel::Exact, ModelKind::Pcc, Some(i)) = (interaction, model, &raw.interaction) {
+        return Err(src.error(
+            i.span(),
+            "interaction",
+            "interaction = \"exact\" needs model = \"rod\" (pcc has no interaction)",
+        ));
+    }
+    let mut coils_now = drive.as_ref().and_then(|d| d.coils);
     let resolution_deg = match &raw.resolution_deg {
         Some(r) => {
             src.number(r, "resolution_deg", |x| x > 0.0 && x <= 90.0, "an angle increment 0 < resolution ≤ 90 degrees")?
@@ -130,14 +172,53 @@ pub fn from_toml_str(text: &str, file: &str, dir: Option<&Path>) -> Result<Scena
             ));
         }
         if let Some(h) = &s.heat {
-            if let Some(other) = s.reprogram.as_ref().map(|r| r.span()).or(s.field.as_ref().map(|f| f.span())) {
+            if let Some(other) = s
+                .reprogram
+                .as_ref()
+                .map(|r| r.span())
+                .or(s.field.as_ref().map(|f| f.span()))
+                .or(s.coils.as_ref().map(|c| c.span()))
+                .or(s.move_to.as_ref().map(|m| m.span()))
+            {
                 return Err(src.error(
                     other,
                     format!("{prefix}.heat"),
-                    "a heat step cannot also reprogram a module or change the field; split it into two steps",
+                    "a heat step cannot also reprogram a module, change the field or drive sources; split it into two steps",
+                ));
+            }
+            if drive.as_ref().is_some_and(|d| !d.is_uniform()) {
+                return Err(src.error(
+                    h.span(),
+                    format!("{prefix}.heat"),
+                    "heat steps are not supported together with non-uniform field sources yet; use [field] (a uniform field) with heat steps",
                 ));
             }
             let action = super::heat::parse(&src, &robot, h, &prefix, &mut senses)?;
+            steps.push(Step { name: sname, action });
+            continue;
+        }
+        let kinds = [s.reprogram.is_some(), s.field.is_some(), s.coils.is_some(), s.move_to.is_some()];
+        let driven = match (&s.coils, &s.move_to) {
+            (Some(c), _) => Some((c.span(), "coils")),
+            (None, Some(m)) => Some((m.span(), "move")),
+            (None, None) => None,
+        };
+        if let Some((span, k)) = driven
+            && kinds.iter().filter(|k| **k).count() > 1
+        {
+            return Err(src.error(
+                span,
+                format!("{prefix}.{k}"),
+                "a step does one thing (reprogram, field, coils or move); split it into several steps",
+            ));
+        }
+        if let Some(c) = &s.coils {
+            let action = drive::parse_coil_step(&src, drive.as_ref(), &mut coils_now, c, &prefix)?;
+            steps.push(Step { name: sname, action });
+            continue;
+        }
+        if let Some(m) = &s.move_to {
+            let action = drive::parse_move(&src, drive.as_ref(), m, &prefix)?;
             steps.push(Step { name: sname, action });
             continue;
         }
@@ -203,6 +284,9 @@ pub fn from_toml_str(text: &str, file: &str, dir: Option<&Path>) -> Result<Scena
         field_magnitude: magnitude_mt * MT,
         field_angle: angle_deg.to_radians(),
         steps,
+        drive,
+        resolution_length: resolution_mm * MM,
+        interaction,
     })
 }
 

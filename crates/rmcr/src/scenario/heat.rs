@@ -306,7 +306,7 @@ pub(super) fn run_step<M: PathModel>(
             }
             let phase_end = t_end - rec.t <= 1e-9;
             if phase_end || rec.t - t_frame >= FRAME_DT_S - 1e-9 || (cur.psi[index] - psi_frame).abs() >= res {
-                rec.record(&state, cur, &step.name);
+                rec.record(&state, cur, &step.name)?;
                 let st = mrm.act.sma_state();
                 if let Some(f) = rec.frames.last_mut() {
                     f.heat = Some(FrameHeat {

@@ -10,6 +10,7 @@
 mod builtin;
 pub mod checks;
 pub mod compare;
+pub mod drive;
 pub mod file;
 pub mod heat;
 pub mod simulate;
@@ -58,6 +59,20 @@ pub enum Action {
         /// +1 if heating turns the moment counter-clockwise, −1 if clockwise.
         sense: f64,
     },
+    /// Set the coil system's currents (needs [`Scenario::drive`] with a coil system).
+    Coils {
+        /// Target centre field or currents.
+        target: drive::CoilTarget,
+    },
+    /// Move a source of [`Scenario::drive`] to `to` (m), along the straight segment.
+    Move {
+        /// Source name.
+        source: String,
+        /// Index in the source set.
+        index: usize,
+        /// Target centre, m.
+        to: nalgebra::Vector3<f64>,
+    },
 }
 
 /// One named step of a scenario.
@@ -88,6 +103,12 @@ pub struct Scenario {
     pub field_angle: f64,
     /// Steps in order.
     pub steps: Vec<Step>,
+    /// Real field sources driving the robot besides the uniform field (None: uniform only).
+    pub drive: Option<drive::Drive>,
+    /// Largest source displacement per quasi-static step of a `move`, m.
+    pub resolution_length: f64,
+    /// Module–module interaction of the rod model (`interaction = "dipole" | "exact"`).
+    pub interaction: crate::models::rod::InteractionModel,
 }
 
 impl Scenario {

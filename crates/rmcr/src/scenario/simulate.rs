@@ -2,9 +2,11 @@
 //! increments of at most the scenario's resolution, each increment is followed by the
 //! model's continuation, and the state at its end is recorded as a [`Frame`].
 
+use super::drive::{Drive, DriveState, FrameDrive};
 use super::heat::{self, FrameHeat, HeatRecord, Mrms};
 use super::{Action, Scenario};
 use crate::Result;
+use crate::models::rod::{InteractionModel, RodModel, RodOptions};
 use crate::models::{Contact, Controls, EventKind, ModelKind, PathModel, TipPose, WithModel};
 use crate::robot::Robot;
 use crate::units::{MM, MT};
@@ -49,7 +51,8 @@ pub struct Frame {
     pub step: String,
     /// Time, s: advanced by heat steps only (the other steps take no time).
     pub t_s: f64,
-    /// Field magnitude, mT.
+    /// Field magnitude, mT: the uniform field, plus the coils' centre field when the
+    /// scenario drives a coil system (permanent magnets are not included: see `drive`).
     pub field_mt: f64,
     /// Field direction, degrees CCW from +x (as ramped: may leave [−180, 180]).
     pub field_deg: f64,
@@ -70,6 +73,9 @@ pub struct Frame {
     /// The heated MRM's state (frames of heat steps only).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub heat: Option<FrameHeat>,
+    /// The driven sources (coil currents, source positions) when the scenario has sources.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub drive: Option<FrameDrive>,
     /// Centreline, mm (not serialised: large; use the step ends or `rmcr solve`).
     #[serde(skip)]
     pub centerline_mm: Vec<[f64; 2]>,
@@ -201,6 +207,10 @@ pub fn run(scenario: &Scenario, kind: ModelKind) -> Result<Simulation> {
             simulate(model, self.0)
         }
     }
+    if kind == ModelKind::Rod && scenario.interaction != InteractionModel::Dipole {
+        let options = RodOptions::default().with_interaction_model(scenario.interaction);
+        return simulate(&RodModel::new(&scenario.robot, options)?, scenario);
+    }
     kind.with(&scenario.robot, Task(scenario))
 }
 
@@ -210,6 +220,7 @@ pub(super) struct State {
     magnitude: f64,
     angle: f64,
     pub(super) psi: Vec<f64>,
+    drive: Option<DriveState>,
 }
 
 impl State {
@@ -221,6 +232,10 @@ impl State {
             magnitude: self.magnitude + (to.magnitude - self.magnitude) * s,
             angle: self.angle + (to.angle - self.angle) * s,
             psi: self.psi.iter().zip(&to.psi).map(|(a, b)| a + (b - a) * s).collect(),
+            drive: match (&self.drive, &to.drive) {
+                (Some(a), Some(b)) => Some(a.lerp(b, s)),
+                _ => None,
+            },
         }
     }
 }
@@ -238,13 +253,31 @@ pub fn simulate<M: PathModel>(model: &M, scenario: &Scenario) -> Result<Simulati
         magnitude: scenario.field_magnitude,
         angle: scenario.field_angle,
         psi: robot.modules().map(|m| m.psi).collect(),
+        drive: scenario.drive.as_ref().map(Drive::initial),
     };
-    let mut rec = Recorder { model, robot, frames: Vec::new(), events: Vec::new(), t: 0.0 };
+    let drive = scenario.drive.as_ref();
+    let mut rec = Recorder { model, robot, drive, frames: Vec::new(), events: Vec::new(), t: 0.0 };
 
     // Frame 0: ramp the field up on the straight robot, in increments of the magnitude
     // resolution; only the end is a frame.
-    let zero = State { magnitude: 0.0, ..start.clone() };
-    let n0 = ((start.magnitude / scenario.resolution_magnitude).ceil() as usize).max(1);
+    // With sources, they ramp up with it (scaled 0 → 1), in increments of at most the
+    // magnitude resolution of their largest field at a module of the straight robot.
+    let zero = State {
+        magnitude: 0.0,
+        drive: start.drive.as_ref().map(|d| DriveState { scale: 0.0, ..d.clone() }),
+        ..start.clone()
+    };
+    let mut n0 = ((start.magnitude / scenario.resolution_magnitude).ceil() as usize).max(1);
+    if let (Some(d), Some(ds)) = (drive, &start.drive) {
+        let straight = model.report(&model.straight(), &start.controls());
+        let src = d.source(ds);
+        let peak = straight
+            .modules
+            .iter()
+            .map(|m| src.field(&nalgebra::Vector3::new(m.center_mm[0] * MM, m.center_mm[1] * MM, 0.0)).norm())
+            .fold(0.0, f64::max);
+        n0 = n0.max((peak / scenario.resolution_magnitude).ceil().min(1e6) as usize);
+    }
     let mut state = model.straight();
     for k in 1..=n0 {
         let a = zero.lerp(&start, (k - 1) as f64 / n0 as f64);
@@ -307,12 +340,29 @@ pub fn simulate<M: PathModel>(model: &M, scenario: &Scenario) -> Result<Simulati
                     ("field magnitude".to_string(), cur.magnitude / MT, to.magnitude / MT, "mT", na.max(nm))
                 }
             }
+            Action::Coils { target } => {
+                super::drive::coil_step(scenario, cur.drive.as_ref(), to.drive.as_mut(), target)?
+            }
+            Action::Move { source, index, to: p } => {
+                let (Some(d), Some(ds)) = (drive, to.drive.as_mut()) else {
+                    return Err(no_sources(&step.name));
+                };
+                let dist = (p - ds.positions[*index]).norm();
+                ds.positions[*index] = *p;
+                let n = d.increments(cur.drive.as_ref().unwrap_or(ds), ds, 1.0, 1.0, scenario.resolution_length);
+                (format!("move {source}"), 0.0, dist / MM, "mm", n)
+            }
         };
         let n = (n as usize).max(1);
         let first_frame = rec.frames.len();
         let mut a = cur.clone();
         for k in 1..=n {
             let b = cur.lerp(&to, k as f64 / n as f64);
+            if let (Some(d), Some(c)) = (drive, b.drive.as_ref().and_then(|ds| ds.coils)) {
+                d.check(&c).map_err(|e| crate::Error::Invalid {
+                    message: format!("step '{}' (increment {k} of {n}): {e}", step.name),
+                })?;
+            }
             let s0 = (k - 1) as f64 / n as f64;
             let value = |s: f64| from_v + (to_v - from_v) * (s0 + s / n as f64);
             state = rec.increment_mapped(&state, &a, &b, &step.name, &control, unit, &value)?;
@@ -340,6 +390,7 @@ pub fn simulate<M: PathModel>(model: &M, scenario: &Scenario) -> Result<Simulati
 pub(super) struct Recorder<'a, M: PathModel> {
     pub(super) model: &'a M,
     robot: &'a Robot,
+    drive: Option<&'a Drive>,
     pub(super) frames: Vec<Frame>,
     events: Vec<SimEvent>,
     /// Simulated time, s.
@@ -359,8 +410,17 @@ impl<M: PathModel> Recorder<'_, M> {
         unit: &'static str,
         value: &dyn Fn(f64) -> f64,
     ) -> Result<M::State> {
-        let path = |s: f64| a.lerp(b, s).controls();
-        let (next, events) = self.model.follow(state, &path)?;
+        let (next, events) = match (self.drive, &a.drive) {
+            (Some(d), Some(_)) if !d.is_uniform() => {
+                let path = |s: f64| {
+                    let st = a.lerp(b, s);
+                    let src = st.drive.as_ref().map(|ds| d.source(ds));
+                    (st.controls(), src.unwrap_or_else(|| d.source(&d.initial())))
+                };
+                self.model.follow_in(state, &path)?
+            }
+            _ => self.model.follow(state, &|s: f64| self.controls(&a.lerp(b, s)))?,
+        };
         let frame = self.frames.len();
         for e in events {
             self.events.push(SimEvent {
@@ -392,14 +452,36 @@ impl<M: PathModel> Recorder<'_, M> {
         value: &dyn Fn(f64) -> f64,
     ) -> Result<M::State> {
         let next = self.follow_only(state, a, b, step, control, unit, value)?;
-        self.record(&next, b, step);
+        self.record(&next, b, step)?;
         Ok(next)
     }
 
     /// Records the state `next` at the controls `b` as a frame, at the present time.
-    pub(super) fn record(&mut self, next: &M::State, b: &State, step: &str) {
+    pub(super) fn record(&mut self, next: &M::State, b: &State, step: &str) -> Result<()> {
         let frame = self.frames.len();
-        let eq = self.model.report(next, &b.controls());
+        let eq = match (self.drive, &b.drive) {
+            (Some(d), Some(ds)) if !d.is_uniform() => {
+                self.model.report_in(next, &b.controls(), d.source(ds).as_ref())?
+            }
+            _ => self.model.report(next, &self.controls(b)),
+        };
+        let field = match (self.drive, &b.drive) {
+            (Some(d), Some(ds)) => match ds.coils {
+                Some(c) => {
+                    let coil = d.centre_field(&c) * ds.scale;
+                    let total = Vector2::new(coil.x, coil.y) + self.controls(b).b;
+                    match c {
+                        // A ramped coil direction stays unwrapped, as the uniform one.
+                        super::drive::CoilSetting::Field { magnitude, angle } if b.magnitude == 0.0 => {
+                            (magnitude * ds.scale, angle)
+                        }
+                        _ => (total.norm(), total.y.atan2(total.x)),
+                    }
+                }
+                None => (b.magnitude, b.angle),
+            },
+            _ => (b.magnitude, b.angle),
+        };
         let prev_angle = self.frames.last().map(|f| f.tip.angle_deg);
         let angle = match prev_angle {
             Some(p) => p + wrap_deg(eq.tip.angle_deg - p),
@@ -424,8 +506,8 @@ impl<M: PathModel> Recorder<'_, M> {
             index: frame,
             step: step.to_string(),
             t_s: self.t,
-            field_mt: b.magnitude / MT,
-            field_deg: b.angle.to_degrees(),
+            field_mt: field.0 / MT,
+            field_deg: field.1.to_degrees(),
             tip: TipPose { position_mm: eq.tip.position_mm, angle_deg: angle },
             pairs: pairs(self.robot, &modules),
             modules,
@@ -435,8 +517,27 @@ impl<M: PathModel> Recorder<'_, M> {
             stable: eq.stable,
             heat: None,
             centerline_mm: eq.centerline_mm,
+            drive: self.drive.zip(b.drive.as_ref()).map(|(d, ds)| d.frame(ds)),
         });
+        Ok(())
     }
+}
+
+impl<M: PathModel> Recorder<'_, M> {
+    /// The uniform controls of a state, with a uniform source set folded in.
+    fn controls(&self, st: &State) -> Controls {
+        let mut c = st.controls();
+        if let (Some(d), Some(ds)) = (self.drive, &st.drive)
+            && d.is_uniform()
+        {
+            c.b += d.uniform_b() * ds.scale;
+        }
+        c
+    }
+}
+
+fn no_sources(step: &str) -> crate::Error {
+    crate::Error::Invalid { message: format!("step '{step}' drives sources, but the scenario has none") }
 }
 
 /// The angle `d` (degrees) wrapped into (−180, 180].

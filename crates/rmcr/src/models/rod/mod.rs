@@ -37,7 +37,9 @@ mod tests;
 #[cfg(test)]
 mod tests_derivatives;
 
-use super::{Contact, Controls, EnergySplit, Equilibrium, Event, ModuleState, PathModel, SegmentState, TipPose};
+use super::{
+    Contact, Controls, EnergySplit, Equilibrium, Event, ModuleState, PathModel, SegmentState, SourcePath, TipPose,
+};
 use crate::magnetics::{FieldSource, UniformField};
 use crate::robot::{LoadPoint, Part, Robot};
 use crate::units::MM;
@@ -45,6 +47,7 @@ use crate::{Error, Result};
 use contact::{Barrier, Pair};
 use discretization::{ElementKind, Layout};
 use energy::{Loads, Workspace};
+pub use interaction::InteractionModel;
 use nalgebra::Vector2;
 use std::sync::Arc;
 
@@ -54,6 +57,7 @@ pub struct RodOptions {
     elements_per_mm: f64,
     gravity: Option<Vector2<f64>>,
     interaction: bool,
+    interaction_model: InteractionModel,
     contact: bool,
     tolerance: f64,
     max_iterations: usize,
@@ -73,6 +77,7 @@ impl Default for RodOptions {
             elements_per_mm: 1.0,
             gravity: None,
             interaction: true,
+            interaction_model: InteractionModel::Dipole,
             contact: true,
             tolerance: 1e-9,
             max_iterations: 200,
@@ -116,6 +121,12 @@ impl RodOptions {
     /// Magnet–magnet interaction on or off.
     pub fn with_interaction(mut self, on: bool) -> Self {
         self.interaction = on;
+        self
+    }
+
+    /// How module magnets interact: point dipoles (default) or the exact ring fields.
+    pub fn with_interaction_model(mut self, model: InteractionModel) -> Self {
+        self.interaction_model = model;
         self
     }
 
@@ -181,6 +192,10 @@ impl RodOptions {
     pub fn interaction(&self) -> bool {
         self.interaction
     }
+    /// How module magnets interact.
+    pub fn interaction_model(&self) -> InteractionModel {
+        self.interaction_model
+    }
     /// Whether contact is on.
     pub fn contact(&self) -> bool {
         self.contact
@@ -236,6 +251,17 @@ impl RodModel {
     /// Discretises `robot`.
     pub fn new(robot: &Robot, options: RodOptions) -> Result<Self> {
         let layout = Layout::new(robot, options.elements_per_mm)?;
+        if options.interaction
+            && options.interaction_model == InteractionModel::Exact
+            && let Some(m) = robot.modules().find(|m| m.magnet.geometry.is_none())
+        {
+            return Err(Error::Invalid {
+                message: format!(
+                    "interaction = \"exact\" needs every module's magnet shape; module '{}' gives only its moment",
+                    m.name
+                ),
+            });
+        }
         let pairs = if options.contact { contact::pairs(&layout) } else { Vec::new() };
         let dead_loads = robot
             .loads
@@ -328,7 +354,7 @@ impl RodModel {
     pub fn solve(&self, start: &RodState, controls: &Controls) -> Result<RodState> {
         self.check_controls(controls)?;
         let mut ws = Workspace::new(&self.layout);
-        let loads = Loads { b: controls.b, psi: &controls.psi, factor: 1.0 };
+        let loads = Loads { b: controls.b, psi: &controls.psi, factor: 1.0, extra: None };
         let m = self.minimise(&start.theta, &loads, &mut ws)?;
         let attached = self.attachment(&m.theta, &start.attached, &mut ws);
         Ok(RodState {
@@ -401,9 +427,19 @@ impl RodModel {
 
     /// The MODEL.md §6 report of `state` at `controls` (events empty: the path adds them).
     pub fn equilibrium(&self, state: &RodState, controls: &Controls) -> Result<Equilibrium> {
+        self.equilibrium_in(state, controls, None)
+    }
+
+    /// [`equilibrium`](Self::equilibrium) with `extra` acting besides the background.
+    pub fn equilibrium_in(
+        &self,
+        state: &RodState,
+        controls: &Controls,
+        extra: Option<&dyn FieldSource>,
+    ) -> Result<Equilibrium> {
         self.check_controls(controls)?;
         let mut ws = Workspace::new(&self.layout);
-        let loads = Loads { b: controls.b, psi: &controls.psi, factor: 1.0 };
+        let loads = Loads { b: controls.b, psi: &controls.psi, factor: 1.0, extra };
         let theta = &state.theta;
         if theta.len() != self.layout.n_dof {
             return Err(Error::Invalid {
@@ -508,7 +544,18 @@ impl PathModel for RodModel {
     }
 
     fn follow(&self, state: &RodState, path: &dyn Fn(f64) -> Controls) -> Result<(RodState, Vec<Event>)> {
-        self.follow_loads(state, &|s| (path(s), 1.0))
+        self.follow_loads(state, &|s| (path(s), 1.0, None))
+    }
+
+    fn follow_in(&self, state: &RodState, path: &SourcePath) -> Result<(RodState, Vec<Event>)> {
+        self.follow_loads(state, &|s| {
+            let (c, src) = path(s);
+            (c, 1.0, Some(src))
+        })
+    }
+
+    fn report_in(&self, state: &RodState, controls: &Controls, source: &dyn FieldSource) -> Result<Equilibrium> {
+        self.equilibrium_in(state, controls, Some(source))
     }
 
     fn report(&self, state: &RodState, controls: &Controls) -> Equilibrium {
@@ -548,7 +595,7 @@ pub fn solve_from_straight(robot: &Robot, field: &UniformField, options: &RodOpt
     let model = RodModel::new(robot, *options)?;
     let psi = model.robot_psi();
     let b = Vector2::new(field.b.x, field.b.y);
-    let controls = |s: f64| (Controls { b: b * s, psi: psi.clone() }, s);
+    let controls = |s: f64| (Controls { b: b * s, psi: psi.clone() }, s, None);
     let (state, events) = model.follow_loads(&model.straight_state(), &controls)?;
     let mut eq = model.equilibrium(&state, &Controls { b, psi: psi.clone() })?;
     eq.events = events;
