@@ -323,26 +323,9 @@ pub(super) fn parse_drive(
     coils: Option<&Spanned<RawCoils>>,
     dir: Option<&Path>,
 ) -> Result<Drive> {
-    let given = key.get_ref();
-    let mut set = if SourceSet::BUILTINS.contains(&given.as_str()) {
-        SourceSet::builtin(given)?
-    } else {
-        let path = match dir {
-            Some(d) if Path::new(given).is_relative() => d.join(given),
-            _ => Path::new(given).to_path_buf(),
-        };
-        if !path.is_file() {
-            return Err(src.error(
-                key.span(),
-                "sources",
-                format!(
-                    "'{given}' is neither a built-in source set ({}) nor a file (looked for {})",
-                    SourceSet::BUILTINS.join(", "),
-                    path.display()
-                ),
-            ));
-        }
-        SourceSet::from_path(&path)?
+    let mut set = match super::file::builtin_or_file(src, key, dir, SourceSet::BUILTINS, ("sources", "source set"))? {
+        None => SourceSet::builtin(key.get_ref())?,
+        Some(path) => SourceSet::from_path(&path)?,
     };
     if let Some(o) = offset {
         let d = triple(src, o, "sources_offset_mm")?;

@@ -290,10 +290,19 @@ pub fn from_toml_str(text: &str, file: &str, dir: Option<&Path>) -> Result<Scena
     })
 }
 
-fn load_robot(src: &SourceText, key: &Spanned<String>, dir: Option<&Path>) -> Result<Robot> {
+/// Where the value of `key_name` points when it names a built-in (`None`) or a file,
+/// relative to the scenario's folder `dir` when relative (the path, which must exist);
+/// `what` and `builtins` go into the error.
+pub(super) fn builtin_or_file(
+    src: &SourceText,
+    key: &Spanned<String>,
+    dir: Option<&Path>,
+    builtins: &[&str],
+    (key_name, what): (&str, &str),
+) -> Result<Option<std::path::PathBuf>> {
     let given = key.get_ref();
-    if Robot::BUILTINS.contains(&given.as_str()) {
-        return Robot::builtin(given);
+    if builtins.contains(&given.as_str()) {
+        return Ok(None);
     }
     let path = match dir {
         Some(d) if Path::new(given).is_relative() => d.join(given),
@@ -302,14 +311,21 @@ fn load_robot(src: &SourceText, key: &Spanned<String>, dir: Option<&Path>) -> Re
     if !path.is_file() {
         return Err(src.error(
             key.span(),
-            "robot",
+            key_name,
             format!(
-                "'{given}' is neither a built-in robot ({}) nor a file (looked for {})",
-                Robot::BUILTINS.join(", "),
+                "'{given}' is neither a built-in {what} ({}) nor a file (looked for {})",
+                builtins.join(", "),
                 path.display()
             ),
         ));
     }
+    Ok(Some(path))
+}
+
+fn load_robot(src: &SourceText, key: &Spanned<String>, dir: Option<&Path>) -> Result<Robot> {
+    let Some(path) = builtin_or_file(src, key, dir, Robot::BUILTINS, ("robot", "robot"))? else {
+        return Robot::builtin(key.get_ref());
+    };
     let robot = robot_file::from_path(&path)?;
     robot.validate()?;
     Ok(robot)
