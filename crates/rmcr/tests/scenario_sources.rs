@@ -126,6 +126,23 @@ fn a_uniform_source_set_is_the_uniform_field_for_any_model() {
         let last = |s: &Simulation| s.frames.last().unwrap().clone();
         assert!(tip_distance(&last(&x), &last(&y)) < 1e-9, "{kind:?}");
     }
+    // The same for a heat step, whose MRM feels the set's field through the torque. Stick–slip
+    // friction turns round-off differences between the two field paths (ramped set vs ramped
+    // field) into slightly different slides, so the ends agree to within a degree, not exactly;
+    // a heat step that missed the set's field ends near −88° instead of −61°.
+    let heat = "[[steps]]\nname = \"heat\"\nheat = { module = \"MRM-1\", current_ma = 130.0, duration_s = 4.0 }\n";
+    let with_set = format!("{HEAD}model = \"pcc\"\nsources = \"u.toml\"\n{heat}");
+    let with_field = format!("{HEAD}model = \"pcc\"\n[field]\nmagnitude_mt = 4.0\nangle_deg = 90.0\n{heat}");
+    let a = file::from_toml_str(&with_set, "a.toml", Some(&dir)).unwrap();
+    let b = file::from_toml_str(&with_field, "b.toml", Some(&dir)).unwrap();
+    let (x, y) = (simulate::run(&a, ModelKind::Pcc).unwrap(), simulate::run(&b, ModelKind::Pcc).unwrap());
+    assert!(
+        (x.heat[0].psi_end_deg - y.heat[0].psi_end_deg).abs() < 1.0,
+        "{} vs {}",
+        x.heat[0].psi_end_deg,
+        y.heat[0].psi_end_deg
+    );
+    assert!(tip_distance(x.frames.last().unwrap(), y.frames.last().unwrap()) < 1.0);
     std::fs::remove_dir_all(&dir).ok();
 }
 

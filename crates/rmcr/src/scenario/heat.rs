@@ -211,13 +211,19 @@ fn torque_about_wire(
 
 /// Follows from `state` at `from` to `to` in increments of at most `res` in psi, without
 /// recording events (a predictor).
-fn follow_quiet<M: PathModel>(model: &M, state: &M::State, from: &State, to: &State, res: f64) -> Result<M::State> {
+fn follow_quiet<M: PathModel>(
+    rec: &Recorder<M>,
+    state: &M::State,
+    from: &State,
+    to: &State,
+    res: f64,
+) -> Result<M::State> {
     let d = from.psi.iter().zip(&to.psi).map(|(a, b)| (b - a).abs()).fold(0.0, f64::max);
     let n = ((d / res).ceil() as usize).max(1);
     let mut st = state.clone();
     for k in 1..=n {
         let (a, b) = (from.lerp(to, (k - 1) as f64 / n as f64), from.lerp(to, k as f64 / n as f64));
-        st = model.follow(&st, &|s: f64| a.lerp(&b, s).controls())?.0;
+        st = rec.model.follow(&st, &|s: f64| rec.controls(&a.lerp(&b, s)))?.0;
     }
     Ok(st)
 }
@@ -247,7 +253,7 @@ pub(super) fn run_step<M: PathModel>(
     };
     let (res, control) = (scenario.resolution, format!("psi {module}"));
     let mut state = state;
-    let mut eq = rec.model.report(&state, &cur.controls());
+    let mut eq = rec.model.report(&state, &rec.controls(cur));
     let (t0, psi_start, theta_start) = (rec.t, cur.psi[index], mrm.act.angle());
     let (mut t_frame, mut psi_frame) = (rec.t, psi_start);
     let mut samples = vec![(0.0, theta_start)];
@@ -259,7 +265,7 @@ pub(super) fn run_step<M: PathModel>(
         let t_end = rec.t + length;
         while t_end - rec.t > 1e-9 {
             let theta_eq = mrm.act.angle();
-            let torque = torque_about_wire(&eq, robot, index, cur.controls().b, theta_eq, sense, moment);
+            let torque = torque_about_wire(&eq, robot, index, rec.controls(cur).b, theta_eq, sense, moment);
             let dt = MRM_DT_S.min(t_end - rec.t);
             let (saved, saved_angle) = (mrm.act.clone(), mrm.act.angle());
             let mut s = mrm.act.advance(dt, amps, &torque)?;
@@ -269,9 +275,9 @@ pub(super) fn run_step<M: PathModel>(
                 // is redone with the mean of the two (trapezoidal in the shape).
                 let (theta_pred, mut at) = (mrm.act.angle(), cur.clone());
                 at.psi[index] = psi_pred;
-                let st = follow_quiet(rec.model, &state, cur, &at, res)?;
-                let eq_pred = rec.model.report(&st, &at.controls());
-                let t_pred = torque_about_wire(&eq_pred, robot, index, at.controls().b, theta_pred, sense, moment);
+                let st = follow_quiet(rec, &state, cur, &at, res)?;
+                let eq_pred = rec.model.report(&st, &rec.controls(&at));
+                let t_pred = torque_about_wire(&eq_pred, robot, index, rec.controls(&at).b, theta_pred, sense, moment);
                 mrm.act = saved;
                 s = mrm.act.advance(dt, amps, |th| 0.5 * (torque(th) + t_pred(th)))?;
             }
@@ -302,7 +308,7 @@ pub(super) fn run_step<M: PathModel>(
                     a = b;
                 }
                 *cur = to;
-                eq = rec.model.report(&state, &cur.controls());
+                eq = rec.model.report(&state, &rec.controls(cur));
             }
             let phase_end = t_end - rec.t <= 1e-9;
             if phase_end || rec.t - t_frame >= FRAME_DT_S - 1e-9 || (cur.psi[index] - psi_frame).abs() >= res {

@@ -525,7 +525,8 @@ impl<M: PathModel> Recorder<'_, M> {
 
 impl<M: PathModel> Recorder<'_, M> {
     /// The uniform controls of a state, with a uniform source set folded in.
-    fn controls(&self, st: &State) -> Controls {
+    /// The model's controls at `st`: its uniform field plus a uniform source set's field.
+    pub(super) fn controls(&self, st: &State) -> Controls {
         let mut c = st.controls();
         if let (Some(d), Some(ds)) = (self.drive, &st.drive)
             && d.is_uniform()
