@@ -254,7 +254,7 @@ impl PathModel for Pointer {
             stable: true,
             iterations: 0,
             residual: 0.0,
-            min_eigenvalue: 1.0,
+            min_eigenvalue: Some(1.0),
             tip: TipPose { position_mm: [c.b.x * 1e3, c.b.y * 1e3], angle_deg: wrapped },
             modules: vec![module("MRM-2", 19.5), module("MRM-1", 60.5)],
             segments: vec![],

@@ -213,7 +213,7 @@ impl PathModel for Clamped {
             stable: true,
             iterations: 0,
             residual: 0.0,
-            min_eigenvalue: 1.0,
+            min_eigenvalue: Some(1.0),
             tip: TipPose { position_mm: [0.0, 78.0], angle_deg: 90.0 },
             modules: vec![module("MRM-2", 19.5, c.psi[0]), module("MRM-1", 60.5, c.psi[1])],
             segments: vec![],

@@ -147,7 +147,9 @@ pub fn run(args: Args) -> CliResult {
         println!("  {:<10} curvature {:+.5} 1/mm", s.name, s.curvature_per_mm);
     }
     if eq.model == "rod" {
-        println!("smallest Hessian eigenvalue {:.4e} N·mm/rad²", eq.min_eigenvalue);
+        if let Some(l) = eq.min_eigenvalue {
+            println!("smallest Hessian eigenvalue {l:.4e} N·mm/rad²");
+        }
         for c in &eq.contacts {
             println!("  contact {} – {}: gap {:.2e} mm, normal force {:.3} mN", c.a, c.b, c.gap_mm, c.normal_force_mn);
         }

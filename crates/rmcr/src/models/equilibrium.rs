@@ -46,8 +46,13 @@ pub struct Equilibrium {
     pub iterations: usize,
     /// Final residual, relative to the load scale (dimensionless).
     pub residual: f64,
-    /// Smallest eigenvalue of the energy Hessian in angle coordinates, N·mm per rad².
-    pub min_eigenvalue: f64,
+    /// Smallest eigenvalue of the energy Hessian in angle coordinates, N·mm per rad²; `None`
+    /// in the light reports of simulation frames (see [`PathModel::frame_report`]), whose
+    /// stability comes from the solve's Cholesky factorisation.
+    ///
+    /// [`PathModel::frame_report`]: crate::models::PathModel::frame_report
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub min_eigenvalue: Option<f64>,
     /// Tip pose.
     pub tip: TipPose,
     /// Modules, base to tip.

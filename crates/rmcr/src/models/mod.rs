@@ -44,6 +44,15 @@ pub trait PathModel {
     /// The report of a state at `controls`.
     fn report(&self, state: &Self::State, controls: &Controls) -> Equilibrium;
 
+    /// The report of a state that a path has just ended at, `controls` being that path's
+    /// end, for a frame of a simulation. A model may take the residual and the stability
+    /// from the solve that produced the state instead of analysing it afresh, and leave out
+    /// `min_eigenvalue`; it must fall back to [`report`](Self::report) for any other
+    /// controls. Default: [`report`](Self::report).
+    fn frame_report(&self, state: &Self::State, controls: &Controls) -> Equilibrium {
+        self.report(state, controls)
+    }
+
     /// Follows the equilibrium along `path`, whose points also carry a (generally
     /// non-uniform) field source acting on every magnet besides the controls' uniform field
     /// (coil currents or magnet positions varying along the path). Models that take

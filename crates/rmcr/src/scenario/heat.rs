@@ -417,7 +417,7 @@ mod tests {
             stable: true,
             iterations: 0,
             residual: 0.0,
-            min_eigenvalue: 1.0,
+            min_eigenvalue: Some(1.0),
             tip: TipPose { position_mm: [0.0, 0.0], angle_deg: 90.0 },
             modules: vec![module("MRM-2", c0, phi0), module("MRM-1", c1, 40.0)],
             segments: vec![],

@@ -227,11 +227,14 @@ impl State {
     pub(super) fn controls(&self) -> Controls {
         Controls { b: Vector2::new(self.angle.cos(), self.angle.sin()) * self.magnitude, psi: self.psi.clone() }
     }
+    /// The state a fraction `s` of the way to `to`; exactly `self` at 0 and `to` at 1, so a
+    /// path's end is the next path's start bit for bit.
     pub(super) fn lerp(&self, to: &State, s: f64) -> State {
+        let mix = |a: f64, b: f64| a * (1.0 - s) + b * s;
         State {
-            magnitude: self.magnitude + (to.magnitude - self.magnitude) * s,
-            angle: self.angle + (to.angle - self.angle) * s,
-            psi: self.psi.iter().zip(&to.psi).map(|(a, b)| a + (b - a) * s).collect(),
+            magnitude: mix(self.magnitude, to.magnitude),
+            angle: mix(self.angle, to.angle),
+            psi: self.psi.iter().zip(&to.psi).map(|(a, b)| mix(*a, *b)).collect(),
             drive: match (&self.drive, &to.drive) {
                 (Some(a), Some(b)) => Some(a.lerp(b, s)),
                 _ => None,
@@ -463,7 +466,7 @@ impl<M: PathModel> Recorder<'_, M> {
             (Some(d), Some(ds)) if !d.is_uniform() => {
                 self.model.report_in(next, &b.controls(), d.source(ds).as_ref())?
             }
-            _ => self.model.report(next, &self.controls(b)),
+            _ => self.model.frame_report(next, &self.controls(b)),
         };
         let field = match (self.drive, &b.drive) {
             (Some(d), Some(ds)) => match ds.coils {

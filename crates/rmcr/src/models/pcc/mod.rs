@@ -342,7 +342,7 @@ impl PccModel {
             stable: root.stable,
             iterations: root.iterations,
             residual: root.residual,
-            min_eigenvalue: chain::min_eigenvalue(&h, self.chain.n_arcs) / 1e-3,
+            min_eigenvalue: Some(chain::min_eigenvalue(&h, self.chain.n_arcs) / 1e-3),
             tip: TipPose { position_mm: to_mm(&p), angle_deg: theta.to_degrees() },
             modules,
             segments,

@@ -157,7 +157,14 @@ impl RodModel {
         for p in &self.pairs {
             let (a0, a1) = p.a.ends(&self.layout, nodes);
             let (b0, b1) = p.b.ends(&self.layout, nodes);
-            let g = segment_segment(a0, a1, b0, b1) - p.a.radius - p.b.radius;
+            let radii = p.a.radius + p.b.radius;
+            // A lower bound on the axis distance from the midpoints: a pair that cannot
+            // lower the minimum (nor touch) needs no exact distance.
+            let half_lengths = 0.5 * ((p.a.offset1 - p.a.offset0).abs() + (p.b.offset1 - p.b.offset0).abs());
+            if (0.5 * (a0 + a1 - b0 - b1)).norm() - half_lengths - radii >= min {
+                continue;
+            }
+            let g = segment_segment(a0, a1, b0, b1) - radii;
             if !(g > 0.0) {
                 return None;
             }

@@ -10,6 +10,7 @@
 //! depend on the step size.
 
 use super::energy::{Loads, Workspace};
+use super::newton::Branch;
 use super::{RodModel, RodState};
 use crate::magnetics::FieldSource;
 use crate::models::{Controls, Event, EventKind};
@@ -41,10 +42,12 @@ impl RodModel {
         // Reuse the start when the previous path ended exactly here (uniform controls only:
         // an extra source cannot be compared).
         let here = c0.2.is_none() && start.solved_at.as_ref().is_some_and(|(c, f)| *c == c0.0 && *f == c0.1);
+        let mut tangent_start = false;
         let mut cur = if here {
             start.clone()
         } else {
             let m0 = self.solve_at(&start.theta, &c0, &mut ws)?;
+            tangent_start = m0.stable;
             let cur = self.state_from(m0, &start.attached, &mut ws);
             self.contact_events(start, &cur, 0.0, &mut ws, &mut events);
             cur
@@ -53,12 +56,27 @@ impl RodModel {
         let mut ds = opts.max_step;
         let mut prev: Option<(f64, Vec<f64>)> = None;
         let mut predicted = vec![0.0; self.layout.n_dof];
+        // Cholesky factor of the unshifted Hessian at `cur`, when the solve that gave `cur`
+        // ended with one: the tangent predictor's matrix.
+        let mut tangent = vec![0.0; self.layout.n_dof * self.layout.n_dof];
+        let mut tangent_ok = tangent_start;
+        if tangent_ok {
+            tangent.copy_from_slice(&ws.factor);
+        } else if let Some(f) = cur.factor.as_ref().filter(|f| here && f.len() == tangent.len()) {
+            tangent.copy_from_slice(f);
+            tangent_ok = true;
+        }
         while s < 1.0 {
             let s_new = (s + ds).min(1.0);
             let c = path(s_new);
-            // Secant predictor, kept only when feasible.
+            self.check_controls(&c.0)?;
+            let loads = Loads { b: c.0.b, psi: &c.0.psi, factor: c.1, extra: c.2.as_deref() };
+            // With the factor of the Hessian at `cur`, the corrector starts with chord steps
+            // from `cur`, the first being the tangent predictor θ − H⁻¹∇E(θ; s + ds), exact
+            // to first order in ds (∇E(θ; s) = 0). Else the secant through the last two
+            // states predicts, kept only when feasible.
             predicted.copy_from_slice(&cur.theta);
-            if let Some((sp, tp)) = &prev {
+            if let Some((sp, tp)) = prev.as_ref().filter(|_| !tangent_ok) {
                 let r = (s_new - s) / (s - sp);
                 for ((p, t), q) in predicted.iter_mut().zip(&cur.theta).zip(tp) {
                     *p = t + r * (t - q);
@@ -68,15 +86,22 @@ impl RodModel {
                     predicted.copy_from_slice(&cur.theta);
                 }
             }
-            self.check_controls(&c.0)?;
-            let loads = Loads { b: c.0.b, psi: &c.0.psi, factor: c.1, extra: c.2.as_deref() };
-            let anchor = Some((cur.theta.as_slice(), 2.0 * opts.max_angle_change));
-            let trial = self.minimise_within(&predicted, &loads, &mut ws, 25, anchor);
+            let branch = Branch {
+                anchor: &cur.theta,
+                radius: 2.0 * opts.max_angle_change,
+                max_indefinite: if cur.stable { 2 } else { usize::MAX },
+                chord: tangent_ok.then_some(tangent.as_slice()),
+            };
+            let trial = self.minimise_within(&predicted, &loads, &mut ws, 25, Some(branch));
             let accepted = trial.ok().filter(|m| {
                 let moved = m.theta.iter().zip(&cur.theta).fold(0.0_f64, |a, (x, y)| a.max((x - y).abs()));
                 m.iterations <= 25 && moved <= opts.max_angle_change && (m.stable || !cur.stable)
             });
             if let Some(m) = accepted {
+                tangent_ok = m.stable;
+                if tangent_ok {
+                    tangent.copy_from_slice(&ws.factor);
+                }
                 let next = self.state_from(m, &cur.attached, &mut ws);
                 if next.attached != cur.attached {
                     self.locate_contact_change(path, s, &cur, s_new, &next, &mut ws, &mut events);
@@ -104,12 +129,14 @@ impl RodModel {
                 self.contact_events(&cur, &next, s_new, &mut ws, &mut events);
                 cur = next;
                 prev = None;
+                tangent_ok = false;
                 s = s_new;
                 ds = (opts.min_step * 64.0).min(opts.max_step);
             }
         }
         let c1 = path(1.0);
         cur.solved_at = if c1.2.is_none() { Some((c1.0, c1.1)) } else { None };
+        cur.factor = (tangent_ok && cur.solved_at.is_some()).then(|| Arc::new(tangent));
         Ok((cur, events))
     }
 
@@ -122,6 +149,7 @@ impl RodModel {
             residual: m.residual,
             stable: m.stable,
             solved_at: None,
+            factor: None,
         }
     }
 

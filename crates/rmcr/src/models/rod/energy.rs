@@ -33,16 +33,7 @@ pub(crate) struct Loads<'a> {
     pub extra: Option<&'a dyn FieldSource>,
 }
 
-/// A local variable of a term: a coordinate of a point on the rod, or an element angle.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub(crate) enum Local {
-    /// x of the point `offset` along element `element`.
-    X(usize, f64),
-    /// y of that point.
-    Y(usize, f64),
-    /// Angle of element `element`.
-    Angle(usize),
-}
+pub(crate) use super::chain::Local;
 
 /// Reused buffers of one solve (no allocation inside Newton iterations).
 #[derive(Debug, Clone)]
@@ -56,19 +47,30 @@ pub(crate) struct Workspace {
     pub trial: Vec<f64>,
     force_sum: Vec<Vector2<f64>>,
     force_own: Vec<Vector2<f64>>,
-    jac: Vec<f64>,
-    jh: Vec<f64>,
+    /// u_d = L_d n(θ_d) of the evaluation, per unknown (see `chain.rs`).
+    pub(super) ux: Vec<f64>,
+    pub(super) uy: Vec<f64>,
+    /// Point gradients acting on every unknown below the one they sit on.
+    pub(super) beyond: Vec<Vector2<f64>>,
+    /// Length of each unknown's elements, and its first element (layout constants).
+    pub(super) dof_length: Vec<f64>,
+    pub(super) dof_first: Vec<usize>,
     /// Split of the last evaluation, J.
     pub split: EnergySplit,
     /// Total energy of the last evaluation, J.
     pub energy: f64,
     /// Smallest surface gap of the last evaluation, m (∞ without contact).
     pub min_gap: f64,
+    /// Whether the Hessian's upper triangle still lacks [`Workspace::add_local`] terms.
+    pub(super) lower_only: bool,
+    /// Set by [`RodModel::evaluate_gradient`]: the Hessian is left incomplete.
+    pub(super) gradient_only: bool,
 }
 
 impl Workspace {
     pub fn new(layout: &Layout) -> Self {
         let (n, ne) = (layout.n_dof, layout.elements.len());
+        let (dof_length, dof_first) = super::chain::dof_lengths(layout);
         Workspace {
             nodes: Frames { nodes: Vec::with_capacity(ne + 1), tangents: Vec::with_capacity(ne) },
             grad: vec![0.0; n],
@@ -78,74 +80,30 @@ impl Workspace {
             trial: vec![0.0; n],
             force_sum: vec![Vector2::zeros(); ne],
             force_own: vec![Vector2::zeros(); ne],
-            jac: vec![0.0; n * 8],
-            jh: vec![0.0; n * 8],
+            ux: vec![0.0; n],
+            uy: vec![0.0; n],
+            beyond: vec![Vector2::zeros(); n],
+            dof_length,
+            dof_first,
             split: EnergySplit::default(),
             energy: 0.0,
             min_gap: f64::INFINITY,
+            lower_only: false,
+            gradient_only: false,
         }
-    }
-
-    /// Adds a local energy (its jet over `vars`) to the gradient and Hessian; returns its value.
-    pub fn add_local<const N: usize>(&mut self, layout: &Layout, vars: &[Local; N], e: &Jet<N>) -> f64 {
-        let n = layout.n_dof;
-        let mut rows = 0;
-        self.jac[..n * N].fill(0.0);
-        for (c, var) in vars.iter().enumerate() {
-            match *var {
-                Local::X(k, a) | Local::Y(k, a) => {
-                    let is_x = matches!(var, Local::X(..));
-                    for i in 0..=k {
-                        let Some(d) = layout.elements[i].dof else { continue };
-                        let w = if i < k { layout.elements[i].length } else { a };
-                        let t = self.nodes.tangents[i];
-                        let (s, co) = (t.y, t.x);
-                        self.jac[d * N + c] += w * if is_x { -s } else { co };
-                        // ∂²P/∂θ² = −w t(θ)
-                        self.hess[(d, d)] -= e.g[c] * w * if is_x { co } else { s };
-                        rows = rows.max(d + 1);
-                    }
-                }
-                Local::Angle(k) => {
-                    if let Some(d) = layout.elements[k].dof {
-                        self.jac[d * N + c] += 1.0;
-                        rows = rows.max(d + 1);
-                    }
-                }
-            }
-        }
-        for r in 0..rows {
-            let jr = &self.jac[r * N..r * N + N];
-            let mut gr = 0.0;
-            for c in 0..N {
-                gr += jr[c] * e.g[c];
-                let mut acc = 0.0;
-                for (d, j) in jr.iter().enumerate() {
-                    acc += j * e.h[d][c];
-                }
-                self.jh[r * N + c] = acc;
-            }
-            self.grad[r] += gr;
-        }
-        for r in 0..rows {
-            for s in 0..=r {
-                let mut acc = 0.0;
-                for c in 0..N {
-                    acc += self.jh[r * N + c] * self.jac[s * N + c];
-                }
-                if acc != 0.0 {
-                    self.hess[(r, s)] += acc;
-                    if s != r {
-                        self.hess[(s, r)] += acc;
-                    }
-                }
-            }
-        }
-        e.v
     }
 }
 
 impl RodModel {
+    /// Energy (J) and gradient at `theta`, skipping the costly parts of the Hessian, which
+    /// `ws` then holds incomplete (the next evaluation with derivatives rebuilds it).
+    pub(crate) fn evaluate_gradient(&self, theta: &[f64], loads: &Loads, ws: &mut Workspace) -> Option<f64> {
+        ws.gradient_only = true;
+        let e = self.evaluate(theta, loads, ws, true);
+        ws.gradient_only = false;
+        e
+    }
+
     /// Energy (J) at `theta`; with `derivatives`, also the gradient and Hessian into `ws`.
     /// `None` when the state is infeasible (bodies interpenetrate).
     pub(crate) fn evaluate(&self, theta: &[f64], loads: &Loads, ws: &mut Workspace, derivatives: bool) -> Option<f64> {
@@ -157,7 +115,10 @@ impl RodModel {
         }
         if derivatives {
             ws.grad.fill(0.0);
-            ws.hess.fill(0.0);
+            if !ws.gradient_only {
+                ws.hess.as_mut_slice().fill(0.0);
+            }
+            ws.start_chain();
         }
         let mut split = EnergySplit { elastic: self.bending(theta, ws, derivatives), ..Default::default() };
         split.field = self.uniform_field(loads, ws, derivatives);
@@ -175,6 +136,9 @@ impl RodModel {
         }
         if self.options.contact {
             split.contact = self.contact_energy(ws, derivatives);
+        }
+        if derivatives {
+            ws.finish_chain();
         }
         ws.split = split;
         let total = split.elastic + split.field + split.interaction + split.gravity + split.loads + split.contact;
@@ -313,7 +277,11 @@ impl RodModel {
             let p = layout.point(&ws.nodes, i, a);
             let p3 = Vector3::new(p.x, p.y, 0.0);
             let sample = src.sample(&p3);
-            let second = if derivatives { src.second_derivatives(&p3) } else { [nalgebra::Matrix3::zeros(); 3] };
+            let second = if derivatives && !ws.gradient_only {
+                src.second_derivatives(&p3)
+            } else {
+                [nalgebra::Matrix3::zeros(); 3]
+            };
             let bj = |c: usize| {
                 let mut j = Jet::<3>::constant(sample.b[c]);
                 j.g[0] = sample.gradient[(c, 0)];

@@ -25,6 +25,7 @@
 //! # Ok::<(), rmcr::Error>(())
 //! ```
 
+mod chain;
 mod contact;
 mod continuation;
 mod discretization;
@@ -232,6 +233,9 @@ pub struct RodState {
     /// The controls and load factor this state was last converged at, so that a path
     /// starting there need not solve its first point again.
     pub(crate) solved_at: Option<(Controls, f64)>,
+    /// Cholesky factor of the (positive definite) Hessian at `solved_at`, when the solve
+    /// ended with one: the next path's tangent predictor.
+    pub(crate) factor: Option<Arc<Vec<f64>>>,
 }
 
 /// The rod model of one robot.
@@ -330,6 +334,7 @@ impl RodModel {
             residual: 0.0,
             stable: true,
             solved_at: None,
+            factor: None,
         }
     }
 
@@ -364,6 +369,7 @@ impl RodModel {
             residual: m.residual,
             stable: m.stable,
             solved_at: Some((controls.clone(), 1.0)),
+            factor: None,
         })
     }
 
@@ -449,9 +455,36 @@ impl RodModel {
         let Some(_) = self.evaluate(theta, &loads, &mut ws, true) else {
             return Err(Error::Invalid { message: "the rod state interpenetrates".into() });
         };
-        let split = ws.split;
         let residual = ws.grad.iter().fold(0.0_f64, |m, g| m.max(g.abs())) / self.moment_scale(&loads);
         let min_eig = Self::smallest_eigenvalue(&ws);
+        Ok(self.describe(state, controls, &mut ws, residual, min_eig > 0.0, Some(min_eig * 1e3)))
+    }
+
+    /// The light report of a simulation frame ([`PathModel::frame_report`]): the energy
+    /// without derivatives, residual and stability from the solve at these controls.
+    fn light_equilibrium(&self, state: &RodState, controls: &Controls) -> Result<Equilibrium> {
+        self.check_controls(controls)?;
+        let mut ws = Workspace::new(&self.layout);
+        let loads = Loads { b: controls.b, psi: &controls.psi, factor: 1.0, extra: None };
+        if state.theta.len() != self.layout.n_dof || self.evaluate(&state.theta, &loads, &mut ws, false).is_none() {
+            return Err(Error::Invalid { message: "the rod state is malformed or interpenetrates".into() });
+        }
+        Ok(self.describe(state, controls, &mut ws, state.residual, state.stable, None))
+    }
+
+    /// The report of `state` from the evaluation last made in `ws` (nodes, energy split) and
+    /// the given diagnosis (`min_eigenvalue` in N·mm/rad²).
+    fn describe(
+        &self,
+        state: &RodState,
+        controls: &Controls,
+        ws: &mut Workspace,
+        residual: f64,
+        stable: bool,
+        min_eigenvalue: Option<f64>,
+    ) -> Equilibrium {
+        let theta = &state.theta;
+        let split = ws.split;
         let layout = &self.layout;
         let nodes = ws.nodes.clone();
         let mut modules = Vec::new();
@@ -503,14 +536,14 @@ impl RodModel {
             }
         }
         let mj = |e: f64| e * 1e3;
-        Ok(Equilibrium {
+        Equilibrium {
             model: "rod".into(),
             converged: residual <= self.options.tolerance,
-            stable: min_eig > 0.0,
+            stable,
             iterations: state.iterations,
             residual,
-            min_eigenvalue: min_eig * 1e3,
-            tip: self.tip(theta, &mut ws),
+            min_eigenvalue,
+            tip: self.tip(theta, ws),
             modules,
             segments,
             centerline_mm: nodes.nodes.iter().map(to_mm).collect(),
@@ -524,7 +557,7 @@ impl RodModel {
                 contact: mj(split.contact),
             }),
             events: Vec::new(),
-        })
+        }
     }
 }
 
@@ -558,6 +591,14 @@ impl PathModel for RodModel {
         self.equilibrium_in(state, controls, Some(source))
     }
 
+    fn frame_report(&self, state: &RodState, controls: &Controls) -> Equilibrium {
+        let at_end = state.solved_at.as_ref().is_some_and(|(c, f)| c == controls && *f == 1.0);
+        match at_end.then(|| self.light_equilibrium(state, controls)) {
+            Some(Ok(eq)) => eq,
+            _ => self.report(state, controls),
+        }
+    }
+
     fn report(&self, state: &RodState, controls: &Controls) -> Equilibrium {
         match self.equilibrium(state, controls) {
             Ok(eq) => eq,
@@ -570,7 +611,7 @@ impl PathModel for RodModel {
                     stable: false,
                     iterations: state.iterations,
                     residual: f64::INFINITY,
-                    min_eigenvalue: f64::NAN,
+                    min_eigenvalue: None,
                     tip: if state.theta.len() == self.layout.n_dof {
                         self.tip(&state.theta, &mut ws)
                     } else {

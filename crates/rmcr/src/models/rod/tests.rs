@@ -250,7 +250,7 @@ fn hard_magnetic_buckling_at_pi_squared_over_four() {
     let lc = std::f64::consts::PI.powi(2) / 4.0;
     // below: the straight rod is stable; above: it buckles onto the shooting branch
     let below = hard_magnetic_rod(0.98 * lc, 180.0);
-    assert!(below.stable && (below.tip.angle_deg - 90.0).abs() < 1e-9 && below.min_eigenvalue > 0.0);
+    assert!(below.stable && (below.tip.angle_deg - 90.0).abs() < 1e-9 && below.min_eigenvalue.is_some_and(|l| l > 0.0));
     let above = hard_magnetic_rod(1.3 * lc, 180.0);
     assert!(above.stable);
     let rod = (90.0 - above.tip.angle_deg).to_radians();
@@ -263,7 +263,7 @@ fn hard_magnetic_buckling_at_pi_squared_over_four() {
         let b = lambda * seg.bending_stiffness() / (1.0e5 * seg.area() * seg.length * seg.length);
         let model = RodModel::new(&robot, RodOptions::default()).unwrap();
         let c = Controls { b: Vector2::new(0.0, -b), psi: vec![] };
-        model.equilibrium(&model.straight(), &c).unwrap().min_eigenvalue
+        model.equilibrium(&model.straight(), &c).unwrap().min_eigenvalue.unwrap()
     };
     assert!(eig_straight(0.99 * lc) > 0.0 && eig_straight(1.01 * lc) < 0.0);
 }
