@@ -16,6 +16,9 @@ use crate::models::{Controls, Event, EventKind};
 use crate::{Error, Result};
 use std::sync::Arc;
 
+/// Barrier stiffness factor of the first stage of a snap's descent ([`RodModel::snap_descent`]).
+const SNAP_BARRIER_FACTOR: f64 = 100.0;
+
 /// A point of a load path: controls, load factor, and an optional source of that point.
 pub(crate) type PathPoint = (Controls, f64, Option<Arc<dyn FieldSource>>);
 type LoadPath<'a> = dyn Fn(f64) -> PathPoint + 'a;
@@ -152,7 +155,7 @@ impl RodModel {
                 }
             }
             let Some((_, start)) = best else { break };
-            match self.minimise(&start, &loads, ws) {
+            match self.snap_descent(&start, &loads, ws) {
                 Ok(m) if m.stable => return Ok(self.state_from(m, &cur.attached, ws)),
                 Ok(m) => theta = m.theta,
                 Err(e) => {
@@ -167,6 +170,31 @@ impl RodModel {
             iterations: 0,
             detail: "no stable state found after the fold".into(),
         }))
+    }
+
+    /// The descent from a snap's pushed state to the next equilibrium, in two stages: first
+    /// with the contact barrier [`SNAP_BARRIER_FACTOR`] times stiffer, then with the true
+    /// barrier from that minimum. A snap usually ends with two bodies in contact, and the
+    /// descent then rolls them along each other: with the true barrier the gap stays at
+    /// nanometres (its equilibrium gap is κĝ²/F, 0.1 µm at 0.1 N), where the second-order
+    /// change of the gap under a Newton step of the soft, rolling modes is as large as the
+    /// gap itself, so each step can only make a rotation of about √(gap · radius) — hundreds
+    /// of iterations. The stiffer barrier keeps the gap a hundred times wider during the
+    /// long descent (steps ten times longer); the true barrier then only settles the gap and
+    /// the contact force, in a few iterations. The result is a minimum of the true energy;
+    /// when either stage fails, or the second stops at a saddle (a contact the stiffer
+    /// barrier held that the true one does not), the direct descent with the true barrier
+    /// is the answer.
+    fn snap_descent(&self, start: &[f64], loads: &Loads, ws: &mut Workspace) -> Result<super::newton::Minimum> {
+        if self.pairs.is_empty() {
+            return self.minimise(start, loads, ws);
+        }
+        let mut stiff = self.clone();
+        stiff.barrier.stiffness *= SNAP_BARRIER_FACTOR;
+        match stiff.minimise(start, loads, ws).and_then(|m| self.minimise(&m.theta, loads, ws)) {
+            Ok(m) if m.stable => Ok(m),
+            _ => self.minimise(start, loads, ws),
+        }
     }
 
     /// Attach/detach events between two states, all at path parameter `at`.
