@@ -212,6 +212,34 @@ fn simulate_bad_scenario_names_file_line_and_key() {
     std::fs::remove_dir_all(&dir).ok();
 }
 
+/// A simulation that fails names the scenario, the step, the control and its value, then the
+/// model's error (here the field limit of the models, met in the second step's ramp).
+#[test]
+fn simulate_failure_names_the_step_the_control_and_the_value() {
+    let dir = tmp("fails");
+    std::fs::create_dir_all(&dir).unwrap();
+    let path = dir.join("strong.toml");
+    std::fs::write(
+        &path,
+        "name = \"too-strong\"\nrobot = \"paper-rmcr\"\nresolution_mt = 60000.0\n[field]\nmagnitude_mt = 4.0\n\
+         [[steps]]\nname = \"bend\"\nreprogram = { module = \"MRM-1\", to_deg = -10.0 }\n\
+         [[steps]]\nname = \"overdrive\"\nfield = { magnitude_mt = 200000.0 }\n",
+    )
+    .unwrap();
+    for model in ["rod", "pcc"] {
+        let o = rmcr(&["simulate", path.to_str().unwrap(), "--model", model, "--json"]);
+        assert!(!o.status.success());
+        assert!(o.stdout.is_empty(), "{model}: no JSON for a failed run");
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert!(
+            err.contains("scenario 'too-strong', step 'overdrive' (field magnitude at 100002.0 mT, from 50003.0 mT): "),
+            "{model}: {err}"
+        );
+        assert!(err.contains("field magnitude (T) = 100.0") && err.contains("≤ 100 T"), "{model}: {err}");
+    }
+    std::fs::remove_dir_all(&dir).ok();
+}
+
 #[test]
 fn workspace_compares_the_sequences_and_sweeps_identically_serial_and_parallel() {
     let v = stdout_json(&rmcr(&["workspace", "--no-sweep", "--json"]));

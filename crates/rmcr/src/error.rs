@@ -88,6 +88,33 @@ pub enum Error {
         /// What happened.
         detail: String,
     },
+    /// A scenario simulation failed in one of its steps: the step, the control being ramped
+    /// over the failing increment, and the underlying error.
+    #[error("scenario '{scenario}', step '{step}' ({}): {source}", control_at(control, *from, *to, unit))]
+    Step {
+        /// Scenario name.
+        scenario: String,
+        /// Step name (`start` for the initial field ramp).
+        step: String,
+        /// The control being ramped (`psi MRM-1`, `field direction`, `field magnitude`, `time`).
+        control: String,
+        /// Its value at the start of the failing increment, in `unit`.
+        from: f64,
+        /// Its value at the end of the failing increment (the value the model was asked to
+        /// reach), in `unit`.
+        to: f64,
+        /// `deg`, `mT`, `mm` or `s`.
+        unit: &'static str,
+        /// What went wrong there.
+        source: Box<Error>,
+    },
+}
+
+/// `psi MRM-1 at -119.0°, from -120.0°` (the start only when it prints differently).
+fn control_at(control: &str, from: f64, to: f64, unit: &str) -> String {
+    let v = |x: f64| if unit == "deg" { format!("{x:.1}°") } else { format!("{x:.1} {unit}") };
+    let (a, b) = (v(from), v(to));
+    if a == b { format!("{control} at {b}") } else { format!("{control} at {b}, from {a}") }
 }
 
 fn location(file: &str, line: Option<usize>) -> String {
@@ -102,6 +129,30 @@ fn key_part(key: &str) -> String {
 }
 
 impl Error {
+    /// Wraps `self` in an [`Error::Step`] naming where in a scenario it happened; an error
+    /// that already names its step is returned unchanged.
+    pub fn in_step(
+        self,
+        scenario: &str,
+        step: &str,
+        control: &str,
+        (from, to): (f64, f64),
+        unit: &'static str,
+    ) -> Self {
+        if let Error::Step { .. } = self {
+            return self;
+        }
+        Error::Step {
+            scenario: scenario.into(),
+            step: step.into(),
+            control: control.into(),
+            from,
+            to,
+            unit,
+            source: Box::new(self),
+        }
+    }
+
     /// An [`Error::OutOfRange`] helper.
     pub fn out_of_range(name: impl Into<String>, value: f64, expected: impl Into<String>) -> Self {
         Error::OutOfRange { name: name.into(), value, expected: expected.into() }

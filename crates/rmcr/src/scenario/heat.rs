@@ -275,7 +275,9 @@ pub(super) fn run_step<M: PathModel>(
                 // is redone with the mean of the two (trapezoidal in the shape).
                 let (theta_pred, mut at) = (mrm.act.angle(), cur.clone());
                 at.psi[index] = psi_pred;
-                let st = follow_quiet(rec, &state, cur, &at, res)?;
+                let (v0, v1) = (cur.psi[index].to_degrees(), psi_pred.to_degrees());
+                let st = follow_quiet(rec, &state, cur, &at, res)
+                    .map_err(|e| e.in_step(rec.scenario, &step.name, &control, (v0, v1), "deg"))?;
                 let eq_pred = rec.model.report(&st, &rec.controls(&at));
                 let t_pred = torque_about_wire(&eq_pred, robot, index, rec.controls(&at).b, theta_pred, sense, moment);
                 mrm.act = saved;
@@ -312,7 +314,9 @@ pub(super) fn run_step<M: PathModel>(
             }
             let phase_end = t_end - rec.t <= 1e-9;
             if phase_end || rec.t - t_frame >= FRAME_DT_S - 1e-9 || (cur.psi[index] - psi_frame).abs() >= res {
-                rec.record(&state, cur, &step.name)?;
+                let v = cur.psi[index].to_degrees();
+                rec.record(&state, cur, &step.name)
+                    .map_err(|e| e.in_step(rec.scenario, &step.name, &control, (v, v), "deg"))?;
                 let st = mrm.act.sma_state();
                 if let Some(f) = rec.frames.last_mut() {
                     f.heat = Some(FrameHeat {

@@ -256,7 +256,8 @@ pub fn simulate<M: PathModel>(model: &M, scenario: &Scenario) -> Result<Simulati
         drive: scenario.drive.as_ref().map(Drive::initial),
     };
     let drive = scenario.drive.as_ref();
-    let mut rec = Recorder { model, robot, drive, frames: Vec::new(), events: Vec::new(), t: 0.0 };
+    let mut rec =
+        Recorder { model, robot, drive, scenario: &scenario.name, frames: Vec::new(), events: Vec::new(), t: 0.0 };
 
     // Frame 0: ramp the field up on the straight robot, in increments of the magnitude
     // resolution; only the end is a frame.
@@ -297,7 +298,8 @@ pub fn simulate<M: PathModel>(model: &M, scenario: &Scenario) -> Result<Simulati
     for step in &scenario.steps {
         if let Action::Heat { .. } = &step.action {
             let first_frame = rec.frames.len();
-            let (next, record) = heat::run_step(&mut rec, state, &mut cur, &mut mrms, scenario, step)?;
+            let (next, record) = heat::run_step(&mut rec, state, &mut cur, &mut mrms, scenario, step)
+                .map_err(|e| e.in_step(&scenario.name, &step.name, "time", (rec.t, rec.t), "s"))?;
             state = next;
             steps.push(StepRecord {
                 name: step.name.clone(),
@@ -391,6 +393,8 @@ pub(super) struct Recorder<'a, M: PathModel> {
     pub(super) model: &'a M,
     robot: &'a Robot,
     drive: Option<&'a Drive>,
+    /// Scenario name, for errors.
+    pub(super) scenario: &'a str,
     pub(super) frames: Vec<Frame>,
     events: Vec<SimEvent>,
     /// Simulated time, s.
@@ -410,6 +414,7 @@ impl<M: PathModel> Recorder<'_, M> {
         unit: &'static str,
         value: &dyn Fn(f64) -> f64,
     ) -> Result<M::State> {
+        let at = |e: crate::Error| e.in_step(self.scenario, step, control, (value(0.0), value(1.0)), unit);
         let (next, events) = match (self.drive, &a.drive) {
             (Some(d), Some(_)) if !d.is_uniform() => {
                 let path = |s: f64| {
@@ -417,9 +422,9 @@ impl<M: PathModel> Recorder<'_, M> {
                     let src = st.drive.as_ref().map(|ds| d.source(ds));
                     (st.controls(), src.unwrap_or_else(|| d.source(&d.initial())))
                 };
-                self.model.follow_in(state, &path)?
+                self.model.follow_in(state, &path).map_err(at)?
             }
-            _ => self.model.follow(state, &|s: f64| self.controls(&a.lerp(b, s)))?,
+            _ => self.model.follow(state, &|s: f64| self.controls(&a.lerp(b, s))).map_err(at)?,
         };
         let frame = self.frames.len();
         for e in events {
@@ -452,7 +457,8 @@ impl<M: PathModel> Recorder<'_, M> {
         value: &dyn Fn(f64) -> f64,
     ) -> Result<M::State> {
         let next = self.follow_only(state, a, b, step, control, unit, value)?;
-        self.record(&next, b, step)?;
+        let scenario = self.scenario;
+        self.record(&next, b, step).map_err(|e| e.in_step(scenario, step, control, (value(1.0), value(1.0)), unit))?;
         Ok(next)
     }
 
