@@ -158,6 +158,11 @@ impl RodModel {
             match self.snap_descent(&start, &loads, ws) {
                 Ok(m) if m.stable => return Ok(self.state_from(m, &cur.attached, ws)),
                 Ok(m) => theta = m.theta,
+                Err(Error::NoConvergence { solver, residual, iterations, detail }) => {
+                    let detail = format!("{detail}, in the descent of a snap after the branch ended at a fold");
+                    last_err = Some(Error::NoConvergence { solver, residual, iterations, detail });
+                    break;
+                }
                 Err(e) => {
                     last_err = Some(e);
                     break;
