@@ -105,7 +105,11 @@ impl Workspace {
                     let (j, second) = if is_x { (-w * t.y, -w * t.x) } else { (w * t.x, -w * t.y) };
                     self.grad[d] += g * j;
                     self.hess[(d, d)] += g * second;
-                    if is_x { self.beyond[d].x += g } else { self.beyond[d].y += g }
+                    if is_x {
+                        self.beyond[d].x += g
+                    } else {
+                        self.beyond[d].y += g
+                    }
                     special[c] = Some(d);
                     own[c] = j;
                     kind[c] = u8::from(!is_x);
@@ -179,7 +183,9 @@ impl Workspace {
         for q in 0..m {
             // regular columns e of interval q
             let mq: [[f64; 4]; N] = std::array::from_fn(|k| match q + k {
-                q2 if q2 < m => [dot(&xq[q2], &hx[q]), dot(&xq[q2], &hy[q]), dot(&yq[q2], &hx[q]), dot(&yq[q2], &hy[q])],
+                q2 if q2 < m => {
+                    [dot(&xq[q2], &hx[q]), dot(&xq[q2], &hy[q]), dot(&yq[q2], &hx[q]), dot(&yq[q2], &hy[q])]
+                }
                 _ => [0.0; 4],
             });
             let sq: [[f64; 2]; N] = std::array::from_fn(|k| match q + k {

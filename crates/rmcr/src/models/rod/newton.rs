@@ -253,6 +253,9 @@ impl RodModel {
             cholesky_solve(&ws.factor, &mut ws.step);
             let step_norm = inf_norm(&ws.step);
             if residual <= opts.tolerance && (step_norm <= 1e-7 || residual == 0.0) {
+                if pd_unshifted && let Some((r, e)) = self.polish(&mut theta, loads, ws, scale, residual) {
+                    (residual, energy) = (r, e);
+                }
                 return Ok(Minimum { theta, iterations: it, residual, stable: pd_unshifted, energy });
             }
             // Cap the step: at most `max_newton_step` rad per unknown, and a total node
@@ -350,7 +353,11 @@ impl RodModel {
                 for ((t, x), p) in trial.iter_mut().zip(theta.iter()).zip(&ws.step) {
                     *t = x + alpha * p;
                 }
-                let e = if last { self.evaluate(&trial, loads, ws, true) } else { self.evaluate_gradient(&trial, loads, ws) };
+                let e = if last {
+                    self.evaluate(&trial, loads, ws, true)
+                } else {
+                    self.evaluate_gradient(&trial, loads, ws)
+                };
                 let ok = e.filter(|e| {
                     *e <= energy + 1e-4 * alpha * slope || (e - energy).abs() <= 1e-13 * (energy.abs() + scale)
                 });
@@ -376,6 +383,34 @@ impl RodModel {
             }
         }
         Ok((steps, false))
+    }
+
+    /// Applies the last (unshifted) Newton step `ws.step` of a converged iterate when that
+    /// lowers the residual (it usually drops from O(step) to O(step²)): the equilibrium
+    /// found then does not depend on how the iteration reached the tolerance (chord or
+    /// Newton steps), noise that couplings which difference equilibria, as the heat steps
+    /// do, would see. Returns the new residual and energy, or `None` (θ unchanged). The
+    /// stability stays that of the iterate, a step of at most 1e-7 rad away.
+    fn polish(
+        &self,
+        theta: &mut [f64],
+        loads: &Loads,
+        ws: &mut Workspace,
+        scale: f64,
+        residual: f64,
+    ) -> Option<(f64, f64)> {
+        let alpha = self.travel_scale(&ws.step, ws.min_gap);
+        let mut trial = std::mem::take(&mut ws.trial);
+        for ((t, x), p) in trial.iter_mut().zip(theta.iter()).zip(&ws.step) {
+            *t = x + alpha * p;
+        }
+        let e = self.evaluate_gradient(&trial, loads, ws);
+        let better = e.map(|e| (inf_norm(&ws.grad) / scale, e)).filter(|(r, _)| *r <= residual);
+        if better.is_some() {
+            theta.copy_from_slice(&trial);
+        }
+        ws.trial = trial;
+        better
     }
 
     /// The factor (≤ 1) that keeps the total node travel Σ l|Δθ| of a change `delta` under
