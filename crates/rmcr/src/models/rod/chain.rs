@@ -224,3 +224,108 @@ impl Workspace {
         self.lower_only = true;
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::robot::{Part, Robot};
+    use proptest::prelude::*;
+
+    /// The plain chain rule: J column by column, then J∇e and J∇²eJᵀ + diag(∇_P e · ∂²P).
+    fn dense<const N: usize>(layout: &Layout, ws: &Workspace, vars: &[Local; N], e: &Jet<N>) -> (Vec<f64>, Vec<f64>) {
+        let n = layout.n_dof;
+        let mut jac = vec![[0.0; N]; n];
+        let mut g = vec![0.0; n];
+        let mut h = vec![0.0; n * n];
+        for (c, var) in vars.iter().enumerate() {
+            match *var {
+                Local::X(k, a) | Local::Y(k, a) => {
+                    let is_x = matches!(var, Local::X(..));
+                    for i in 0..=k {
+                        let Some(d) = layout.elements[i].dof else { continue };
+                        let w = if i < k { layout.elements[i].length } else { a };
+                        let t = ws.nodes.tangents[i];
+                        jac[d][c] += w * if is_x { -t.y } else { t.x };
+                        h[d * n + d] -= e.g[c] * w * if is_x { t.x } else { t.y };
+                    }
+                }
+                Local::Angle(k) => {
+                    if let Some(d) = layout.elements[k].dof {
+                        jac[d][c] += 1.0;
+                    }
+                }
+            }
+        }
+        for r in 0..n {
+            g[r] = (0..N).map(|c| jac[r][c] * e.g[c]).sum();
+            for s in 0..n {
+                h[r * n + s] += (0..N).map(|c| (0..N).map(|d| jac[r][c] * e.h[c][d] * jac[s][d]).sum::<f64>()).sum::<f64>();
+            }
+        }
+        (g, h)
+    }
+
+    /// paper-rmcr with a module clamped at the base (no unknown) and MRM-2 doubled, so two
+    /// adjacent modules share one unknown.
+    fn odd_layout() -> Layout {
+        let mut robot = Robot::builtin("paper-rmcr").unwrap();
+        let Part::Module(m) = robot.parts[1].clone() else { panic!("MRM-2 is part 1") };
+        let mut base = m.clone();
+        base.name = "Base".into();
+        let mut twin = m;
+        twin.name = "Twin".into();
+        robot.parts.insert(2, Part::Module(twin));
+        robot.parts.insert(0, Part::Module(base));
+        Layout::new(&robot, 1.0).unwrap()
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(40))]
+        #[test]
+        fn structured_chain_rule_matches_the_dense_one(
+            seed in proptest::collection::vec(-1.0f64..1.0, 64),
+            picks in proptest::collection::vec(0usize..1000, 6),
+        ) {
+            for layout in [odd_layout(), Layout::new(&Robot::builtin("paper-rmcr").unwrap(), 1.0).unwrap()] {
+                let n = layout.n_dof;
+                let ne = layout.elements.len();
+                let theta: Vec<f64> = (0..n).map(|i| 1.5 + seed[i % 64]).collect();
+                let mut ws = Workspace::new(&layout);
+                layout.nodes(&theta, &mut ws.nodes);
+                // two points (x, y) and two angles on picked elements, offsets within them
+                let el = |i: usize| picks[i] % ne;
+                let off = |i: usize| layout.elements[el(i)].length * (picks[i] % 7) as f64 / 6.0;
+                let vars = [
+                    Local::X(el(0), off(0)),
+                    Local::Y(el(0), off(0)),
+                    Local::X(el(1), off(1)),
+                    Local::Y(el(1), off(1)),
+                    Local::Angle(el(2)),
+                    Local::Angle(el(3)),
+                ];
+                let mut e = Jet::<6>::constant(0.3);
+                for c in 0..6 {
+                    e.g[c] = seed[10 + c];
+                    for d in 0..=c {
+                        e.h[c][d] = seed[20 + 6 * c + d];
+                        e.h[d][c] = e.h[c][d];
+                    }
+                }
+                ws.grad.fill(0.0);
+                ws.hess.as_mut_slice().fill(0.0);
+                ws.start_chain();
+                ws.add_local(&layout, &vars, &e);
+                ws.finish_chain();
+                let (g, h) = dense(&layout, &ws, &vars, &e);
+                let scale = h.iter().chain(&g).fold(1e-12_f64, |m, x| m.max(x.abs()));
+                for r in 0..n {
+                    prop_assert!((ws.grad[r] - g[r]).abs() <= 1e-12 * scale, "grad {r}: {} vs {}", ws.grad[r], g[r]);
+                    for s in 0..n {
+                        let v = ws.hess[(r, s)];
+                        prop_assert!((v - h[r * n + s]).abs() <= 1e-12 * scale, "hess ({r},{s}): {v} vs {}", h[r * n + s]);
+                    }
+                }
+            }
+        }
+    }
+}
