@@ -259,7 +259,8 @@ mod tests {
         for r in 0..n {
             g[r] = (0..N).map(|c| jac[r][c] * e.g[c]).sum();
             for s in 0..n {
-                h[r * n + s] += (0..N).map(|c| (0..N).map(|d| jac[r][c] * e.h[c][d] * jac[s][d]).sum::<f64>()).sum::<f64>();
+                h[r * n + s] +=
+                    (0..N).map(|c| (0..N).map(|d| jac[r][c] * e.h[c][d] * jac[s][d]).sum::<f64>()).sum::<f64>();
             }
         }
         (g, h)
