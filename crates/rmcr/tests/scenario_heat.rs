@@ -74,8 +74,8 @@ fn heat_then_cool_on_the_robot_under_pcc_and_rod() {
 
 #[test]
 fn the_robot_relieves_the_magnetic_load_of_a_clamped_module() {
-    // Clamped with its axis along +y in 4 mT along +y, the module turns 42°; with no field,
-    // 180°. On the robot the body turns with the magnet, so it turns in between.
+    // Clamped with its axis along +y in 4 mT along +y, the module turns 41°; with no field,
+    // 178°. On the robot the body turns with the magnet, so it turns in between.
     let profile = CurrentProfile::parse_spec("130:8").unwrap();
     let clamped = |b: f64| {
         simulate_fixed_module(MrmParams::paper_mrm(), &profile, b, 90.0, 90.0, 0.0, 0.005)
@@ -284,4 +284,31 @@ fn a_full_turn_is_followed_without_back_and_forth() {
         assert!(h.return_time_s.is_some(), "{kind:?}: {h:?}");
         assert!(h.peak_temperature_c < 100.0, "{kind:?}: {}", h.peak_temperature_c);
     }
+}
+
+/// The heat record of `s` under pcc: (psi peak, psi end, rise time, return time, slips).
+fn heat_record(s: &Scenario) -> (f64, f64, f64, f64, usize) {
+    let h = &simulate::run(s, ModelKind::Pcc).unwrap().heat[0];
+    (h.psi_peak_deg, h.psi_end_deg, h.rise_time_s.unwrap(), h.return_time_s.unwrap(), h.slips)
+}
+
+/// Round-off does not move the coupled result: a field changed by a relative 1e-12 gives the
+/// same heat record. Before the MRM step solved the SMAS's stress with each slide and located
+/// the slip instants, it moved psi_peak_deg from −120.5° to −126.2° and rise_time_s from
+/// 6.75 s to 6.28 s. Refining the resolution (the spacing of the shapes the robot follows along
+/// a slide) from 1° to 0.5° moves it by O(h²): hundredths of a degree.
+#[test]
+fn the_heat_record_does_not_move_with_round_off_and_converges_with_the_resolution() {
+    let s = Scenario::builtin("mrm1-heat-cool").unwrap();
+    let base = heat_record(&s);
+    let mut perturbed = s.clone();
+    perturbed.field_magnitude *= 1.0 + 1e-12;
+    let p = heat_record(&perturbed);
+    assert!((base.0 - p.0).abs() < 1e-6 && (base.1 - p.1).abs() < 1e-6, "{base:?}\n{p:?}");
+    assert!((base.2 - p.2).abs() < 1e-9 && (base.3 - p.3).abs() < 1e-9 && base.4 == p.4, "{base:?}\n{p:?}");
+    let mut fine = s.clone();
+    fine.resolution *= 0.5;
+    let f = heat_record(&fine);
+    assert!((base.0 - f.0).abs() < 0.05 && (base.1 - f.1).abs() < 0.05, "{base:?}\n{f:?}");
+    assert!((base.2 - f.2).abs() < 0.011 && (base.3 - f.3).abs() < 0.011, "{base:?}\n{f:?}");
 }

@@ -2,24 +2,27 @@
 //! angle (paper §II-B, Fig. 2, coupled to the robot as in Fig. 9).
 //!
 //! The MRM mechanism ([`MrmActuator`]) and the robot's quasi-static shape are advanced
-//! together, with a lagged (staggered) coupling. At each time increment:
+//! together. At each time increment:
 //!
 //! 1. the magnetic torque on the module's magnet about its NiTi wire is taken from the present
 //!    equilibrium: `T_z = (m × B)_z` with B the applied field plus, when the model's energy has
-//!    a magnet–magnet term, the dipole fields of the other modules at this one (eq. 1); as a
-//!    function of the housing angle θ with the shape held, `φ_m(θ) = φ_m,eq + s (θ − θ_eq)`;
-//! 2. the actuator is advanced by dt with that torque (`+ in +θ` is `s · T_z`);
-//! 3. if psi moved, a predictor follows the model (quietly) to the predicted psi, the torque
-//!    is taken again at that shape, and the actuator step is redone from its saved state with
-//!    the mean of the two torques (a trapezoidal corrector: without it the lagged torque lets
-//!    large slides flip back and forth once the robot bends strongly or the magnets meet);
-//! 4. the module's psi becomes `psi_rest + s θ` and the model follows its equilibrium to it
+//!    a magnet–magnet term, the dipole fields of the other modules at this one (eq. 1); with
+//!    the shape held, `φ_m(θ) = φ_m,eq + s (θ − θ_eq)`, and the load on the housing is `s T_z`;
+//! 2. the actuator is advanced by dt with that torque as a function of θ (`FollowingTorque`):
+//!    at the present angle it is the present shape's torque; away from it (along a slide) it
+//!    interpolates, linearly in θ, the torques of equilibria the model follows (quietly) to
+//!    nodes `θ_eq ± j h`, h = the scenario's resolution, so that a slide ends where the
+//!    housing balances the torque of the shape the robot takes there (to O(h²));
+//! 3. the module's psi becomes `psi_rest + s θ` and the model follows its equilibrium to it
 //!    (warm start; events recorded as for any step).
 //!
 //! dt is [`MRM_DT_S`], the step of `rmcr mrm simulate`. While the housing sticks psi does
 //! not change; it moves only in slides, which are rate-independent (a smaller dt does not
 //! make them shorter), so instead of shrinking dt the model follows every change of psi in
-//! increments of at most the scenario's resolution.
+//! increments of at most the scenario's resolution. The MRM step locates each stick → slip
+//! transition inside the increment and solves the SMAS's temperature, phase and stress
+//! together (docs/mechanism.md §5), so the results converge as dt and h shrink and do not
+//! move with solver noise (docs/mechanism.md §6 gives the figures).
 //! Steps other than heat steps take no time, and a module left hot keeps its state through
 //! them.
 
@@ -34,6 +37,7 @@ use crate::robot::file::SourceText;
 use crate::{Error, Result};
 use nalgebra::{Vector2, Vector3};
 use serde::{Deserialize, Serialize};
+use std::cell::RefCell;
 use std::collections::HashMap;
 use std::collections::hash_map::Entry;
 use toml::Spanned;
@@ -189,7 +193,7 @@ fn torque_about_wire(
     theta_eq: f64,
     sense: f64,
     moment: f64,
-) -> impl Fn(f64) -> f64 + use<> {
+) -> WireTorque {
     let phi_eq = eq.modules[index].moment_angle_deg.to_radians();
     let mut bt = Vector3::new(b.x, b.y, 0.0);
     if eq.energy_mj.is_some_and(|e| e.interaction != 0.0) {
@@ -203,14 +207,115 @@ fn torque_about_wire(
             bt += dipole_field(&(Vector3::new(phi.cos(), phi.sin(), 0.0) * m.magnet.moment), &r);
         }
     }
-    move |theta: f64| {
-        let phi = phi_eq + sense * (theta - theta_eq);
-        sense * moment * (bt.y * phi.cos() - bt.x * phi.sin())
+    WireTorque { phi_eq, theta_eq, b: Vector2::new(bt.x, bt.y), sense, moment }
+}
+
+/// The torque about the wire with one shape held ([`torque_about_wire`]).
+#[derive(Debug, Clone, Copy)]
+struct WireTorque {
+    phi_eq: f64,
+    theta_eq: f64,
+    b: Vector2<f64>,
+    sense: f64,
+    moment: f64,
+}
+
+impl WireTorque {
+    /// `s · (m × B)_z` with the magnet at `φ_m = φ_m,eq + s (θ − θ_eq)`, N·m.
+    fn at(&self, theta: f64) -> f64 {
+        let phi = self.phi_eq + self.sense * (theta - self.theta_eq);
+        self.sense * self.moment * (self.b.y * phi.cos() - self.b.x * phi.sin())
+    }
+}
+
+/// Followed equilibria along one direction of θ and their torques.
+type Nodes<M> = Vec<(<M as PathModel>::State, WireTorque)>;
+
+/// The torque about the wire with the robot following the magnet: `T(θ)` interpolates
+/// linearly in θ between the torques of equilibria followed (quietly) at nodes
+/// `θ₀ ± j h`, h = the scenario's resolution, built lazily in the direction asked for. At θ₀
+/// it is the torque of the present shape exactly; along a slide, the shape is the robot's
+/// equilibrium at the housing's angle to O(h²). A failed follow is kept and reported by
+/// the caller from `error`; the torque is then NaN.
+struct FollowingTorque<'a, 'r, M: PathModel> {
+    rec: &'a Recorder<'r, M>,
+    robot: &'a Robot,
+    index: usize,
+    cur: &'a State,
+    /// The present equilibrium and its torque (node 0).
+    state: &'a M::State,
+    t0: WireTorque,
+    theta0: f64,
+    h: f64,
+    /// Nodes 1, 2, … in −θ (index 0) and +θ (index 1): (state, torque).
+    nodes: [RefCell<Nodes<M>>; 2],
+    /// The first failed follow and its psi range, degrees.
+    error: RefCell<Option<(Error, f64, f64)>>,
+}
+
+impl<'a, 'r, M: PathModel> FollowingTorque<'a, 'r, M> {
+    #[allow(clippy::too_many_arguments)]
+    fn new(
+        rec: &'a Recorder<'r, M>,
+        robot: &'a Robot,
+        index: usize,
+        cur: &'a State,
+        state: &'a M::State,
+        t0: WireTorque,
+        theta0: f64,
+        h: f64,
+    ) -> Self {
+        let nodes = [RefCell::new(vec![]), RefCell::new(vec![])];
+        FollowingTorque { rec, robot, index, cur, state, t0, theta0, h, nodes, error: RefCell::new(None) }
+    }
+
+    /// The controls with the module's housing at θ.
+    fn at_theta(&self, theta: f64) -> State {
+        let mut st = self.cur.clone();
+        st.psi[self.index] += self.t0.sense * (theta - self.theta0);
+        st
+    }
+
+    fn torque(&self, theta: f64) -> f64 {
+        if self.error.borrow().is_some() || !theta.is_finite() {
+            return f64::NAN;
+        }
+        let d = theta - self.theta0;
+        let dir = usize::from(d > 0.0);
+        let sign = if d > 0.0 { 1.0 } else { -1.0 };
+        let x = d.abs() / self.h;
+        let j = x.floor() as usize;
+        let mut nodes = self.nodes[dir].borrow_mut();
+        let w = x - j as f64;
+        // Nodes j and, unless θ is on node j, j + 1 (node 0 is the present shape).
+        while nodes.len() < j + usize::from(w > 0.0) {
+            let k = nodes.len() + 1;
+            let (ta, tb) = (self.theta0 + sign * self.h * (k - 1) as f64, self.theta0 + sign * self.h * k as f64);
+            let (a, b) = (self.at_theta(ta), self.at_theta(tb));
+            let last = nodes.last().map_or(self.state, |n| &n.0);
+            match follow_quiet(self.rec, last, &a, &b, self.h) {
+                Ok(st) => {
+                    let (eq, c) = (self.rec.model.report(&st, &self.rec.controls(&b)), self.rec.controls(&b));
+                    let t = torque_about_wire(&eq, self.robot, self.index, c.b, tb, self.t0.sense, self.t0.moment);
+                    nodes.push((st, t));
+                }
+                Err(e) => {
+                    let (v0, v1) = (a.psi[self.index].to_degrees(), b.psi[self.index].to_degrees());
+                    *self.error.borrow_mut() = Some((e, v0, v1));
+                    return f64::NAN;
+                }
+            }
+        }
+        let node = |i: usize| if i == 0 { &self.t0 } else { &nodes[i - 1].1 };
+        if w == 0.0 {
+            return node(j).at(theta);
+        }
+        (1.0 - w) * node(j).at(theta) + w * node(j + 1).at(theta)
     }
 }
 
 /// Follows from `state` at `from` to `to` in increments of at most `res` in psi, without
-/// recording events (a predictor).
+/// recording events (the nodes of the torque along a slide).
 fn follow_quiet<M: PathModel>(
     rec: &Recorder<M>,
     state: &M::State,
@@ -253,11 +358,12 @@ pub(super) fn run_step<M: PathModel>(
     };
     let (res, control) = (scenario.resolution, format!("psi {module}"));
     let mut state = state;
-    let mut eq = rec.model.report(&state, &rec.controls(cur));
     let (t0, psi_start, theta_start) = (rec.t, cur.psi[index], mrm.act.angle());
     let (mut t_frame, mut psi_frame) = (rec.t, psi_start);
     let mut samples = vec![(0.0, theta_start)];
     let mut peak_temp = mrm.act.sma_state().temperature_c;
+    let eq = rec.model.report(&state, &rec.controls(cur));
+    let mut t_now = torque_about_wire(&eq, robot, index, rec.controls(cur).b, theta_start, sense, moment);
     let (mut slips, mut steps, mut max_res, mut reversals) = (0, 0, 0.0f64, 0);
     let mut peak = (theta_start.abs(), psi_start);
     let phases = [(*current, *duration), (0.0, *cool)];
@@ -265,30 +371,25 @@ pub(super) fn run_step<M: PathModel>(
         let t_end = rec.t + length;
         while t_end - rec.t > 1e-9 {
             let theta_eq = mrm.act.angle();
-            let torque = torque_about_wire(&eq, robot, index, rec.controls(cur).b, theta_eq, sense, moment);
-            let dt = MRM_DT_S.min(t_end - rec.t);
-            let (saved, saved_angle) = (mrm.act.clone(), mrm.act.angle());
-            let mut s = mrm.act.advance(dt, amps, &torque)?;
-            let psi_pred = mrm.rest_psi + mrm.act.psi_change();
-            if psi_pred != cur.psi[index] {
-                // Corrector: the shape at the predicted psi gives a second torque; the step
-                // is redone with the mean of the two (trapezoidal in the shape).
-                let (theta_pred, mut at) = (mrm.act.angle(), cur.clone());
-                at.psi[index] = psi_pred;
-                let (v0, v1) = (cur.psi[index].to_degrees(), psi_pred.to_degrees());
-                let st = follow_quiet(rec, &state, cur, &at, res)
-                    .map_err(|e| e.in_step(rec.scenario, &step.name, &control, (v0, v1), "deg"))?;
-                let eq_pred = rec.model.report(&st, &rec.controls(&at));
-                let t_pred = torque_about_wire(&eq_pred, robot, index, rec.controls(&at).b, theta_pred, sense, moment);
-                mrm.act = saved;
-                s = mrm.act.advance(dt, amps, |th| 0.5 * (torque(th) + t_pred(th)))?;
+            if t_now.theta_eq != theta_eq {
+                let eq = rec.model.report(&state, &rec.controls(cur));
+                t_now = torque_about_wire(&eq, robot, index, rec.controls(cur).b, theta_eq, sense, moment);
             }
+            let dt = MRM_DT_S.min(t_end - rec.t);
+            let s = {
+                let torque = FollowingTorque::new(rec, robot, index, cur, &state, t_now, theta_eq, res);
+                let s = mrm.act.advance(dt, amps, |th| torque.torque(th));
+                if let Some((e, v0, v1)) = torque.error.into_inner() {
+                    return Err(e.in_step(rec.scenario, &step.name, &control, (v0, v1), "deg"));
+                }
+                s?
+            };
             rec.t += dt;
             steps += 1;
             slips += usize::from(s.motion == Motion::Slid);
             max_res = max_res.max(s.balance.residual().abs());
             peak_temp = peak_temp.max(mrm.act.sma_state().temperature_c);
-            let turn = mrm.act.angle() - saved_angle;
+            let turn = mrm.act.angle() - theta_eq;
             reversals += usize::from(if amps > 0.0 { turn < -1e-12 } else { turn > 1e-12 });
             samples.push((rec.t - t0, mrm.act.angle()));
 
@@ -310,7 +411,6 @@ pub(super) fn run_step<M: PathModel>(
                     a = b;
                 }
                 *cur = to;
-                eq = rec.model.report(&state, &rec.controls(cur));
             }
             let phase_end = t_end - rec.t <= 1e-9;
             if phase_end || rec.t - t_frame >= FRAME_DT_S - 1e-9 || (cur.psi[index] - psi_frame).abs() >= res {
@@ -443,14 +543,19 @@ mod tests {
                 let phi = phi0 + sense * (theta - 0.3f64).to_degrees();
                 let h = 1e-4;
                 let tz = -(energy(phi + h) - energy(phi - h)) / (2.0 * h.to_radians());
-                assert!((t(theta) - sense * tz).abs() < 1e-6 * tz.abs().max(1e-9), "{} vs {}", t(theta), sense * tz);
+                assert!(
+                    (t.at(theta) - sense * tz).abs() < 1e-6 * tz.abs().max(1e-9),
+                    "{} vs {}",
+                    t.at(theta),
+                    sense * tz
+                );
             }
         }
         // Without an interaction energy only the applied field acts.
         let eq = Equilibrium { energy_mj: None, ..eq };
         let t = torque_about_wire(&eq, &robot, 0, b, 0.0, 1.0, ms[0]);
         let phi = phi0.to_radians();
-        assert!((t(0.0) - ms[0] * (b.y * phi.cos() - b.x * phi.sin())).abs() < 1e-15);
+        assert!((t.at(0.0) - ms[0] * (b.y * phi.cos() - b.x * phi.sin())).abs() < 1e-15);
     }
 
     #[test]

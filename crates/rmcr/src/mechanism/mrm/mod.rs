@@ -18,7 +18,14 @@
 //!   sticks there; with μ_k < μ_s a slide overshoots, which is the stick–slip;
 //! - end stops at θ = 0 and θ = θ_max take any torque pushing into them.
 //!
-//! Every accepted step records the torque balance
+//! A time step ([`MrmActuator::advance`]) is implicit in the SMAS (temperature, phase and
+//! stress solved together at the end of the step, [`super::sma::coupled`]) and locates the
+//! instant within the step at which static friction gives way: the SMAS is advanced stuck to
+//! that instant, the housing slides (no time passes; the SMAS's phase follows the stress
+//! along the slide), and the rest of the step starts again from there. Results therefore
+//! converge as dt shrinks and do not jump with round-off (docs/mechanism.md §5).
+//!
+//! Every accepted step records the torque balance at its end
 //! `T_SMAS + T_SWS + T_ext + T_friction + T_stop = 0`, with the friction and stop torques within
 //! their bounds; see [`Balance`].
 
@@ -28,9 +35,9 @@ mod run;
 pub use profile::CurrentProfile;
 pub use run::{MrmRun, MrmSample, MrmSummary, simulate_fixed_module};
 
-use super::sma::phase::spring_force;
+use super::sma::coupled::{bracketed_root, coupled_step};
 use super::sma::rig::preload;
-use super::sma::{SmaParams, SmaState, thermal_phase_step};
+use super::sma::{SmaParams, SmaState};
 use crate::{Error, Result};
 use serde::Serialize;
 
@@ -110,7 +117,8 @@ impl MrmParams {
 pub enum Motion {
     /// Held by static friction.
     Stuck,
-    /// Slid and stopped where sliding friction balances the load.
+    /// Slid (once or more) within the step and stopped where sliding friction balanced the
+    /// load; held by static friction for what was left of the step.
     Slid,
     /// Against an end stop.
     AtStop,
@@ -157,6 +165,10 @@ pub struct MrmStep {
     pub sws_force_n: f64,
 }
 
+/// Most slides in one time step before [`MrmActuator::advance`] gives up (each needs the
+/// SMAS to heat or cool on from μ_k to μ_s; a step of ≤ 50 ms holds a few at most).
+const MAX_SLIDES_PER_STEP: usize = 1000;
+
 /// One MRM: SMAS state and housing angle, advanced in time by a heating current.
 #[derive(Debug, Clone)]
 pub struct MrmActuator {
@@ -165,7 +177,6 @@ pub struct MrmActuator {
     /// SMAS extension at θ = 0, m.
     sma_rest_extension: f64,
     theta: f64,
-    sma_force: f64,
 }
 
 impl MrmActuator {
@@ -175,7 +186,7 @@ impl MrmActuator {
         let mut sma = SmaState::cold(&params.sma);
         let (x, d) = preload(&params.sma, &sma, params.preload);
         sma.detwinned = d;
-        Ok(MrmActuator { sma_rest_extension: x, sma, theta: 0.0, sma_force: params.preload, params })
+        Ok(MrmActuator { sma_rest_extension: x, sma, theta: 0.0, params })
     }
 
     /// The parameters.
@@ -202,14 +213,16 @@ impl MrmActuator {
         self.params.sws_stiffness * (self.params.preload / self.params.sws_stiffness + self.params.lever_arm * theta)
     }
 
-    /// SMAS force at θ from the committed state (with detwinning return mapping), and δ_t.
-    fn sma_at(&self, theta: f64) -> (f64, f64) {
-        spring_force(&self.params.sma, &self.sma, self.sma_rest_extension - self.params.lever_arm * theta)
+    /// The SMAS at the end of a step of `dt` with current `amps` if the housing ends it at θ:
+    /// temperature, phase, detwinning and force solved together ([`coupled_step`]).
+    fn sma_end(&self, dt: f64, amps: f64, theta: f64) -> (SmaState, f64) {
+        coupled_step(&self.params.sma, &self.sma, dt, amps, self.sma_rest_extension - self.params.lever_arm * theta)
     }
 
-    fn torques(&self, theta: f64, external: &impl Fn(f64) -> f64) -> (f64, f64, f64, f64) {
+    /// (SMAS torque, SWS torque, external torque, friction lever × normal force) at θ with
+    /// SMAS force `fs`.
+    fn torques(&self, theta: f64, fs: f64, external: &impl Fn(f64) -> f64) -> (f64, f64, f64, f64) {
         let r = self.params.lever_arm;
-        let fs = self.sma_at(theta).0;
         let fw = self.sws_force(theta);
         let normal = fs.abs() + fw.abs();
         (r * fs, -r * fw, external(theta), self.params.pin_radius * normal)
@@ -218,6 +231,12 @@ impl MrmActuator {
     /// Advances by `dt` seconds with heating current `current_a`; `external(θ)` is the torque
     /// on the housing (N·m, + in +θ) at angle θ, e.g. the magnetic torque. Returns the step's
     /// angle and torque balance.
+    ///
+    /// The SMAS's end state (temperature, phase, detwinning, force) is solved together with
+    /// the housing's angle, so the stick test and a slide both see the SMAS as it is at that
+    /// instant, with the stress-shifted transformation following the slide; a stick → slip
+    /// transition is located within the step (to 1e-12 dt), and the step goes on from there
+    /// (docs/mechanism.md §5).
     pub fn advance(&mut self, dt: f64, current_a: f64, external: impl Fn(f64) -> f64) -> Result<MrmStep> {
         if !(dt.is_finite() && dt > 0.0 && dt <= 0.05) {
             return Err(Error::out_of_range("dt (s)", dt, "0 < dt ≤ 0.05 s"));
@@ -225,24 +244,62 @@ impl MrmActuator {
         if !(current_a.is_finite() && (0.0..=2.0).contains(&current_a)) {
             return Err(Error::out_of_range("current (A)", current_a, "0 to 2 A"));
         }
-        thermal_phase_step(&self.params.sma, &mut self.sma, dt, current_a, self.sma_force);
-        let (a, b, c, n) = self.torques(self.theta, &external);
-        let net = a + b + c;
-        let (mu_s, mu_k) = (self.params.mu_static, self.params.mu_sliding);
-        let at_lo = self.theta <= 0.0 && net <= 0.0;
-        let at_hi = self.theta >= self.params.max_rotation && net >= 0.0;
-        let motion = if at_lo || at_hi {
+        let mu_s = self.params.mu_static;
+        let mut left = dt;
+        let mut slid = false;
+        let (mut stop_hit, mut fs) = (false, 0.0);
+        for _ in 0..MAX_SLIDES_PER_STEP {
+            let (sma, f_end) = self.sma_end(left, current_a, self.theta);
+            let (a, b, c, n) = self.torques(self.theta, f_end, &external);
+            let net = a + b + c;
+            let at_lo = self.theta <= 0.0 && net <= 0.0;
+            let at_hi = self.theta >= self.params.max_rotation && net >= 0.0;
+            if at_lo || at_hi || net.abs() <= mu_s * n {
+                // Held (by friction or a stop) to the end of the step.
+                (self.sma, fs, stop_hit) = (sma, f_end, at_lo || at_hi);
+                left = 0.0;
+                break;
+            }
+            // Static friction gives way within the step: find when, advance the SMAS
+            // (stuck) to that instant, slide there (no time passes in a slide), and go on
+            // with what is left of the step.
+            let sense = net.signum();
+            let excess = |tau: f64| {
+                let (a, b, c, n) = self.torques(self.theta, self.sma_end(tau, current_a, self.theta).1, &external);
+                sense * (a + b + c) - mu_s * n
+            };
+            let e0 = excess(0.0);
+            let t_slip = if e0 < -1e-12 * mu_s * n {
+                bracketed_root(excess, 0.0, left, 1e-12 * dt)
+            } else if slid {
+                // Still at the static limit after a slide (μ_k = μ_s): the housing creeps with
+                // the load, and ends the step where it balances it.
+                left
+            } else {
+                0.0
+            };
+            self.sma = self.sma_end(t_slip, current_a, self.theta).0;
+            self.theta = self.slide(0.0, current_a, sense, &external)?;
+            (self.sma, fs) = self.sma_end(0.0, current_a, self.theta);
+            slid = true;
+            left -= t_slip;
+        }
+        if left > 0.0 {
+            return Err(Error::NoConvergence {
+                solver: "MRM step",
+                residual: left,
+                iterations: MAX_SLIDES_PER_STEP,
+                detail: "the housing slid too many times in one time step".into(),
+            });
+        }
+        let motion = if stop_hit {
             Motion::AtStop
-        } else if net.abs() <= mu_s * n {
-            Motion::Stuck
+        } else if slid {
+            Motion::Slid
         } else {
-            self.theta = self.slide(net.signum(), &external)?;
-            if self.theta <= 0.0 || self.theta >= self.params.max_rotation { Motion::AtStop } else { Motion::Slid }
+            Motion::Stuck
         };
-        let (fs, dt_new) = self.sma_at(self.theta);
-        self.sma.detwinned = dt_new;
-        self.sma_force = fs;
-        let (a, b, c, n) = self.torques(self.theta, &external);
+        let (a, b, c, n) = self.torques(self.theta, fs, &external);
         let net = a + b + c;
         let (friction, stop) = match motion {
             Motion::Stuck => (-net, 0.0),
@@ -256,15 +313,16 @@ impl MrmActuator {
             friction_nm: friction,
             stop_nm: stop,
             static_capacity_nm: mu_s * n,
-            sliding_nm: mu_k * n,
+            sliding_nm: self.params.mu_sliding * n,
         };
         Ok(MrmStep { angle_rad: self.theta, motion, balance, sma_force_n: fs, sws_force_n: self.sws_force(self.theta) })
     }
 
-    /// Slides from θ in sense `s` to the first angle where `T_net = s μ_k r_pin N`, or to a stop.
-    fn slide(&self, s: f64, external: &impl Fn(f64) -> f64) -> Result<f64> {
+    /// Slides from θ in sense `s` to the first angle where `T_net = s μ_k r_pin N`, or to a
+    /// stop, with the SMAS at each trial angle in its end-of-step state.
+    fn slide(&self, dt: f64, amps: f64, s: f64, external: &impl Fn(f64) -> f64) -> Result<f64> {
         let g = |th: f64| {
-            let (a, b, c, n) = self.torques(th, external);
+            let (a, b, c, n) = self.torques(th, self.sma_end(dt, amps, th).1, external);
             s * (a + b + c) - self.params.mu_sliding * n
         };
         let (lo_stop, hi_stop) = (0.0, self.params.max_rotation);
@@ -273,13 +331,8 @@ impl MrmActuator {
         for _ in 0..10_000 {
             let b = (a + s * step).clamp(lo_stop, hi_stop);
             if g(b) <= 0.0 {
-                // Root in [a, b]: bisection.
-                let (mut x0, mut x1) = (a, b);
-                for _ in 0..80 {
-                    let m = 0.5 * (x0 + x1);
-                    if g(m) > 0.0 { x0 = m } else { x1 = m }
-                }
-                return Ok(0.5 * (x0 + x1));
+                // First root in [a, b].
+                return Ok(bracketed_root(g, a, b, 1e-15));
             }
             if b == lo_stop || b == hi_stop {
                 return Ok(b);

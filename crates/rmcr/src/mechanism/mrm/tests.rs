@@ -26,9 +26,12 @@ fn torque_balance_holds_at_every_accepted_step() {
                 Motion::Stuck => {
                     assert!(bal.friction_nm.abs() <= bal.static_capacity_nm * (1.0 + 1e-12), "t {t}: {bal:?}")
                 }
+                // It slid to where sliding friction balanced the load, then stuck for the rest
+                // of the step while the SMAS went on heating or cooling.
                 Motion::Slid => assert!(
-                    (bal.friction_nm.abs() - bal.sliding_nm).abs() <= 1e-9 * scale,
-                    "t {t}: sliding friction {bal:?}"
+                    bal.friction_nm.abs() <= bal.static_capacity_nm * (1.0 + 1e-12)
+                        && bal.friction_nm.abs() >= bal.sliding_nm - 1e-9 * scale,
+                    "t {t}: friction after a slide {bal:?}"
                 ),
                 Motion::AtStop => {
                     assert!(bal.friction_nm == 0.0);
@@ -106,4 +109,34 @@ fn current_profiles_parse_and_name_errors() {
     assert!(e.contains("p.csv:3") && e.contains("duration_s"), "{e}");
     let e = CurrentProfile::from_csv("current,duration_s\n130,5\n", "p.csv").unwrap_err().to_string();
     assert!(e.contains("p.csv:1") && e.contains("current_ma"), "{e}");
+}
+
+/// Summary of the clamped module at `field_mt` (axis and field along +y), 130 mA for 8 s then
+/// 8 s off, with time step `dt`.
+fn clamped(field_mt: f64, dt: f64) -> MrmSummary {
+    let profile = CurrentProfile::parse_spec("130:8,0:8").unwrap();
+    simulate_fixed_module(MrmParams::paper_mrm(), &profile, field_mt * 1e-3, 90.0, 90.0, 0.0, dt).unwrap().summary
+}
+
+/// Round-off does not move the result: a field changed by a relative 1e-12 gives the same
+/// angles, times and slides. (Before the SMAS's stress was solved with the slide and the
+/// slip instants were located, it moved the largest angle from 42.2° to 44.3°.)
+#[test]
+fn the_clamped_module_does_not_move_with_round_off() {
+    let (a, b) = (clamped(4.0, 5e-3), clamped(4.0 * (1.0 + 1e-12), 5e-3));
+    assert!((a.max_angle_deg - b.max_angle_deg).abs() < 1e-6, "{a:?}\n{b:?}");
+    assert!((a.final_angle_deg - b.final_angle_deg).abs() < 1e-6, "{a:?}\n{b:?}");
+    assert_eq!((a.time_to_90pct_s, a.return_time_s, a.slips), (b.time_to_90pct_s, b.return_time_s, b.slips));
+}
+
+/// Halving the time step changes the result by O(dt): the angle reached not at all (to
+/// 1e-4°), the times by less than two steps. (Before: 42.2° at 5 ms, 48.5° at 2.5 ms.)
+#[test]
+fn the_clamped_module_converges_as_the_time_step_shrinks() {
+    let (a, b) = (clamped(4.0, 5e-3), clamped(4.0, 2.5e-3));
+    assert!((a.max_angle_deg - b.max_angle_deg).abs() < 1e-4, "{a:?}\n{b:?}");
+    assert!((a.final_angle_deg - b.final_angle_deg).abs() < 0.01, "{a:?}\n{b:?}");
+    let close = |x: Option<f64>, y: Option<f64>| (x.unwrap() - y.unwrap()).abs() < 0.01;
+    assert!(close(a.time_to_90pct_s, b.time_to_90pct_s) && close(a.return_time_s, b.return_time_s), "{a:?}\n{b:?}");
+    assert_eq!(a.slips, b.slips);
 }

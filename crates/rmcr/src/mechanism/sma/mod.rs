@@ -18,6 +18,7 @@
 //! shear is `τ = G(ξ) (γ − γ_t)` with `G(ξ) = G_A + ξ (G_M − G_A)` and γ_t the detwinned
 //! (pseudo-plastic, recoverable) strain.
 
+pub mod coupled;
 pub mod phase;
 pub mod rig;
 pub mod thermal;
