@@ -90,7 +90,12 @@ pub fn coupled_step(p: &SmaParams, s: &SmaState, dt: f64, current_a: f64, extens
     };
     let phase = |t: f64| {
         let h = |xi: f64| fraction_after(p, s, t, force(t, xi).0.max(0.0) / fps) - xi;
-        bracketed_root(h, 0.0, 1.0, 1e-15)
+        // h falls as ξ rises; ξ_old is the root whenever the play rule holds the phase.
+        match h(s.xi) {
+            0.0 => s.xi,
+            v if v < 0.0 => bracketed_root(h, 0.0, s.xi, 1e-15),
+            _ => bracketed_root(h, s.xi, 1.0, 1e-15),
+        }
     };
     let residual = |t: f64| c * (t - s.temperature_c) - dt * (joule - convection_w(p, t)) - ml * (phase(t) - s.xi);
     let mut lo = s.temperature_c.min(p.ambient_c) - 1.0;
