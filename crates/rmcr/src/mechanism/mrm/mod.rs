@@ -252,6 +252,9 @@ impl MrmActuator {
             let (sma, f_end) = self.sma_end(left, current_a, self.theta);
             let (a, b, c, n) = self.torques(self.theta, f_end, &external);
             let net = a + b + c;
+            if !net.is_finite() {
+                return Err(Error::out_of_range("external torque (N·m)", c, "a finite torque"));
+            }
             let at_lo = self.theta <= 0.0 && net <= 0.0;
             let at_hi = self.theta >= self.params.max_rotation && net >= 0.0;
             if at_lo || at_hi || net.abs() <= mu_s * n {
@@ -330,7 +333,11 @@ impl MrmActuator {
         let mut a = self.theta;
         for _ in 0..10_000 {
             let b = (a + s * step).clamp(lo_stop, hi_stop);
-            if g(b) <= 0.0 {
+            let gb = g(b);
+            if gb.is_nan() {
+                return Err(Error::out_of_range("external torque (N·m)", external(b), "a finite torque"));
+            }
+            if gb <= 0.0 {
                 // First root in [a, b].
                 return Ok(bracketed_root(g, a, b, 1e-15));
             }

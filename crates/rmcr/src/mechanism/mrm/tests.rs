@@ -83,6 +83,11 @@ fn no_current_no_motion_and_bad_inputs() {
     assert!(m.advance(0.0, 0.1, |_| 0.0).is_err());
     assert!(m.advance(0.01, f64::NAN, |_| 0.0).unwrap_err().to_string().contains("current"));
     assert!(MrmActuator::new(MrmParams { mu_static: 0.1, ..MrmParams::paper_mrm() }).is_err());
+    // A torque that is not a number is an error, at once.
+    let e = m.advance(0.01, 0.1, |_| f64::NAN).unwrap_err().to_string();
+    assert!(e.contains("external torque"), "{e}");
+    let e = m.advance(0.01, 0.1, |th| if th > 0.0 { f64::NAN } else { 1.0 }).unwrap_err().to_string();
+    assert!(e.contains("external torque"), "{e}");
 }
 
 #[test]
