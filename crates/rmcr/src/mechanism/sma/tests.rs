@@ -150,3 +150,62 @@ fn bad_protocol_is_rejected_with_its_name() {
     let e = rig::run(&p, &RigProtocol::new(0.1, 0.0)).unwrap_err().to_string();
     assert!(e.contains("preload_mn"), "{e}");
 }
+
+/// The rig passes the force of the previous step to [`thermal_phase_step`]. That lag is
+/// harmless here, unlike in the MRM (docs/mechanism.md §4, "Time step of the rig"): the soft series
+/// spring (3 N/m against 45–115 N/m for the SMAS) scales the stress–phase loop gain by
+/// `k_s/(k_s + k_SMAS)`, to at most 0.22 at 100 mN, so the lag is a contraction and its error
+/// is O(dt). Pinned on the whole Fig. 7 grid, 5 ms (the default) against 2.5 ms:
+/// - heating and cooling times are read at the first step past their threshold, so they carry
+///   up to one coarse step (5 ms) of quantisation on top of the O(dt) scheme error (measured:
+///   at most 5.0 ms); tolerance 7.5 ms, under the 0.01 s the CLI prints;
+/// - peak temperature: first order, measured at most 0.0061 °C; tolerance 0.02 °C (the CLI
+///   prints 0.1 °C);
+/// - largest force: measured at most 0.0026 mN; tolerance 0.005 mN (printed: 0.01 mN).
+///
+/// With a stiffer series spring (30 N/m, loop gain up to 1.5) the force bound fails (0.013 mN
+/// at 110 mA, 35 mN).
+#[test]
+fn the_fig7_grid_converges_in_the_time_step() {
+    let p = SmaParams::paper_smas();
+    for i in 0..CURRENTS.len() {
+        for j in 0..PRELOADS.len() {
+            let coarse = at(i, j);
+            let proto = RigProtocol { dt: 2.5e-3, ..RigProtocol::new(CURRENTS[i], PRELOADS[j]) };
+            let fine = *rig::run(&p, &proto).unwrap().first();
+            let case = format!("{} mA, {} mN: {coarse:?} vs {fine:?}", CURRENTS[i] * 1e3, PRELOADS[j] * 1e3);
+            let dh = (coarse.heating_time_s.unwrap() - fine.heating_time_s.unwrap()).abs();
+            let dc = (coarse.cooling_time_s.unwrap() - fine.cooling_time_s.unwrap()).abs();
+            assert!(dh <= 7.5e-3 && dc <= 7.5e-3, "times move by {dh} s, {dc} s; {case}");
+            let dt_c = (coarse.peak_temperature_c - fine.peak_temperature_c).abs();
+            assert!(dt_c <= 0.02, "peak temperature moves by {dt_c} °C; {case}");
+            let df = (coarse.max_force_mn - fine.max_force_mn).abs();
+            assert!(df <= 5e-3, "largest force moves by {df} mN; {case}");
+        }
+    }
+}
+
+/// No threshold decision amplifies round-off: a relative 1e-12 on the preload leaves the
+/// event times unchanged and moves force and temperature by a relative 1e-10 or less
+/// (measured on the grid: at most 5e-9 mN and 3e-9 °C). Tolerance: 1e-8 relative, far below
+/// any jump (with a 30 N/m series spring the same change moves the force by up to 0.03 mN and
+/// the heating time by 10 ms).
+#[test]
+fn a_round_off_change_of_the_preload_changes_nothing_measurable() {
+    let p = SmaParams::paper_smas();
+    for i in 0..CURRENTS.len() {
+        for j in 0..PRELOADS.len() {
+            let base = at(i, j);
+            for e in [1e-12, -1e-12] {
+                let r = *rig::run(&p, &RigProtocol::new(CURRENTS[i], PRELOADS[j] * (1.0 + e))).unwrap().first();
+                let case =
+                    format!("{} mA, {} mN × (1 {e:+e}): {base:?} vs {r:?}", CURRENTS[i] * 1e3, PRELOADS[j] * 1e3);
+                assert_eq!(r.heating_time_s, base.heating_time_s, "{case}");
+                assert_eq!(r.cooling_time_s, base.cooling_time_s, "{case}");
+                assert!((r.max_force_mn - base.max_force_mn).abs() <= 1e-8 * base.max_force_mn, "{case}");
+                let dt_c = (r.peak_temperature_c - base.peak_temperature_c).abs();
+                assert!(dt_c <= 1e-8 * base.peak_temperature_c, "{case}");
+            }
+        }
+    }
+}
