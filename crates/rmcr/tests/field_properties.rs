@@ -72,7 +72,7 @@ fn magnet_floor(m: &CylinderMagnet) -> f64 {
     1e-9 * m.polarization().norm() / a
 }
 
-/// `step` is the finite-difference step (m); `size` is the source's size (m), which sets
+/// `step` is the finite-difference step (m; the points ±step and ±2 step are sampled); `size` is the source's size (m), which sets
 /// an absolute floor |B|/size^n for derivatives that vanish by symmetry; `b_floor` (T) is
 /// the absolute accuracy of B (for magnets ~10⁻¹² |J|: cancellation near the axis).
 fn check_derivatives(
@@ -96,9 +96,13 @@ fn check_derivatives(
     for j in 0..3 {
         let mut dp = Vector3::zeros();
         dp[j] = step;
+        // Fourth-order central differences: near a loop's axis the second derivatives vary
+        // on a scale well below the source's size, where the second-order error of the plain
+        // central difference reached the tolerance (a proptest case at ρ = 0.05 a).
         let (sp, sm) = (s.sample(&(p + dp)), s.sample(&(p - dp)));
-        let fd_b = (sp.b - sm.b) / (2.0 * step);
-        let fd_g: Matrix3<f64> = (sp.gradient - sm.gradient) / (2.0 * step);
+        let (sp2, sm2) = (s.sample(&(p + 2.0 * dp)), s.sample(&(p - 2.0 * dp)));
+        let fd_b = (8.0 * (sp.b - sm.b) - (sp2.b - sm2.b)) / (12.0 * step);
+        let fd_g: Matrix3<f64> = (8.0 * (sp.gradient - sm.gradient) - (sp2.gradient - sm2.gradient)) / (12.0 * step);
         for i in 0..3 {
             let e = (sample.gradient[(i, j)] - fd_b[i]).abs();
             prop_assert!(
@@ -152,7 +156,9 @@ proptest! {
         let mut sys = HelmholtzSystem::new(Frame::default(), [0.1, 0.12, 0.14], [200, 240, 280], [10.0; 3]).unwrap();
         sys.set_field(&Vector3::from(b)).unwrap();
         check_maxwell(&sys, &p, 1e-12 * Vector3::from(b).norm() / 0.1)?;
-        check_derivatives(&sys, &p, 1e-3 * MM, 0.1, 0.0)?;
+        // 0.1 mm: the fourth-order difference's truncation is ~10⁻⁶ there, while a 1 µm step
+        // is round-off bound at ~10⁻⁴ of the small second derivatives near the centre.
+        check_derivatives(&sys, &p, 0.1 * MM, 0.1, 0.0)?;
     }
 
     #[test]

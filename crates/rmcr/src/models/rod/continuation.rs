@@ -162,10 +162,12 @@ impl RodModel {
         let loads = Loads { b: c.0.b, psi: &c.0.psi, factor: c.1, extra: c.2.as_deref() };
         let mut theta = cur.theta.clone();
         let mut last_err = None;
+        let mut pushes = 0;
         for _ in 0..6 {
             if self.evaluate(&theta, &loads, ws, true).is_none() {
                 break;
             }
+            pushes += 1;
             let (_, v) = Self::softest_mode(ws);
             let vmax = v.iter().fold(0.0_f64, |m, x| m.max(x.abs())).max(1e-300);
             let mut best: Option<(f64, Vec<f64>)> = None;
@@ -197,12 +199,22 @@ impl RodModel {
                 }
             }
         }
-        Err(last_err.unwrap_or(Error::NoConvergence {
+        if let Some(e) = last_err {
+            return Err(e);
+        }
+        // Where the search stopped: its residual, if that state is feasible at all.
+        let residual = match self.evaluate(&theta, &loads, ws, true) {
+            Some(_) => ws.grad.iter().fold(0.0_f64, |m, g| m.max(g.abs())) / self.moment_scale(&loads),
+            None => f64::INFINITY,
+        };
+        Err(Error::NoConvergence {
             solver: "rod snap",
-            residual: f64::NAN,
-            iterations: 0,
-            detail: "no stable state found after the fold".into(),
-        }))
+            residual,
+            iterations: pushes,
+            detail: format!(
+                "no stable state found after the fold: {pushes} push(es) along the softest mode ended at saddles or found no feasible side"
+            ),
+        })
     }
 
     /// The descent from a snap's pushed state to the next equilibrium, in two stages: first
