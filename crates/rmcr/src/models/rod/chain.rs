@@ -36,25 +36,12 @@ pub(crate) enum Local {
     Angle(usize),
 }
 
-/// Per-unknown constants of a layout: the length of its elements and its first element.
-pub(crate) fn dof_lengths(layout: &Layout) -> (Vec<f64>, Vec<usize>) {
-    let mut length = vec![0.0; layout.n_dof];
-    let mut first = vec![usize::MAX; layout.n_dof];
-    for (i, e) in layout.elements.iter().enumerate() {
-        if let Some(d) = e.dof {
-            length[d] += e.length;
-            first[d] = first[d].min(i);
-        }
-    }
-    (length, first)
-}
-
 impl Workspace {
     /// Starts an evaluation with derivatives: u_d from the tangents, no force beyond.
-    pub(crate) fn start_chain(&mut self) {
+    pub(crate) fn start_chain(&mut self, layout: &Layout) {
         for d in 0..self.grad.len() {
-            let t = self.nodes.tangents[self.dof_first[d]];
-            let l = self.dof_length[d];
+            let t = self.nodes.tangents[layout.dof_first[d]];
+            let l = layout.dof_length[d];
             self.ux[d] = -l * t.y;
             self.uy[d] = l * t.x;
         }
@@ -99,7 +86,7 @@ impl Workspace {
                     let Some(d) = layout.elements[k].dof else { continue };
                     let is_x = matches!(var, Local::X(..));
                     // the point's arc from the start of its unknown's elements
-                    let w = a + (self.dof_first[d]..k).map(|i| layout.elements[i].length).sum::<f64>();
+                    let w = a + (layout.dof_first[d]..k).map(|i| layout.elements[i].length).sum::<f64>();
                     let t = self.nodes.tangents[k];
                     let g = e.g[c];
                     let (j, second) = if is_x { (-w * t.y, -w * t.x) } else { (w * t.x, -w * t.y) };
@@ -314,7 +301,7 @@ mod tests {
                 }
                 ws.grad.fill(0.0);
                 ws.hess.as_mut_slice().fill(0.0);
-                ws.start_chain();
+                ws.start_chain(&layout);
                 ws.add_local(&layout, &vars, &e);
                 ws.finish_chain();
                 let (g, h) = dense(&layout, &ws, &vars, &e);

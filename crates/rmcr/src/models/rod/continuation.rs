@@ -45,12 +45,22 @@ impl RodModel {
         // Reuse the start when the previous path ended exactly here (uniform controls only:
         // an extra source cannot be compared).
         let here = c0.2.is_none() && start.solved_at.as_ref().is_some_and(|(c, f)| *c == c0.0 && *f == c0.1);
-        let mut tangent_start = false;
+        // Cholesky factor of the unshifted Hessian at `cur`, when the solve that gave `cur`
+        // ended with one: the tangent predictor's matrix.
+        let mut tangent = vec![0.0; self.layout.n_dof * self.layout.n_dof];
+        let mut tangent_ok = false;
         let mut cur = if here {
+            if let Some(f) = start.factor.as_ref().filter(|f| f.len() == tangent.len()) {
+                tangent.copy_from_slice(f);
+                tangent_ok = true;
+            }
             start.clone()
         } else {
             let m0 = self.solve_at(&start.theta, &c0, &mut ws)?;
-            tangent_start = m0.stable;
+            tangent_ok = m0.stable;
+            if tangent_ok {
+                tangent.copy_from_slice(&ws.factor);
+            }
             let cur = self.state_from(m0, &start.attached, &mut ws);
             self.contact_events(start, &cur, 0.0, &mut ws, &mut events);
             cur
@@ -59,16 +69,6 @@ impl RodModel {
         let mut ds = opts.max_step;
         let mut prev: Option<(f64, Vec<f64>)> = None;
         let mut predicted = vec![0.0; self.layout.n_dof];
-        // Cholesky factor of the unshifted Hessian at `cur`, when the solve that gave `cur`
-        // ended with one: the tangent predictor's matrix.
-        let mut tangent = vec![0.0; self.layout.n_dof * self.layout.n_dof];
-        let mut tangent_ok = tangent_start;
-        if tangent_ok {
-            tangent.copy_from_slice(&ws.factor);
-        } else if let Some(f) = cur.factor.as_ref().filter(|f| here && f.len() == tangent.len()) {
-            tangent.copy_from_slice(f);
-            tangent_ok = true;
-        }
         while s < 1.0 {
             let s_new = (s + ds).min(1.0);
             let c = path(s_new);
@@ -204,7 +204,7 @@ impl RodModel {
         }
         // Where the search stopped: its residual, if that state is feasible at all.
         let residual = match self.evaluate(&theta, &loads, ws, true) {
-            Some(_) => ws.grad.iter().fold(0.0_f64, |m, g| m.max(g.abs())) / self.moment_scale(&loads),
+            Some(_) => super::newton::inf_norm(&ws.grad) / self.moment_scale(&loads),
             None => f64::INFINITY,
         };
         Err(Error::NoConvergence {

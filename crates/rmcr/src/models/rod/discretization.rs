@@ -93,6 +93,9 @@ pub(crate) struct Layout {
     pub length: f64,
     /// Largest EI over the segments (load scale), N·m².
     pub ei_max: f64,
+    /// Per unknown: the total length of its elements, m, and its first element.
+    pub dof_length: Vec<f64>,
+    pub dof_first: Vec<usize>,
 }
 
 impl Layout {
@@ -181,6 +184,14 @@ impl Layout {
                 None => elements[i].dof = if i == 0 { None } else { elements[i - 1].dof },
             }
         }
+        let mut dof_length = vec![0.0; n_dof];
+        let mut dof_first = vec![usize::MAX; n_dof];
+        for (i, e) in elements.iter().enumerate() {
+            if let Some(d) = e.dof {
+                dof_length[d] += e.length;
+                dof_first[d] = dof_first[d].min(i);
+            }
+        }
         Ok(Layout {
             elements,
             joints,
@@ -190,6 +201,8 @@ impl Layout {
             base_angle: robot.base.angle,
             length: s,
             ei_max,
+            dof_length,
+            dof_first,
         })
     }
 

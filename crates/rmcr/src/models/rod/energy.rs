@@ -1,13 +1,7 @@
 //! Total potential energy of the discretised rod with its exact gradient and Hessian in the
 //! element angles: bending, magnets in the applied field, magnetised segments, gravity and
 //! dead loads; interaction and contact terms live in their own files and use the same
-//! [`Workspace::add_local`] chain rule.
-//!
-//! Every point of the rod is P = x_base + Σ_{i<k} l_i t(θ_i) + a t(θ_k), so
-//! ∂P/∂θ_i = w_i n(θ_i) and ∂²P/∂θ_i² = −w_i t(θ_i) (no mixed terms), with t = (cos, sin),
-//! n = (−sin, cos), w_i = l_i for i < k and a for i = k. A local energy e(P, φ, …) of a few
-//! points and angles therefore contributes J ∇e and J ∇²e Jᵀ + diag(∇_P e · ∂²P) to the
-//! gradient and Hessian (J the n × N Jacobian of the local variables): bending is
+//! [`Workspace::add_local`] chain rule (`chain.rs`, which also derives it). Bending is
 //! tridiagonal, every magnet adds a low-rank block.
 
 use super::RodModel;
@@ -52,9 +46,6 @@ pub(crate) struct Workspace {
     pub(super) uy: Vec<f64>,
     /// Point gradients acting on every unknown below the one they sit on.
     pub(super) beyond: Vec<Vector2<f64>>,
-    /// Length of each unknown's elements, and its first element (layout constants).
-    pub(super) dof_length: Vec<f64>,
-    pub(super) dof_first: Vec<usize>,
     /// Split of the last evaluation, J.
     pub split: EnergySplit,
     /// Total energy of the last evaluation, J.
@@ -70,7 +61,6 @@ pub(crate) struct Workspace {
 impl Workspace {
     pub fn new(layout: &Layout) -> Self {
         let (n, ne) = (layout.n_dof, layout.elements.len());
-        let (dof_length, dof_first) = super::chain::dof_lengths(layout);
         Workspace {
             nodes: Frames { nodes: Vec::with_capacity(ne + 1), tangents: Vec::with_capacity(ne) },
             grad: vec![0.0; n],
@@ -83,8 +73,6 @@ impl Workspace {
             ux: vec![0.0; n],
             uy: vec![0.0; n],
             beyond: vec![Vector2::zeros(); n],
-            dof_length,
-            dof_first,
             split: EnergySplit::default(),
             energy: 0.0,
             min_gap: f64::INFINITY,
@@ -118,7 +106,7 @@ impl RodModel {
             if !ws.gradient_only {
                 ws.hess.as_mut_slice().fill(0.0);
             }
-            ws.start_chain();
+            ws.start_chain(layout);
         }
         let mut split = EnergySplit { elastic: self.bending(theta, ws, derivatives), ..Default::default() };
         split.field = self.uniform_field(loads, ws, derivatives);

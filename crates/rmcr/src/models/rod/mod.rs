@@ -455,7 +455,7 @@ impl RodModel {
         let Some(_) = self.evaluate(theta, &loads, &mut ws, true) else {
             return Err(Error::Invalid { message: "the rod state interpenetrates".into() });
         };
-        let residual = ws.grad.iter().fold(0.0_f64, |m, g| m.max(g.abs())) / self.moment_scale(&loads);
+        let residual = newton::inf_norm(&ws.grad) / self.moment_scale(&loads);
         let min_eig = Self::smallest_eigenvalue(&ws);
         Ok(self.describe(state, controls, &mut ws, residual, min_eig > 0.0, Some(min_eig * 1e3)))
     }

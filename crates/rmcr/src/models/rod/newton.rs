@@ -158,7 +158,13 @@ fn solve_body(l: &[f64], x: &mut [f64]) {
     }
 }
 
-fn inf_norm(v: &[f64]) -> f64 {
+/// The Armijo test (c = 10⁻⁴) of a trial energy `e` against `energy`, `descent` being
+/// α∇E·p; at round-off level the energy cannot decide and tiny changes are accepted.
+fn decreases(e: f64, energy: f64, descent: f64, scale: f64) -> bool {
+    e <= energy + 1e-4 * descent || (e - energy).abs() <= 1e-13 * (energy.abs() + scale)
+}
+
+pub(crate) fn inf_norm(v: &[f64]) -> f64 {
     v.iter().fold(0.0, |m, x| m.max(x.abs()))
 }
 
@@ -258,10 +264,7 @@ impl RodModel {
                 }
                 return Ok(Minimum { theta, iterations: it, residual, stable: pd_unshifted, energy });
             }
-            // Cap the step: at most `max_newton_step` rad per unknown, and a total node
-            // travel (Σ l|Δθ|) under half the smallest gap plus the thinnest radius, so no
-            // body can pass through another between two feasible states.
-            let mut alpha = (opts.max_newton_step / step_norm).min(1.0).min(self.travel_scale(&ws.step, ws.min_gap));
+            let mut alpha = self.first_step_length(ws, step_norm);
             let slope: f64 = ws.grad.iter().zip(&ws.step).map(|(g, p)| g * p).sum();
             // The first trial is evaluated with derivatives: it is usually accepted, and
             // then the next iteration needs no second evaluation.
@@ -274,15 +277,10 @@ impl RodModel {
                 let trial = std::mem::take(&mut ws.trial);
                 let e = self.evaluate(&trial, loads, ws, with_derivatives);
                 ws.trial = trial;
-                if let Some(e) = e {
-                    let armijo = e <= energy + 1e-4 * alpha * slope;
-                    // At round-off level the energy cannot decide; accept tiny changes.
-                    let flat = (e - energy).abs() <= 1e-13 * (energy.abs() + scale);
-                    if armijo || flat {
-                        std::mem::swap(&mut theta, &mut ws.trial);
-                        accepted = true;
-                        break;
-                    }
+                if e.is_some_and(|e| decreases(e, energy, alpha * slope, scale)) {
+                    std::mem::swap(&mut theta, &mut ws.trial);
+                    accepted = true;
+                    break;
                 }
                 with_derivatives = false;
                 alpha *= 0.5;
@@ -345,8 +343,7 @@ impl RodModel {
             cholesky_solve(factor, &mut ws.step);
             let slope: f64 = ws.grad.iter().zip(&ws.step).map(|(g, p)| g * p).sum();
             let step_norm = inf_norm(&ws.step);
-            let mut alpha =
-                (self.options.max_newton_step / step_norm).min(1.0).min(self.travel_scale(&ws.step, ws.min_gap));
+            let mut alpha = self.first_step_length(ws, step_norm);
             let mut accepted = None;
             for _ in 0..4 {
                 let mut trial = std::mem::take(&mut ws.trial);
@@ -358,9 +355,7 @@ impl RodModel {
                 } else {
                     self.evaluate_gradient(&trial, loads, ws)
                 };
-                let ok = e.filter(|e| {
-                    *e <= energy + 1e-4 * alpha * slope || (e - energy).abs() <= 1e-13 * (energy.abs() + scale)
-                });
+                let ok = e.filter(|e| decreases(*e, energy, alpha * slope, scale));
                 if ok.is_some() {
                     std::mem::swap(theta, &mut trial);
                 }
@@ -411,6 +406,14 @@ impl RodModel {
         }
         ws.trial = trial;
         better
+    }
+
+    /// The first trial length α of a line search along `ws.step` (∞-norm `step_norm`): at
+    /// most `max_newton_step` rad per unknown, and a total node travel (Σ l|Δθ|) under half
+    /// the smallest gap plus the thinnest radius, so no body can pass through another
+    /// between two feasible states.
+    fn first_step_length(&self, ws: &Workspace, step_norm: f64) -> f64 {
+        (self.options.max_newton_step / step_norm).min(1.0).min(self.travel_scale(&ws.step, ws.min_gap))
     }
 
     /// The factor (≤ 1) that keeps the total node travel Σ l|Δθ| of a change `delta` under
