@@ -8,20 +8,8 @@ use rmcr::scenario::sweep::{self, SweepGrid};
 use rmcr::scenario::{Scenario, checks, file, simulate};
 use rmcr::{Error, Result};
 
-fn parse(text: &str) -> Result<Scenario> {
-    file::from_toml_str(text, "test.toml", None)
-}
-
-/// The error's (line, key, message); panics on a non-input error.
-fn input_error(text: &str) -> (Option<usize>, String, String) {
-    match parse(text) {
-        Err(Error::Input { line, key, message, file }) => {
-            assert_eq!(file, "test.toml");
-            (line, key, message)
-        }
-        other => panic!("expected an input error, got {other:?}"),
-    }
-}
+mod common;
+use common::{input_error, parse};
 
 const HEAD: &str = "robot = \"paper-rmcr\"\n[field]\nmagnitude_mt = 4.0\nangle_deg = 90.0\n";
 

@@ -1,27 +1,15 @@
 //! Heat steps: the MRM mechanism coupled to the robot (psi(t), rise and return times, the
 //! paper's ≈ 10 s reprogramming) and the step's input errors.
 
+use rmcr::Result;
 use rmcr::mechanism::MrmParams;
 use rmcr::mechanism::mrm::{CurrentProfile, simulate_fixed_module};
 use rmcr::models::{Controls, Equilibrium, Event, ModelKind, ModuleState, PathModel, TipPose};
 use rmcr::robot::Robot;
-use rmcr::scenario::{Scenario, Simulation, file, simulate};
-use rmcr::{Error, Result};
+use rmcr::scenario::{Scenario, Simulation, simulate};
 
-fn parse(text: &str) -> Result<Scenario> {
-    file::from_toml_str(text, "test.toml", None)
-}
-
-/// The error's (line, key, message); panics on a non-input error.
-fn input_error(text: &str) -> (Option<usize>, String, String) {
-    match parse(text) {
-        Err(Error::Input { line, key, message, file }) => {
-            assert_eq!(file, "test.toml");
-            (line, key, message)
-        }
-        other => panic!("expected an input error, got {other:?}"),
-    }
-}
+mod common;
+use common::{input_error, parse};
 
 const HEAD: &str = "robot = \"paper-rmcr\"\n[field]\nmagnitude_mt = 4.0\nangle_deg = 90.0\n";
 

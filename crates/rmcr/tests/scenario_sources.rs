@@ -3,11 +3,11 @@
 //! the `[field]` table, and bad inputs give located errors.
 
 use nalgebra::{Vector2, Vector3};
+use rmcr::Error;
 use rmcr::magnetics::SourceSet;
 use rmcr::models::rod::{RodModel, RodOptions};
 use rmcr::models::{Controls, ModelKind, PathModel};
 use rmcr::scenario::{Scenario, Simulation, file, simulate};
-use rmcr::{Error, Result};
 use std::path::Path;
 use std::sync::Arc;
 
@@ -100,16 +100,8 @@ fn a_moved_permanent_magnet_steers_the_mcr() {
 
 const HEAD: &str = "name = \"t\"\nrobot = \"paper-rmcr\"\n";
 
-fn parse(text: &str) -> Result<Scenario> {
-    file::from_toml_str(text, "t.toml", None)
-}
-
-fn input_error(text: &str) -> (Option<usize>, String, String) {
-    match parse(text) {
-        Err(Error::Input { line, key, message, .. }) => (line, key, message),
-        other => panic!("expected an input error, got {other:?}"),
-    }
-}
+mod common;
+use common::{input_error, parse};
 
 #[test]
 fn a_uniform_source_set_is_the_uniform_field_for_any_model() {
