@@ -43,6 +43,8 @@ enum Command {
     Field(commands::field::Args),
     /// Currents of a three-axis coil system.
     Coils(commands::coils::Args),
+    /// The interactive robot in the browser: sliders, followed equilibria, scenarios.
+    Serve(commands::serve::Args),
 }
 
 fn main() -> ExitCode {
@@ -60,6 +62,7 @@ fn main() -> ExitCode {
         Command::Reproduce(a) => commands::reproduce::run(a),
         Command::Field(a) => commands::field::run(a),
         Command::Coils(a) => commands::coils::run(a),
+        Command::Serve(a) => commands::serve::run(a),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

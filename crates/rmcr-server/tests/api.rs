@@ -10,6 +10,12 @@ use std::net::SocketAddr;
 use tokio::io::{AsyncReadExt, AsyncWriteExt};
 use tokio::net::TcpStream;
 
+/// `x` as it reads back from JSON: serde_json's default float parsing may round the last
+/// bit, so a number compared with one parsed from an answer goes through the same text.
+fn j(x: f64) -> f64 {
+    serde_json::from_str(&serde_json::to_string(&x).unwrap()).unwrap()
+}
+
 async fn server(limits: Limits) -> SocketAddr {
     let mut config = ServerConfig::new(None, None).unwrap();
     config.limits = limits;
@@ -234,9 +240,9 @@ async fn exported_path_replays_to_the_same_state() {
     let sim = simulate::run(&sc, ModelKind::Rod).unwrap();
     let last = sim.frames.last().unwrap();
     let tip = &state["equilibrium"]["tip"];
-    assert_eq!(tip["position_mm"][0].as_f64().unwrap(), last.tip.position_mm[0]);
-    assert_eq!(tip["position_mm"][1].as_f64().unwrap(), last.tip.position_mm[1]);
-    assert_eq!(tip["angle_deg"].as_f64().unwrap(), last.tip.angle_deg);
+    assert_eq!(tip["position_mm"][0].as_f64().unwrap(), j(last.tip.position_mm[0]));
+    assert_eq!(tip["position_mm"][1].as_f64().unwrap(), j(last.tip.position_mm[1]));
+    assert_eq!(tip["angle_deg"].as_f64().unwrap(), j(last.tip.angle_deg));
 
     let j = call(addr, "GET", &format!("/api/sessions/{id}/export/state.json"), b"").await;
     assert_eq!(j.json()["path"]["moves"].as_array().unwrap().len(), 4);
@@ -269,11 +275,11 @@ async fn playback_streams_the_scenario_frames() {
     let sim = simulate::run(&rmcr::scenario::Scenario::builtin("paper-sequence").unwrap(), ModelKind::Pcc).unwrap();
     assert_eq!(frames.len(), sim.frames.len());
     for (i, (f, s)) in frames.iter().zip(&sim.frames).enumerate().step_by(50) {
-        assert_eq!(f["equilibrium"]["tip"]["position_mm"][0].as_f64().unwrap(), s.tip.position_mm[0], "frame {i}");
+        assert_eq!(f["equilibrium"]["tip"]["position_mm"][0].as_f64().unwrap(), j(s.tip.position_mm[0]), "frame {i}");
         assert_eq!(f["step"].as_str().unwrap(), s.step);
     }
     let end = lines.last().unwrap();
-    assert_eq!(end["equilibrium"]["tip"]["angle_deg"].as_f64().unwrap(), sim.summary.final_tip_angle_deg);
+    assert_eq!(end["equilibrium"]["tip"]["angle_deg"].as_f64().unwrap(), j(sim.summary.final_tip_angle_deg));
     assert_eq!(end["moves"].as_u64().unwrap() as usize, sim.steps.len());
     // the session now is the scenario's path
     let state = call(addr, "GET", &format!("/api/sessions/{id}"), b"").await.json();

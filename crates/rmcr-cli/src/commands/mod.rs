@@ -10,6 +10,7 @@ pub mod mechanism_report;
 pub mod mrm;
 pub mod reproduce;
 pub mod robots;
+pub mod serve;
 pub mod simulate;
 pub mod sma;
 pub mod solve;

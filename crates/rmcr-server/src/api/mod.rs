@@ -177,7 +177,8 @@ async fn move_to(State(app): Shared, Path(id): Path<String>, body: Body) -> Resu
         }
         let step = s.apply(m)?;
         let ms = t0.elapsed().as_secs_f64() * 1e3;
-        Ok(MoveView { state: StateView::new(id, s, false), step: StepView::new(step, s.history.moves.len(), ms) })
+        let state = StateView::with_equilibrium(id, s, false, step.equilibrium.clone());
+        Ok(MoveView { state, step: StepView::new(step, s.history.moves.len(), ms) })
     })
     .await?;
     Ok(json(StatusCode::OK, &view))
@@ -209,8 +210,8 @@ async fn robot(State(app): Shared, Path(id): Path<String>, body: Body) -> Result
     let req: RobotRequest = requests::parse(&bytes(body, app.config.limits.body_bytes)?)?;
     let (robot, robot_ref) = req.load(&app.config.limits)?;
     let view = with_session(&app, id, move |id, s| {
-        let c = s.controls();
-        let history = crate::session::History::starting_at(c.magnitude / rmcr::units::MT, c.angle.to_degrees());
+        let (mt, deg, _) = s.history.user_controls(s.follower.robot());
+        let history = crate::session::History::starting_at(mt, deg);
         *s = Session::new(&robot, robot_ref, s.follower.kind(), history, &s.limits().clone())?;
         Ok(StateView::new(id, s, true))
     })

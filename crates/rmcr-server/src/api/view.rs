@@ -147,12 +147,17 @@ pub struct StateView {
 impl StateView {
     /// The state of `s`, with its trace and log when `full`.
     pub fn new(id: &str, s: &Session, full: bool) -> StateView {
+        Self::with_equilibrium(id, s, full, s.follower.equilibrium())
+    }
+
+    /// As [`StateView::new`], with the present equilibrium's report already at hand.
+    pub fn with_equilibrium(id: &str, s: &Session, full: bool, equilibrium: Equilibrium) -> StateView {
         StateView {
             session: id.to_string(),
             model: s.follower.kind().name(),
             robot: RobotView::new(s.follower.robot(), &s.robot_ref),
             controls: ControlsView::typed(s),
-            equilibrium: s.follower.equilibrium(),
+            equilibrium,
             moves: s.history.moves.len(),
             trace_mm: full.then(|| s.trace.iter().copied().collect()),
             events: full.then(|| s.events.iter().cloned().collect()),

@@ -49,7 +49,7 @@ const RMCR_DRAW = (() => {
     svg.setAttribute("viewBox", `${f(v.x0)} ${f(-v.y1)} ${f(v.x1 - v.x0)} ${f(v.y1 - v.y0)}`);
     let s = `<style>
       .grid{stroke:#e6e9ef;stroke-width:${f(v.r * 0.002)}} .axis{stroke:#c9ced8;stroke-width:${f(v.r * 0.004)}}
-      text{font-family:"DejaVu Sans",Helvetica,Arial,sans-serif;fill:#1d2430} .muted{fill:#6b7382}
+      text{font-family:"DejaVu Sans",Helvetica,Arial,sans-serif;fill:#1d2430} .dim{fill:#6b7382}
     </style>`;
     s += grid(v);
     s += `<circle cx="${f(robot.base_mm[0])}" cy="${f(-robot.base_mm[1])}" r="${f(robot.length_mm)}" fill="none" stroke="#d5dae3" stroke-dasharray="${f(fs * 0.6)} ${f(fs * 0.6)}" stroke-width="${f(v.r * 0.003)}"/>`;
@@ -111,7 +111,7 @@ const RMCR_DRAW = (() => {
       s += `<circle cx="${f(fa[0])}" cy="${f(-fa[1])}" r="${f(fs * 0.6)}" fill="none" stroke="#1f6f3f" stroke-width="${f(v.r * 0.006)}"/>`;
     }
     s += text([fa[0] + fs * 3.6, fa[1] + fs * 0.2], `B = ${controls.field_mt.toFixed(2)} mT`, fs * 1.1, "start");
-    s += text([fa[0] + fs * 3.6, fa[1] - fs * 1.2], `at ${fd.toFixed(1)}° from +x`, fs, "start", "muted");
+    s += text([fa[0] + fs * 3.6, fa[1] - fs * 1.2], `at ${fd.toFixed(1)}° from +x`, fs, "start", "dim");
     // scale bar, bottom left
     const sb = [v.x0 + fs * 2, v.y0 + fs * 2.4];
     s += `<line x1="${f(sb[0])}" y1="${f(-sb[1])}" x2="${f(sb[0] + 10)}" y2="${f(-sb[1])}" stroke="#1d2430" stroke-width="${f(v.r * 0.008)}"/>`;

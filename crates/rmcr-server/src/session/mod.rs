@@ -97,7 +97,7 @@ impl Session {
     /// Back to the straight robot: no field (its direction kept), the robot's own psi, an
     /// empty path and log.
     pub fn reset(&mut self) -> Result<(), ApiError> {
-        let angle = self.follower.controls().angle.to_degrees();
+        let (_, angle, _) = self.history.user_controls(self.follower.robot());
         let history = History { field_mt: 0.0, field_deg: angle, moves: Vec::new(), ..self.history.clone() };
         *self = Session::new(
             &self.follower.robot().clone(),
