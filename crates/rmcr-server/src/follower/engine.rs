@@ -15,8 +15,8 @@ use super::Controls;
 pub enum Model {
     /// The paper's PCC model, with the options path drivers use.
     Pcc(PccModel),
-    /// The discretised rod with magnet interaction and contact.
-    Rod(RodModel),
+    /// The discretised rod with magnet interaction and contact (boxed: it is large).
+    Rod(Box<RodModel>),
 }
 
 impl Model {
@@ -37,9 +37,10 @@ impl Model {
             ModelKind::Pcc => {
                 Err(Error::Invalid { message: "the pcc model has no magnet–magnet interaction to choose".into() })
             }
-            ModelKind::Rod => {
-                Ok(Model::Rod(RodModel::new(robot, RodOptions::default().with_interaction_model(interaction))?))
-            }
+            ModelKind::Rod => Ok(Model::Rod(Box::new(RodModel::new(
+                robot,
+                RodOptions::default().with_interaction_model(interaction),
+            )?))),
             other => Err(Error::Invalid { message: format!("the {} model cannot be followed here", other.name()) }),
         }
     }
@@ -51,6 +52,7 @@ impl Model {
                 Box::new(Typed { kind: ModelKind::Pcc, model, state })
             }
             Model::Rod(model) => {
+                let model = *model;
                 let state = model.straight();
                 Box::new(Typed { kind: ModelKind::Rod, model, state })
             }
