@@ -106,7 +106,7 @@ fn bad_robot_file_names_file_line_and_key() {
     std::fs::write(&path, "[[parts]]\nkind = \"segment\"\nname = \"S\"\nlength_mm = -3.0\nouter_diameter_mm = 3.0\nmaterial = \"dragon-skin-30\"\n").unwrap();
     let p = path.to_str().unwrap();
     let o = rmcr(&["check", p]);
-    assert_clean_failure(&o, &[&format!("{p}:4: parts[1].length_mm"), "> 0"]);
+    assert_clean_failure(&o, &[&format!("{p}:4: parts[1].length_mm"), "0.01 ≤ length ≤ 10000 mm"]);
     let o = rmcr(&["solve", "--robot", p]);
     assert_clean_failure(&o, &[&format!("{p}:4")]);
     let _ = std::fs::remove_dir_all(dir);

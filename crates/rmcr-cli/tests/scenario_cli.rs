@@ -212,8 +212,8 @@ fn simulate_bad_scenario_names_file_line_and_key() {
     std::fs::remove_dir_all(&dir).ok();
 }
 
-/// A simulation that fails names the scenario, the step, the control and its value, then the
-/// model's error (here the field limit of the models, met in the second step's ramp).
+/// A field beyond the models' limit is refused when the file is read, at the step's key (a
+/// failure inside a run names the scenario, step, control and value: `scenario_errors.rs`).
 #[test]
 fn simulate_failure_names_the_step_the_control_and_the_value() {
     let dir = tmp("fails");
@@ -231,11 +231,8 @@ fn simulate_failure_names_the_step_the_control_and_the_value() {
         assert!(!o.status.success());
         assert!(o.stdout.is_empty(), "{model}: no JSON for a failed run");
         let err = String::from_utf8_lossy(&o.stderr);
-        assert!(
-            err.contains("scenario 'too-strong', step 'overdrive' (field magnitude at 100002.0 mT, from 50003.0 mT): "),
-            "{model}: {err}"
-        );
-        assert!(err.contains("field magnitude (T) = 100.0") && err.contains("≤ 100 T"), "{model}: {err}");
+        assert!(err.contains("strong.toml:11: steps[2].field.magnitude_mt: 200000 is out of range"), "{model}: {err}");
+        assert!(err.contains("0 ≤ magnitude ≤ 100000 mT"), "{model}: {err}");
     }
     std::fs::remove_dir_all(&dir).ok();
 }

@@ -49,7 +49,7 @@ pub enum Error {
         reprogrammable: Vec<String>,
     },
     /// A numeric parameter outside its valid range.
-    #[error("{name} = {value} is out of range: {expected}")]
+    #[error("{name} = {} is out of range: {expected}", Readable(*value))]
     OutOfRange {
         /// Parameter name, with unit.
         name: String,
@@ -108,6 +108,34 @@ pub enum Error {
         /// What went wrong there.
         source: Box<Error>,
     },
+}
+
+/// A number printed for people: the shortest digits that read back to it, with an exponent
+/// when it is very large or very small (`1e308`, not 309 digits; `2.5e-7`).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Readable(pub f64);
+
+impl Readable {
+    /// `x` rounded to `digits` significant digits (for values computed in a message).
+    pub fn sig(x: f64, digits: usize) -> Readable {
+        Readable(format!("{:.*e}", digits.max(1) - 1, x).parse().unwrap_or(x))
+    }
+
+    /// `x` rounded up to `digits` significant digits (a suggested limit that surely fits).
+    pub fn up(x: f64, digits: usize) -> Readable {
+        if !(x > 0.0 && x.is_finite()) {
+            return Readable(x);
+        }
+        let p = 10f64.powi(x.log10().floor() as i32 + 1 - digits.max(1) as i32);
+        Readable::sig((x / p).ceil() * p, digits)
+    }
+}
+
+impl std::fmt::Display for Readable {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        let x = self.0;
+        if x == 0.0 || !x.is_finite() || (1e-4..1e9).contains(&x.abs()) { write!(f, "{x}") } else { write!(f, "{x:e}") }
+    }
 }
 
 /// `psi MRM-1 at -119.0°, from -120.0°` (the start only when it prints differently).

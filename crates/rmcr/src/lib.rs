@@ -20,6 +20,7 @@
 #![warn(missing_docs)]
 
 pub mod error;
+pub mod input;
 pub mod magnetics;
 pub mod mechanism;
 pub mod models;

@@ -1,19 +1,8 @@
-//! Robot files: the shipped examples equal the built-ins, and every kind of bad input
-//! gives an error naming the file, the line and the key — never a panic.
+//! Robot files: every kind of bad input gives an error naming the file, the line and the
+//! key — never a panic. (The built-ins are the example files: `examples_parse.rs`.)
 
 use rmcr::Error;
 use rmcr::robot::{Robot, file};
-
-const EXAMPLES: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../../examples/robots");
-
-#[test]
-fn shipped_examples_equal_the_builtins() {
-    for name in Robot::BUILTINS {
-        let path = format!("{EXAMPLES}/{name}.toml");
-        let from_file = file::from_path(std::path::Path::new(&path)).unwrap();
-        assert_eq!(from_file, Robot::builtin(name).unwrap(), "{path}");
-    }
-}
 
 #[test]
 fn paper_robot_dimensions() {
@@ -82,12 +71,12 @@ fn wrong_type() {
 
 #[test]
 fn negative_length() {
-    expect_error(&GOOD.replace("length_mm = 10.0", "length_mm = -10.0"), 5, "parts[1].length_mm", "> 0");
+    expect_error(&GOOD.replace("length_mm = 10.0", "length_mm = -10.0"), 5, "parts[1].length_mm", "0.01 ≤ length");
 }
 
 #[test]
 fn zero_length() {
-    expect_error(&GOOD.replace("length_mm = 15.0", "length_mm = 0.0"), 13, "parts[2].length_mm", "> 0");
+    expect_error(&GOOD.replace("length_mm = 15.0", "length_mm = 0.0"), 13, "parts[2].length_mm", "0.01 ≤ length");
 }
 
 #[test]
@@ -103,9 +92,9 @@ fn inner_diameter_not_below_outer() {
 #[test]
 fn youngs_modulus_not_positive() {
     let text = GOOD.replace("material = \"dragon-skin-30\"", "youngs_modulus_mpa = 0.0");
-    expect_error(&text, 8, "youngs_modulus_mpa", "> 0");
+    expect_error(&text, 8, "youngs_modulus_mpa", "0.0001 ≤ youngs modulus ≤ 1000000 MPa");
     let text = GOOD.replace("name = \"t\"", "name = \"t\"\n[[materials]]\nname = \"soft\"\nyoungs_modulus_mpa = -1.0");
-    expect_error(&text, 4, "materials[1].youngs_modulus_mpa", "> 0");
+    expect_error(&text, 4, "materials[1].youngs_modulus_mpa", "0.0001 ≤ youngs modulus");
 }
 
 #[test]

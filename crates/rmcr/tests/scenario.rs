@@ -14,17 +14,6 @@ use common::{input_error, parse};
 const HEAD: &str = "robot = \"paper-rmcr\"\n[field]\nmagnitude_mt = 4.0\nangle_deg = 90.0\n";
 
 #[test]
-fn builtins_are_the_shipped_example_files() {
-    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../examples/scenarios");
-    for name in Scenario::BUILTINS {
-        let path = dir.join(format!("{name}.toml"));
-        let text = std::fs::read_to_string(&path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
-        assert_eq!(Some(text.as_str()), Scenario::builtin_text(name), "{name}");
-        assert_eq!(file::from_path(&path).unwrap(), Scenario::builtin(name).unwrap(), "{name}");
-    }
-}
-
-#[test]
 fn paper_sequence_has_the_papers_steps() {
     let s = Scenario::builtin("paper-sequence").unwrap();
     let names: Vec<&str> = s.steps.iter().map(|s| s.name.as_str()).collect();
@@ -39,11 +28,12 @@ fn paper_sequence_has_the_papers_steps() {
 #[test]
 fn unknown_key_is_located() {
     let (line, key, _) = input_error(&format!("{HEAD}resolutoin_deg = 1.0\n"));
-    assert_eq!((line, key.as_str()), (Some(5), "resolutoin_deg"));
+    // HEAD ends in the [field] table, so the misspelt key is read as one of its keys.
+    assert_eq!((line, key.as_str()), (Some(5), "field.resolutoin_deg"));
     let (line, key, _) =
         input_error(&format!("{HEAD}[[steps]]\nname = \"a\"\nreprogram = {{ module = \"MRM-1\", to = 3.0 }}\n"));
     assert_eq!(line, Some(7));
-    assert_eq!(key, "to");
+    assert_eq!(key, "steps[1].reprogram.to");
 }
 
 #[test]

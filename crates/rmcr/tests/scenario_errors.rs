@@ -89,7 +89,12 @@ fn a_field_beyond_the_models_limit_names_the_magnitude_under_both_models() {
     let text = "name = \"too-strong\"\nrobot = \"paper-rmcr\"\nresolution_mt = 60000.0\n[field]\n\
                 magnitude_mt = 4.0\nangle_deg = 90.0\n[[steps]]\nname = \"overdrive\"\n\
                 field = { magnitude_mt = 200000.0 }\n";
-    let scenario = file::from_toml_str(text, "t.toml", None).unwrap();
+    // A file is refused when it is read, at the step's key ...
+    let e = file::from_toml_str(text, "t.toml", None).unwrap_err().to_string();
+    assert!(e.starts_with("t.toml:9: steps[1].field.magnitude_mt: 200000 is out of range"), "{e}");
+    // ... and a scenario built in code, when the step runs.
+    let mut scenario = file::from_toml_str(&text.replace("200000.0", "1.0"), "t.toml", None).unwrap();
+    scenario.steps[0].action = rmcr::scenario::Action::Field { to_angle: None, to_magnitude: Some(200.0) };
     for kind in [ModelKind::Pcc, ModelKind::Rod] {
         let e = simulate::run(&scenario, kind).unwrap_err().to_string();
         assert!(

@@ -114,13 +114,13 @@ fn heat_step_errors_are_located() {
 
     let (line, key, msg) = input_error(&heat_step("module = \"MRM-1\", current_ma = -1.0, duration_s = 5.0"));
     assert_eq!((line, key.as_str()), (Some(7), "steps[1].heat.current_ma"));
-    assert!(msg.contains("-1") && msg.contains("0 ≤ I"), "{msg}");
+    assert!(msg.contains("-1") && msg.contains("0 ≤ current ≤ 2000 mA"), "{msg}");
 
     for d in ["0.0", "-2.0"] {
         let (_, key, msg) =
             input_error(&heat_step(&format!("module = \"MRM-1\", current_ma = 130.0, duration_s = {d}")));
         assert_eq!(key, "steps[1].heat.duration_s");
-        assert!(msg.contains("0 < t"), "{msg}");
+        assert!(msg.contains("0 < duration ≤ 3600 s"), "{msg}");
     }
     let (_, key, _) =
         input_error(&heat_step("module = \"MRM-1\", current_ma = 130.0, duration_s = 5.0, cool_s = -1.0"));

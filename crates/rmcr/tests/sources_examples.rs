@@ -1,17 +1,10 @@
-//! The shipped sources files parse, and `examples/sources/paper-hcs.toml` is the built-in.
+//! The shipped sources files (every one parses: `examples_parse.rs`) make the fields they say.
 
 use nalgebra::Vector3;
 use rmcr::magnetics::{FieldSource, SourceSet};
 use std::path::Path;
 
 const EXAMPLES: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../../examples/sources");
-
-#[test]
-fn shipped_paper_hcs_equals_the_builtin() {
-    let file = SourceSet::from_path(&Path::new(EXAMPLES).join("paper-hcs.toml")).unwrap();
-    let builtin = SourceSet::builtin("paper-hcs").unwrap();
-    assert_eq!(file, builtin);
-}
 
 #[test]
 fn shipped_magnet_over_coil_parses_and_is_not_uniform() {

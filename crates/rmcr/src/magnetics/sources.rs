@@ -13,11 +13,12 @@
 //! | y | global y | 170 mm | 340 | 5 A | 8.99 mT |
 //! | z | global z | 190 mm | 380 | 5 A | 8.99 mT |
 //!
-//! The set starts with all currents zero; set them with [`SourceSet::set_coil_field`].
+//! The set (the file `examples/sources/paper-hcs.toml`) starts with all currents zero; set
+//! them with [`SourceSet::set_coil_field`].
 
 use super::UniformField;
-use super::{CurrentLoop, CylinderMagnet, Dipole, FieldSample, FieldSource, Frame, HelmholtzPair, HelmholtzSystem};
-use crate::units::MM;
+use super::{CurrentLoop, CylinderMagnet, Dipole, FieldSample, FieldSource, HelmholtzPair, HelmholtzSystem};
+use crate::input::{self, builtin};
 use crate::{Error, Result};
 use nalgebra::{Matrix3, Vector3};
 use std::path::Path;
@@ -131,17 +132,13 @@ pub struct SourceSet {
 
 impl SourceSet {
     /// Built-in source-set names.
-    pub const BUILTINS: &'static [&'static str] = &["paper-hcs"];
+    pub const BUILTINS: &'static [&'static str] = builtin::SOURCE_SET_NAMES;
 
-    /// A built-in set by name.
+    /// A built-in set by name: the file `examples/sources/NAME.toml`, compiled in.
     pub fn builtin(name: &str) -> Result<Self> {
-        match name {
-            "paper-hcs" => Ok(SourceSet {
-                name: name.into(),
-                sources: vec![Source::System(Box::new(paper_hcs()))],
-                labels: vec!["coils".into()],
-            }),
-            _ => Err(Error::UnknownName {
+        match builtin::source_set(name) {
+            Some(text) => super::sources_file::from_toml_str(text, &builtin::file_name(name)),
+            None => Err(Error::UnknownName {
                 what: "source set",
                 name: name.into(),
                 valid: Self::BUILTINS.iter().map(|s| s.to_string()).collect(),
@@ -151,24 +148,12 @@ impl SourceSet {
 
     /// Reads a sources file.
     pub fn from_path(path: &Path) -> Result<Self> {
-        let text = std::fs::read_to_string(path).map_err(|source| Error::Io { path: path.to_path_buf(), source })?;
-        super::sources_file::from_toml_str(&text, &path.display().to_string())
+        super::sources_file::from_toml_str(&input::read_text(path)?, &path.display().to_string())
     }
 
     /// A built-in set when `name_or_path` names one, else the file at that path.
     pub fn load(name_or_path: &str) -> Result<Self> {
-        if Self::BUILTINS.contains(&name_or_path) {
-            return Self::builtin(name_or_path);
-        }
-        let path = Path::new(name_or_path);
-        if !path.exists() {
-            return Err(Error::UnknownName {
-                what: "source set (not a built-in name nor an existing file)",
-                name: name_or_path.to_string(),
-                valid: Self::BUILTINS.iter().map(|s| s.to_string()).collect(),
-            });
-        }
-        Self::from_path(path)
+        input::builtin_or_path(name_or_path, &input::SOURCE_SETS, Self::builtin, Self::from_path)
     }
 
     /// Parses sources-file text; `file` names it in errors.
@@ -243,14 +228,6 @@ impl FieldSource for SourceSet {
     }
     fn is_uniform(&self) -> bool {
         self.sources.iter().all(|s| s.as_dyn().is_uniform())
-    }
-}
-
-/// The paper's coil system with our assumed coil sizes (module docs).
-fn paper_hcs() -> HelmholtzSystem {
-    match HelmholtzSystem::new(Frame::default(), [150.0 * MM, 170.0 * MM, 190.0 * MM], [300, 340, 380], [5.0; 3]) {
-        Ok(s) => s,
-        Err(e) => unreachable!("built-in coil system is valid: {e}"),
     }
 }
 

@@ -14,14 +14,18 @@
 //! ```
 
 use super::sources::{Source, SourceSet};
-use super::{CurrentLoop, CylinderMagnet, Dipole, Frame, HelmholtzPair, HelmholtzSystem, UniformField};
-use crate::robot::file::SourceText;
-use crate::units::{MM, MT};
+use super::{CurrentLoop, CylinderMagnet, Dipole, FieldSource, Frame, HelmholtzPair, HelmholtzSystem, UniformField};
+use crate::error::Readable;
+use crate::input::SourceText;
+use crate::input::bounds::{
+    Bound, COIL_CURRENT_A, COIL_RADIUS_MM, DIAMETER_MM, FIELD_MT, MAGNET_HEIGHT_MM, MAX_CURRENT_A, MAX_SOURCES,
+    POLARIZATION_T, POSITION_MM, SOURCE_MOMENT_A_M2, TURNS,
+};
+use crate::units::{MM, MT, MU0};
 use crate::{Error, Result};
 use nalgebra::Vector3;
 use serde::Deserialize;
 use std::ops::Range;
-use std::path::Path;
 use toml::Spanned;
 
 #[derive(Deserialize)]
@@ -119,7 +123,11 @@ impl Ctx<'_> {
     fn scalar(&self, v: &Spanned<Num>, k: &str, ok: impl Fn(f64) -> bool, expected: &str) -> Result<f64> {
         match v.get_ref() {
             Num::One(x) if x.is_finite() && ok(*x) => Ok(*x),
-            Num::One(x) => Err(self.src.error(v.span(), self.key(k), format!("{x} is not valid: expected {expected}"))),
+            Num::One(x) => Err(self.src.error(
+                v.span(),
+                self.key(k),
+                format!("{} is out of range: expected {expected}", Readable(*x)),
+            )),
             Num::Many(_) => {
                 Err(self.src.error(v.span(), self.key(k), format!("expected one number ({expected}), got a list")))
             }
@@ -134,7 +142,7 @@ impl Ctx<'_> {
                         return Err(self.src.error(
                             v.span(),
                             self.key(k),
-                            format!("{x} is not valid: expected {expected}"),
+                            format!("{} is out of range: expected {expected}", Readable(*x)),
                         ));
                     }
                 }
@@ -153,30 +161,74 @@ impl Ctx<'_> {
         }
     }
 
-    fn vec3(&self, v: &Spanned<Num>, k: &str, scale: f64) -> Result<Vector3<f64>> {
-        Ok(Vector3::from(self.triple(v, k, |_| true, "finite numbers")?) * scale)
+    /// One number inside `bound`.
+    fn scalar_in(&self, v: &Spanned<Num>, k: &str, bound: &Bound) -> Result<f64> {
+        self.scalar(v, k, |x| bound.contains(x), &bound.describe(&crate::input::what_of(k)))
+    }
+
+    /// A vector whose length (norm) is inside `bound`, scaled by `scale`.
+    fn vec3_in(&self, v: &Spanned<Num>, k: &str, bound: &Bound, scale: f64) -> Result<Vector3<f64>> {
+        let xs = Vector3::from(self.triple(v, k, |_| true, "finite numbers")?);
+        let n = xs.norm();
+        if !bound.contains(n) {
+            return Err(self.src.error(
+                v.span(),
+                self.key(k),
+                format!("its length is {}: expected {}", Readable(n), bound.describe(&format!("|{k}|"))),
+            ));
+        }
+        Ok(xs * scale)
     }
 
     fn position(&self, v: &Option<Spanned<Num>>) -> Result<Vector3<f64>> {
-        v.as_ref().map(|v| self.vec3(v, "position_mm", MM)).unwrap_or(Ok(Vector3::zeros()))
+        let bound = |x: f64| POSITION_MM.contains(x);
+        let expected = POSITION_MM.describe("coordinate");
+        v.as_ref()
+            .map(|v| self.triple(v, "position_mm", bound, &expected).map(|p| Vector3::from(p) * MM))
+            .unwrap_or(Ok(Vector3::zeros()))
     }
 
     fn axis(&self, v: &Option<Spanned<Num>>) -> Result<Vector3<f64>> {
         match v {
             None => Ok(Vector3::z()),
             Some(v) => {
-                let a = self.vec3(v, "axis", 1.0)?;
-                if a.norm() == 0.0 {
+                let a = Vector3::from(self.triple(v, "axis", |_| true, "finite numbers")?);
+                // Scaled first, so that neither [1e300, 1e300, 0] nor [1e-200, 0, 0] over- or
+                // underflows on the way to a unit vector.
+                let big = a.amax();
+                if big == 0.0 {
                     return Err(self.src.error(v.span(), self.key("axis"), "the axis must be a non-zero vector"));
                 }
-                Ok(a.normalize())
+                Ok((a / big).normalize())
             }
         }
     }
 
     fn turns(&self, v: &Spanned<Num>) -> Result<u32> {
-        let ok = |x: f64| x >= 1.0 && x.fract() == 0.0 && x <= 1e7;
-        self.scalar(v, "turns", ok, "a whole number ≥ 1").map(|x| x as u32)
+        let ok = |x: f64| TURNS.contains(x) && x.fract() == 0.0;
+        self.scalar(v, "turns", ok, &format!("a whole number of turns, {}", TURNS.describe("turns"))).map(|x| x as u32)
+    }
+
+    /// The current `i` (A) of `turns` turns of radius `r` (m) whose field at the centre is
+    /// `per_ampere · turns · i / r`, refused beyond the models' field limit.
+    fn centre_field(&self, c: &Spanned<Num>, i: f64, turns: u32, r: f64, per_ampere: f64) -> Result<()> {
+        let b = per_ampere * turns as f64 * i.abs() / r;
+        if b * 1e3 > FIELD_MT.max {
+            let max = FIELD_MT.max * 1e-3 * r / (per_ampere * turns as f64);
+            return Err(self.src.error(
+                c.span(),
+                self.key("current_a"),
+                format!(
+                    "{} A in {turns} turn(s) of radius {} mm makes {} T at the centre, beyond the {} T limit: at most {} A",
+                    Readable(i),
+                    Readable(r / MM),
+                    Readable::sig(b, 4),
+                    Readable(FIELD_MT.max * 1e-3),
+                    Readable::sig(max, 4)
+                ),
+            ));
+        }
+        Ok(())
     }
 
     /// A library error from a constructor, placed at `span` and `k`.
@@ -187,12 +239,10 @@ impl Ctx<'_> {
 
 /// Parses a sources file from TOML text; `file` names the source in errors.
 pub fn from_toml_str(text: &str, file: &str) -> Result<SourceSet> {
-    let src = SourceText { text, file };
+    let src = SourceText::new(text, file);
     let raw: RawFile = src.parse()?;
-    let name = raw
-        .name
-        .map(|n| n.into_inner())
-        .unwrap_or_else(|| Path::new(file).file_stem().and_then(|s| s.to_str()).unwrap_or("sources").to_string());
+    let name = raw.name.map(|n| n.into_inner()).unwrap_or_else(|| crate::input::stem_or(file, "sources"));
+    src.at_most("sources", raw.sources.len(), MAX_SOURCES, "sources")?;
     if raw.sources.is_empty() {
         return Err(
             src.error_no_line("sources", format!("no sources; add at least one [[sources]] table with kind = {KINDS}"))
@@ -245,7 +295,7 @@ fn source(cx: &Ctx, r: &RawSource, kind: &str) -> Result<Source> {
     const POS: &str = "a number > 0";
     Ok(match kind {
         "loop" | "coil" | "helmholtz" => {
-            let radius = cx.scalar(cx.need(&r.radius_mm, "radius_mm", POS)?, "radius_mm", |x| x > 0.0, POS)? * MM;
+            let radius = cx.scalar_in(cx.need(&r.radius_mm, "radius_mm", POS)?, "radius_mm", &COIL_RADIUS_MM)? * MM;
             let turns = match (&r.turns, kind) {
                 (None, "loop") => 1,
                 (None, _) => cx.turns(cx.need(&r.turns, "turns", "a whole number ≥ 1")?)?,
@@ -263,7 +313,13 @@ fn source(cx: &Ctx, r: &RawSource, kind: &str) -> Result<Source> {
                 (Some(t), _) => cx.turns(t)?,
             };
             let current = match &r.current_a {
-                Some(c) => cx.scalar(c, "current_a", |_| true, "a current in amperes")?,
+                Some(c) => {
+                    let i = cx.scalar_in(c, "current_a", &COIL_CURRENT_A)?;
+                    // Centre field μ0 N I / (2R) of a loop; (4/5)^{3/2} μ0 N I / R of a pair.
+                    let per_ampere = if kind == "helmholtz" { 0.8f64.powf(1.5) * MU0 } else { 0.5 * MU0 };
+                    cx.centre_field(c, i, turns, radius, per_ampere)?;
+                    i
+                }
                 None => 0.0,
             };
             let (position, axis) = (cx.position(&r.position_mm)?, cx.axis(&r.axis)?);
@@ -277,14 +333,16 @@ fn source(cx: &Ctx, r: &RawSource, kind: &str) -> Result<Source> {
             let radius = cx.triple(
                 cx.need(&r.radius_mm, "radius_mm", "three radii [x, y, z] > 0")?,
                 "radius_mm",
-                |x| x > 0.0,
-                POS,
+                |x| COIL_RADIUS_MM.contains(x),
+                &COIL_RADIUS_MM.describe("radius"),
             )?;
             let turns_v = cx.need(&r.turns, "turns", "three whole numbers [x, y, z] ≥ 1")?;
-            let ok = |x: f64| x >= 1.0 && x.fract() == 0.0 && x <= 1e7;
-            let turns = cx.triple(turns_v, "turns", ok, "whole numbers ≥ 1")?.map(|x| x as u32);
+            let ok = |x: f64| TURNS.contains(x) && x.fract() == 0.0;
+            let turns = cx.triple(turns_v, "turns", ok, "whole numbers of turns, 1 to 1e7")?.map(|x| x as u32);
             let max = match &r.max_current_a {
-                Some(m) => cx.triple(m, "max_current_a", |x| x > 0.0, POS)?,
+                Some(m) => {
+                    cx.triple(m, "max_current_a", |x| MAX_CURRENT_A.contains(x), &MAX_CURRENT_A.describe("limit"))?
+                }
                 None => [f64::INFINITY; 3],
             };
             let frame = Frame { origin: cx.position(&r.position_mm)?, ..Frame::default() };
@@ -298,11 +356,19 @@ fn source(cx: &Ctx, r: &RawSource, kind: &str) -> Result<Source> {
                     ));
                 }
                 (Some(c), None) => {
-                    let i = cx.triple(c, "current_a", |_| true, "currents in amperes")?;
+                    let i =
+                        cx.triple(c, "current_a", |x| COIL_CURRENT_A.contains(x), &COIL_CURRENT_A.describe("current"))?;
                     sys.set_currents(i).map_err(|e| cx.locate(c.span(), "current_a", e))?;
+                    if sys.field(&sys.frame.origin).norm() * 1e3 > FIELD_MT.max {
+                        return Err(cx.src.error(
+                            c.span(),
+                            cx.key("current_a"),
+                            format!("these currents make more than the {} T limit at the centre", FIELD_MT.max * 1e-3),
+                        ));
+                    }
                 }
                 (None, Some(f)) => {
-                    let b = cx.vec3(f, "field_mt", MT)?;
+                    let b = cx.vec3_in(f, "field_mt", &FIELD_MT, MT)?;
                     sys.set_field(&b).map_err(|e| cx.locate(f.span(), "field_mt", e))?;
                 }
                 (None, None) => {}
@@ -310,7 +376,7 @@ fn source(cx: &Ctx, r: &RawSource, kind: &str) -> Result<Source> {
             Source::System(Box::new(sys))
         }
         "cylinder" => {
-            let d = cx.scalar(cx.need(&r.diameter_mm, "diameter_mm", POS)?, "diameter_mm", |x| x > 0.0, POS)?;
+            let d = cx.scalar_in(cx.need(&r.diameter_mm, "diameter_mm", POS)?, "diameter_mm", &DIAMETER_MM)?;
             let di = match &r.inner_diameter_mm {
                 Some(v) => cx.scalar(
                     v,
@@ -320,21 +386,27 @@ fn source(cx: &Ctx, r: &RawSource, kind: &str) -> Result<Source> {
                 )?,
                 None => 0.0,
             };
-            let h = cx.scalar(cx.need(&r.height_mm, "height_mm", POS)?, "height_mm", |x| x > 0.0, POS)?;
-            let j = cx.vec3(
+            let h = cx.scalar_in(cx.need(&r.height_mm, "height_mm", POS)?, "height_mm", &MAGNET_HEIGHT_MM)?;
+            let j = cx.vec3_in(
                 cx.need(&r.polarization_t, "polarization_t", "[Jx, Jy, Jz] in tesla, |J| = Br")?,
                 "polarization_t",
+                &POLARIZATION_T,
                 1.0,
             )?;
             let (position, axis) = (cx.position(&r.position_mm)?, cx.axis(&r.axis)?);
             Source::Cylinder(CylinderMagnet::new(d * MM, di * MM, h * MM, j, position, axis)?)
         }
         "dipole" => {
-            let m = cx.vec3(cx.need(&r.moment_a_m2, "moment_a_m2", "[mx, my, mz] in A·m²")?, "moment_a_m2", 1.0)?;
+            let m = cx.vec3_in(
+                cx.need(&r.moment_a_m2, "moment_a_m2", "[mx, my, mz] in A·m²")?,
+                "moment_a_m2",
+                &SOURCE_MOMENT_A_M2,
+                1.0,
+            )?;
             Source::Dipole(Dipole { position: cx.position(&r.position_mm)?, moment: m })
         }
         "uniform" => {
-            let b = cx.vec3(cx.need(&r.b_mt, "b_mt", "[Bx, By, Bz] in mT")?, "b_mt", MT)?;
+            let b = cx.vec3_in(cx.need(&r.b_mt, "b_mt", "[Bx, By, Bz] in mT")?, "b_mt", &FIELD_MT, MT)?;
             Source::Uniform(UniformField { b })
         }
         _ => unreachable!("kind checked by allowed()"),
@@ -414,7 +486,7 @@ turns = 30
         let e = err("[[sources]]\nkind = \"loops\"\nradius_mm = 1\n");
         assert!(e.starts_with("s.toml:2: sources[1].kind") && e.contains("valid: \"loop\""), "{e}");
         let e = err("[[sources]]\nkind = \"loop\"\nradius_mm = -1\n");
-        assert!(e.starts_with("s.toml:3: sources[1].radius_mm") && e.contains("> 0"), "{e}");
+        assert!(e.starts_with("s.toml:3: sources[1].radius_mm") && e.contains("0.001 ≤ radius"), "{e}");
         let e = err("[[sources]]\nkind = \"loop\"\nradius_mm = 1\ncolour = 3\n");
         assert!(e.starts_with("s.toml:4") && e.contains("colour"), "{e}");
         let e = err("[[sources]]\nkind = \"uniform\"\nb_mt = [1, 2, 3]\nradius_mm = 3\n");

@@ -10,6 +10,7 @@
 //! about the mean of y, RMSE = √(SSE/(n − p)) for p parameters, and confidence intervals
 //! `θ ± t(0.975, n − p)·se(θ)` from the covariance `s²(JᵀJ)⁻¹` at the optimum.
 
+use crate::error::Readable;
 use crate::{Error, Result};
 use serde::Serialize;
 
@@ -120,7 +121,7 @@ pub fn fit(model: FitModel, x: &[f64], y: &[f64]) -> Result<FitReport> {
         && let Some((i, v)) = x.iter().enumerate().find(|(_, v)| **v <= 0.0)
     {
         return Err(Error::Invalid {
-            message: format!("point {}: x = {v}, but {} needs x > 0", i + 1, model.formula()),
+            message: format!("point {}: x = {}, but {} needs x > 0", i + 1, Readable(*v), model.formula()),
         });
     }
     let (params, iterations) = match model {
@@ -153,7 +154,13 @@ pub fn fit(model: FitModel, x: &[f64], y: &[f64]) -> Result<FitReport> {
                 ci95_high: params[i] + t * se,
             }
         })
-        .collect();
+        .collect::<Vec<FitParameter>>();
+    let finite = |p: &FitParameter| [p.value, p.std_error, p.ci95_low, p.ci95_high].iter().all(|v| v.is_finite());
+    if !(sse.is_finite() && sst.is_finite() && parameters.iter().all(finite)) {
+        return Err(Error::Invalid {
+            message: "the fit overflows in double precision (the data span too many orders of magnitude); rescale the columns".into(),
+        });
+    }
     let r_squared = if sst > 0.0 { 1.0 - sse / sst } else { f64::NAN };
     if !r_squared.is_finite() {
         return Err(Error::Invalid { message: "all y values are equal: R² is undefined".into() });
@@ -341,7 +348,7 @@ pub fn read_xy_csv(
         };
         let (x, y) = (get(xi)?, get(yi)?);
         if positive_x && x <= 0.0 {
-            return Err(err(Some(line), &names[xi], format!("x = {x}: the model needs x > 0")));
+            return Err(err(Some(line), &names[xi], format!("x = {}: the model needs x > 0", Readable(x))));
         }
         data.x.push(x);
         data.y.push(y);

@@ -30,7 +30,11 @@
 //! ```
 
 use super::mrm::MrmParams;
-use crate::robot::file::SourceText;
+use crate::input::bounds::{
+    Bound, FRICTION, MECHANISM_LENGTH_MM, MOMENT_A_M2, SPRING_FORCE_MN, STIFFNESS_MN_PER_MM, TEMPERATURE_C,
+    WIRE_DIAMETER_MM,
+};
+use crate::input::{self, SourceText};
 use crate::units::MM;
 use crate::{Error, Result};
 use serde::Deserialize;
@@ -68,34 +72,37 @@ struct RawSma {
     c_a_mpa_per_c: Option<Spanned<f64>>,
 }
 
+/// Housing rotation limit, degrees (two turns).
+const ROTATION_DEG: Bound = Bound::above(0.0, 720.0, "°");
+/// Turns of the SMA spring.
+const SPRING_TURNS: Bound = Bound::above(0.0, 1e4, "");
+/// Convection coefficient at 50 °C, W/(m²·K) (free air is 5–25, forced water 10⁴).
+const CONVECTION_W_PER_M2_K: Bound = Bound::above(0.0, 1e6, "W/(m²·K)");
+/// Heat capacity attached to the wire, mJ/K.
+const HEAT_CAPACITY_MJ_PER_K: Bound = Bound::closed(0.0, 1e6, "mJ/K");
+/// Clausius–Clapeyron stress rates C_M, C_A, MPa/°C (NiTi: 5–20).
+const STRESS_RATE_MPA_PER_C: Bound = Bound::above(0.0, 1000.0, "MPa/°C");
+
 /// Parses an MRM parameter file; `file` names the source in errors.
 pub fn mrm_params_from_toml_str(text: &str, file: &str) -> Result<MrmParams> {
-    let src = SourceText { text, file };
+    let src = SourceText::new(text, file);
     let raw: RawMrm = src.parse()?;
     let mut p = MrmParams::paper_mrm();
-    let set = |target: &mut f64,
-               v: &Option<Spanned<f64>>,
-               key: &str,
-               scale: f64,
-               ok: fn(f64) -> bool,
-               expected: &str|
-     -> Result<()> {
+    let set = |target: &mut f64, v: &Option<Spanned<f64>>, key: &str, scale: f64, bound: &Bound| -> Result<()> {
         if let Some(v) = v {
-            *target = src.number(v, key, ok, expected)? * scale;
+            *target = src.bounded(v, key, bound)? * scale;
         }
         Ok(())
     };
-    let pos: fn(f64) -> bool = |x| x > 0.0;
-    let nonneg: fn(f64) -> bool = |x| x >= 0.0;
-    let any: fn(f64) -> bool = |x| (-100.0..=300.0).contains(&x);
-    set(&mut p.sws_stiffness, &raw.sws_stiffness_mn_per_mm, "sws_stiffness_mn_per_mm", 1.0, pos, "a number > 0")?;
-    set(&mut p.preload, &raw.preload_mn, "preload_mn", 1e-3, pos, "a number > 0")?;
-    set(&mut p.lever_arm, &raw.lever_arm_mm, "lever_arm_mm", MM, pos, "a number > 0")?;
-    set(&mut p.max_rotation, &raw.max_rotation_deg, "max_rotation_deg", 1f64.to_radians(), pos, "a number > 0")?;
-    set(&mut p.pin_radius, &raw.pin_radius_mm, "pin_radius_mm", MM, pos, "a number > 0")?;
-    set(&mut p.mu_static, &raw.mu_static, "mu_static", 1.0, nonneg, "a number ≥ 0")?;
-    set(&mut p.mu_sliding, &raw.mu_sliding, "mu_sliding", 1.0, nonneg, "a number ≥ 0")?;
-    set(&mut p.moment, &raw.moment_a_m2, "moment_a_m2", 1.0, pos, "a number > 0")?;
+    let deg = 1f64.to_radians();
+    set(&mut p.sws_stiffness, &raw.sws_stiffness_mn_per_mm, "sws_stiffness_mn_per_mm", 1.0, &STIFFNESS_MN_PER_MM)?;
+    set(&mut p.preload, &raw.preload_mn, "preload_mn", 1e-3, &SPRING_FORCE_MN)?;
+    set(&mut p.lever_arm, &raw.lever_arm_mm, "lever_arm_mm", MM, &MECHANISM_LENGTH_MM)?;
+    set(&mut p.max_rotation, &raw.max_rotation_deg, "max_rotation_deg", deg, &ROTATION_DEG)?;
+    set(&mut p.pin_radius, &raw.pin_radius_mm, "pin_radius_mm", MM, &MECHANISM_LENGTH_MM)?;
+    set(&mut p.mu_static, &raw.mu_static, "mu_static", 1.0, &FRICTION)?;
+    set(&mut p.mu_sliding, &raw.mu_sliding, "mu_sliding", 1.0, &FRICTION)?;
+    set(&mut p.moment, &raw.moment_a_m2, "moment_a_m2", 1.0, &MOMENT_A_M2.with_min_exclusive())?;
     if let Some(cw) = raw.turns_clockwise {
         p.sense = if cw { -1.0 } else { 1.0 };
     }
@@ -108,32 +115,20 @@ pub fn mrm_params_from_toml_str(text: &str, file: &str) -> Result<MrmParams> {
     }
     if let Some(s) = &raw.sma {
         let q = &mut p.sma;
-        set(&mut q.wire_diameter, &s.wire_diameter_mm, "sma.wire_diameter_mm", MM, pos, "a number > 0")?;
-        set(&mut q.mean_diameter, &s.mean_diameter_mm, "sma.mean_diameter_mm", MM, pos, "a number > 0")?;
-        set(&mut q.turns, &s.turns, "sma.turns", 1.0, pos, "a number > 0")?;
-        set(&mut q.mf_c, &s.mf_c, "sma.mf_c", 1.0, any, "a temperature in °C")?;
-        set(&mut q.ms_c, &s.ms_c, "sma.ms_c", 1.0, any, "a temperature in °C")?;
-        set(&mut q.as_c, &s.as_c, "sma.as_c", 1.0, any, "a temperature in °C")?;
-        set(&mut q.af_c, &s.af_c, "sma.af_c", 1.0, any, "a temperature in °C")?;
-        set(&mut q.ambient_c, &s.ambient_c, "sma.ambient_c", 1.0, any, "a temperature in °C")?;
-        set(
-            &mut q.convection_h50,
-            &s.convection_h50_w_per_m2_k,
-            "sma.convection_h50_w_per_m2_k",
-            1.0,
-            pos,
-            "a number > 0",
-        )?;
-        set(
-            &mut q.attached_heat_capacity,
-            &s.attached_heat_capacity_mj_per_k,
-            "sma.attached_heat_capacity_mj_per_k",
-            1e-3,
-            nonneg,
-            "a number ≥ 0",
-        )?;
-        set(&mut q.c_m, &s.c_m_mpa_per_c, "sma.c_m_mpa_per_c", 1e6, pos, "a number > 0")?;
-        set(&mut q.c_a, &s.c_a_mpa_per_c, "sma.c_a_mpa_per_c", 1e6, pos, "a number > 0")?;
+        set(&mut q.wire_diameter, &s.wire_diameter_mm, "sma.wire_diameter_mm", MM, &WIRE_DIAMETER_MM)?;
+        set(&mut q.mean_diameter, &s.mean_diameter_mm, "sma.mean_diameter_mm", MM, &MECHANISM_LENGTH_MM)?;
+        set(&mut q.turns, &s.turns, "sma.turns", 1.0, &SPRING_TURNS)?;
+        set(&mut q.mf_c, &s.mf_c, "sma.mf_c", 1.0, &TEMPERATURE_C)?;
+        set(&mut q.ms_c, &s.ms_c, "sma.ms_c", 1.0, &TEMPERATURE_C)?;
+        set(&mut q.as_c, &s.as_c, "sma.as_c", 1.0, &TEMPERATURE_C)?;
+        set(&mut q.af_c, &s.af_c, "sma.af_c", 1.0, &TEMPERATURE_C)?;
+        set(&mut q.ambient_c, &s.ambient_c, "sma.ambient_c", 1.0, &TEMPERATURE_C)?;
+        let h = &s.convection_h50_w_per_m2_k;
+        set(&mut q.convection_h50, h, "sma.convection_h50_w_per_m2_k", 1.0, &CONVECTION_W_PER_M2_K)?;
+        let c = &s.attached_heat_capacity_mj_per_k;
+        set(&mut q.attached_heat_capacity, c, "sma.attached_heat_capacity_mj_per_k", 1e-3, &HEAT_CAPACITY_MJ_PER_K)?;
+        set(&mut q.c_m, &s.c_m_mpa_per_c, "sma.c_m_mpa_per_c", 1e6, &STRESS_RATE_MPA_PER_C)?;
+        set(&mut q.c_a, &s.c_a_mpa_per_c, "sma.c_a_mpa_per_c", 1e6, &STRESS_RATE_MPA_PER_C)?;
     }
     p.validate().map_err(|e| Error::Input {
         file: file.into(),
@@ -146,8 +141,7 @@ pub fn mrm_params_from_toml_str(text: &str, file: &str) -> Result<MrmParams> {
 
 /// Reads an MRM parameter file.
 pub fn mrm_params_from_path(path: &std::path::Path) -> Result<MrmParams> {
-    let text = std::fs::read_to_string(path).map_err(|e| Error::Io { path: path.to_path_buf(), source: e })?;
-    mrm_params_from_toml_str(&text, &path.display().to_string())
+    mrm_params_from_toml_str(&input::read_text(path)?, &path.display().to_string())
 }
 
 #[cfg(test)]

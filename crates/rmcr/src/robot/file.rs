@@ -1,86 +1,24 @@
-//! Reading robot description files (TOML, MODEL.md §3).
+//! Reading robot description files (TOML; docs/robot-file.md).
 //!
 //! Every error names the file, the line and the key, and says what would be valid.
-//! Unknown keys are errors, so a typo never silently falls back to a default.
+//! Unknown keys are errors, so a typo never silently falls back to a default; every number
+//! is checked against its documented bound ([`crate::input::bounds`]).
 
 use super::{Base, DeadLoad, LoadPoint, Magnet, Magnetization, Material, Module, Part, Robot, Segment};
+use crate::Result;
+use crate::input::bounds::{
+    DENSITY_KG_M3, DIAMETER_MM, FORCE_MN, LOAD_MOMENT_MN_MM, MAGNET_HEIGHT_MM, MAGNETIZATION_KA_PER_M, MASS_G,
+    MAX_LOADS, MAX_PARTS, MOMENT_A_M2, PART_LENGTH_MM, POSITION_MM, REMANENCE_T, ROBOT_LENGTH_MM, YOUNGS_MODULUS_MPA,
+};
+use crate::input::{self, SourceText};
 use crate::magnetics::MagnetGeometry;
 use crate::units::{GRAM, MM, MN, MPA, N_MM};
-use crate::{Error, Result};
 use nalgebra::Vector2;
 use serde::Deserialize;
 use std::collections::HashMap;
+use std::ops::Range;
 use std::path::Path;
 use toml::Spanned;
-
-/// Turns byte offsets into lines and builds located errors for one source text.
-#[derive(Debug, Clone, Copy)]
-pub struct SourceText<'a> {
-    /// The text.
-    pub text: &'a str,
-    /// How to name the file in messages.
-    pub file: &'a str,
-}
-
-impl<'a> SourceText<'a> {
-    /// One-based line of a byte offset.
-    pub fn line_of(&self, offset: usize) -> usize {
-        let end = offset.min(self.text.len());
-        self.text.as_bytes()[..end].iter().filter(|&&b| b == b'\n').count() + 1
-    }
-
-    /// An [`Error::Input`] at the start of `span`.
-    pub fn error(&self, span: std::ops::Range<usize>, key: impl Into<String>, message: impl Into<String>) -> Error {
-        Error::Input {
-            file: self.file.to_string(),
-            line: Some(self.line_of(span.start)),
-            key: key.into(),
-            message: message.into(),
-        }
-    }
-
-    /// An [`Error::Input`] without a position (a key that is missing altogether).
-    pub fn error_no_line(&self, key: impl Into<String>, message: impl Into<String>) -> Error {
-        Error::Input { file: self.file.to_string(), line: None, key: key.into(), message: message.into() }
-    }
-
-    /// Deserialises the whole text, turning TOML and serde errors into located ones.
-    pub fn parse<T: serde::de::DeserializeOwned>(&self) -> Result<T> {
-        toml::from_str(self.text).map_err(|e| {
-            let span = e.span().unwrap_or(0..0);
-            let message = e
-                .message()
-                .trim()
-                .replace("expected f64", "expected a number")
-                .replace("expected a boolean", "expected true or false");
-            // serde names the offending key in backticks ("unknown field `foo`").
-            // serde names an unknown key in backticks ("unknown field `foo`"); for a bad
-            // value, the key is what stands before `=` on the value's line.
-            let key = message.split('`').nth(1).map(str::to_string).unwrap_or_else(|| self.key_before(span.start));
-            Error::Input { file: self.file.to_string(), line: Some(self.line_of(span.start)), key, message }
-        })
-    }
-
-    /// The key assigned on the line of `offset`, if the offset is inside its value.
-    fn key_before(&self, offset: usize) -> String {
-        let end = offset.min(self.text.len());
-        let start = self.text[..end].rfind('\n').map_or(0, |i| i + 1);
-        match self.text[start..end].rsplit_once('=') {
-            Some((k, _)) => k.trim().trim_start_matches('{').trim().to_string(),
-            None => String::new(),
-        }
-    }
-
-    /// A finite number satisfying `ok`, else a located error saying `expected`.
-    pub fn number(&self, v: &Spanned<f64>, key: &str, ok: impl Fn(f64) -> bool, expected: &str) -> Result<f64> {
-        let x = *v.get_ref();
-        if x.is_finite() && ok(x) {
-            Ok(x)
-        } else {
-            Err(self.error(v.span(), key, format!("{x} is not valid: expected {expected}")))
-        }
-    }
-}
 
 #[derive(Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -152,30 +90,21 @@ struct RawLoad {
     moment_mn_mm: Option<Spanned<f64>>,
 }
 
-const POSITIVE: &str = "a number > 0";
-
 /// Parses a robot description from TOML text; `file` names the source in errors.
 pub fn from_toml_str(text: &str, file: &str) -> Result<Robot> {
-    let src = SourceText { text, file };
+    let src = SourceText::new(text, file);
     let raw: RawRobot = src.parse()?;
-    let name = raw
-        .name
-        .map(|n| n.into_inner())
-        .unwrap_or_else(|| Path::new(file).file_stem().and_then(|s| s.to_str()).unwrap_or("robot").to_string());
+    let name = raw.name.map(|n| n.into_inner()).unwrap_or_else(|| input::stem_or(file, "robot"));
 
-    let base = match raw.base {
-        None => Base::default(),
-        Some(b) => {
-            let mut base = Base::default();
-            if let Some(p) = &b.position_mm {
-                base.position = vector2(&src, p, "base.position_mm", MM)?;
-            }
-            if let Some(a) = &b.angle_deg {
-                base.angle = src.number(a, "base.angle_deg", |_| true, "an angle in degrees")?.to_radians();
-            }
-            base
+    let mut base = Base::default();
+    if let Some(b) = &raw.base {
+        if let Some(p) = &b.position_mm {
+            base.position = Vector2::from(src.vector::<2>(p, "base.position_mm", &POSITION_MM)?) * MM;
         }
-    };
+        if let Some(a) = &b.angle_deg {
+            base.angle = src.angle_deg(a, "base.angle_deg")?.to_radians();
+        }
+    }
 
     let mut materials: HashMap<String, Material> = HashMap::new();
     for (i, m) in raw.materials.iter().enumerate() {
@@ -184,9 +113,9 @@ pub fn from_toml_str(text: &str, file: &str) -> Result<Robot> {
         if materials.contains_key(&mname) {
             return Err(src.error(m.name.span(), key("name"), format!("material '{mname}' is defined twice")));
         }
-        let e = src.number(&m.youngs_modulus_mpa, &key("youngs_modulus_mpa"), |x| x > 0.0, POSITIVE)?;
+        let e = src.bounded(&m.youngs_modulus_mpa, &key("youngs_modulus_mpa"), &YOUNGS_MODULUS_MPA)?;
         let rho = match &m.density_kg_m3 {
-            Some(d) => src.number(d, &key("density_kg_m3"), |x| x > 0.0, POSITIVE)?,
+            Some(d) => src.bounded(d, &key("density_kg_m3"), &DENSITY_KG_M3)?,
             None => Material::ecoflex_00_30().density,
         };
         materials.insert(mname.clone(), Material { name: mname, youngs_modulus: e * MPA, density: rho });
@@ -198,8 +127,11 @@ pub fn from_toml_str(text: &str, file: &str) -> Result<Robot> {
             "the robot has no parts; add at least one [[parts]] table with kind = \"segment\" or \"module\"",
         ));
     }
+    src.at_most("parts", raw.parts.len(), MAX_PARTS, "parts")?;
+    src.at_most("loads", raw.loads.len(), MAX_LOADS, "loads")?;
     let mut parts = Vec::with_capacity(raw.parts.len());
     let mut seen: HashMap<String, usize> = HashMap::new();
+    let mut total_length_mm = 0.0;
     for (i, p) in raw.parts.iter().enumerate() {
         let pname = p.name.get_ref().clone();
         let prefix = format!("parts[{}]", i + 1);
@@ -224,67 +156,75 @@ pub fn from_toml_str(text: &str, file: &str) -> Result<Robot> {
                 ));
             }
         };
+        total_length_mm += part.length() / MM;
+        if !ROBOT_LENGTH_MM.contains(total_length_mm) {
+            return Err(src.error(
+                p.length_mm.span(),
+                format!("{prefix}.length_mm"),
+                format!(
+                    "the parts up to here are {} mm long: expected {}",
+                    crate::error::Readable::sig(total_length_mm, 6),
+                    ROBOT_LENGTH_MM.describe("robot length")
+                ),
+            ));
+        }
         parts.push(part);
     }
     let total_length: f64 = parts.iter().map(Part::length).sum();
 
-    let mut loads = Vec::new();
+    let mut loads = Vec::with_capacity(raw.loads.len());
     for (i, l) in raw.loads.iter().enumerate() {
-        let key = |k: &str| format!("loads[{}].{k}", i + 1);
-        let at = match (&l.at, &l.arc_length_mm) {
-            (Some(_), Some(s)) => {
-                return Err(src.error(
-                    s.span(),
-                    key("arc_length_mm"),
-                    "give either at = \"tip\" or arc_length_mm, not both",
-                ));
-            }
-            (Some(a), None) => {
-                if a.get_ref() != "tip" {
-                    return Err(src.error(
-                        a.span(),
-                        key("at"),
-                        format!("'{}' is not valid: expected \"tip\" (or use arc_length_mm)", a.get_ref()),
-                    ));
-                }
-                LoadPoint::Tip
-            }
-            (None, Some(s)) => {
-                let len_mm = total_length / MM;
-                let x = src.number(
-                    s,
-                    &key("arc_length_mm"),
-                    |x| (0.0..=len_mm + 1e-9).contains(&x),
-                    &format!("0 ≤ arc length ≤ the robot's length {len_mm} mm"),
-                )?;
-                LoadPoint::ArcLength(x * MM)
-            }
-            (None, None) => return Err(src.error_no_line(key("at"), "a load needs at = \"tip\" or arc_length_mm")),
-        };
-        let force = match &l.force_mn {
-            Some(f) => vector2(&src, f, &key("force_mn"), MN)?,
-            None => Vector2::zeros(),
-        };
-        let moment = match &l.moment_mn_mm {
-            Some(m) => src.number(m, &key("moment_mn_mm"), |_| true, "a number")? * N_MM,
-            None => 0.0,
-        };
-        loads.push(DeadLoad { at, force, moment });
+        loads.push(dead_load(&src, l, &format!("loads[{}]", i + 1), total_length)?);
     }
 
     Ok(Robot { name, base, parts, loads })
 }
 
-fn vector2(src: &SourceText, v: &Spanned<Vec<f64>>, key: &str, scale: f64) -> Result<Vector2<f64>> {
-    let xs = v.get_ref();
-    if xs.len() != 2 || xs.iter().any(|x| !x.is_finite()) {
-        return Err(src.error(v.span(), key, format!("expected two finite numbers [x, y], got {} value(s)", xs.len())));
-    }
-    Ok(Vector2::new(xs[0], xs[1]) * scale)
+fn dead_load(src: &SourceText, l: &RawLoad, prefix: &str, total_length: f64) -> Result<DeadLoad> {
+    let key = |k: &str| format!("{prefix}.{k}");
+    let at = match (&l.at, &l.arc_length_mm) {
+        (Some(_), Some(s)) => {
+            return Err(src.error(
+                s.span(),
+                key("arc_length_mm"),
+                "give either at = \"tip\" or arc_length_mm, not both",
+            ));
+        }
+        (Some(a), None) => {
+            if a.get_ref() != "tip" {
+                return Err(src.error(
+                    a.span(),
+                    key("at"),
+                    format!("'{}' is not valid: expected \"tip\" (or use arc_length_mm)", a.get_ref()),
+                ));
+            }
+            LoadPoint::Tip
+        }
+        (None, Some(s)) => {
+            let len_mm = total_length / MM;
+            let x = src.number(
+                s,
+                &key("arc_length_mm"),
+                |x| (0.0..=len_mm + 1e-9).contains(&x),
+                &format!("0 ≤ arc length ≤ the robot's length {len_mm} mm"),
+            )?;
+            LoadPoint::ArcLength(x * MM)
+        }
+        (None, None) => return Err(src.error_no_line(key("at"), "a load needs at = \"tip\" or arc_length_mm")),
+    };
+    let force = match &l.force_mn {
+        Some(f) => Vector2::from(src.vector::<2>(f, &key("force_mn"), &FORCE_MN)?) * MN,
+        None => Vector2::zeros(),
+    };
+    let moment = match &l.moment_mn_mm {
+        Some(m) => src.bounded(m, &key("moment_mn_mm"), &LOAD_MOMENT_MN_MM)? * N_MM,
+        None => 0.0,
+    };
+    Ok(DeadLoad { at, force, moment })
 }
 
 /// Errors when a key that belongs to the other part kind is present.
-fn reject(src: &SourceText, prefix: &str, kind: &str, keys: &[(&str, Option<std::ops::Range<usize>>)]) -> Result<()> {
+fn reject(src: &SourceText, prefix: &str, kind: &str, keys: &[(&str, Option<Range<usize>>)]) -> Result<()> {
     for (k, span) in keys {
         if let Some(span) = span {
             return Err(src.error(span.clone(), format!("{prefix}.{k}"), format!("'{k}' is not a key of a {kind}")));
@@ -293,7 +233,7 @@ fn reject(src: &SourceText, prefix: &str, kind: &str, keys: &[(&str, Option<std:
     Ok(())
 }
 
-fn sp<T>(o: &Option<Spanned<T>>) -> Option<std::ops::Range<usize>> {
+fn sp<T>(o: &Option<Spanned<T>>) -> Option<Range<usize>> {
     o.as_ref().map(|s| s.span())
 }
 
@@ -312,9 +252,9 @@ fn segment(src: &SourceText, p: &RawPart, prefix: &str, materials: &HashMap<Stri
         ],
     )?;
     let key = |k: &str| format!("{prefix}.{k}");
-    let length = src.number(&p.length_mm, &key("length_mm"), |x| x > 0.0, POSITIVE)? * MM;
+    let length = src.bounded(&p.length_mm, &key("length_mm"), &PART_LENGTH_MM)? * MM;
     let od = match &p.outer_diameter_mm {
-        Some(v) => src.number(v, &key("outer_diameter_mm"), |x| x > 0.0, POSITIVE)? * MM,
+        Some(v) => src.bounded(v, &key("outer_diameter_mm"), &DIAMETER_MM)? * MM,
         None => return Err(src.error(p.name.span(), key("outer_diameter_mm"), "a segment needs outer_diameter_mm")),
     };
     let id = match &p.inner_diameter_mm {
@@ -328,64 +268,12 @@ fn segment(src: &SourceText, p: &RawPart, prefix: &str, materials: &HashMap<Stri
         }
         None => 0.0,
     };
-    let material = match (&p.material, &p.youngs_modulus_mpa) {
-        (Some(_), Some(e)) => {
-            return Err(src.error(
-                e.span(),
-                key("youngs_modulus_mpa"),
-                "give either material = \"NAME\" or youngs_modulus_mpa, not both",
-            ));
-        }
-        (Some(m), None) => {
-            if let Some(d) = &p.density_kg_m3 {
-                return Err(src.error(
-                    d.span(),
-                    key("density_kg_m3"),
-                    "density_kg_m3 goes with an inline youngs_modulus_mpa; the named material has its own density",
-                ));
-            }
-            let n = m.get_ref();
-            match materials.get(n).cloned().or_else(|| Material::builtin(n)) {
-                Some(mat) => mat,
-                None => {
-                    let mut valid: Vec<String> = materials.keys().cloned().collect();
-                    valid.extend(super::material::BUILTIN_NAMES.iter().map(|s| s.to_string()));
-                    valid.sort();
-                    valid.dedup();
-                    return Err(src.error(
-                        m.span(),
-                        key("material"),
-                        format!("unknown material '{n}'; valid: {}", valid.join(", ")),
-                    ));
-                }
-            }
-        }
-        (None, Some(e)) => {
-            let e = src.number(e, &key("youngs_modulus_mpa"), |x| x > 0.0, POSITIVE)? * MPA;
-            let density = match &p.density_kg_m3 {
-                Some(d) => src.number(d, &key("density_kg_m3"), |x| x > 0.0, POSITIVE)?,
-                None => Material::ecoflex_00_30().density,
-            };
-            Material { name: "inline".into(), youngs_modulus: e, density }
-        }
-        (None, None) => {
-            return Err(src.error(
-                p.name.span(),
-                key("material"),
-                format!(
-                    "a segment needs material = \"NAME\" (built-ins: {}) or youngs_modulus_mpa",
-                    super::material::BUILTIN_NAMES.join(", ")
-                ),
-            ));
-        }
-    };
+    let material = segment_material(src, p, &key, materials)?;
     let magnetization = match (&p.magnetization_ka_per_m, &p.magnetization_angle_deg) {
         (Some(m), a) => {
-            let magnitude = src.number(m, &key("magnetization_ka_per_m"), |x| x >= 0.0, "a number ≥ 0")? * 1e3;
+            let magnitude = src.bounded(m, &key("magnetization_ka_per_m"), &MAGNETIZATION_KA_PER_M)? * 1e3;
             let angle = match a {
-                Some(a) => {
-                    src.number(a, &key("magnetization_angle_deg"), |_| true, "an angle in degrees")?.to_radians()
-                }
+                Some(a) => src.angle_deg(a, &key("magnetization_angle_deg"))?.to_radians(),
                 None => 0.0,
             };
             Some(Magnetization { magnitude, angle })
@@ -409,6 +297,54 @@ fn segment(src: &SourceText, p: &RawPart, prefix: &str, materials: &HashMap<Stri
     })
 }
 
+fn segment_material(
+    src: &SourceText,
+    p: &RawPart,
+    key: &dyn Fn(&str) -> String,
+    materials: &HashMap<String, Material>,
+) -> Result<Material> {
+    match (&p.material, &p.youngs_modulus_mpa) {
+        (Some(_), Some(e)) => Err(src.error(
+            e.span(),
+            key("youngs_modulus_mpa"),
+            "give either material = \"NAME\" or youngs_modulus_mpa, not both",
+        )),
+        (Some(m), None) => {
+            if let Some(d) = &p.density_kg_m3 {
+                return Err(src.error(
+                    d.span(),
+                    key("density_kg_m3"),
+                    "density_kg_m3 goes with an inline youngs_modulus_mpa; the named material has its own density",
+                ));
+            }
+            let n = m.get_ref();
+            materials.get(n).cloned().or_else(|| Material::builtin(n)).ok_or_else(|| {
+                let mut valid: Vec<String> = materials.keys().cloned().collect();
+                valid.extend(super::material::BUILTIN_NAMES.iter().map(|s| s.to_string()));
+                valid.sort();
+                valid.dedup();
+                src.error(m.span(), key("material"), format!("unknown material '{n}'; valid: {}", valid.join(", ")))
+            })
+        }
+        (None, Some(e)) => {
+            let e = src.bounded(e, &key("youngs_modulus_mpa"), &YOUNGS_MODULUS_MPA)? * MPA;
+            let density = match &p.density_kg_m3 {
+                Some(d) => src.bounded(d, &key("density_kg_m3"), &DENSITY_KG_M3)?,
+                None => Material::ecoflex_00_30().density,
+            };
+            Ok(Material { name: "inline".into(), youngs_modulus: e, density })
+        }
+        (None, None) => Err(src.error(
+            p.name.span(),
+            key("material"),
+            format!(
+                "a segment needs material = \"NAME\" (built-ins: {}) or youngs_modulus_mpa",
+                super::material::BUILTIN_NAMES.join(", ")
+            ),
+        )),
+    }
+}
+
 fn module(src: &SourceText, p: &RawPart, prefix: &str) -> Result<Module> {
     reject(
         src,
@@ -425,19 +361,27 @@ fn module(src: &SourceText, p: &RawPart, prefix: &str) -> Result<Module> {
         ],
     )?;
     let key = |k: &str| format!("{prefix}.{k}");
-    let length = src.number(&p.length_mm, &key("length_mm"), |x| x > 0.0, POSITIVE)? * MM;
-    let diameter = match &p.diameter_mm {
-        Some(v) => src.number(v, &key("diameter_mm"), |x| x > 0.0, POSITIVE)? * MM,
+    let length_mm = src.bounded(&p.length_mm, &key("length_mm"), &PART_LENGTH_MM)?;
+    // The body is a capsule of total length L and diameter D (the rod model's contact
+    // body): its axis is L − D long, so D ≤ L.
+    let diameter_mm = match &p.diameter_mm {
+        Some(v) => {
+            let d = src.bounded(v, &key("diameter_mm"), &DIAMETER_MM)?;
+            src.number(v, &key("diameter_mm"), |x| x <= length_mm, &format!(
+                "a diameter ≤ the module's length {length_mm} mm (the body is a capsule of that length; its axis is length − diameter)"
+            ))?;
+            d
+        }
         None => {
             return Err(src.error(p.name.span(), key("diameter_mm"), "a module needs diameter_mm (its body diameter)"));
         }
     };
     let mass = match &p.mass_g {
-        Some(v) => src.number(v, &key("mass_g"), |x| x >= 0.0, "a number ≥ 0")? * GRAM,
+        Some(v) => src.bounded(v, &key("mass_g"), &MASS_G)? * GRAM,
         None => 0.0,
     };
     let psi = match &p.moment_angle_deg {
-        Some(v) => src.number(v, &key("moment_angle_deg"), |_| true, "an angle in degrees")?.to_radians(),
+        Some(v) => src.angle_deg(v, &key("moment_angle_deg"))?.to_radians(),
         None => 0.0,
     };
     let magnet = match (&p.magnet, &p.moment_a_m2) {
@@ -448,37 +392,8 @@ fn module(src: &SourceText, p: &RawPart, prefix: &str) -> Result<Module> {
                 "give either magnet = { ... } or moment_a_m2, not both",
             ));
         }
-        (Some(g), None) => {
-            let g = g.get_ref();
-            let mkey = |k: &str| format!("{prefix}.magnet.{k}");
-            let od = src.number(&g.outer_diameter_mm, &mkey("outer_diameter_mm"), |x| x > 0.0, POSITIVE)?;
-            let id = match &g.inner_diameter_mm {
-                Some(v) => src.number(
-                    v,
-                    &mkey("inner_diameter_mm"),
-                    |x| x >= 0.0 && x < od,
-                    &format!("0 ≤ inner diameter < outer diameter {od} mm (0 for a cylinder)"),
-                )?,
-                None => 0.0,
-            };
-            let h = src.number(&g.height_mm, &mkey("height_mm"), |x| x > 0.0, POSITIVE)?;
-            let br = src.number(
-                &g.remanence_t,
-                &mkey("remanence_t"),
-                |x| x > 0.0 && x <= 3.0,
-                "0 < remanence ≤ 3 T (NdFeB: 1.2–1.45)",
-            )?;
-            Magnet::from_geometry(MagnetGeometry {
-                outer_diameter: od * MM,
-                inner_diameter: id * MM,
-                height: h * MM,
-                remanence: br,
-            })
-        }
-        (None, Some(m)) => Magnet {
-            moment: src.number(m, &key("moment_a_m2"), |x| (0.0..=1e3).contains(&x), "0 ≤ moment ≤ 1000 A·m²")?,
-            geometry: None,
-        },
+        (Some(g), None) => magnet(src, g, prefix, (length_mm, diameter_mm))?,
+        (None, Some(m)) => Magnet { moment: src.bounded(m, &key("moment_a_m2"), &MOMENT_A_M2)?, geometry: None },
         (None, None) => {
             return Err(src.error(
                 p.name.span(),
@@ -488,27 +403,62 @@ fn module(src: &SourceText, p: &RawPart, prefix: &str) -> Result<Module> {
         }
     };
     let reprogrammable = p.reprogrammable.as_ref().map(|r| *r.get_ref()).unwrap_or(false);
-    Ok(Module { name: p.name.get_ref().clone(), length, diameter, mass, reprogrammable, psi, magnet })
+    Ok(Module {
+        name: p.name.get_ref().clone(),
+        length: length_mm * MM,
+        diameter: diameter_mm * MM,
+        mass,
+        reprogrammable,
+        psi,
+        magnet,
+    })
+}
+
+/// A magnet given by shape; it must fit in its module (length, diameter in mm).
+fn magnet(src: &SourceText, g: &Spanned<RawMagnet>, prefix: &str, (length, diameter): (f64, f64)) -> Result<Magnet> {
+    let mkey = |k: &str| format!("{prefix}.magnet.{k}");
+    let raw = g.get_ref();
+    let od = src.bounded(&raw.outer_diameter_mm, &mkey("outer_diameter_mm"), &DIAMETER_MM)?;
+    let inside = |what: &str, size: f64| format!("the magnet sits inside its module: ≤ the module's {what} {size} mm");
+    src.number(&raw.outer_diameter_mm, &mkey("outer_diameter_mm"), |x| x <= diameter, &inside("diameter", diameter))?;
+    let id = match &raw.inner_diameter_mm {
+        Some(v) => src.number(
+            v,
+            &mkey("inner_diameter_mm"),
+            |x| x >= 0.0 && x < od,
+            &format!("0 ≤ inner diameter < outer diameter {od} mm (0 for a cylinder)"),
+        )?,
+        None => 0.0,
+    };
+    let h = src.bounded(&raw.height_mm, &mkey("height_mm"), &MAGNET_HEIGHT_MM)?;
+    src.number(&raw.height_mm, &mkey("height_mm"), |x| x <= length, &inside("length", length))?;
+    let br = src.bounded(&raw.remanence_t, &mkey("remanence_t"), &REMANENCE_T)?;
+    let magnet = Magnet::from_geometry(MagnetGeometry {
+        outer_diameter: od * MM,
+        inner_diameter: id * MM,
+        height: h * MM,
+        remanence: br,
+    });
+    if !MOMENT_A_M2.contains(magnet.moment) {
+        return Err(src.error(
+            g.span(),
+            format!("{prefix}.magnet"),
+            format!(
+                "its moment Br·V/μ0 = {} A·m²: expected {}",
+                crate::error::Readable::sig(magnet.moment, 4),
+                MOMENT_A_M2.describe("moment")
+            ),
+        ));
+    }
+    Ok(magnet)
 }
 
 /// Reads a robot file.
 pub fn from_path(path: &Path) -> Result<Robot> {
-    let text = std::fs::read_to_string(path).map_err(|source| Error::Io { path: path.to_path_buf(), source })?;
-    from_toml_str(&text, &path.display().to_string())
+    from_toml_str(&input::read_text(path)?, &path.display().to_string())
 }
 
 /// A built-in robot when `name_or_path` names one, else the file at that path.
 pub fn load(name_or_path: &str) -> Result<Robot> {
-    if Robot::BUILTINS.contains(&name_or_path) {
-        return Robot::builtin(name_or_path);
-    }
-    let path = Path::new(name_or_path);
-    if !path.exists() {
-        return Err(Error::UnknownName {
-            what: "robot (not a built-in name nor an existing file)",
-            name: name_or_path.to_string(),
-            valid: Robot::BUILTINS.iter().map(|s| s.to_string()).collect(),
-        });
-    }
-    from_path(path)
+    input::builtin_or_path(name_or_path, &input::ROBOTS, Robot::builtin, from_path)
 }

@@ -1,12 +1,13 @@
 //! The robot description: flexible segments and rigid modules from base to tip
-//! (MODEL.md §2–3). SI units throughout; file units are converted in [`file`].
+//! (docs/robot-file.md). SI units throughout; file units are converted in [`file`].
 
-mod builtin;
 pub mod file;
 pub mod material;
 
 pub use material::Material;
 
+use crate::input::bounds::{ANGLE_DEG, MAX_PARTS, MOMENT_A_M2, PART_LENGTH_MM, ROBOT_LENGTH_MM};
+use crate::input::builtin;
 use crate::magnetics::MagnetGeometry;
 use crate::{Error, Result};
 use nalgebra::Vector2;
@@ -171,15 +172,19 @@ pub struct Robot {
 
 impl Robot {
     /// Names of the built-in robots.
-    pub const BUILTINS: &'static [&'static str] = builtin::NAMES;
+    pub const BUILTINS: &'static [&'static str] = builtin::ROBOT_NAMES;
 
-    /// A built-in robot by name (`paper-rmcr`, `paper-mcr`).
+    /// A built-in robot by name (`paper-rmcr`, `paper-mcr`): the file
+    /// `examples/robots/NAME.toml`, compiled in.
     pub fn builtin(name: &str) -> Result<Robot> {
-        builtin::robot(name).ok_or_else(|| Error::UnknownName {
-            what: "robot",
-            name: name.to_string(),
-            valid: Self::BUILTINS.iter().map(|s| s.to_string()).collect(),
-        })
+        match builtin::robot(name) {
+            Some(text) => file::from_toml_str(text, &builtin::file_name(name)),
+            None => Err(Error::UnknownName {
+                what: "robot",
+                name: name.to_string(),
+                valid: Self::BUILTINS.iter().map(|s| s.to_string()).collect(),
+            }),
+        }
     }
 
     /// Total arc length in metres.
@@ -220,8 +225,12 @@ impl Robot {
     /// Fails when the module does not exist or its magnet is fixed.
     pub fn set_psi(&mut self, name: &str, psi: f64) -> Result<()> {
         let reprogrammable: Vec<String> = self.modules().filter(|m| m.reprogrammable).map(|m| m.name.clone()).collect();
-        if !psi.is_finite() {
-            return Err(Error::out_of_range(format!("psi of {name} (rad)"), psi, "a finite angle"));
+        if !ANGLE_DEG.contains(psi.to_degrees()) {
+            return Err(Error::out_of_range(
+                format!("psi of {name} (deg)"),
+                psi.to_degrees(),
+                ANGLE_DEG.describe("psi"),
+            ));
         }
         let m = self.module_mut(name)?;
         if !m.reprogrammable {
@@ -237,10 +246,18 @@ impl Robot {
         Ok(self)
     }
 
-    /// Checks the invariants every model relies on; parsed and built-in robots satisfy them.
+    /// Checks the invariants every model relies on and the upper bounds of the robot file
+    /// (docs/robot-file.md: parts, lengths, moments, angles); parsed and built-in robots
+    /// satisfy them. Code may build parts shorter than a file allows (a point-like tip
+    /// magnet of 10 nm), down to any length > 0, and modules wider than long (the rod
+    /// model, whose bodies are capsules, refuses those itself).
     pub fn validate(&self) -> Result<()> {
-        if self.parts.is_empty() {
-            return Err(Error::out_of_range("number of parts", 0.0, "at least one part"));
+        if self.parts.is_empty() || self.parts.len() > MAX_PARTS {
+            return Err(Error::out_of_range("number of parts", self.parts.len() as f64, format!("1 to {MAX_PARTS}")));
+        }
+        if !(self.length() > 0.0 && self.length() * 1e3 <= ROBOT_LENGTH_MM.max) {
+            let expected = format!("0 < length ≤ {} mm", ROBOT_LENGTH_MM.max);
+            return Err(Error::out_of_range("robot length (mm)", self.length() * 1e3, expected));
         }
         let mut names = std::collections::HashSet::new();
         for p in &self.parts {
@@ -249,8 +266,13 @@ impl Robot {
                     message: format!("two parts are named '{}'; part names must be unique", p.name()),
                 });
             }
-            if !(p.length() > 0.0 && p.length().is_finite()) {
-                return Err(Error::out_of_range(format!("length of {} (m)", p.name()), p.length(), "> 0"));
+            // Code may build parts shorter than a file allows (a point-like tip magnet).
+            if !(p.length() > 0.0 && p.length() * 1e3 <= PART_LENGTH_MM.max) {
+                return Err(Error::out_of_range(
+                    format!("length of {} (mm)", p.name()),
+                    p.length() * 1e3,
+                    format!("0 < length ≤ {} mm", PART_LENGTH_MM.max),
+                ));
             }
             match p {
                 Part::Segment(s) => {
@@ -261,20 +283,27 @@ impl Robot {
                             "0 ≤ inner < outer diameter",
                         ));
                     }
-                    if s.material.youngs_modulus.is_nan() || s.material.youngs_modulus <= 0.0 {
+                    if !(s.material.youngs_modulus.is_finite() && s.material.youngs_modulus > 0.0) {
                         return Err(Error::out_of_range(
                             format!("Young's modulus of {} (Pa)", s.name),
                             s.material.youngs_modulus,
-                            "> 0",
+                            "finite and > 0",
                         ));
                     }
                 }
                 Part::Module(m) => {
-                    if !(0.0..=1e3).contains(&m.magnet.moment) {
+                    if !MOMENT_A_M2.contains(m.magnet.moment) {
                         return Err(Error::out_of_range(
                             format!("magnet moment of {} (A·m²)", m.name),
                             m.magnet.moment,
-                            "0 ≤ moment ≤ 1000",
+                            MOMENT_A_M2.describe("moment"),
+                        ));
+                    }
+                    if !ANGLE_DEG.contains(m.psi.to_degrees()) {
+                        return Err(Error::out_of_range(
+                            format!("psi of {} (deg)", m.name),
+                            m.psi.to_degrees(),
+                            ANGLE_DEG.describe("psi"),
                         ));
                     }
                 }

@@ -10,8 +10,9 @@
 //! increment with the source of each path point.
 
 use super::{Action, Scenario};
+use crate::input::bounds::{ANGLE_DEG, COIL_CURRENT_A, FIELD_MT, POSITION_MM};
+use crate::input::{self, SourceText};
 use crate::magnetics::{FieldSample, FieldSource, Source, SourceSet};
-use crate::robot::file::SourceText;
 use crate::units::{MM, MT};
 use crate::{Error, Result};
 use nalgebra::{Matrix3, Vector2, Vector3};
@@ -323,12 +324,12 @@ pub(super) fn parse_drive(
     coils: Option<&Spanned<RawCoils>>,
     dir: Option<&Path>,
 ) -> Result<Drive> {
-    let mut set = match super::file::builtin_or_file(src, key, dir, SourceSet::BUILTINS, ("sources", "source set"))? {
+    let mut set = match input::builtin_or_file_in(src, key, "sources", dir, &input::SOURCE_SETS)? {
         None => SourceSet::builtin(key.get_ref())?,
         Some(path) => SourceSet::from_path(&path)?,
     };
     if let Some(o) = offset {
-        let d = triple(src, o, "sources_offset_mm")?;
+        let d = src.vector::<3>(o, "sources_offset_mm", &POSITION_MM)?;
         let d = Vector3::from(d) * MM;
         for s in &mut set.sources {
             s.translate(&d);
@@ -355,13 +356,6 @@ pub(super) fn parse_drive(
         Some(c) => src.error(c.span(), "coils", e.to_string()),
         None => src.error(key.span(), "sources", e.to_string()),
     })
-}
-
-fn triple(src: &SourceText, v: &Spanned<Vec<f64>>, key: &str) -> Result<[f64; 3]> {
-    match v.get_ref().as_slice() {
-        [x, y, z] if x.is_finite() && y.is_finite() && z.is_finite() => Ok([*x, *y, *z]),
-        xs => Err(src.error(v.span(), key, format!("expected three finite numbers [x, y, z], got {xs:?}"))),
-    }
 }
 
 /// A full setting from `field_mt` (+ angle) or `current_a`.
@@ -391,7 +385,7 @@ fn target(
     let angle_key = if key == "coils" { "angle_deg" } else { "to_deg" };
     match (&raw.current_a, &raw.field_mt, angle) {
         (Some(c), None, None) => {
-            let i = triple(src, c, &format!("{key}.current_a"))?;
+            let i = src.vector::<3>(c, &format!("{key}.current_a"), &COIL_CURRENT_A)?;
             Ok(CoilTarget::Currents(i))
         }
         (Some(c), _, _) => Err(src.error(
@@ -406,13 +400,11 @@ fn target(
         )),
         (None, m, a) => {
             let to_magnitude = match m {
-                Some(m) => Some(src.number(m, &format!("{key}.field_mt"), |x| x >= 0.0, "a magnitude ≥ 0 mT")? * MT),
+                Some(m) => Some(src.bounded(m, &format!("{key}.field_mt"), &FIELD_MT)? * MT),
                 None => None,
             };
             let to_angle = match a {
-                Some(a) => {
-                    Some(src.number(a, &format!("{key}.{angle_key}"), |_| true, "an angle in degrees")?.to_radians())
-                }
+                Some(a) => Some(src.bounded(a, &format!("{key}.{angle_key}"), &ANGLE_DEG)?.to_radians()),
                 None => None,
             };
             Ok(CoilTarget::Field { to_magnitude, to_angle })
@@ -486,7 +478,7 @@ pub(super) fn parse_move(
             format!("source '{name}' is a {} and cannot be moved; movable sources: {valid}", s.kind()),
         ));
     }
-    let to = Vector3::from(triple(src, &r.to_mm, &format!("{prefix}.move.to_mm"))?) * MM;
+    let to = Vector3::from(src.vector::<3>(&r.to_mm, &format!("{prefix}.move.to_mm"), &POSITION_MM)?) * MM;
     Ok(Action::Move { source: name.clone(), index, to })
 }
 

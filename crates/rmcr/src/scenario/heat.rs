@@ -33,83 +33,18 @@ use crate::mechanism::mrm::Motion;
 use crate::mechanism::{MrmActuator, MrmParams};
 use crate::models::{Equilibrium, PathModel};
 use crate::robot::Robot;
-use crate::robot::file::SourceText;
 use crate::{Error, Result};
 use nalgebra::{Vector2, Vector3};
-use serde::{Deserialize, Serialize};
+use serde::Serialize;
 use std::cell::RefCell;
 use std::collections::HashMap;
 use std::collections::hash_map::Entry;
-use toml::Spanned;
 
 /// Time step of the MRM mechanism in a heat step, s (as `rmcr mrm simulate`).
 pub const MRM_DT_S: f64 = 0.005;
 /// Largest time between recorded frames in a heat step, s (a frame is also recorded each
 /// time psi has moved by the resolution, and at the end of heating and of cooling).
 pub const FRAME_DT_S: f64 = 0.1;
-
-/// `heat = { module, current_ma, duration_s, cool_s, turns_clockwise }` as written.
-#[derive(Deserialize)]
-#[serde(deny_unknown_fields)]
-pub(super) struct RawHeat {
-    module: Spanned<String>,
-    current_ma: Spanned<f64>,
-    duration_s: Spanned<f64>,
-    cool_s: Option<Spanned<f64>>,
-    turns_clockwise: Option<Spanned<bool>>,
-}
-
-/// Parses a heat step. `senses` keeps each module's turning sense and the line that set it:
-/// a module turns one way for the whole scenario.
-pub(super) fn parse(
-    src: &SourceText,
-    robot: &Robot,
-    h: &Spanned<RawHeat>,
-    prefix: &str,
-    senses: &mut HashMap<String, (bool, usize)>,
-) -> Result<Action> {
-    let raw = h.get_ref();
-    let key = |k: &str| format!("{prefix}.heat.{k}");
-    let index = super::file::module_index(src, robot, &raw.module, &key("module"))?;
-    let current_ma = src.number(
-        &raw.current_ma,
-        &key("current_ma"),
-        |x| (0.0..=2000.0).contains(&x),
-        "a current 0 ≤ I ≤ 2000 mA (0: cooling only)",
-    )?;
-    let duration =
-        src.number(&raw.duration_s, &key("duration_s"), |x| x > 0.0 && x <= 3600.0, "a duration 0 < t ≤ 3600 s")?;
-    let cool = match &raw.cool_s {
-        Some(c) => src.number(c, &key("cool_s"), |x| (0.0..=3600.0).contains(&x), "a cooling time 0 ≤ t ≤ 3600 s")?,
-        None => 0.0,
-    };
-    let module = raw.module.get_ref().clone();
-    let clockwise = match (&raw.turns_clockwise, senses.get(&module)) {
-        (Some(c), Some(&(before, line))) if *c.get_ref() != before => {
-            return Err(src.error(
-                c.span(),
-                key("turns_clockwise"),
-                format!(
-                    "module '{module}' was set to turn {} on line {line}; a module turns one way for the whole scenario",
-                    if before { "clockwise" } else { "counter-clockwise" }
-                ),
-            ));
-        }
-        (Some(c), _) => *c.get_ref(),
-        (None, Some(&(before, _))) => before,
-        (None, None) => true,
-    };
-    // The first heat step of a module fixes its sense.
-    senses.entry(module.clone()).or_insert((clockwise, src.line_of(raw.module.span().start)));
-    Ok(Action::Heat {
-        module,
-        index,
-        current: current_ma * 1e-3,
-        duration,
-        cool,
-        sense: if clockwise { -1.0 } else { 1.0 },
-    })
-}
 
 /// The heated MRM's state in a frame.
 #[derive(Debug, Clone, PartialEq, Serialize)]

@@ -7,7 +7,6 @@
 //!   records frames, events and a summary;
 //! - [`sweep`] maps the reachable tip poses over a grid of controls (beyond the paper).
 
-mod builtin;
 pub mod checks;
 pub mod compare;
 pub mod drive;
@@ -19,6 +18,7 @@ pub mod sweep;
 pub use heat::{FrameHeat, HeatRecord};
 pub use simulate::{Frame, PairState, SimEvent, Simulation, StepRecord, Summary, simulate};
 
+use crate::input::builtin;
 use crate::models::ModelKind;
 use crate::robot::Robot;
 use crate::{Error, Result};
@@ -113,12 +113,13 @@ pub struct Scenario {
 
 impl Scenario {
     /// Names of the built-in scenarios.
-    pub const BUILTINS: &'static [&'static str] = builtin::NAMES;
+    pub const BUILTINS: &'static [&'static str] = builtin::SCENARIO_NAMES;
 
-    /// A built-in scenario by name (`paper-sequence`, `paper-mcr-sequence`).
+    /// A built-in scenario by name (`paper-sequence`, `paper-mcr-sequence`, …): the file
+    /// `examples/scenarios/NAME.toml`, compiled in.
     pub fn builtin(name: &str) -> Result<Scenario> {
-        match builtin::text(name) {
-            Some(text) => file::from_toml_str(text, &format!("<built-in {name}>"), None),
+        match builtin::scenario(name) {
+            Some(text) => file::from_toml_str(text, &builtin::file_name(name), None),
             None => Err(Error::UnknownName {
                 what: "scenario",
                 name: name.to_string(),
@@ -127,8 +128,8 @@ impl Scenario {
         }
     }
 
-    /// The TOML text of a built-in scenario (what `examples/scenarios/NAME.toml` holds).
+    /// The TOML text of a built-in scenario (the file `examples/scenarios/NAME.toml`).
     pub fn builtin_text(name: &str) -> Option<&'static str> {
-        builtin::text(name)
+        builtin::scenario(name)
     }
 }

@@ -17,8 +17,10 @@
 //! ```
 
 use super::{DesignConfig, Range};
+use crate::error::Readable;
+use crate::input::bounds::{Bound, MAX_DESIGN_POINTS, MECHANISM_LENGTH_MM, SPRING_FORCE_MN, WIRE_DIAMETER_MM};
+use crate::input::{self, SourceText};
 use crate::mechanism::spring::WireMaterial;
-use crate::robot::file::SourceText;
 use crate::units::MM;
 use crate::{Error, Result};
 use serde::Deserialize;
@@ -63,35 +65,46 @@ struct RawRange {
     steps: Option<Spanned<i64>>,
 }
 
-const POSITIVE: &str = "a number > 0";
+/// Housing rotation, degrees.
+const ROTATION_DEG: Bound = Bound::above(0.0, 720.0, "°");
+/// Forces that may be zero (a preload, the SMAS force: 0 drops constraint (c)), mN.
+const FORCE_OR_ZERO_MN: Bound = Bound::closed(0.0, SPRING_FORCE_MN.max, "mN");
+/// Lengths that may be zero (the hook allowance), mm.
+const LENGTH_OR_ZERO_MM: Bound = Bound::closed(0.0, MECHANISM_LENGTH_MM.max, "mm");
+/// Shear modulus of a spring wire, GPa (steels ~80; nothing exceeds 1000).
+const SHEAR_MODULUS_GPA: Bound = Bound::above(0.0, 1000.0, "GPa");
+/// Allowable shear stress, MPa.
+const ALLOWABLE_SHEAR_MPA: Bound = Bound::above(0.0, 1e5, "MPa");
+/// Turns of a scanned spring.
+const TURNS: Bound = Bound::above(0.0, 1e4, "");
+/// Most wire diameters in one scan.
+const MAX_WIRE_DIAMETERS: usize = 100;
 
 /// Parses a design configuration from TOML text; `file` names the source in errors.
 pub fn config_from_toml_str(text: &str, file: &str) -> Result<DesignConfig> {
-    let src = SourceText { text, file };
+    let src = SourceText::new(text, file);
     let raw: RawConfig = src.parse()?;
     let mut cfg = DesignConfig::paper_6mm();
-    let positive = |v: &Option<Spanned<f64>>, key: &str| -> Result<Option<f64>> {
-        v.as_ref().map(|v| src.number(v, key, |x| x > 0.0, POSITIVE)).transpose()
+    let get = |v: &Option<Spanned<f64>>, key: &str, bound: &Bound| -> Result<Option<f64>> {
+        v.as_ref().map(|v| src.bounded(v, key, bound)).transpose()
     };
-    if let Some(v) = positive(&raw.available_length_mm, "available_length_mm")? {
+    if let Some(v) = get(&raw.available_length_mm, "available_length_mm", &MECHANISM_LENGTH_MM)? {
         cfg.available_length = v * MM;
     }
-    if let Some(v) = positive(&raw.lever_arm_mm, "lever_arm_mm")? {
+    if let Some(v) = get(&raw.lever_arm_mm, "lever_arm_mm", &MECHANISM_LENGTH_MM)? {
         cfg.lever_arm = v * MM;
     }
-    if let Some(v) = &raw.rotation_deg {
-        cfg.rotation =
-            src.number(v, "rotation_deg", |x| x > 0.0 && x <= 720.0, "0 < angle ≤ 720 degrees")?.to_radians();
+    if let Some(v) = get(&raw.rotation_deg, "rotation_deg", &ROTATION_DEG)? {
+        cfg.rotation = v.to_radians();
     }
-    if let Some(v) = &raw.preload_mn {
-        cfg.preload = src.number(v, "preload_mn", |x| x >= 0.0, "a number ≥ 0")? * 1e-3;
+    if let Some(v) = get(&raw.preload_mn, "preload_mn", &FORCE_OR_ZERO_MN)? {
+        cfg.preload = v * 1e-3;
     }
-    if let Some(v) = &raw.sma_force_mn {
-        let f = src.number(v, "sma_force_mn", |x| x >= 0.0, "a number ≥ 0 (0 drops constraint (c))")?;
+    if let Some(f) = get(&raw.sma_force_mn, "sma_force_mn", &FORCE_OR_ZERO_MN)? {
         cfg.sma_force = (f > 0.0).then_some(f * 1e-3);
     }
-    if let Some(v) = &raw.hook_allowance_mm {
-        cfg.hook_allowance = Some(src.number(v, "hook_allowance_mm", |x| x >= 0.0, "a number ≥ 0")? * MM);
+    if let Some(v) = get(&raw.hook_allowance_mm, "hook_allowance_mm", &LENGTH_OR_ZERO_MM)? {
+        cfg.hook_allowance = Some(v * MM);
     }
     if let Some(m) = &raw.material {
         cfg.material = match m.get_ref() {
@@ -99,12 +112,11 @@ pub fn config_from_toml_str(text: &str, file: &str) -> Result<DesignConfig> {
                 WireMaterial::builtin(n).map_err(|e| src.error(m.span(), "material", e.to_string()))?
             }
             RawMaterial::Inline(i) => {
-                if !(i.shear_modulus_gpa.is_finite() && i.shear_modulus_gpa > 0.0) {
-                    return Err(src.error(m.span(), "material.shear_modulus_gpa", "expected a number > 0"));
-                }
-                if !(i.allowable_shear_mpa.is_finite() && i.allowable_shear_mpa > 0.0) {
-                    return Err(src.error(m.span(), "material.allowable_shear_mpa", "expected a number > 0"));
-                }
+                let check = |key: &str, x: f64, bound: &Bound| {
+                    bound.check(&input::what_of(key), x).map_err(|e| src.error(m.span(), key, e))
+                };
+                check("material.shear_modulus_gpa", i.shear_modulus_gpa, &SHEAR_MODULUS_GPA)?;
+                check("material.allowable_shear_mpa", i.allowable_shear_mpa, &ALLOWABLE_SHEAR_MPA)?;
                 // A constant allowable stress: S_ut = A with m = 0 and fraction 1.
                 WireMaterial {
                     name: i.name.clone(),
@@ -118,23 +130,67 @@ pub fn config_from_toml_str(text: &str, file: &str) -> Result<DesignConfig> {
         };
     }
     if let Some(v) = &raw.wire_diameters_mm {
-        if v.get_ref().is_empty() || v.get_ref().iter().any(|d| !(d.is_finite() && *d > 0.0)) {
-            return Err(src.error(v.span(), "wire_diameters_mm", "expected a non-empty list of diameters > 0 mm"));
+        let ds = v.get_ref();
+        if ds.is_empty() || ds.len() > MAX_WIRE_DIAMETERS {
+            return Err(src.error(
+                v.span(),
+                "wire_diameters_mm",
+                format!("expected 1 to {MAX_WIRE_DIAMETERS} diameters, got {}", ds.len()),
+            ));
         }
-        cfg.wire_diameters = v.get_ref().iter().map(|d| d * MM).collect();
+        for d in ds {
+            WIRE_DIAMETER_MM.check("wire diameter", *d).map_err(|e| src.error(v.span(), "wire_diameters_mm", e))?;
+        }
+        cfg.wire_diameters = ds.iter().map(|d| d * MM).collect();
     }
     if let Some(r) = &raw.outer_diameter_mm {
-        cfg.outer_diameter = range(&src, r, "outer_diameter_mm", MM, 41)?;
+        cfg.outer_diameter = range(&src, r, "outer_diameter_mm", (MM, &MECHANISM_LENGTH_MM), 41)?;
     }
     if let Some(r) = &raw.turns {
-        let t = range(&src, r, "turns", 1.0, 0)?;
-        let steps = if r.steps.is_some() { t.steps } else { (t.max.round() - t.min.round()) as usize + 1 };
+        let t = range(&src, r, "turns", (1.0, &TURNS), 1)?;
+        let steps = match r.steps {
+            Some(_) => t.steps,
+            None => {
+                let n = (t.max.round() - t.min.round()) + 1.0;
+                if n > MAX_RANGE_STEPS as f64 {
+                    return Err(src.error(
+                        r.max.span(),
+                        "turns.max",
+                        format!(
+                            "one step per turn from {} to {} is {n} steps, more than {MAX_RANGE_STEPS}; give turns.steps or a narrower range",
+                            t.min, t.max
+                        ),
+                    ));
+                }
+                n as usize
+            }
+        };
         cfg.turns = Range { steps, ..t };
+    }
+    let points = cfg.wire_diameters.len() as f64 * cfg.outer_diameter.steps as f64 * cfg.turns.steps as f64;
+    if points > MAX_DESIGN_POINTS {
+        let (key, span) = match (&raw.turns, &raw.outer_diameter_mm) {
+            (Some(t), _) if cfg.turns.steps >= cfg.outer_diameter.steps => ("turns", t.min.span()),
+            (_, Some(o)) => ("outer_diameter_mm", o.min.span()),
+            _ => ("wire_diameters_mm", raw.wire_diameters_mm.as_ref().map_or(0..0, |w| w.span())),
+        };
+        return Err(src.error(
+            span,
+            key,
+            format!(
+                "the scan would evaluate {} springs ({} wire diameters × {} outer diameters × {} turns), more than {}; use fewer steps",
+                Readable(points),
+                cfg.wire_diameters.len(),
+                cfg.outer_diameter.steps,
+                cfg.turns.steps,
+                Readable(MAX_DESIGN_POINTS)
+            ),
+        ));
     }
     if let Some(v) = &raw.index_range {
         let r = v.get_ref();
-        if r.len() != 2 || !(r[0] > 1.0 && r[1] > r[0] && r[1].is_finite()) {
-            return Err(src.error(v.span(), "index_range", "expected [min, max] with 1 < min < max"));
+        if r.len() != 2 || !(r[0] > 1.0 && r[1] > r[0] && r[1] <= 1000.0) {
+            return Err(src.error(v.span(), "index_range", "expected [min, max] with 1 < min < max ≤ 1000"));
         }
         cfg.index_range = [r[0], r[1]];
     }
@@ -147,17 +203,28 @@ pub fn config_from_toml_str(text: &str, file: &str) -> Result<DesignConfig> {
     Ok(cfg)
 }
 
-fn range(src: &SourceText, r: &RawRange, key: &str, unit: f64, default_steps: usize) -> Result<Range> {
-    let min = src.number(&r.min, &format!("{key}.min"), |x| x > 0.0, POSITIVE)?;
-    let max = src.number(&r.max, &format!("{key}.max"), |x| x >= min, &format!("a number ≥ min ({min})"))?;
+/// Most steps of a range.
+const MAX_RANGE_STEPS: i64 = 2000;
+
+/// `{ min, max, steps }` in file units, each end inside `bound`; the range in `unit`.
+fn range(
+    src: &SourceText,
+    r: &RawRange,
+    key: &str,
+    (unit, bound): (f64, &Bound),
+    default_steps: usize,
+) -> Result<Range> {
+    let min = src.bounded(&r.min, &format!("{key}.min"), bound)?;
+    let max = src.bounded(&r.max, &format!("{key}.max"), bound)?;
+    src.number(&r.max, &format!("{key}.max"), |x| x >= min, &format!("a number ≥ min ({min})"))?;
     let steps = match &r.steps {
         Some(s) => {
             let n = *s.get_ref();
-            if !(1..=2000).contains(&n) {
+            if !(1..=MAX_RANGE_STEPS).contains(&n) {
                 return Err(src.error(
                     s.span(),
                     format!("{key}.steps"),
-                    format!("{n} is not valid: expected 1 to 2000"),
+                    format!("{n} is out of range: expected 1 to {MAX_RANGE_STEPS}"),
                 ));
             }
             n as usize
@@ -169,6 +236,5 @@ fn range(src: &SourceText, r: &RawRange, key: &str, unit: f64, default_steps: us
 
 /// Reads a design configuration file.
 pub fn config_from_path(path: &std::path::Path) -> Result<DesignConfig> {
-    let text = std::fs::read_to_string(path).map_err(|e| Error::Io { path: path.to_path_buf(), source: e })?;
-    config_from_toml_str(&text, &path.display().to_string())
+    config_from_toml_str(&input::read_text(path)?, &path.display().to_string())
 }

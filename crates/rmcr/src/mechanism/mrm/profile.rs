@@ -2,6 +2,7 @@
 //! (`130:5,0:10` = 130 mA for 5 s, then 0 mA for 10 s) or a CSV file with the columns
 //! `current_ma,duration_s` (a header line; `#` lines are comments).
 
+use crate::input::bounds::{DURATION_S, HEAT_CURRENT_MA};
 use crate::{Error, Result};
 
 /// Piecewise-constant current against time.
@@ -102,11 +103,7 @@ impl CurrentProfile {
 }
 
 fn check(ma: f64, s: f64) -> std::result::Result<(f64, f64), String> {
-    if !(ma.is_finite() && (0.0..=2000.0).contains(&ma)) {
-        return Err(format!("current {ma} mA is out of range: expected 0 to 2000 mA"));
-    }
-    if !(s.is_finite() && s > 0.0 && s <= 3600.0) {
-        return Err(format!("duration {s} s is out of range: expected 0 < duration ≤ 3600 s"));
-    }
+    let ma = HEAT_CURRENT_MA.check("current", ma).map_err(|e| format!("current: {e}"))?;
+    let s = DURATION_S.check("duration", s).map_err(|e| format!("duration: {e}"))?;
     Ok((ma * 1e-3, s))
 }

@@ -151,6 +151,20 @@ pub(crate) struct PairState {
 }
 
 impl RodModel {
+    /// "the starting state interpenetrates (MRM-1 and Segment-2 overlap by 0.3 mm)": which
+    /// bodies of state `theta` overlap, for error messages.
+    pub(crate) fn interpenetration(&self, what: &str, theta: &[f64]) -> crate::Error {
+        let mut nodes = Frames::default();
+        self.layout.nodes(theta, &mut nodes);
+        let name = |b: &Body| self.robot.parts[self.layout.elements[b.element].part].name().to_string();
+        let overlap = self.pairs.iter().find_map(|p| {
+            let ((a0, a1), (b0, b1)) = (p.a.ends(&self.layout, &nodes), p.b.ends(&self.layout, &nodes));
+            let g = segment_segment(a0, a1, b0, b1) - p.a.radius - p.b.radius;
+            (!(g > 0.0)).then(|| format!(" ({} and {} overlap by {:.3} mm)", name(&p.a), name(&p.b), -g * 1e3))
+        });
+        crate::Error::Invalid { message: format!("{what} interpenetrates{}", overlap.unwrap_or_default()) }
+    }
+
     /// The smallest surface gap over all pairs, m; `None` when some pair interpenetrates.
     pub(crate) fn min_gap(&self, nodes: &Frames) -> Option<f64> {
         let mut min = f64::INFINITY;

@@ -103,6 +103,21 @@ impl Layout {
     /// (at least two per segment).
     pub fn new(robot: &Robot, elements_per_mm: f64) -> Result<Layout> {
         robot.validate()?;
+        let flexible: f64 = robot.segments().map(|s| (s.length * 1e3 * elements_per_mm).ceil().max(2.0)).sum();
+        let fixed = robot.modules().count() + robot.segments().count();
+        if flexible + robot.modules().count() as f64 > super::MAX_ELEMENTS as f64 {
+            let length_mm = robot.segments().map(|s| s.length * 1e3).sum::<f64>();
+            let fits = super::MAX_ELEMENTS.saturating_sub(fixed) as f64 / length_mm;
+            return Err(Error::out_of_range(
+                "rod elements",
+                flexible + robot.modules().count() as f64,
+                format!(
+                    "at most {} ({length_mm:.0} mm of segments at {elements_per_mm} elements per mm); lower the elements per mm (--elements-per-mm) to at most {}",
+                    super::MAX_ELEMENTS,
+                    crate::error::Readable((fits * 1e3).floor() / 1e3)
+                ),
+            ));
+        }
         let mut elements = Vec::new();
         let mut modules = Vec::new();
         let mut s = 0.0;

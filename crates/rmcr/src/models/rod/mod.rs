@@ -49,6 +49,11 @@ use contact::{Barrier, Pair};
 use discretization::{ElementKind, Layout};
 use energy::{Loads, Workspace};
 pub use interaction::InteractionModel;
+
+/// Most elements of a discretised robot (segments' elements and modules): the dense Newton
+/// matrices of that many unknowns take 1.6 GB. Raise it when the factorisation exploits
+/// the chain's structure.
+pub const MAX_ELEMENTS: usize = 10_000;
 use nalgebra::Vector2;
 use std::sync::Arc;
 
@@ -453,7 +458,7 @@ impl RodModel {
             });
         }
         let Some(_) = self.evaluate(theta, &loads, &mut ws, true) else {
-            return Err(Error::Invalid { message: "the rod state interpenetrates".into() });
+            return Err(self.interpenetration("the rod state", theta));
         };
         let residual = newton::inf_norm(&ws.grad) / self.moment_scale(&loads);
         let min_eig = Self::smallest_eigenvalue(&ws);

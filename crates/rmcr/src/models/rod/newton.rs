@@ -204,7 +204,7 @@ impl RodModel {
             true => ws.energy,
             false => match self.evaluate(&theta, loads, ws, true) {
                 Some(e) => e,
-                None => return Err(Error::Invalid { message: "the starting state interpenetrates".into() }),
+                None => return Err(self.interpenetration("the starting state", &theta)),
             },
         };
         let mut residual = inf_norm(&ws.grad) / scale;
@@ -333,7 +333,7 @@ impl RodModel {
     ) -> Result<(usize, bool)> {
         const STEPS: usize = 3;
         let Some(mut energy) = self.evaluate_gradient(theta, loads, ws) else {
-            return Err(Error::Invalid { message: "the starting state interpenetrates".into() });
+            return Err(self.interpenetration("the starting state", theta));
         };
         let mut residual = inf_norm(&ws.grad) / scale;
         let mut steps = 0;
