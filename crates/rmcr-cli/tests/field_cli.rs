@@ -108,7 +108,7 @@ fn coil_currents_refuse_beyond_a_limit_and_name_it() {
     let e = stderr(&rmcr(&["coils", "currents", "--field-mt", "9.5", "--field-deg", "90"]));
     assert!(e.contains("y pair") && e.contains("limit of 5"), "{e}");
     let e = stderr(&rmcr(&["coils", "currents", "--field-mt", "-1", "--field-deg", "0"]));
-    assert!(e.contains("--field-mt -1"), "{e}");
+    assert!(e.contains("'--field-mt") && e.contains("-1 is out of range"), "{e}");
     let path = temp("no-system.toml");
     std::fs::write(&path, "[[sources]]\nkind = \"uniform\"\nb_mt = [1, 0, 0]\n").unwrap();
     let e = stderr(&rmcr(&[

@@ -32,5 +32,6 @@ fn sma_sweep_table_and_bad_flag() {
     assert_eq!(String::from_utf8_lossy(&out.stdout).lines().count(), 3);
     let out = rmcr().args(["sma", "response", "--current-ma", "-5"]).output().unwrap();
     assert!(!out.status.success());
-    assert!(String::from_utf8_lossy(&out.stderr).contains("current_ma"));
+    // the flag's name, not the library's
+    assert!(String::from_utf8_lossy(&out.stderr).contains("'--current-ma"));
 }

@@ -2,7 +2,7 @@
 //! centre, refused with the limit named when a coil cannot carry them.
 
 use super::field::direction;
-use super::{CliError, CliResult, print_json};
+use super::{CliError, CliResult, args as bounds, print_json};
 use rmcr::magnetics::helmholtz::PAIR_NAMES;
 use rmcr::magnetics::{FieldSource, SourceSet};
 use rmcr::units::MT;
@@ -23,13 +23,13 @@ enum CoilsCommand {
 #[derive(clap::Args)]
 struct CurrentsArgs {
     /// Field magnitude at the centre, mT.
-    #[arg(long, allow_negative_numbers = true)]
+    #[arg(long, value_parser = bounds::field_mt, allow_negative_numbers = true)]
     field_mt: f64,
     /// Field direction in the x–y plane, degrees CCW from +x.
-    #[arg(long, allow_negative_numbers = true)]
+    #[arg(long, value_parser = bounds::angle_deg, allow_negative_numbers = true)]
     field_deg: f64,
     /// Elevation out of the x–y plane, degrees toward +z.
-    #[arg(long, default_value_t = 0.0, allow_negative_numbers = true)]
+    #[arg(long, default_value_t = 0.0, value_parser = bounds::angle_deg, allow_negative_numbers = true)]
     elevation_deg: f64,
     /// Built-in source set or sources file with one helmholtz-system.
     #[arg(long, default_value = "paper-hcs")]
@@ -41,17 +41,6 @@ struct CurrentsArgs {
 
 pub fn run(args: Args) -> CliResult {
     let CoilsCommand::Currents(a) = args.command;
-    if !(a.field_mt.is_finite() && a.field_mt >= 0.0) {
-        return Err(CliError::Flag(
-            format!("--field-mt {}", a.field_mt),
-            "expected a finite field ≥ 0 mT (reverse it with --field-deg)".into(),
-        ));
-    }
-    for (flag, v) in [("--field-deg", a.field_deg), ("--elevation-deg", a.elevation_deg)] {
-        if !v.is_finite() {
-            return Err(CliError::Flag(format!("{flag} {v}"), "the angle must be finite".into()));
-        }
-    }
     let mut set = SourceSet::load(&a.sources).map_err(|e| match e {
         rmcr::Error::UnknownName { .. } => CliError::Flag(format!("--sources {}", a.sources), e.to_string()),
         e => CliError::Lib(e),

@@ -111,6 +111,15 @@ fn check(cfg: &DesignConfig, s: &str) -> Result<DesignPoint, CliError> {
     if v.len() != 3 {
         return Err(CliError::Flag(flag, "expected three numbers D_MM,D0_MM,N".into()));
     }
+    use rmcr::input::bounds::{Bound, MECHANISM_LENGTH_MM, WIRE_DIAMETER_MM};
+    let checks = [
+        ("wire diameter", v[0], WIRE_DIAMETER_MM),
+        ("outer diameter", v[1], MECHANISM_LENGTH_MM),
+        ("turns", v[2], Bound::above(0.0, 1e4, "")),
+    ];
+    for (what, x, bound) in checks {
+        bound.check(what, x).map_err(|e| CliError::Flag(flag.clone(), format!("{what}: {e}")))?;
+    }
     design::evaluate(cfg, v[0] * MM, v[1] * MM, v[2]).map_err(|e| CliError::Flag(flag, e.to_string()))
 }
 

@@ -1,7 +1,7 @@
 //! `rmcr field`: B and ∇B of a source set at given points; `rmcr field map`: |B| and the
 //! deviation from the centre field over a plane (SVG/PNG).
 
-use super::{CliError, CliResult, print_json};
+use super::{CliError, CliResult, args as bounds, print_json};
 use crate::figures::field_map::{self, MapData, Plane};
 use nalgebra::Vector3;
 use rmcr::magnetics::{FieldSource, SourceSet};
@@ -31,13 +31,13 @@ pub struct SourceArgs {
     #[arg(long, default_value = "paper-hcs")]
     pub sources: String,
     /// Drive the set's helmholtz-system to this centre field magnitude, mT.
-    #[arg(long, allow_negative_numbers = true)]
+    #[arg(long, value_parser = bounds::field_mt, allow_negative_numbers = true)]
     pub field_mt: Option<f64>,
     /// Direction of that field in the x–y plane, degrees CCW from +x.
-    #[arg(long, default_value_t = 90.0, allow_negative_numbers = true)]
+    #[arg(long, default_value_t = 90.0, value_parser = bounds::angle_deg, allow_negative_numbers = true)]
     pub field_deg: f64,
     /// Elevation of that field out of the x–y plane, degrees toward +z.
-    #[arg(long, default_value_t = 0.0, allow_negative_numbers = true)]
+    #[arg(long, default_value_t = 0.0, value_parser = bounds::angle_deg, allow_negative_numbers = true)]
     pub elevation_deg: f64,
 }
 
@@ -61,10 +61,10 @@ struct MapArgs {
     #[arg(long, value_enum, default_value_t = Plane::Xy)]
     plane: Plane,
     /// Offset of the plane along its normal, mm (from the workspace centre).
-    #[arg(long, default_value_t = 0.0, allow_negative_numbers = true)]
+    #[arg(long, default_value_t = 0.0, value_parser = bounds::position_mm, allow_negative_numbers = true)]
     offset_mm: f64,
     /// Half-width of the square map, mm (paper-hcs workspace: 40).
-    #[arg(long, default_value_t = 40.0)]
+    #[arg(long, default_value_t = 40.0, value_parser = bounds::half_width_mm, allow_negative_numbers = true)]
     half_width_mm: f64,
     /// Grid points per side.
     #[arg(long, default_value_t = 81)]
@@ -93,17 +93,6 @@ pub fn load_sources(a: &SourceArgs) -> Result<SourceSet, CliError> {
         e => CliError::Lib(e),
     })?;
     if let Some(b) = a.field_mt {
-        if !(b.is_finite() && b >= 0.0) {
-            return Err(CliError::Flag(
-                format!("--field-mt {b}"),
-                "expected a finite field ≥ 0 mT (reverse it with --field-deg)".into(),
-            ));
-        }
-        for (flag, v) in [("--field-deg", a.field_deg), ("--elevation-deg", a.elevation_deg)] {
-            if !v.is_finite() {
-                return Err(CliError::Flag(format!("{flag} {v}"), "the angle must be finite".into()));
-            }
-        }
         set.set_coil_field(&(direction(a.field_deg, a.elevation_deg) * b * MT))?;
     }
     Ok(set)
@@ -112,8 +101,11 @@ pub fn load_sources(a: &SourceArgs) -> Result<SourceSet, CliError> {
 fn parse_point(s: &str) -> Result<Vector3<f64>, CliError> {
     let bad = || CliError::Flag(format!("--at {s}"), "expected three numbers X,Y,Z in mm, e.g. --at 0,0,10".into());
     let xs: Vec<f64> = s.split(',').map(|t| t.trim().parse::<f64>()).collect::<Result<_, _>>().map_err(|_| bad())?;
-    if xs.len() != 3 || xs.iter().any(|x| !x.is_finite()) {
+    if xs.len() != 3 {
         return Err(bad());
+    }
+    for x in &xs {
+        rmcr::input::bounds::POSITION_MM.check("coordinate", *x).map_err(|e| CliError::Flag(format!("--at {s}"), e))?;
     }
     Ok(Vector3::new(xs[0], xs[1], xs[2]))
 }
@@ -181,12 +173,6 @@ fn points(a: PointArgs) -> CliResult {
 }
 
 fn map(a: MapArgs) -> CliResult {
-    if !(a.half_width_mm.is_finite() && a.half_width_mm > 0.0) {
-        return Err(CliError::Flag(format!("--half-width-mm {}", a.half_width_mm), "expected a width > 0 mm".into()));
-    }
-    if !a.offset_mm.is_finite() {
-        return Err(CliError::Flag(format!("--offset-mm {}", a.offset_mm), "expected a finite offset".into()));
-    }
     if !(3..=1001).contains(&a.resolution) {
         return Err(CliError::Flag(
             format!("--resolution {}", a.resolution),

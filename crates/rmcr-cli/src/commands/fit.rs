@@ -50,8 +50,7 @@ pub struct Args {
 
 /// Runs `rmcr fit`.
 pub fn run(args: Args) -> CliResult {
-    let text = std::fs::read_to_string(&args.data)
-        .map_err(|e| CliError::Lib(rmcr::Error::Io { path: args.data.clone(), source: e }))?;
+    let text = rmcr::input::read_text(&args.data)?;
     let model = FitModel::from(args.model);
     let file = args.data.display().to_string();
     let positive = matches!(model, FitModel::Inverse | FitModel::Power);

@@ -1,5 +1,6 @@
 //! One module per subcommand.
 
+pub mod args;
 pub mod check;
 pub mod coils;
 pub mod design;

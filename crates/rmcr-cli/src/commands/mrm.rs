@@ -1,7 +1,7 @@
 //! `rmcr mrm simulate`: one MRM, clamped in a uniform field, driven by a heating profile
 //! (paper §II-B, Fig. 2).
 
-use super::{CliError, CliResult, print_json, write_file};
+use super::{CliError, CliResult, args as bounds, print_json, write_file};
 use crate::figures::chart::{self, Chart, Style};
 use rmcr::mechanism::mrm::{CurrentProfile, MrmParams, MrmRun, simulate_fixed_module};
 use rmcr::mechanism::params_file::mrm_params_from_path;
@@ -30,16 +30,16 @@ pub struct SimulateArgs {
     #[arg(long, default_value = "130:8,0:12")]
     pub current_profile: String,
     /// Uniform field magnitude, mT.
-    #[arg(long, default_value_t = 4.0, allow_negative_numbers = true)]
+    #[arg(long, default_value_t = 4.0, value_parser = bounds::field_mt, allow_negative_numbers = true)]
     pub field_mt: f64,
     /// Field direction, degrees CCW from +x (the module's axis points along +y).
-    #[arg(long, default_value_t = 90.0, allow_negative_numbers = true)]
+    #[arg(long, default_value_t = 90.0, value_parser = bounds::angle_deg, allow_negative_numbers = true)]
     pub field_deg: f64,
     /// MRM parameter file (TOML); default: the built-in MRM (docs/mechanism.md).
     #[arg(long, value_name = "FILE")]
     pub params: Option<PathBuf>,
-    /// Time step, s.
-    #[arg(long, default_value_t = 0.005)]
+    /// Time step, s (0 < dt ≤ 0.05; a run takes at most 10⁶ steps).
+    #[arg(long, default_value_t = 0.005, value_parser = bounds::time_step_s, allow_negative_numbers = true)]
     pub dt_s: f64,
     /// Print the summary and a 50 ms time series as JSON.
     #[arg(long)]
@@ -53,8 +53,7 @@ pub struct SimulateArgs {
 pub fn run(args: Args) -> CliResult {
     let What::Simulate(a) = args.what;
     let profile = if Path::new(&a.current_profile).exists() {
-        let text = std::fs::read_to_string(&a.current_profile)
-            .map_err(|e| CliError::Lib(rmcr::Error::Io { path: a.current_profile.clone().into(), source: e }))?;
+        let text = rmcr::input::read_text(Path::new(&a.current_profile))?;
         CurrentProfile::from_csv(&text, &a.current_profile)?
     } else {
         CurrentProfile::parse_spec(&a.current_profile).map_err(|e| {
@@ -64,9 +63,7 @@ pub fn run(args: Args) -> CliResult {
             )
         })?
     };
-    if !(a.dt_s > 0.0 && a.dt_s <= 0.05) {
-        return Err(CliError::Flag(format!("--dt-s {}", a.dt_s), "expected 0 < dt ≤ 0.05 s".into()));
-    }
+    bounds::time_steps("--dt-s", a.dt_s, profile.duration(), rmcr::input::bounds::MAX_MRM_TIME_STEPS)?;
     let params = match &a.params {
         Some(f) => mrm_params_from_path(f)?,
         None => MrmParams::paper_mrm(),

@@ -233,6 +233,7 @@ pub fn markdown(rows: &[SummaryRow]) -> String {
 
 pub fn run(args: Args) -> CliResult {
     let out = &args.out;
+    super::args::out_dir("--out", out)?;
     let mut rows = Vec::new();
     for (name, experiment) in EXPERIMENTS {
         eprintln!("running {name} …");

@@ -88,6 +88,9 @@ pub fn write_figures(
 }
 
 pub fn run(args: Args) -> CliResult {
+    if let Some(out) = &args.out {
+        super::args::out_dir("--out", out)?;
+    }
     let (scenario, sim) = run_scenario(&args.scenario, args.model)?;
     if let Some(out) = &args.out {
         let mut files = write_figures(out, "", &scenario, &sim)?;

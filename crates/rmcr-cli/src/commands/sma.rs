@@ -1,7 +1,8 @@
 //! `rmcr sma`: the SMA spring on the paper's test rig (§IV-A, Figs. 6–7).
 
-use super::{CliError, CliResult, print_json, write_file};
+use super::{CliError, CliResult, args as bounds, print_json, write_file};
 use crate::figures::chart::{self, Chart, Style};
+use rmcr::error::Readable;
 use rmcr::mechanism::params_file::mrm_params_from_path;
 use rmcr::mechanism::sma::SmaParams;
 use rmcr::mechanism::sma::rig::{self, RigProtocol, RigResponse, SweepRow};
@@ -27,20 +28,20 @@ pub enum What {
 /// Flags of `rmcr sma response`.
 #[derive(clap::Args)]
 pub struct ResponseArgs {
-    /// Heating current, mA.
-    #[arg(long, default_value_t = 150.0, allow_negative_numbers = true)]
+    /// Heating current, mA (0–2000).
+    #[arg(long, default_value_t = 150.0, value_parser = bounds::current_ma, allow_negative_numbers = true)]
     pub current_ma: f64,
-    /// Preload set by the stage before heating, mN.
-    #[arg(long, default_value_t = 49.0, allow_negative_numbers = true)]
+    /// Preload set by the stage before heating, mN (0 < F ≤ 10000).
+    #[arg(long, default_value_t = 49.0, value_parser = bounds::force_mn, allow_negative_numbers = true)]
     pub preload_mn: f64,
-    /// Current-on time per cycle, s.
-    #[arg(long, default_value_t = 8.0)]
+    /// Current-on time per cycle, s (less than --cycle-s).
+    #[arg(long, default_value_t = 8.0, value_parser = bounds::duration_s, allow_negative_numbers = true)]
     pub on_s: f64,
-    /// Cycle length (on + off), s.
-    #[arg(long, default_value_t = 20.0)]
+    /// Cycle length (on + off), s (at most 600).
+    #[arg(long, default_value_t = 20.0, value_parser = cycle_s, allow_negative_numbers = true)]
     pub cycle_s: f64,
-    /// Heating–cooling cycles (Fig. 6c uses 10).
-    #[arg(long, default_value_t = 1)]
+    /// Heating–cooling cycles (Fig. 6c uses 10), 1 to 100.
+    #[arg(long, default_value_t = 1, value_parser = cycles, allow_negative_numbers = true)]
     pub cycles: usize,
     /// MRM parameter file (TOML, its [sma] table is used); default: the built-in SMAS.
     #[arg(long, value_name = "FILE")]
@@ -56,11 +57,13 @@ pub struct ResponseArgs {
 /// Flags of `rmcr sma sweep`.
 #[derive(clap::Args)]
 pub struct SweepArgs {
-    /// Currents, mA (comma-separated).
-    #[arg(long, value_delimiter = ',', default_values_t = vec![110.0, 120.0, 130.0, 140.0, 150.0])]
+    /// Currents, mA (comma-separated, each 0–2000, at most 100).
+    #[arg(long, value_delimiter = ',', default_values_t = vec![110.0, 120.0, 130.0, 140.0, 150.0],
+          value_parser = bounds::current_ma, allow_negative_numbers = true)]
     pub currents_ma: Vec<f64>,
-    /// Preloads, mN (comma-separated).
-    #[arg(long, value_delimiter = ',', default_values_t = vec![35.0, 42.0, 49.0, 56.0])]
+    /// Preloads, mN (comma-separated, each 0 < F ≤ 10000, at most 100).
+    #[arg(long, value_delimiter = ',', default_values_t = vec![35.0, 42.0, 49.0, 56.0],
+          value_parser = bounds::force_mn, allow_negative_numbers = true)]
     pub preloads_mn: Vec<f64>,
     /// MRM parameter file (TOML, its [sma] table is used); default: the built-in SMAS.
     #[arg(long, value_name = "FILE")]
@@ -81,14 +84,65 @@ pub fn run(args: Args) -> CliResult {
     }
 }
 
+/// Cycle lengths of the rig, s.
+fn cycle_s(s: &str) -> Result<f64, String> {
+    let x: f64 = s.trim().parse().map_err(|_| format!("'{s}' is not a number"))?;
+    rmcr::input::bounds::Bound::above(0.0, 600.0, "s").check("cycle", x)
+}
+
+/// A number of cycles, 1 to 100.
+fn cycles(s: &str) -> Result<usize, String> {
+    match s.trim().parse::<usize>() {
+        Ok(n) if (1..=100).contains(&n) => Ok(n),
+        _ => Err(format!("'{s}' is not valid: expected a whole number of cycles, 1 to 100")),
+    }
+}
+
+/// Most currents (and most preloads) of one sweep.
+const MAX_SWEEP_VALUES: usize = 100;
+
+/// Shear stress at which a NiTi wire breaks, Pa (about 1 GPa; tensile strengths of
+/// 1.1–1.9 GPa over √3).
+const NITI_SHEAR_STRENGTH_PA: f64 = 1e9;
+
+/// Refuses a preload (mN) that would break the SMAS wire: τ = 8 Kw F Dm / (π d³) (paper
+/// eqs. 3–4) at most [`NITI_SHEAR_STRENGTH_PA`].
+fn check_preload(flag: &str, preload_mn: f64, p: &SmaParams) -> Result<(), CliError> {
+    let kw = rmcr::mechanism::spring::wahl_factor(p.mean_diameter / p.wire_diameter);
+    let per_newton = 8.0 * kw * p.mean_diameter / (std::f64::consts::PI * p.wire_diameter.powi(3));
+    let tau = per_newton * preload_mn * 1e-3;
+    if tau > NITI_SHEAR_STRENGTH_PA {
+        return Err(CliError::Flag(
+            format!("{flag} {}", Readable(preload_mn)),
+            format!(
+                "the SMAS wire ({} mm on a {} mm coil) would carry {} MPa of shear stress, beyond NiTi's strength of about {} MPa: at most {} mN",
+                Readable(p.wire_diameter * 1e3),
+                Readable(p.mean_diameter * 1e3),
+                Readable((tau * 1e-6).round()),
+                Readable(NITI_SHEAR_STRENGTH_PA * 1e-6),
+                Readable((NITI_SHEAR_STRENGTH_PA / per_newton * 1e3).floor())
+            ),
+        ));
+    }
+    Ok(())
+}
+
 fn response(a: ResponseArgs) -> CliResult {
+    if a.on_s >= a.cycle_s {
+        return Err(CliError::Flag(
+            format!("--on-s {}", Readable(a.on_s)),
+            format!("the current-on time must be shorter than the cycle, --cycle-s {}", Readable(a.cycle_s)),
+        ));
+    }
     let proto = RigProtocol {
         on_s: a.on_s,
         cycle_s: a.cycle_s,
         cycles: a.cycles,
         ..RigProtocol::new(a.current_ma * 1e-3, a.preload_mn * 1e-3)
     };
-    let r = rig::run(&sma_params(&a.params)?, &proto)?;
+    let params = sma_params(&a.params)?;
+    check_preload("--preload-mn", a.preload_mn, &params)?;
+    let r = rig::run(&params, &proto)?;
     if let Some(path) = &a.svg {
         write_file(path, &response_svg(&r))?;
     }
@@ -128,10 +182,16 @@ fn opt(v: Option<f64>) -> String {
 fn sweep(a: SweepArgs) -> CliResult {
     let currents: Vec<f64> = a.currents_ma.iter().map(|i| i * 1e-3).collect();
     let preloads: Vec<f64> = a.preloads_mn.iter().map(|f| f * 1e-3).collect();
-    if currents.is_empty() || preloads.is_empty() {
-        return Err(CliError::Flag("--currents-ma/--preloads-mn".into(), "give at least one value each".into()));
+    for (flag, n) in [("--currents-ma", currents.len()), ("--preloads-mn", preloads.len())] {
+        if n == 0 || n > MAX_SWEEP_VALUES {
+            return Err(CliError::Flag(flag.into(), format!("give 1 to {MAX_SWEEP_VALUES} values, not {n}")));
+        }
     }
-    let rows = rig::sweep(&sma_params(&a.params)?, &currents, &preloads)?;
+    let params = sma_params(&a.params)?;
+    for p in &a.preloads_mn {
+        check_preload("--preloads-mn", *p, &params)?;
+    }
+    let rows = rig::sweep(&params, &currents, &preloads)?;
     if let Some(path) = &a.svg {
         write_file(path, &sweep_svg(&rows))?;
     }

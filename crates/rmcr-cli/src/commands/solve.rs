@@ -30,13 +30,14 @@ pub struct Args {
     #[arg(long, default_value_t = 4.0, allow_negative_numbers = true)]
     pub field_mt: f64,
     /// Field direction, degrees CCW from +x.
-    #[arg(long, default_value_t = 90.0, allow_negative_numbers = true)]
+    #[arg(long, default_value_t = 90.0, value_parser = super::args::angle_deg, allow_negative_numbers = true)]
     pub field_deg: f64,
     /// Body-frame magnetisation angle of a reprogrammable module, NAME=DEG (repeatable).
     #[arg(long = "psi", value_name = "NAME=DEG", allow_negative_numbers = true)]
     pub psi: Vec<String>,
     /// Rod model: gravity on, along this direction in degrees (default −90: −y).
-    #[arg(long, value_name = "DEG", num_args = 0..=1, default_missing_value = "-90", allow_negative_numbers = true)]
+    #[arg(long, value_name = "DEG", num_args = 0..=1, default_missing_value = "-90", allow_negative_numbers = true,
+          value_parser = super::args::angle_deg)]
     pub gravity: Option<f64>,
     /// Rod model: switch the magnet–magnet interaction off.
     #[arg(long)]
@@ -85,7 +86,7 @@ pub fn robot_with_psi(robot: &str, psi: &[String]) -> Result<Robot, CliError> {
 pub fn field_from_flags(field_mt: f64, field_deg: f64) -> Result<UniformField, CliError> {
     if !(field_mt.is_finite() && (0.0..=rmcr::magnetics::MAX_FIELD_T * 1e3).contains(&field_mt)) {
         return Err(CliError::Flag(
-            format!("--field-mt {field_mt}"),
+            format!("--field-mt {}", rmcr::error::Readable(field_mt)),
             format!(
                 "the field magnitude must be between 0 and {} mT (reverse it with --field-deg)",
                 rmcr::magnetics::MAX_FIELD_T * 1e3

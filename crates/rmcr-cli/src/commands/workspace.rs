@@ -1,12 +1,14 @@
 //! `rmcr workspace`: the RMCR-vs-MCR comparison of the paper (Figs. 10–11) from the two
 //! sequences, and a full sweep of the reachable tip poses over a grid of controls.
 
-use super::simulate::{model_kind, run_scenario};
+use super::simulate::{load, model_kind, run_scenario};
 use super::solve::ModelKind;
-use super::{CliError, CliResult, print_json, write_file};
+use super::{CliError, CliResult, args, print_json, write_file};
 use crate::figures::charts::{Series, SweepMaps, TipAngleChart, TipPositionChart};
 use crate::figures::plot::write_svg_png;
 use crate::figures::sequence::Overlay;
+use rmcr::error::Readable;
+use rmcr::input::bounds::MAX_SWEEP_POINTS;
 use rmcr::scenario::compare::Comparison;
 use rmcr::scenario::sweep::{self, Sweep, SweepGrid, SweepStats};
 use rmcr::scenario::{Scenario, Simulation};
@@ -26,16 +28,16 @@ pub struct Args {
     #[arg(long, value_enum)]
     pub model: Option<ModelKind>,
     /// Grid spacing of the sweep (field direction and every reprogrammable psi), degrees.
-    #[arg(long, default_value_t = 15.0)]
+    #[arg(long, default_value_t = 15.0, value_parser = args::grid_deg, allow_negative_numbers = true)]
     pub grid_deg: f64,
     /// Lower end of the psi range swept for every reprogrammable module, degrees.
-    #[arg(long, default_value_t = -180.0, allow_negative_numbers = true)]
+    #[arg(long, default_value_t = -180.0, value_parser = args::angle_deg, allow_negative_numbers = true)]
     pub psi_min_deg: f64,
     /// Upper end (exclusive) of the psi range, degrees.
-    #[arg(long, default_value_t = 180.0, allow_negative_numbers = true)]
+    #[arg(long, default_value_t = 180.0, value_parser = args::angle_deg, allow_negative_numbers = true)]
     pub psi_max_deg: f64,
     /// Cell size of the reachable-area estimate, mm.
-    #[arg(long, default_value_t = 1.0)]
+    #[arg(long, default_value_t = 1.0, value_parser = args::cell_mm, allow_negative_numbers = true)]
     pub cell_mm: f64,
     /// Skip the full sweep (only compare the two sequences).
     #[arg(long)]
@@ -131,13 +133,73 @@ pub fn write_sweep_outputs(out: &Path, rmcr: &Sweep, mcr: &Sweep) -> Result<Vec<
     Ok(files)
 }
 
-/// The grid from the flags.
-pub fn grid_from(field_mt: f64, args: &Args) -> Result<SweepGrid, CliError> {
-    SweepGrid::new(field_mt, args.grid_deg, [args.psi_min_deg, args.psi_max_deg], args.cell_mm)
-        .map_err(|e| CliError::Flag("--grid-deg/--psi-min-deg/--psi-max-deg/--cell-mm".into(), e.to_string()))
+/// Grid points of one robot with `k` reprogrammable modules (as [`SweepGrid::points`] lays
+/// them out): ⌈360/step⌉ field directions × ⌈range/step⌉ values of every psi.
+pub fn sweep_points(step_deg: f64, range_deg: f64, k: usize) -> f64 {
+    let axis = |span: f64| (span / step_deg - 1e-9).ceil().max(1.0);
+    axis(360.0) * axis(range_deg).powi(k as i32)
+}
+
+/// The grid from the flags, refused (naming the one flag at fault and the value that
+/// fits) when the sweep of a robot with `k` reprogrammable modules would exceed
+/// [`MAX_SWEEP_POINTS`].
+pub fn grid_from(field_mt: f64, a: &Args, k: usize) -> Result<SweepGrid, CliError> {
+    let [lo, hi] = [a.psi_min_deg, a.psi_max_deg];
+    if !(lo < hi) {
+        return Err(CliError::Flag(
+            format!("--psi-max-deg {}", Readable(hi)),
+            format!("expected more than --psi-min-deg {}", Readable(lo)),
+        ));
+    }
+    let points = sweep_points(a.grid_deg, hi - lo, k);
+    if points > MAX_SWEEP_POINTS {
+        let too_many = format!(
+            "the sweep would solve {} grid points per robot ({k} reprogrammable module(s)), more than the limit of {}",
+            Readable(points),
+            Readable(MAX_SWEEP_POINTS)
+        );
+        if sweep_points(a.grid_deg, 360.0, k) <= MAX_SWEEP_POINTS {
+            // The range is at fault: the widest that fits at this grid step.
+            let per_axis = (MAX_SWEEP_POINTS / sweep_points(a.grid_deg, 0.0, 0)).powf(1.0 / k.max(1) as f64).floor();
+            let widest = per_axis * a.grid_deg;
+            let (flag, value, fits) = if a.psi_max_deg != 180.0 || a.psi_min_deg == -180.0 {
+                ("--psi-max-deg", hi, format!("at most {}", Readable(lo + widest)))
+            } else {
+                ("--psi-min-deg", lo, format!("at least {}", Readable(hi - widest)))
+            };
+            return Err(CliError::Flag(
+                format!("{flag} {}", Readable(value)),
+                format!("{too_many}; use {flag} {fits}"),
+            ));
+        }
+        // The step is at fault: the smallest that fits (bisection; the count falls with the step).
+        let (mut small, mut big) = (a.grid_deg, 90.0);
+        for _ in 0..60 {
+            let mid = 0.5 * (small + big);
+            if sweep_points(mid, hi - lo, k) > MAX_SWEEP_POINTS { small = mid } else { big = mid }
+        }
+        return Err(CliError::Flag(
+            format!("--grid-deg {}", Readable(a.grid_deg)),
+            format!("{too_many}; use --grid-deg {} or more", Readable::up(big, 2)),
+        ));
+    }
+    SweepGrid::new(field_mt, a.grid_deg, [lo, hi], a.cell_mm)
+        .map_err(|e| CliError::Flag("--grid-deg".into(), e.to_string()))
 }
 
 pub fn run(args: Args) -> CliResult {
+    if let Some(out) = &args.out {
+        args::out_dir("--out", out)?;
+    }
+    // The sweep's size is checked before the sequences run.
+    let grid = match args.no_sweep {
+        true => None,
+        false => {
+            let (rs, ms) = (load(&args.rmcr)?, load(&args.mcr)?);
+            let reprogrammable = |s: &Scenario| s.robot.modules().filter(|m| m.reprogrammable).count();
+            Some(grid_from(rs.field_magnitude * 1e3, &args, reprogrammable(&rs).max(reprogrammable(&ms)))?)
+        }
+    };
     let (rs, rsim) = run_scenario(&args.rmcr, args.model)?;
     let (ms, msim) = run_scenario(&args.mcr, args.model)?;
     let comparison = Comparison::new(&rsim, &msim, rs.robot.base.angle.to_degrees());
@@ -145,16 +207,15 @@ pub fn run(args: Args) -> CliResult {
     if let Some(out) = &args.out {
         files.extend(write_comparison_figures(out, (&rs, &rsim), (&ms, &msim))?);
     }
-    let pair = if args.no_sweep {
-        None
-    } else {
-        let grid = grid_from(rs.field_magnitude * 1e3, &args)?;
+    let pair = if let Some(grid) = grid {
         let kinds = (model_kind(args.model, &rs)?, model_kind(args.model, &ms)?);
         let (a, b) = sweeps(&rs, &ms, kinds, &grid, !args.serial)?;
         if let Some(out) = &args.out {
             files.extend(write_sweep_outputs(out, &a, &b)?);
         }
         Some(SweepPair { grid, rmcr: a.stats, mcr: b.stats })
+    } else {
+        None
     };
     let report = serde_json::json!({ "comparison": comparison, "sweep": pair });
     if let Some(out) = &args.out {

@@ -1,0 +1,100 @@
+//! Argument parsing shared by the subcommands: numbers checked against their documented
+//! bounds (docs/cli.md) while clap reads them, so `--grid-deg -15` or `--field-deg 1e308`
+//! fail at once with the flag, the value and the bound; work estimates that refuse a run
+//! beyond its limit before anything is allocated; output folders.
+
+use super::CliError;
+use rmcr::error::Readable;
+use rmcr::input::bounds::{self, Bound};
+use std::path::Path;
+
+/// Parses a number and checks it against `bound`.
+fn bounded(s: &str, bound: &Bound, what: &str) -> Result<f64, String> {
+    let x: f64 = s.trim().parse().map_err(|_| format!("'{s}' is not a number"))?;
+    bound.check(what, x)
+}
+
+/// Defines a clap value parser `name` for numbers inside `bound`.
+macro_rules! parsers {
+    ($($(#[$doc:meta])* $name:ident: $bound:expr, $what:literal;)*) => {$(
+        $(#[$doc])*
+        pub fn $name(s: &str) -> Result<f64, String> {
+            bounded(s, &$bound, $what)
+        }
+    )*};
+}
+
+parsers! {
+    /// An angle, degrees ([`bounds::ANGLE_DEG`]).
+    angle_deg: bounds::ANGLE_DEG, "angle";
+    /// A field magnitude, mT ([`bounds::FIELD_MT`]).
+    field_mt: bounds::FIELD_MT, "field";
+    /// A heating current, mA.
+    current_ma: bounds::HEAT_CURRENT_MA, "current";
+    /// A spring or stage force, mN.
+    force_mn: bounds::SPRING_FORCE_MN, "force";
+    /// A duration, s.
+    duration_s: bounds::DURATION_S, "time";
+    /// A time step, s.
+    time_step_s: TIME_STEP_S, "dt";
+    /// A grid step, degrees.
+    grid_deg: GRID_DEG, "grid step";
+    /// A cell size, mm.
+    cell_mm: bounds::CELL_MM, "cell";
+    /// A coordinate or an offset, mm.
+    position_mm: bounds::POSITION_MM, "coordinate";
+    /// The half width of a field map, mm.
+    half_width_mm: HALF_WIDTH_MM, "half width";
+}
+
+/// Time steps of the mechanism's integrators, s.
+pub const TIME_STEP_S: Bound = Bound::above(0.0, 0.05, "s");
+/// Grid steps of a sweep, degrees.
+pub const GRID_DEG: Bound = Bound::closed(0.01, 90.0, "°");
+/// Half width of a field map, mm.
+pub const HALF_WIDTH_MM: Bound = Bound::above(0.0, 1e5, "mm");
+
+/// Refuses `--out PATH` when PATH is an existing file (before any work is done).
+pub fn out_dir(flag: &str, path: &Path) -> Result<(), CliError> {
+    if path.exists() && !path.is_dir() {
+        return Err(CliError::Flag(
+            format!("{flag} {}", path.display()),
+            "is an existing file, not a folder; give a folder (it is created if missing) or remove the file".into(),
+        ));
+    }
+    Ok(())
+}
+
+/// Refuses a run of `steps` time steps beyond `max`, naming `flag` and the smallest step
+/// that fits a run of `duration_s`.
+pub fn time_steps(flag: &str, dt_s: f64, duration_s: f64, max: f64) -> Result<(), CliError> {
+    let steps = duration_s / dt_s;
+    if steps > max {
+        return Err(CliError::Flag(
+            format!("{flag} {}", Readable(dt_s)),
+            format!(
+                "{} s in steps of {} s is {} time steps, more than the limit of {}; the smallest {flag} that fits is {} s",
+                Readable(duration_s),
+                Readable(dt_s),
+                Readable(steps.ceil()),
+                Readable(max),
+                Readable::up(duration_s / max, 2)
+            ),
+        ));
+    }
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn parsers_name_the_bound_and_read_negative_values() {
+        assert_eq!(angle_deg("-15"), Ok(-15.0));
+        assert_eq!(angle_deg("1e308").unwrap_err(), "1e308 is out of range: expected |angle| ≤ 3600°");
+        assert!(grid_deg("-15").unwrap_err().contains("0.01 ≤ grid step ≤ 90°"));
+        assert!(field_mt("nan").unwrap_err().contains("not a finite number"));
+        assert_eq!(force_mn("x").unwrap_err(), "'x' is not a number");
+    }
+}
