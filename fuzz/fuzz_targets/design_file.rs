@@ -1,0 +1,7 @@
+//! Fuzz target: `harness::design_file` on every input (docs/testing.md).
+#![no_main]
+
+#[path = "../harness.rs"]
+mod harness;
+
+libfuzzer_sys::fuzz_target!(|data: &[u8]| harness::design_file(data));

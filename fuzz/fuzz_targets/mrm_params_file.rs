@@ -1,0 +1,7 @@
+//! Fuzz target: `harness::mrm_params_file` on every input (docs/testing.md).
+#![no_main]
+
+#[path = "../harness.rs"]
+mod harness;
+
+libfuzzer_sys::fuzz_target!(|data: &[u8]| harness::mrm_params_file(data));
