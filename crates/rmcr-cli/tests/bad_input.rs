@@ -94,6 +94,7 @@ fn cases() -> Vec<Case> {
         case("out at a file", "simulate paper-sequence --out {dir}/taken", &[("taken", "x".into())], &["--out", "taken: is an existing file, not a folder"]),
         case("mrm profile too long", "mrm simulate --current-profile 100:3600,0:3600", &[], &["--dt-s 0.005", "7200 s", "smallest --dt-s that fits is 0.0072 s"]),
         case("design scan", "design spring --config {dir}/d.toml", &[("d.toml", "outer_diameter_mm = { min = 0.4, max = 1.6, steps = 2000 }\nturns = { min = 2, max = 60, steps = 2000 }\n".into())], &["d.toml:2: turns:", "16000000 springs", "more than 1000000"]),
+        case("field map work", "field map --sources {dir}/s.toml --resolution 1001 --json", &[("s.toml", "[[sources]]\nkind = \"uniform\"\nb_mt = [0.0, 0.0, 1.0]\n".repeat(30))], &["--resolution 1001:", "3.006003e7 field samples", "use --resolution 816 or less"]),
         case("coil field", "field --sources {dir}/s.toml --at 0,0,1", &[("s.toml", "[[sources]]\nkind = \"coil\"\nradius_mm = 1.0\nturns = 1000\ncurrent_a = 1e4\n".into())], &["s.toml:5: sources[1].current_a", "100 T limit", "at most 159.2 A"]),
     ]
 }

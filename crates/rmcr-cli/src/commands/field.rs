@@ -80,6 +80,9 @@ struct MapArgs {
     json: bool,
 }
 
+/// Most field samples (grid points × sources) of one `field map`.
+const MAX_MAP_SAMPLES: f64 = 2e7;
+
 /// Direction (unit vector) from azimuth and elevation in degrees.
 pub fn direction(field_deg: f64, elevation_deg: f64) -> Vector3<f64> {
     let (a, e) = (field_deg.to_radians(), elevation_deg.to_radians());
@@ -183,6 +186,19 @@ fn map(a: MapArgs) -> CliResult {
         return Err(CliError::Flag("field map".into(), "give --svg FILE, --png FILE and/or --json".into()));
     }
     let set = load_sources(&a.src)?;
+    // Work: one field sample of every source at every grid point.
+    let samples = (a.resolution * a.resolution * set.sources.len()) as f64;
+    if samples > MAX_MAP_SAMPLES {
+        let fits = (MAX_MAP_SAMPLES / set.sources.len() as f64).sqrt().floor();
+        return Err(CliError::Flag(
+            format!("--resolution {}", a.resolution),
+            format!(
+                "{}² points × {} sources is {samples:e} field samples, more than {MAX_MAP_SAMPLES:e}; use --resolution {fits} or less",
+                a.resolution,
+                set.sources.len()
+            ),
+        ));
+    }
     let data = MapData::compute(&set, a.plane, a.offset_mm, a.half_width_mm, a.resolution);
     if !(data.centre_b_mt.norm() > 0.0) {
         eprintln!("note: the field at the centre is zero; deviations are given relative to max |B| instead");
