@@ -105,12 +105,20 @@ fn cross(a: Vector2<f64>, b: Vector2<f64>) -> f64 {
 }
 
 /// Distance between segments [p0, p1] and [q0, q1] (0 when they cross).
+///
+/// The crossing test (each segment's ends on opposite sides of the other's line) is taken
+/// only for segments that are not parallel to within 10⁻⁹ rad: for (nearly) collinear
+/// segments the four side tests are round-off, and disjoint segments on one line would
+/// read as crossing. Overlapping collinear or nearly parallel segments have an end point
+/// on, or within 10⁻⁹ of their length of, the other segment, which the point distances see.
 pub(crate) fn segment_segment(p0: Vector2<f64>, p1: Vector2<f64>, q0: Vector2<f64>, q1: Vector2<f64>) -> f64 {
-    let d1 = cross(p1 - p0, q0 - p0);
-    let d2 = cross(p1 - p0, q1 - p0);
-    let d3 = cross(q1 - q0, p0 - q0);
-    let d4 = cross(q1 - q0, p1 - q0);
-    if d1 * d2 < 0.0 && d3 * d4 < 0.0 {
+    let (e, f) = (p1 - p0, q1 - q0);
+    let d1 = cross(e, q0 - p0);
+    let d2 = cross(e, q1 - p0);
+    let d3 = cross(f, p0 - q0);
+    let d4 = cross(f, p1 - q0);
+    let parallel = cross(e, f).abs() <= 1e-9 * e.norm() * f.norm();
+    if !parallel && d1 * d2 < 0.0 && d3 * d4 < 0.0 {
         return 0.0;
     }
     point_segment(p0, q0, q1)
@@ -235,5 +243,26 @@ impl RodModel {
             }
         }
         e
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn collinear_disjoint_segments_are_apart_not_crossing() {
+        // A module's axis and a straight tip element on one line, 2 mm apart: the side tests
+        // are pure round-off there (this read as "crossing", gap −(R + r), in a report of
+        // paper-sequence).
+        let t = Vector2::new(0.3_f64.cos(), 0.3_f64.sin());
+        let o = Vector2::new(1e-3, -2e-3);
+        let (p0, p1) = (o, o + 9e-3 * t);
+        let (q0, q1) = (o + 11e-3 * t, o + 12e-3 * t);
+        assert!((segment_segment(p0, p1, q0, q1) - 2e-3).abs() < 1e-15);
+        // a real crossing, and touching collinear segments
+        let n = Vector2::new(-t.y, t.x);
+        assert_eq!(segment_segment(p0, p1, o + 4e-3 * t - n * 1e-3, o + 4e-3 * t + n * 1e-3), 0.0);
+        assert!(segment_segment(p0, p1, p1, p1 + 1e-3 * t) < 1e-15);
     }
 }
