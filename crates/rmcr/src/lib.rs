@@ -23,6 +23,7 @@ pub mod error;
 pub mod magnetics;
 pub mod mechanism;
 pub mod models;
+pub mod numerics;
 pub mod robot;
 pub mod scenario;
 pub mod units;

@@ -14,6 +14,7 @@ use super::newton::Branch;
 use super::{RodModel, RodState};
 use crate::magnetics::FieldSource;
 use crate::models::{Controls, Event, EventKind};
+use crate::numerics::{ChainFactor, Factor};
 use crate::{Error, Result};
 use std::sync::Arc;
 
@@ -47,11 +48,11 @@ impl RodModel {
         let here = c0.2.is_none() && start.solved_at.as_ref().is_some_and(|(c, f)| *c == c0.0 && *f == c0.1);
         // Cholesky factor of the unshifted Hessian at `cur`, when the solve that gave `cur`
         // ended with one: the tangent predictor's matrix.
-        let mut tangent = vec![0.0; self.layout.n_dof * self.layout.n_dof];
+        let mut tangent = ChainFactor::default();
         let mut tangent_ok = false;
         let mut cur = if here {
-            if let Some(f) = start.factor.as_ref().filter(|f| f.len() == tangent.len()) {
-                tangent.copy_from_slice(f);
+            if let Some(f) = start.factor.as_ref().filter(|f| f.dim() == self.layout.n_dof) {
+                tangent.clone_from(f);
                 tangent_ok = true;
             }
             start.clone()
@@ -59,7 +60,7 @@ impl RodModel {
             let m0 = self.solve_at(&start.theta, &c0, &mut ws)?;
             tangent_ok = m0.stable;
             if tangent_ok {
-                tangent.copy_from_slice(&ws.factor);
+                tangent.clone_from(&ws.solver.factor);
             }
             let cur = self.state_from(m0, &start.attached, &mut ws);
             self.contact_events(start, &cur, 0.0, &mut ws, &mut events);
@@ -70,6 +71,17 @@ impl RodModel {
         let mut prev: Option<(f64, Vec<f64>)> = None;
         let mut predicted = vec![0.0; self.layout.n_dof];
         while s < 1.0 {
+            if ws.work > opts.work_budget {
+                return Err(Error::NoConvergence {
+                    solver: "rod path",
+                    residual: ws.last_residual,
+                    iterations: ws.work,
+                    detail: format!(
+                        "work budget of {} Newton iterations exhausted at s = {s:.6} of the path (step {ds:.1e}); the residual is the last corrector's",
+                        opts.work_budget
+                    ),
+                });
+            }
             let s_new = (s + ds).min(1.0);
             let c = path(s_new);
             self.check_controls(&c.0)?;
@@ -93,7 +105,7 @@ impl RodModel {
                 anchor: &cur.theta,
                 radius: 2.0 * opts.max_angle_change,
                 max_indefinite: if cur.stable { 2 } else { usize::MAX },
-                chord: tangent_ok.then_some(tangent.as_slice()),
+                chord: tangent_ok.then_some(&tangent),
             };
             let trial = self.minimise_within(&predicted, &loads, &mut ws, 25, Some(branch));
             let accepted = trial.ok().filter(|m| {
@@ -103,7 +115,7 @@ impl RodModel {
             if let Some(m) = accepted {
                 tangent_ok = m.stable;
                 if tangent_ok {
-                    tangent.copy_from_slice(&ws.factor);
+                    tangent.clone_from(&ws.solver.factor);
                 }
                 let next = self.state_from(m, &cur.attached, &mut ws);
                 if next.attached != cur.attached {
@@ -164,7 +176,7 @@ impl RodModel {
         let mut last_err = None;
         let mut pushes = 0;
         for _ in 0..6 {
-            if self.evaluate(&theta, &loads, ws, true).is_none() {
+            if ws.work > self.options.work_budget || self.evaluate(&theta, &loads, ws, true).is_none() {
                 break;
             }
             pushes += 1;

@@ -1,16 +1,19 @@
 //! Total potential energy of the discretised rod with its exact gradient and Hessian in the
 //! element angles: bending, magnets in the applied field, magnetised segments, gravity and
 //! dead loads; interaction and contact terms live in their own files and use the same
-//! [`Workspace::add_local`] chain rule (`chain.rs`, which also derives it). Bending is
-//! tridiagonal, every magnet adds a low-rank block.
+//! [`Workspace::add_local`] chain rule (`chain.rs`, which also derives it). Bending and
+//! every term linear in the positions are tridiagonal, every term of second order in the
+//! positions adds a low-rank block (`numerics::structured`).
 
 use super::RodModel;
 use super::discretization::{ElementKind, Frames, Layout};
 use super::jet::Jet;
 use crate::magnetics::FieldSource;
 use crate::models::EnergySplit;
+use crate::numerics::structured::ChainHessian;
+use crate::numerics::{ChainFactor, Level, newton};
 use crate::units::STANDARD_GRAVITY;
-use nalgebra::{DMatrix, Vector2, Vector3};
+use nalgebra::{Vector2, Vector3};
 
 /// The controls and the load factor of one evaluation.
 #[derive(Debug, Clone, Copy)]
@@ -34,16 +37,13 @@ pub(crate) use super::chain::Local;
 pub(crate) struct Workspace {
     pub nodes: Frames,
     pub grad: Vec<f64>,
-    pub hess: DMatrix<f64>,
-    /// Row-major Cholesky factor.
-    pub factor: Vec<f64>,
-    pub step: Vec<f64>,
-    pub trial: Vec<f64>,
+    /// T + V K Vᵀ in the element angles (`numerics::structured`): bending and every term
+    /// linear in the positions in T, terms of second order in the positions in K.
+    pub hess: ChainHessian,
+    /// The Newton solver's buffers; after a converged solve, the Hessian's factor.
+    pub solver: newton::Buffers<ChainFactor>,
     force_sum: Vec<Vector2<f64>>,
     force_own: Vec<Vector2<f64>>,
-    /// u_d = L_d n(θ_d) of the evaluation, per unknown (see `chain.rs`).
-    pub(super) ux: Vec<f64>,
-    pub(super) uy: Vec<f64>,
     /// Point gradients acting on every unknown below the one they sit on.
     pub(super) beyond: Vec<Vector2<f64>>,
     /// Split of the last evaluation, J.
@@ -52,10 +52,13 @@ pub(crate) struct Workspace {
     pub energy: f64,
     /// Smallest surface gap of the last evaluation, m (∞ without contact).
     pub min_gap: f64,
-    /// Whether the Hessian's upper triangle still lacks [`Workspace::add_local`] terms.
-    pub(super) lower_only: bool,
-    /// Set by [`RodModel::evaluate_gradient`]: the Hessian is left incomplete.
-    pub(super) gradient_only: bool,
+    /// What the current evaluation computes.
+    pub(super) level: Level,
+    /// Newton iterations (chord steps included) spent with this workspace: the work of a
+    /// path, checked against its budget.
+    pub work: usize,
+    /// Residual of the last minimisation, converged or not.
+    pub last_residual: f64,
 }
 
 impl Workspace {
@@ -64,47 +67,50 @@ impl Workspace {
         Workspace {
             nodes: Frames { nodes: Vec::with_capacity(ne + 1), tangents: Vec::with_capacity(ne) },
             grad: vec![0.0; n],
-            hess: DMatrix::zeros(n, n),
-            factor: vec![0.0; n * n],
-            step: vec![0.0; n],
-            trial: vec![0.0; n],
+            hess: ChainHessian::new(n),
+            solver: newton::Buffers::default(),
             force_sum: vec![Vector2::zeros(); ne],
             force_own: vec![Vector2::zeros(); ne],
-            ux: vec![0.0; n],
-            uy: vec![0.0; n],
             beyond: vec![Vector2::zeros(); n],
             split: EnergySplit::default(),
             energy: 0.0,
             min_gap: f64::INFINITY,
-            lower_only: false,
-            gradient_only: false,
+            level: Level::Value,
+            work: 0,
+            last_residual: f64::NAN,
         }
+    }
+
+    /// Whether the current evaluation computes the Hessian.
+    #[inline]
+    pub(super) fn hessian_on(&self) -> bool {
+        self.level == Level::Hessian
     }
 }
 
 impl RodModel {
-    /// Energy (J) and gradient at `theta`, skipping the costly parts of the Hessian, which
-    /// `ws` then holds incomplete (the next evaluation with derivatives rebuilds it).
-    pub(crate) fn evaluate_gradient(&self, theta: &[f64], loads: &Loads, ws: &mut Workspace) -> Option<f64> {
-        ws.gradient_only = true;
-        let e = self.evaluate(theta, loads, ws, true);
-        ws.gradient_only = false;
-        e
-    }
-
     /// Energy (J) at `theta`; with `derivatives`, also the gradient and Hessian into `ws`.
     /// `None` when the state is infeasible (bodies interpenetrate).
     pub(crate) fn evaluate(&self, theta: &[f64], loads: &Loads, ws: &mut Workspace, derivatives: bool) -> Option<f64> {
+        self.evaluate_at(theta, loads, ws, if derivatives { Level::Hessian } else { Level::Value })
+    }
+
+    /// Energy (J) at `theta` with what `level` asks for into `ws`; `None` when the state is
+    /// infeasible (bodies interpenetrate).
+    pub(crate) fn evaluate_at(&self, theta: &[f64], loads: &Loads, ws: &mut Workspace, level: Level) -> Option<f64> {
         let layout = &self.layout;
         layout.nodes(theta, &mut ws.nodes);
         ws.min_gap = f64::INFINITY;
         if self.options.contact {
             ws.min_gap = self.min_gap(&ws.nodes)?;
         }
+        ws.level = level;
+        let derivatives = level >= Level::Gradient;
         if derivatives {
             ws.grad.fill(0.0);
-            if !ws.gradient_only {
-                ws.hess.as_mut_slice().fill(0.0);
+            if ws.hessian_on() {
+                ws.hess.clear();
+                ws.hess.set_dense(self.options.dense_hessian);
             }
             ws.start_chain(layout);
         }
@@ -147,14 +153,19 @@ impl RodModel {
             if derivatives {
                 if let Some(b) = db {
                     ws.grad[b] += j.stiffness * d;
-                    ws.hess[(b, b)] += j.stiffness;
                 }
                 if let Some(a) = da {
                     ws.grad[a] -= j.stiffness * d;
-                    ws.hess[(a, a)] += j.stiffness;
+                }
+                if ws.hessian_on() {
                     if let Some(b) = db {
-                        ws.hess[(a, b)] -= j.stiffness;
-                        ws.hess[(b, a)] -= j.stiffness;
+                        ws.hess.add_diagonal(b, j.stiffness);
+                    }
+                    if let Some(a) = da {
+                        ws.hess.add_diagonal(a, j.stiffness);
+                        if let Some(b) = db {
+                            ws.hess.add_tridiagonal(a, b, -j.stiffness);
+                        }
                     }
                 }
             }
@@ -186,7 +197,9 @@ impl RodModel {
             if derivatives && let Some(d) = el.dof {
                 // dE/dφ = −τ = −|m|(cos φ b_y − sin φ b_x); d²E/dφ² = m·B
                 ws.grad[d] -= moment * (c * b.y - s * b.x);
-                ws.hess[(d, d)] += mb;
+                if ws.hessian_on() {
+                    ws.hess.add_diagonal(d, mb);
+                }
             }
         }
         e
@@ -237,7 +250,9 @@ impl RodModel {
                 let Some(d) = el.dof else { continue };
                 let t = ws.nodes.tangents[i];
                 ws.grad[d] -= Vector2::new(-t.y, t.x).dot(&arm);
-                ws.hess[(d, d)] += t.dot(&arm);
+                if ws.hessian_on() {
+                    ws.hess.add_diagonal(d, t.dot(&arm));
+                }
             }
         }
         (e_gravity, e_loads)
@@ -265,7 +280,7 @@ impl RodModel {
             let p = layout.point(&ws.nodes, i, a);
             let p3 = Vector3::new(p.x, p.y, 0.0);
             let sample = src.sample(&p3);
-            let second = if derivatives && !ws.gradient_only {
+            let second = if derivatives && ws.hessian_on() {
                 src.second_derivatives(&p3)
             } else {
                 [nalgebra::Matrix3::zeros(); 3]

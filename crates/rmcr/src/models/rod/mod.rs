@@ -68,6 +68,8 @@ pub struct RodOptions {
     max_step: f64,
     min_step: f64,
     max_angle_change: f64,
+    work_budget: usize,
+    dense_hessian: bool,
 }
 
 impl Default for RodOptions {
@@ -88,6 +90,8 @@ impl Default for RodOptions {
             max_step: 1.0,
             min_step: 1e-6,
             max_angle_change: 0.1,
+            work_budget: 20_000,
+            dense_hessian: false,
         }
     }
 }
@@ -181,6 +185,25 @@ impl RodOptions {
         Ok(self)
     }
 
+    /// Newton iterations one path (a `follow`, or the load ramp of a solve from straight)
+    /// may spend in total — correctors, snaps and event location included — before it fails
+    /// with its residual (≥ 1; default 20 000, docs/rod-model.md "Budget").
+    pub fn with_work_budget(mut self, iterations: usize) -> Result<Self> {
+        if iterations == 0 {
+            return Err(Error::out_of_range("rod work budget (Newton iterations)", 0.0, "≥ 1"));
+        }
+        self.work_budget = iterations;
+        Ok(self)
+    }
+
+    /// Factorise and analyse the Hessian as a dense n × n matrix (O(n³)) instead of by its
+    /// chain structure (O(n + r³)): the same matrix and the same results to round-off, for
+    /// checking and comparison only (docs/rod-model.md, "Solver").
+    pub fn with_dense_hessian(mut self, dense: bool) -> Self {
+        self.dense_hessian = dense;
+        self
+    }
+
     /// Elements per mm.
     pub fn elements_per_mm(&self) -> f64 {
         self.elements_per_mm
@@ -235,7 +258,7 @@ pub struct RodState {
     pub(crate) solved_at: Option<(Controls, f64)>,
     /// Cholesky factor of the (positive definite) Hessian at `solved_at`, when the solve
     /// ended with one: the next path's tangent predictor.
-    pub(crate) factor: Option<Arc<Vec<f64>>>,
+    pub(crate) factor: Option<Arc<crate::numerics::ChainFactor>>,
 }
 
 /// The rod model of one robot.

@@ -30,7 +30,7 @@ fn check_derivatives(model: &RodModel, theta: &[f64], loads: &Loads, h: f64) -> 
     let n = theta.len();
     let mut ws = Workspace::new(&model.layout);
     model.evaluate(theta, loads, &mut ws, true).ok_or("infeasible")?;
-    let (g, hs) = (ws.grad.clone(), ws.hess.clone());
+    let (g, hs) = (ws.grad.clone(), ws.hess.to_dense());
     let gscale = g.iter().fold(0.0_f64, |m, x| m.max(x.abs())).max(1e-9);
     let hscale = hs.iter().fold(0.0_f64, |m, x| m.max(x.abs()));
     let mut t = theta.to_vec();
