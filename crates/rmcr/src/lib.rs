@@ -24,6 +24,7 @@ pub mod input;
 pub mod magnetics;
 pub mod mechanism;
 pub mod models;
+pub mod numerics;
 pub mod robot;
 pub mod scenario;
 pub mod units;
