@@ -5,6 +5,7 @@ mod equilibrium;
 mod kind;
 pub mod pcc;
 pub mod rod;
+pub mod rod3d;
 
 pub use equilibrium::{Contact, EnergySplit, Equilibrium, Event, EventKind, ModuleState, SegmentState, TipPose};
 pub use kind::{ModelKind, WithModel};

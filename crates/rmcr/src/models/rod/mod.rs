@@ -26,13 +26,13 @@
 //! ```
 
 mod chain;
-mod contact;
+pub(crate) mod contact;
 mod continuation;
 mod discretization;
 mod energy;
 mod interaction;
-mod jet;
-mod newton;
+pub(crate) mod jet;
+pub(crate) mod newton;
 #[cfg(test)]
 mod tests;
 #[cfg(test)]

@@ -1,0 +1,261 @@
+//! Newton's method on SO(3)ⁿ (docs/rod3d.md, "Solver"): the planar rod's modified Newton
+//! (Cholesky with a shift ladder, Armijo backtracking that never accepts an interpenetrating
+//! state, a step cap against tunnelling, chord steps from a carried factor, a final polish),
+//! with every update a retraction Q_b ← Q_b exp(α Δω̂_b) and the unknowns re-anchored at
+//! ω = 0 after each accepted step. Kept in one file so that it can move onto a generic Newton
+//! with a retraction hook.
+
+use super::Rod3dModel;
+use super::chain::Workspace;
+use super::energy::Loads;
+use super::rotation::{between, retract};
+use crate::models::rod::newton::{cholesky, cholesky_solve, inf_norm};
+use crate::{Error, Result};
+use nalgebra::{UnitQuaternion, Vector3};
+
+/// Body rotations of one state.
+pub(crate) type Rot = Vec<UnitQuaternion<f64>>;
+
+/// Bounds of a continuation corrector.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct Branch<'a> {
+    pub anchor: &'a [UnitQuaternion<f64>],
+    /// Largest rotation (rad) of a body from `anchor`.
+    pub radius: f64,
+    pub max_indefinite: usize,
+    pub chord: Option<&'a [f64]>,
+}
+
+/// A converged minimisation.
+#[derive(Debug, Clone, PartialEq)]
+pub(crate) struct Minimum {
+    pub rot: Rot,
+    pub iterations: usize,
+    pub residual: f64,
+    pub stable: bool,
+}
+
+fn no_convergence(residual: f64, iterations: usize, detail: &str) -> Error {
+    Error::NoConvergence { solver: "rod3d Newton", residual, iterations, detail: detail.into() }
+}
+
+/// Armijo (c = 10⁻⁴), with tiny changes accepted at round-off level.
+fn decreases(e: f64, energy: f64, descent: f64, scale: f64) -> bool {
+    e <= energy + 1e-4 * descent || (e - energy).abs() <= 1e-13 * (energy.abs() + scale)
+}
+
+/// Largest rotation (rad) of any body between two states.
+pub(crate) fn max_rotation(a: &[UnitQuaternion<f64>], b: &[UnitQuaternion<f64>]) -> f64 {
+    a.iter().zip(b).fold(0.0, |m, (x, y)| m.max(between(x, y).norm()))
+}
+
+/// `out` = `rot` retracted along `alpha · step`.
+pub(crate) fn retract_all(rot: &[UnitQuaternion<f64>], step: &[f64], alpha: f64, out: &mut Rot) {
+    out.clear();
+    out.extend(
+        rot.iter()
+            .enumerate()
+            .map(|(b, q)| retract(q, &(Vector3::new(step[3 * b], step[3 * b + 1], step[3 * b + 2]) * alpha))),
+    );
+}
+
+impl Rod3dModel {
+    /// Load scale S in N·m: EI_max/L + Σ|m||B| (the planar rod's).
+    pub(crate) fn moment_scale(&self, loads: &Loads) -> f64 {
+        let l = &self.layout;
+        l.ei_max / l.length + l.modules.iter().map(|m| m.moment).sum::<f64>() * loads.b.norm()
+    }
+
+    /// Minimises from `start` (feasible).
+    pub(crate) fn minimise(&self, start: &[UnitQuaternion<f64>], loads: &Loads, ws: &mut Workspace) -> Result<Minimum> {
+        self.minimise_within(start, loads, ws, self.options.max_iterations, None)
+    }
+
+    /// [`Rod3dModel::minimise`] with an iteration limit and a corrector's bounds.
+    pub(crate) fn minimise_within(
+        &self,
+        start: &[UnitQuaternion<f64>],
+        loads: &Loads,
+        ws: &mut Workspace,
+        max_iterations: usize,
+        branch: Option<Branch>,
+    ) -> Result<Minimum> {
+        let n = self.layout.n_dof();
+        let scale = self.moment_scale(loads);
+        let mut rot = start.to_vec();
+        let mut trial: Rot = Vec::with_capacity(rot.len());
+        let (chords, evaluated) = match branch.as_ref().and_then(|b| b.chord) {
+            Some(factor) => self.chord_steps(&mut rot, loads, ws, factor, scale)?,
+            None => (0, false),
+        };
+        let mut energy = match evaluated {
+            true => ws.energy,
+            false => self
+                .evaluate(&rot, loads, ws, true)
+                .ok_or_else(|| Error::Invalid { message: "the starting state interpenetrates".into() })?,
+        };
+        let mut residual = inf_norm(&ws.grad) / scale;
+        let mut indefinite = 0;
+        for it in chords..max_iterations {
+            if let Some(b) = &branch
+                && max_rotation(&rot, b.anchor) > b.radius
+            {
+                return Err(no_convergence(residual, it, "the corrector left the neighbourhood of the branch"));
+            }
+            let diag = (0..n).fold(0.0_f64, |m, i| m.max(ws.hess[(i, i)].abs())).max(1e-300);
+            let mut shift = 0.0;
+            let mut pd_unshifted = true;
+            while let Err(more) = cholesky(&ws.hess, shift, &mut ws.factor) {
+                pd_unshifted = false;
+                let bound = shift + more;
+                shift = if shift == 0.0 { 1e-8 * diag } else { shift * 10.0 };
+                while shift <= bound && shift <= 1e12 * diag {
+                    shift *= 10.0;
+                }
+                if !shift.is_finite() || shift > 1e12 * diag {
+                    return Err(no_convergence(residual, it, "the Hessian could not be made positive definite"));
+                }
+            }
+            if !pd_unshifted {
+                indefinite += 1;
+                if let Some(b) = branch.as_ref().filter(|b| indefinite > b.max_indefinite) {
+                    let detail = format!("the Hessian stayed indefinite for {} iterations", b.max_indefinite + 1);
+                    return Err(no_convergence(residual, it, &detail));
+                }
+            }
+            ws.step.iter_mut().zip(&ws.grad).for_each(|(p, g)| *p = -g);
+            cholesky_solve(&ws.factor, &mut ws.step);
+            let step_norm = inf_norm(&ws.step);
+            if residual <= self.options.tolerance && (step_norm <= 1e-7 || residual == 0.0) {
+                if pd_unshifted && let Some(r) = self.polish(&mut rot, loads, ws, scale, residual) {
+                    residual = r;
+                }
+                return Ok(Minimum { rot, iterations: it, residual, stable: pd_unshifted });
+            }
+            let mut alpha = self.first_step_length(ws, step_norm);
+            let slope: f64 = ws.grad.iter().zip(&ws.step).map(|(g, p)| g * p).sum();
+            let mut accepted = false;
+            let mut with_derivatives = true;
+            for _ in 0..60 {
+                retract_all(&rot, &ws.step, alpha, &mut trial);
+                let e = self.evaluate(&trial, loads, ws, with_derivatives);
+                if e.is_some_and(|e| decreases(e, energy, alpha * slope, scale)) {
+                    std::mem::swap(&mut rot, &mut trial);
+                    accepted = true;
+                    break;
+                }
+                with_derivatives = false;
+                alpha *= 0.5;
+            }
+            if !accepted {
+                return Err(no_convergence(residual, it, "the line search found no decrease of the energy"));
+            }
+            energy = if with_derivatives {
+                ws.energy
+            } else {
+                self.evaluate(&rot, loads, ws, true).ok_or_else(|| {
+                    no_convergence(residual, it, "an accepted state turned infeasible on re-evaluation")
+                })?
+            };
+            residual = inf_norm(&ws.grad) / scale;
+        }
+        Err(no_convergence(residual, max_iterations, "iteration limit reached"))
+    }
+
+    /// Up to three chord steps with the factor of a nearby positive definite Hessian (the
+    /// first from a converged state is the tangent predictor); the last is evaluated with
+    /// the Hessian. Returns the steps taken and whether `ws` holds the full evaluation.
+    fn chord_steps(
+        &self,
+        rot: &mut Rot,
+        loads: &Loads,
+        ws: &mut Workspace,
+        factor: &[f64],
+        scale: f64,
+    ) -> Result<(usize, bool)> {
+        const STEPS: usize = 3;
+        let mut energy = self
+            .evaluate_gradient(rot, loads, ws)
+            .ok_or_else(|| Error::Invalid { message: "the starting state interpenetrates".into() })?;
+        let mut residual = inf_norm(&ws.grad) / scale;
+        let mut trial: Rot = Vec::with_capacity(rot.len());
+        let mut steps = 0;
+        while residual > self.options.tolerance && steps < STEPS {
+            let last = steps + 1 == STEPS;
+            ws.step.iter_mut().zip(&ws.grad).for_each(|(p, g)| *p = -g);
+            cholesky_solve(factor, &mut ws.step);
+            let slope: f64 = ws.grad.iter().zip(&ws.step).map(|(g, p)| g * p).sum();
+            let mut alpha = self.first_step_length(ws, inf_norm(&ws.step));
+            let mut accepted = None;
+            for _ in 0..4 {
+                retract_all(rot, &ws.step, alpha, &mut trial);
+                let e = if last {
+                    self.evaluate(&trial, loads, ws, true)
+                } else {
+                    self.evaluate_gradient(&trial, loads, ws)
+                };
+                if let Some(e) = e.filter(|e| decreases(*e, energy, alpha * slope, scale)) {
+                    std::mem::swap(rot, &mut trial);
+                    accepted = Some(e);
+                    break;
+                }
+                alpha *= 0.5;
+            }
+            let Some(e) = accepted else { return Ok((steps, false)) };
+            energy = e;
+            steps += 1;
+            residual = inf_norm(&ws.grad) / scale;
+            if last {
+                return Ok((steps, true));
+            }
+        }
+        Ok((steps, false))
+    }
+
+    /// Applies the last unshifted Newton step of a converged iterate when that lowers the
+    /// residual, so the equilibrium found does not depend on how the tolerance was reached.
+    fn polish(&self, rot: &mut Rot, loads: &Loads, ws: &mut Workspace, scale: f64, residual: f64) -> Option<f64> {
+        let alpha = self.travel_scale(&ws.step, ws.min_gap);
+        let mut trial = Vec::with_capacity(rot.len());
+        retract_all(rot, &ws.step, alpha, &mut trial);
+        self.evaluate_gradient(&trial, loads, ws)?;
+        let r = inf_norm(&ws.grad) / scale;
+        (r <= residual).then(|| {
+            *rot = trial;
+            r
+        })
+    }
+
+    /// First trial length: at most `max_newton_step` rad per body and the no-tunnelling
+    /// travel bound.
+    fn first_step_length(&self, ws: &Workspace, step_norm: f64) -> f64 {
+        (self.options.max_newton_step / step_norm).min(1.0).min(self.travel_scale(&ws.step, ws.min_gap))
+    }
+
+    /// The factor (≤ 1) keeping the total node travel Σ_elements l|Δω| of a change under
+    /// half the smallest gap plus the thinnest radius (a bound on any point's motion, since
+    /// |Q exp(δ̂)v − Qv| ≤ |δ||v|), so no body passes through another or an obstacle between
+    /// two feasible states; 1 without contact.
+    pub(crate) fn travel_scale(&self, delta: &[f64], gap: f64) -> f64 {
+        if !self.has_contact() {
+            return 1.0;
+        }
+        let travel: f64 = self
+            .layout
+            .elements
+            .iter()
+            .filter_map(|e| {
+                e.body.map(|b| e.length * Vector3::new(delta[3 * b], delta[3 * b + 1], delta[3 * b + 2]).norm())
+            })
+            .sum();
+        let limit = 0.5 * gap + self.thinnest_radius;
+        if travel > limit { limit / travel } else { 1.0 }
+    }
+
+    /// Smallest eigenvalue and its eigenvector of the Hessian last assembled in `ws`.
+    pub(crate) fn softest_mode(ws: &Workspace) -> (f64, Vec<f64>) {
+        let eig = nalgebra::SymmetricEigen::new(ws.hess.clone());
+        let (i, &lam) = eig.eigenvalues.iter().enumerate().min_by(|a, b| a.1.total_cmp(b.1)).unwrap_or((0, &0.0));
+        (lam, eig.eigenvectors.column(i).iter().copied().collect())
+    }
+}

@@ -1,0 +1,261 @@
+//! Closed forms and the planar rod: torsion, a tip force out of the plane, the Kirchhoff
+//! helix, in-plane parity with the `rod` model, obstacles.
+
+use super::chain::Workspace;
+use super::energy::Loads;
+use super::newton::Rot;
+use super::{Load3, Obstacle, Rod3dModel, Rod3dOptions, Spatial};
+use crate::magnetics::UniformField;
+use crate::models::rod::{RodModel, RodOptions};
+use crate::models::{Controls, EventKind, PathModel};
+use crate::robot::{Base, DeadLoad, LoadPoint, Magnet, Material, Module, Part, Robot, Segment};
+use crate::units::MM;
+use nalgebra::{UnitQuaternion, Vector2, Vector3};
+use proptest::prelude::*;
+
+/// A tube of `length_mm`, outer diameter `od_mm` (solid), E = 1 MPa, optionally magnetised
+/// along its axis (A/m).
+pub(super) fn segment(name: &str, length_mm: f64, od_mm: f64, magnetization: Option<f64>) -> Part {
+    Part::Segment(Segment {
+        name: name.into(),
+        length: length_mm * MM,
+        outer_diameter: od_mm * MM,
+        inner_diameter: 0.0,
+        material: Material { name: "test".into(), youngs_modulus: 1.0e6, density: 1000.0 },
+        magnetization: magnetization.map(|m| crate::robot::Magnetization { magnitude: m, angle: 0.3 }),
+    })
+}
+
+/// A tiny module (10 nm long) carrying a dipole of `moment` A·m².
+pub(super) fn tip_module(name: &str, moment: f64) -> Part {
+    Part::Module(Module {
+        name: name.into(),
+        length: 1e-5 * MM,
+        diameter: 1e-5 * MM,
+        mass: 1e-4,
+        reprogrammable: true,
+        psi: 0.0,
+        magnet: Magnet { moment, geometry: None },
+    })
+}
+
+pub(super) fn robot(parts: Vec<Part>) -> Robot {
+    Robot { name: "test".into(), base: Base::default(), parts, loads: vec![] }
+}
+
+fn no_contact() -> Rod3dOptions {
+    Rod3dOptions::default().with_contact(false)
+}
+
+/// A straight rod along +x twisted by a tip magnet: moment along body y (psi = 90° about
+/// body z), field along z, so the torque |m||B|cos φ acts about the rod's axis. Equilibrium:
+/// GJ φ/L = |m||B| cos φ with GJ = EI/(1 + ν), and the rod stays straight.
+#[test]
+fn pure_torsion_twist_is_torque_times_length_over_gj() {
+    let mut r = robot(vec![segment("s", 30.0, 2.0, None), tip_module("tip", 5e-3)]);
+    r.base.angle = 0.0;
+    r.parts[1] = match r.parts[1].clone() {
+        Part::Module(mut m) => {
+            m.psi = 90f64.to_radians();
+            Part::Module(m)
+        }
+        p => p,
+    };
+    for nu in [0.5, 0.3] {
+        let mut spatial = Spatial::planar(&r);
+        spatial.poisson_ratios[0] = nu;
+        let model = Rod3dModel::with_spatial(&r, &spatial, no_contact()).unwrap();
+        let b = 2e-3;
+        let eq = model.solve_from_straight(Vector3::new(0.0, 0.0, b)).unwrap();
+        assert!(eq.converged && eq.stable);
+        let Part::Segment(s) = &r.parts[0] else { unreachable!() };
+        let gj = s.bending_stiffness() / (1.0 + nu);
+        let twist = eq.segments[0].twist_deg_per_mm.to_radians() * 30.0;
+        let torque = 5e-3 * b * twist.cos();
+        assert!(
+            (twist - torque * 30.0 * MM / gj).abs() < 1e-9 * twist,
+            "ν {nu}: φ {twist}, TL/GJ {}",
+            torque * 30.0 * MM / gj
+        );
+        assert!(twist > 0.3, "a real twist: {twist}");
+        let tip = eq.tip.position_mm;
+        assert!((tip[0] - 30.0 - 1e-5).abs() < 1e-9 && tip[1].abs() < 1e-9 && tip[2].abs() < 1e-9, "{tip:?}");
+    }
+}
+
+/// The same tip force in the plane (planar rod, along +x) and out of it (rod3d, along +z):
+/// the 3D centreline is the planar one turned by −90° about the base axis (+y).
+#[test]
+fn out_of_plane_tip_force_equals_the_planar_solution_rotated() {
+    let mut planar = robot(vec![segment("s1", 20.0, 1.5, None), segment("s2", 15.0, 1.0, None)]);
+    let f = 2e-3;
+    planar.loads = vec![DeadLoad { at: LoadPoint::Tip, force: Vector2::new(f, 0.0), moment: 0.0 }];
+    let eq2 =
+        crate::models::rod::solve_from_straight(&planar, &UniformField { b: Vector3::zeros() }, &RodOptions::default())
+            .unwrap();
+    let mut bare = planar.clone();
+    bare.loads.clear();
+    let model = Rod3dModel::new(&bare, no_contact())
+        .unwrap()
+        .with_loads(&[Load3 { at: LoadPoint::Tip, force: Vector3::new(0.0, 0.0, f), moment: Vector3::zeros() }])
+        .unwrap();
+    let eq3 = model.solve_from_straight(Vector3::zeros()).unwrap();
+    assert!(eq3.converged && eq3.stable);
+    assert!(eq2.tip.position_mm[0] > 5.0, "a large deflection: {:?}", eq2.tip);
+    for (p2, p3) in eq2.centerline_mm.iter().zip(&eq3.centerline_mm) {
+        assert!(p3[0].abs() < 1e-9 && (p3[1] - p2[1]).abs() < 1e-9 && (p3[2] - p2[0]).abs() < 1e-9, "{p2:?} {p3:?}");
+    }
+}
+
+/// The discrete helix (every joint the same rotation, body curvature u = (u₁, 0, u₃)) under
+/// the Kirchhoff rod's end wrench: force n = Q (GJ − EI) u₁ u (constant, along the helix
+/// axis), moment m = Q C u at the tip, C = diag(GJ, EI, EI). The residual of every element's
+/// balance but the first falls as l² (second-order consistent); the
+/// first carries the clamp's half spring, whose moment is that of s = l/4 instead of s = 0
+/// (an O(l) local defect, as in the planar rod, with an O(l²) effect on the shape).
+#[test]
+fn kirchhoff_helix_is_an_equilibrium_under_its_closed_form_end_wrench() {
+    let (u1, u3) = (30.0, 50.0); // 1/m: twist and curvature
+    let mut residuals = Vec::new();
+    for epm in [1.0, 2.0] {
+        let mut r = robot(vec![segment("s", 100.0, 2.0, None)]);
+        r.base.angle = 0.0;
+        let opts = no_contact().with_elements_per_mm(epm).unwrap();
+        let model0 = Rod3dModel::new(&r, opts).unwrap();
+        let layout = &model0.layout;
+        let Part::Segment(s) = &r.parts[0] else { unreachable!() };
+        let (ei, gj) = (s.bending_stiffness(), s.bending_stiffness() / 1.5);
+        let u = Vector3::new(u1, 0.0, u3);
+        let l = layout.elements[0].length;
+        let rot: Rot =
+            (0..layout.n_bodies).map(|k| UnitQuaternion::from_scaled_axis(u * ((k as f64 + 0.5) * l))).collect();
+        // the end wrench at s = L, in the frame of the continuum helix there
+        let q_end = UnitQuaternion::from_scaled_axis(u * 0.1);
+        let force = q_end * (u * (u1 * (gj - ei)));
+        let moment = q_end * Vector3::new(gj * u.x, ei * u.y, ei * u.z);
+        let model = model0.with_loads(&[Load3 { at: LoadPoint::Tip, force, moment: Vector3::zeros() }]).unwrap();
+        let mut ws = Workspace::new(&model.layout);
+        let loads = Loads { b: Vector3::zeros(), psi: &[], factor: 1.0, extra: None };
+        model.evaluate(&rot, &loads, &mut ws, true).unwrap();
+        // the dead moment on the last element: generalised force Q_lastᵀ M
+        let last = model.layout.n_bodies - 1;
+        let m_body = rot[last].inverse() * moment;
+        for c in 0..3 {
+            ws.grad[3 * last + c] -= m_body[c];
+        }
+        let scale = moment.norm();
+        let first = crate::models::rod::newton::inf_norm(&ws.grad[..3]) / scale;
+        let rest = crate::models::rod::newton::inf_norm(&ws.grad[3..]) / scale;
+        // the clamp defect: (l/4)|t × n| at most
+        assert!(first <= 0.3 * l * force.norm() / scale, "{first}");
+        residuals.push(rest);
+    }
+    assert!(residuals[0] < 3e-5, "{residuals:?}");
+    let rate = residuals[0] / residuals[1];
+    assert!((3.5..4.5).contains(&rate), "second order: {residuals:?}");
+}
+
+/// The paper's robot under a field out of its plane bends out of the plane, converges and
+/// is stable; turning the field about the base axis turns the shape with it.
+#[test]
+fn an_out_of_plane_field_turns_the_planar_shape_about_the_base_axis() {
+    let r = robot(vec![segment("s1", 20.0, 1.5, None), tip_module("tip", 4e-3)]);
+    let model = Rod3dModel::new(&r, no_contact()).unwrap();
+    let b = 3e-3;
+    let a = model.solve_from_straight(Vector3::new(b, 0.0, 0.0)).unwrap();
+    let c = model.solve_from_straight(Vector3::new(0.0, 0.0, b)).unwrap();
+    for (p, q) in a.centerline_mm.iter().zip(&c.centerline_mm) {
+        assert!((p[0] - q[2]).abs() < 1e-9 && (p[1] - q[1]).abs() < 1e-9 && q[0].abs() < 1e-9 && p[2].abs() < 1e-12);
+    }
+    assert!(c.tip.position_mm[2] > 5.0);
+}
+
+fn random_planar_robot(seed: &[f64]) -> (Robot, usize) {
+    let pick = |i: usize, lo: f64, hi: f64| lo + (hi - lo) * seed[i % seed.len()];
+    let n_modules = 1 + (seed[0] * 2.0) as usize;
+    let mut parts = Vec::new();
+    for k in 0..n_modules {
+        parts.push(segment(&format!("s{k}"), pick(3 * k + 1, 8.0, 22.0), pick(3 * k + 2, 1.0, 2.5), None));
+        parts.push(Part::Module(Module {
+            name: format!("m{k}"),
+            length: pick(3 * k + 3, 4.0, 8.0) * MM,
+            diameter: 2.5 * MM,
+            mass: 2e-4,
+            reprogrammable: true,
+            psi: 0.0,
+            magnet: Magnet { moment: pick(3 * k + 4, 1e-3, 4e-3), geometry: None },
+        }));
+    }
+    parts.push(segment("tip", pick(20, 4.0, 12.0), 1.2, None));
+    let mut r = robot(parts);
+    r.base.angle = pick(21, -1.0, 2.5);
+    (r, n_modules)
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(6))]
+
+    /// In-plane loading (field in the x–y plane, psi about +z) gives the planar rod's answer:
+    /// positions, angles, contacts and events, with interaction and contact on.
+    #[test]
+    fn in_plane_loading_gives_the_planar_rods_answers(
+        seed in proptest::collection::vec(0.0..1.0f64, 24),
+        b_mt in 0.5..4.0f64,
+        b_deg in -180.0..180.0f64,
+        psi_deg in proptest::collection::vec(-200.0..200.0f64, 2),
+    ) {
+        let (r, n) = random_planar_robot(&seed);
+        let planar = RodModel::new(&r, RodOptions::default().with_elements_per_mm(0.5).unwrap()).unwrap();
+        let spatial = Rod3dModel::new(&r, Rod3dOptions::default().with_elements_per_mm(0.5).unwrap().with_self_contact(false)).unwrap();
+        let b = Vector2::new(b_deg.to_radians().cos(), b_deg.to_radians().sin()) * b_mt * 1e-3;
+        let psi: Vec<f64> = psi_deg[..n].iter().map(|p| p.to_radians()).collect();
+        let ramp = |s: f64| Controls { b: b * s.min(0.5) * 2.0, psi: psi.iter().map(|p| p * (2.0 * s - 1.0).max(0.0)).collect() };
+        let end = ramp(1.0);
+        let p2 = planar.follow(&planar.straight(), &ramp);
+        let p3 = spatial.follow(&PathModel::straight(&spatial), &ramp);
+        let (Ok((s2, ev2)), Ok((s3, ev3))) = (p2, p3) else {
+            return Err(TestCaseError::fail("one of the models failed"));
+        };
+        let (e2, e3) = (planar.report(&s2, &end), spatial.report(&s3, &end));
+        prop_assert!(e2.converged && e3.converged);
+        prop_assert_eq!(e2.stable, e3.stable);
+        let close = |a: f64, b: f64| (a - b).abs() <= 1e-9;
+        prop_assert!(close(e2.tip.angle_deg, e3.tip.angle_deg), "tip {:?} {:?}", e2.tip, e3.tip);
+        for (p, q) in e2.centerline_mm.iter().zip(&e3.centerline_mm) {
+            prop_assert!(close(p[0], q[0]) && close(p[1], q[1]), "{p:?} {q:?}");
+        }
+        for (m2, m3) in e2.modules.iter().zip(&e3.modules) {
+            prop_assert!(close(m2.axis_angle_deg, m3.axis_angle_deg) && close(m2.moment_angle_deg, m3.moment_angle_deg));
+        }
+        prop_assert_eq!(e2.contacts.len(), e3.contacts.len());
+        prop_assert_eq!(ev2.len(), ev3.len(), "events {:?} {:?}", ev2, ev3);
+        for (a, c) in ev2.iter().zip(&ev3) {
+            prop_assert!(a.kind == c.kind && close(a.at, c.at) && close(a.tip_after.angle_deg, c.tip_after.angle_deg), "{a:?} {c:?}");
+        }
+        let _ = EventKind::Snap;
+    }
+}
+
+/// A heavy horizontal rod sagging onto a floor: contact force reported on the floor, never
+/// a penetration, and the force below the weight.
+#[test]
+fn a_rod_sagging_onto_a_floor_rests_on_it_without_penetrating() {
+    let mut r = robot(vec![segment("s", 40.0, 1.5, None), tip_module("tip", 0.0)]);
+    r.base.angle = 0.0;
+    let opts = Rod3dOptions::default().with_gravity(Some([0.0, 0.0, -1.0])).unwrap();
+    let floor =
+        Obstacle::Plane { name: "floor".into(), point: Vector3::new(0.0, 0.0, -2.0 * MM), normal: Vector3::z() };
+    let model = Rod3dModel::new(&r, opts).unwrap().with_obstacles(vec![floor]).unwrap();
+    let eq = model.solve_from_straight(Vector3::zeros()).unwrap();
+    assert!(eq.converged && eq.stable);
+    let c = &eq.obstacle_contacts;
+    assert_eq!(c.len(), 1, "{c:?}");
+    let weight_mn =
+        1000.0 * std::f64::consts::PI / 4.0 * (1.5 * MM).powi(2) * 0.04 * 9.80665 * 1e3 + 1e-4 * 9.80665 * 1e3;
+    assert!(c[0].normal_force_mn > 0.05 * weight_mn && c[0].normal_force_mn < weight_mn, "{c:?} vs weight {weight_mn}");
+    assert!(c[0].gap_mm > 0.0 && c[0].gap_mm < 0.1, "{c:?}");
+    let json = serde_json::to_string(&eq).unwrap();
+    for key in ["\"quaternion\"", "\"tangent\"", "\"obstacle_contacts\"", "\"frames\"", "\"centerline_mm\""] {
+        assert!(json.contains(key), "{key}");
+    }
+}
