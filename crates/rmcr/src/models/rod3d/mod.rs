@@ -34,6 +34,7 @@ mod rotation;
 mod tests;
 #[cfg(test)]
 mod tests_derivatives;
+pub mod vessel;
 
 pub use contact::Obstacle;
 pub use continuation::{Event3, Event3Kind};
