@@ -73,7 +73,7 @@ fn tip_magnet_robot(length: f64, moment: f64) -> Robot {
                 length,
                 outer_diameter: 2e-3,
                 inner_diameter: 0.0,
-                material: Material { name: "E1".into(), youngs_modulus: 1e6, density: 1000.0 },
+                material: Material { name: "E1".into(), youngs_modulus: 1e6, density: 1000.0, poisson_ratio: None },
                 magnetization: None,
             }),
             Part::Module(Module {
@@ -84,6 +84,7 @@ fn tip_magnet_robot(length: f64, moment: f64) -> Robot {
                 reprogrammable: true,
                 psi: 0.0,
                 magnet: Magnet { moment, geometry: None },
+                reprogramming_axis: None,
             }),
         ],
         loads: vec![],
@@ -156,7 +157,12 @@ fn arb_robot() -> impl Strategy<Value = (Robot, Vec<f64>, f64, f64)> {
                     length: seg_mm * 1e-3,
                     outer_diameter: 3e-3,
                     inner_diameter: 1.5e-3,
-                    material: Material { name: "x".into(), youngs_modulus: e_mpa * 1e6, density: 1000.0 },
+                    material: Material {
+                        name: "x".into(),
+                        youngs_modulus: e_mpa * 1e6,
+                        density: 1000.0,
+                        poisson_ratio: None,
+                    },
                     magnetization: None,
                 }));
                 parts.push(Part::Module(Module {
@@ -167,6 +173,7 @@ fn arb_robot() -> impl Strategy<Value = (Robot, Vec<f64>, f64, f64)> {
                     reprogrammable: true,
                     psi: psi_deg.to_radians(),
                     magnet: Magnet { moment: *moment, geometry: None },
+                    reprogramming_axis: None,
                 }));
                 psi.push(psi_deg.to_radians());
             }

@@ -38,6 +38,7 @@ fn mrm(name: &str, reprogrammable: bool) -> Part {
         reprogrammable,
         psi: 0.0,
         magnet: Magnet::from_geometry(ring),
+        reprogramming_axis: None,
     })
 }
 

@@ -100,6 +100,9 @@ struct RawRobot {
 struct RawBase {
     position_mm: Option<Spanned<Vec<f64>>>,
     angle_deg: Option<Spanned<f64>>,
+    // 3D keys, read by `orientation.rs`
+    #[serde(rename = "orientation")]
+    _orientation: Option<toml::Value>,
 }
 
 #[derive(Deserialize)]
@@ -108,6 +111,8 @@ struct RawMaterial {
     name: Spanned<String>,
     youngs_modulus_mpa: Spanned<f64>,
     density_kg_m3: Option<Spanned<f64>>,
+    #[serde(rename = "poisson_ratio")]
+    _poisson_ratio: Option<toml::Value>,
 }
 
 #[derive(Deserialize)]
@@ -131,6 +136,11 @@ struct RawPart {
     moment_angle_deg: Option<Spanned<f64>>,
     magnet: Option<Spanned<RawMagnet>>,
     moment_a_m2: Option<Spanned<f64>>,
+    // 3D keys, read by `orientation.rs`
+    #[serde(rename = "poisson_ratio")]
+    _poisson_ratio: Option<toml::Value>,
+    #[serde(rename = "reprogramming_axis")]
+    _reprogramming_axis: Option<toml::Value>,
 }
 
 #[derive(Deserialize)]
@@ -189,7 +199,10 @@ pub fn from_toml_str(text: &str, file: &str) -> Result<Robot> {
             Some(d) => src.number(d, &key("density_kg_m3"), |x| x > 0.0, POSITIVE)?,
             None => Material::ecoflex_00_30().density,
         };
-        materials.insert(mname.clone(), Material { name: mname, youngs_modulus: e * MPA, density: rho });
+        materials.insert(
+            mname.clone(),
+            Material { name: mname, youngs_modulus: e * MPA, density: rho, poisson_ratio: None },
+        );
     }
 
     if raw.parts.is_empty() {
@@ -272,7 +285,9 @@ pub fn from_toml_str(text: &str, file: &str) -> Result<Robot> {
         loads.push(DeadLoad { at, force, moment });
     }
 
-    Ok(Robot { name, base, parts, loads })
+    let mut robot = Robot { name, base, parts, loads };
+    super::orientation::apply(&src, &mut robot)?;
+    Ok(robot)
 }
 
 fn vector2(src: &SourceText, v: &Spanned<Vec<f64>>, key: &str, scale: f64) -> Result<Vector2<f64>> {
@@ -366,7 +381,7 @@ fn segment(src: &SourceText, p: &RawPart, prefix: &str, materials: &HashMap<Stri
                 Some(d) => src.number(d, &key("density_kg_m3"), |x| x > 0.0, POSITIVE)?,
                 None => Material::ecoflex_00_30().density,
             };
-            Material { name: "inline".into(), youngs_modulus: e, density }
+            Material { name: "inline".into(), youngs_modulus: e, density, poisson_ratio: None }
         }
         (None, None) => {
             return Err(src.error(
@@ -488,7 +503,16 @@ fn module(src: &SourceText, p: &RawPart, prefix: &str) -> Result<Module> {
         }
     };
     let reprogrammable = p.reprogrammable.as_ref().map(|r| *r.get_ref()).unwrap_or(false);
-    Ok(Module { name: p.name.get_ref().clone(), length, diameter, mass, reprogrammable, psi, magnet })
+    Ok(Module {
+        name: p.name.get_ref().clone(),
+        length,
+        diameter,
+        mass,
+        reprogrammable,
+        psi,
+        magnet,
+        reprogramming_axis: None,
+    })
 }
 
 /// Reads a robot file.

@@ -9,6 +9,9 @@ pub struct Material {
     pub youngs_modulus: f64,
     /// Density in kg/m³.
     pub density: f64,
+    /// Poisson ratio ν for the shear modulus G = E/(2(1 + ν)) of the 3D rod's torsion;
+    /// `None`: 0.5 (incompressible silicone).
+    pub poisson_ratio: Option<f64>,
 }
 
 /// Names of the built-in materials.
@@ -21,7 +24,7 @@ impl Material {
     /// Smooth-On technical bulletin) and published uniaxial fits (0.6–1.2 MPa); density
     /// 1080 kg/m³ (specific gravity 1.08, Smooth-On bulletin). Uncertain by up to 2×.
     pub fn dragon_skin_30() -> Self {
-        Material { name: "dragon-skin-30".into(), youngs_modulus: 1.0e6, density: 1080.0 }
+        Material { name: "dragon-skin-30".into(), youngs_modulus: 1.0e6, density: 1080.0, poisson_ratio: None }
     }
 
     /// Smooth-On Ecoflex 00-30 platinum silicone.
@@ -30,7 +33,7 @@ impl Material {
     /// (Smooth-On technical bulletin) and published fits give 0.05–0.13 MPa; density
     /// 1070 kg/m³ (specific gravity 1.07). Uncertain by up to 2×.
     pub fn ecoflex_00_30() -> Self {
-        Material { name: "ecoflex-00-30".into(), youngs_modulus: 0.10e6, density: 1070.0 }
+        Material { name: "ecoflex-00-30".into(), youngs_modulus: 0.10e6, density: 1070.0, poisson_ratio: None }
     }
 
     /// A built-in material by name.

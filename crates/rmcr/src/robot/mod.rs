@@ -4,6 +4,7 @@
 mod builtin;
 pub mod file;
 pub mod material;
+mod orientation;
 
 pub use material::Material;
 
@@ -19,11 +20,14 @@ pub struct Base {
     pub position: Vector2<f64>,
     /// Tangent angle in radians, CCW from +x (default π/2: the robot points along +y).
     pub angle: f64,
+    /// Full 3D frame of the clamp for the `rod3d` model (body x = the robot's direction,
+    /// body z = the default reprogramming axis); `None`: R_z(angle), the planar base.
+    pub orientation: Option<nalgebra::UnitQuaternion<f64>>,
 }
 
 impl Default for Base {
     fn default() -> Self {
-        Base { position: Vector2::zeros(), angle: PI / 2.0 }
+        Base { position: Vector2::zeros(), angle: PI / 2.0, orientation: None }
     }
 }
 
@@ -92,6 +96,9 @@ pub struct Module {
     pub psi: f64,
     /// The magnet.
     pub magnet: Magnet,
+    /// Body-frame axis (⟂ the module's axis, body x) that psi turns the magnet about in
+    /// 3D; `None`: body z, which makes psi mean what it means in the plane.
+    pub reprogramming_axis: Option<nalgebra::Vector3<f64>>,
 }
 
 /// A module's magnet: its moment, and its shape when known.

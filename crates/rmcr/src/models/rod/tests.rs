@@ -116,7 +116,7 @@ pub(crate) fn cantilever(l_mm: f64, magnetization: Option<f64>, tip_moment: Opti
         length: l_mm * MM,
         outer_diameter: 1.0 * MM,
         inner_diameter: 0.0,
-        material: Material { name: "test".into(), youngs_modulus: 1.0e6, density: 1000.0 },
+        material: Material { name: "test".into(), youngs_modulus: 1.0e6, density: 1000.0, poisson_ratio: None },
         magnetization: magnetization.map(|m| Magnetization { magnitude: m, angle: 0.0 }),
     })];
     if let Some(m) = tip_moment {
@@ -128,6 +128,7 @@ pub(crate) fn cantilever(l_mm: f64, magnetization: Option<f64>, tip_moment: Opti
             reprogrammable: true,
             psi: 0.0,
             magnet: Magnet { moment: m, geometry: None },
+            reprogramming_axis: None,
         }));
     }
     Robot { name: "cantilever".into(), base: Base::default(), parts, loads: vec![] }

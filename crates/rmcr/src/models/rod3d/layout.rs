@@ -104,15 +104,26 @@ pub struct Spatial {
 }
 
 impl Spatial {
-    /// The robot's planar base turned into 3D (base angle θ about +z), reprogramming axes
-    /// +z (body e₃, so that psi means what it means in the plane) and Poisson ratio 0.5.
-    pub fn planar(robot: &Robot) -> Spatial {
+    /// The robot's 3D placement from its description: the base frame `base.orientation`
+    /// (else the planar base turned into 3D, R_z(base angle)), each module's
+    /// `reprogramming_axis` (else body z, so that psi means what it means in the plane) and
+    /// each segment material's Poisson ratio (else 0.5).
+    pub fn from_robot(robot: &Robot) -> Spatial {
         let b = robot.base;
         Spatial {
             base_position: Vector3::new(b.position.x, b.position.y, 0.0),
-            base_orientation: UnitQuaternion::from_axis_angle(&Vector3::z_axis(), b.angle),
-            reprogramming_axes: robot.modules().map(|_| Vector3::z()).collect(),
-            poisson_ratios: robot.parts.iter().map(|_| 0.5).collect(),
+            base_orientation: b
+                .orientation
+                .unwrap_or_else(|| UnitQuaternion::from_axis_angle(&Vector3::z_axis(), b.angle)),
+            reprogramming_axes: robot.modules().map(|m| m.reprogramming_axis.unwrap_or_else(Vector3::z)).collect(),
+            poisson_ratios: robot
+                .parts
+                .iter()
+                .map(|p| match p {
+                    Part::Segment(s) => s.material.poisson_ratio.unwrap_or(0.5),
+                    Part::Module(_) => 0.5,
+                })
+                .collect(),
         }
     }
 }

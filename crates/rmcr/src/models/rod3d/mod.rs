@@ -241,10 +241,9 @@ pub struct Rod3dModel {
 }
 
 impl Rod3dModel {
-    /// Discretises `robot`, placed in 3D as its planar description says (base in the x–y
-    /// plane, reprogramming axes along body z, Poisson ratio 0.5).
+    /// Discretises `robot`, placed in 3D as its description says ([`Spatial::from_robot`]).
     pub fn new(robot: &Robot, options: Rod3dOptions) -> Result<Self> {
-        Self::with_spatial(robot, &Spatial::planar(robot), options)
+        Self::with_spatial(robot, &Spatial::from_robot(robot), options)
     }
 
     /// Discretises `robot` with its 3D placement `spatial`.

@@ -21,7 +21,7 @@ pub(super) fn segment(name: &str, length_mm: f64, od_mm: f64, magnetization: Opt
         length: length_mm * MM,
         outer_diameter: od_mm * MM,
         inner_diameter: 0.0,
-        material: Material { name: "test".into(), youngs_modulus: 1.0e6, density: 1000.0 },
+        material: Material { name: "test".into(), youngs_modulus: 1.0e6, density: 1000.0, poisson_ratio: None },
         magnetization: magnetization.map(|m| crate::robot::Magnetization { magnitude: m, angle: 0.3 }),
     })
 }
@@ -36,6 +36,7 @@ pub(super) fn tip_module(name: &str, moment: f64) -> Part {
         reprogrammable: true,
         psi: 0.0,
         magnet: Magnet { moment, geometry: None },
+        reprogramming_axis: None,
     })
 }
 
@@ -62,7 +63,7 @@ fn pure_torsion_twist_is_torque_times_length_over_gj() {
         p => p,
     };
     for nu in [0.5, 0.3] {
-        let mut spatial = Spatial::planar(&r);
+        let mut spatial = Spatial::from_robot(&r);
         spatial.poisson_ratios[0] = nu;
         let model = Rod3dModel::with_spatial(&r, &spatial, no_contact()).unwrap();
         let b = 2e-3;
@@ -184,6 +185,7 @@ fn random_planar_robot(seed: &[f64]) -> (Robot, usize) {
             reprogrammable: true,
             psi: 0.0,
             magnet: Magnet { moment: pick(3 * k + 4, 1e-3, 4e-3), geometry: None },
+            reprogramming_axis: None,
         }));
     }
     parts.push(segment("tip", pick(20, 4.0, 12.0), 1.2, None));
