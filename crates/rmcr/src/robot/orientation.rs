@@ -1,4 +1,4 @@
-//! The 3D keys of a robot file, for the `rod3d` model (docs/robot-file.md, "3D"):
+//! The 3D keys of a robot file, for the `rod3d` model (docs/rod3d.md, "Robot file"):
 //!
 //! - `[base] orientation = { tangent = [x, y, z], normal = [x, y, z] }`: the clamp's frame,
 //!   body x along `tangent` (the robot's direction at the base), body z along `normal`

@@ -7,16 +7,13 @@
 //! w_i[½(f′e₁ᵀ + e₁f′ᵀ) − f′₁ I], f′ = Q_iᵀf. A local energy e of a few points and body
 //! rotations adds J∇e to the gradient and Jᵀ∇²eJ + Σ_P ∇_P e·∂²P to the Hessian. The ∇_P e
 //! parts of every term are collected per element and spread in one suffix sum
-//! ([`Workspace::finish`]); Jᵀ∇²eJ is a dense product restricted to the bodies up to the
-//! most distal one involved.
+//! ([`Workspace::finish`]); Jᵀ∇²eJ is assembled per pair of body intervals on which the
+//! points' weights are proportional (a few 3 × 3 products per term, then 2 × 2 blocks).
 
 use super::layout::{Frames, Layout};
 use crate::models::EnergySplit;
 use crate::models::rod::jet::Jet;
 use nalgebra::{DMatrix, Matrix3, Vector3};
-
-/// Most local variables of one term (a capsule pair: four points).
-pub(crate) const MAX_LOCAL: usize = 12;
 
 /// Reused buffers of one solve.
 #[derive(Debug, Clone)]
@@ -29,9 +26,10 @@ pub(crate) struct Workspace {
     pub step: Vec<f64>,
     pf_sum: Vec<Vector3<f64>>,
     pf_mom: Vec<Vector3<f64>>,
-    jloc: DMatrix<f64>,
-    tmp: DMatrix<f64>,
-    hloc: DMatrix<f64>,
+    /// Per body: ρ_b(p) of the current local term (see [`Workspace::add_jet`]).
+    rho: Vec<[f64; 4]>,
+    intervals: Vec<(usize, usize)>,
+    g_body: Vec<nalgebra::Matrix3x2<f64>>,
     pub split: EnergySplit,
     pub energy: f64,
     /// Smallest surface gap of the last evaluation, m (∞ without contact).
@@ -51,9 +49,9 @@ impl Workspace {
             step: vec![0.0; n],
             pf_sum: vec![Vector3::zeros(); ne],
             pf_mom: vec![Vector3::zeros(); ne],
-            jloc: DMatrix::zeros(MAX_LOCAL, n),
-            tmp: DMatrix::zeros(MAX_LOCAL, n),
-            hloc: DMatrix::zeros(MAX_LOCAL, MAX_LOCAL),
+            rho: vec![[0.0; 4]; layout.n_bodies],
+            intervals: Vec::with_capacity(16),
+            g_body: vec![nalgebra::Matrix3x2::zeros(); layout.n_bodies],
             split: EnergySplit::default(),
             energy: 0.0,
             min_gap: f64::INFINITY,
@@ -118,42 +116,131 @@ impl Workspace {
         if self.gradient_only {
             return;
         }
-        // Columns up to the most distal body involved.
+        // Bodies up to the most distal one involved.
         let last_body = points
             .iter()
             .filter_map(|&(k, _)| (0..=k).rev().find_map(|i| layout.elements[i].body))
             .chain(rotations.iter().flatten().copied())
             .max();
         let Some(last_body) = last_body else { return };
-        let m = 3 * (last_body + 1);
-        self.jloc.view_mut((0, 0), (N, m)).fill(0.0);
-        for (j, &(k, a)) in points.iter().enumerate() {
+        let nb = last_body + 1;
+        // ρ_b(p) = W_b(p)/L_b: the weight of body b in point p (Σ l_i over its elements
+        // before p's element, plus p's offset on its own), relative to the body's length.
+        for r in &mut self.rho[..nb] {
+            *r = [0.0; 4];
+        }
+        for (p, &(k, a)) in points.iter().enumerate() {
             for i in 0..=k {
-                let Some(b) = layout.elements[i].body else { continue };
-                let w = if i < k { layout.elements[i].length } else { a };
-                let q = &self.frames.q[i];
-                // −w Q ê₁ = w [0, −d₃, d₂]
+                if let Some(b) = layout.elements[i].body {
+                    self.rho[b][p] += if i < k { layout.elements[i].length } else { a };
+                }
+            }
+        }
+        for b in 0..nb {
+            let l = layout.body_length[b];
+            for p in 0..np {
+                self.rho[b][p] /= l;
+            }
+        }
+        // Intervals of consecutive bodies with the same ρ: there, J∇²eJᵀ between bodies b and c
+        // is L_b L_c G_bᵀ S_IJ G_c with one 3 × 3 S_IJ = Σ_pq ρ_I(p) ρ_J(q) H_pq per pair of
+        // intervals, and G = [0, −d₃, d₂] (a turn about the tangent moves no point).
+        self.intervals.clear();
+        for b in 0..nb {
+            match self.intervals.last_mut() {
+                Some((_, end)) if self.rho[*end - 1] == self.rho[b] => *end = b + 1,
+                _ => self.intervals.push((b, b + 1)),
+            }
+        }
+        let h = |r: usize, c: usize| e.h[r][c];
+        let ni = self.intervals.len();
+        // P_I = Σ_p ρ_I(p) H[p, ·] (3 × N), then S_IJ and the point–rotation blocks.
+        // at most 2·(points) + 1 ≤ 9 intervals, at most 2 rotations
+        let nr = rotations.len();
+        debug_assert!(ni <= 9 && nr <= 2 && np <= 4);
+        let mut s_ij = [[Matrix3::zeros(); 9]; 9];
+        let mut r_i = [[Matrix3::zeros(); 2]; 9];
+        for (ii, &(b0, _)) in self.intervals.iter().enumerate() {
+            let rho_i = self.rho[b0];
+            for (jj, &(c0, _)) in self.intervals.iter().enumerate() {
+                let rho_j = self.rho[c0];
+                let mut m = Matrix3::zeros();
+                for p in 0..np {
+                    for q in 0..np {
+                        let w = rho_i[p] * rho_j[q];
+                        if w == 0.0 {
+                            continue;
+                        }
+                        for r in 0..3 {
+                            for c in 0..3 {
+                                m[(r, c)] += w * h(3 * p + r, 3 * q + c);
+                            }
+                        }
+                    }
+                }
+                s_ij[ii][jj] = m;
+            }
+            for rr in 0..nr {
+                let mut m = Matrix3::zeros();
+                for p in 0..np {
+                    for r in 0..3 {
+                        for c in 0..3 {
+                            m[(r, c)] += rho_i[p] * h(3 * p + r, 3 * (np + rr) + c);
+                        }
+                    }
+                }
+                r_i[ii][rr] = m;
+            }
+        }
+        // g_b = L_b [−d₃, d₂] (3 × 2) per body
+        for b in 0..nb {
+            let q = &self.frames.q[layout.body_first[b]];
+            let l = layout.body_length[b];
+            self.g_body[b] = nalgebra::Matrix3x2::from_columns(&[-q.column(2) * l, q.column(1) * l]);
+        }
+        for (ii, &(b0, b1)) in self.intervals.iter().enumerate() {
+            for (jj, &(c0, c1)) in self.intervals.iter().enumerate() {
+                let m = &s_ij[ii][jj];
+                if m.iter().all(|x| *x == 0.0) {
+                    continue;
+                }
+                for c in c0..c1 {
+                    let mc = m * self.g_body[c];
+                    for b in b0..b1 {
+                        let blk = self.g_body[b].transpose() * mc;
+                        for r in 0..2 {
+                            for k in 0..2 {
+                                self.hess[(3 * b + 1 + r, 3 * c + 1 + k)] += blk[(r, k)];
+                            }
+                        }
+                    }
+                }
+            }
+            for (rr, br) in rotations.iter().enumerate() {
+                let Some(br) = *br else { continue };
+                let m = &r_i[ii][rr];
+                for b in b0..b1 {
+                    let blk = self.g_body[b].transpose() * m; // 2 × 3
+                    for r in 0..2 {
+                        for k in 0..3 {
+                            self.hess[(3 * b + 1 + r, 3 * br + k)] += blk[(r, k)];
+                            self.hess[(3 * br + k, 3 * b + 1 + r)] += blk[(r, k)];
+                        }
+                    }
+                }
+            }
+        }
+        for (r1, b1) in rotations.iter().enumerate() {
+            let Some(b1) = *b1 else { continue };
+            for (r2, b2) in rotations.iter().enumerate() {
+                let Some(b2) = *b2 else { continue };
                 for r in 0..3 {
-                    self.jloc[(3 * j + r, 3 * b + 1)] -= w * q[(r, 2)];
-                    self.jloc[(3 * j + r, 3 * b + 2)] += w * q[(r, 1)];
+                    for c in 0..3 {
+                        self.hess[(3 * b1 + r, 3 * b2 + c)] += h(3 * (np + r1) + r, 3 * (np + r2) + c);
+                    }
                 }
             }
         }
-        for (r, b) in rotations.iter().enumerate() {
-            if let Some(b) = b {
-                for c in 0..3 {
-                    self.jloc[(3 * (np + r) + c, 3 * b + c)] += 1.0;
-                }
-            }
-        }
-        for r in 0..N {
-            for c in 0..N {
-                self.hloc[(r, c)] = e.h[r][c];
-            }
-        }
-        let jl = self.jloc.view((0, 0), (N, m));
-        self.tmp.view_mut((0, 0), (N, m)).gemm(1.0, &self.hloc.view((0, 0), (N, N)), &jl, 0.0);
-        self.hess.view_mut((0, 0), (m, m)).gemm_tr(1.0, &jl, &self.tmp.view((0, 0), (N, m)), 1.0);
     }
 
     /// Spreads the collected point gradients over the unknowns: the gradient

@@ -141,6 +141,9 @@ pub(crate) struct Layout {
     pub length: f64,
     /// Largest EI over the segments, N·m².
     pub ei_max: f64,
+    /// Per body: its elements' total length, m, and its first element.
+    pub body_length: Vec<f64>,
+    pub body_first: Vec<usize>,
 }
 
 impl Layout {
@@ -258,6 +261,14 @@ impl Layout {
                 None => elements[i].body = if i == 0 { None } else { elements[i - 1].body },
             }
         }
+        let mut body_length = vec![0.0; n_bodies];
+        let mut body_first = vec![usize::MAX; n_bodies];
+        for (i, e) in elements.iter().enumerate() {
+            if let Some(b) = e.body {
+                body_length[b] += e.length;
+                body_first[b] = body_first[b].min(i);
+            }
+        }
         Ok(Layout {
             elements,
             joints,
@@ -267,6 +278,8 @@ impl Layout {
             base_q: spatial.base_orientation,
             length: s,
             ei_max,
+            body_length,
+            body_first,
         })
     }
 
