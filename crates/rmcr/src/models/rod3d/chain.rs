@@ -165,9 +165,9 @@ impl Workspace {
             for (jj, &(c0, _)) in self.intervals.iter().enumerate() {
                 let rho_j = self.rho[c0];
                 let mut m = Matrix3::zeros();
-                for p in 0..np {
-                    for q in 0..np {
-                        let w = rho_i[p] * rho_j[q];
+                for (p, rp) in rho_i.iter().enumerate().take(np) {
+                    for (q, rq) in rho_j.iter().enumerate().take(np) {
+                        let w = rp * rq;
                         if w == 0.0 {
                             continue;
                         }
@@ -180,16 +180,16 @@ impl Workspace {
                 }
                 s_ij[ii][jj] = m;
             }
-            for rr in 0..nr {
+            for (rr, slot) in r_i[ii].iter_mut().enumerate().take(nr) {
                 let mut m = Matrix3::zeros();
-                for p in 0..np {
+                for (p, rp) in rho_i.iter().enumerate().take(np) {
                     for r in 0..3 {
                         for c in 0..3 {
-                            m[(r, c)] += rho_i[p] * h(3 * p + r, 3 * (np + rr) + c);
+                            m[(r, c)] += rp * h(3 * p + r, 3 * (np + rr) + c);
                         }
                     }
                 }
-                r_i[ii][rr] = m;
+                *slot = m;
             }
         }
         // g_b = L_b [−d₃, d₂] (3 × 2) per body

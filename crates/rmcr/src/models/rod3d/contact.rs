@@ -97,13 +97,13 @@ impl Obstacle {
         match &mut self {
             Obstacle::Plane { normal, point, .. } => {
                 let n = normal.norm();
-                if !(n.is_finite() && n > 0.0) || !point.iter().all(|x| x.is_finite()) {
+                if !(n.is_finite() && n > 0.0 && point.iter().all(|x| x.is_finite())) {
                     return Err(bad("normal length", n, "a finite non-zero normal and a finite point"));
                 }
                 *normal /= n;
             }
             Obstacle::Sphere { radius, centre, .. } => {
-                if !(radius.is_finite() && *radius > 0.0) || !centre.iter().all(|x| x.is_finite()) {
+                if !(radius.is_finite() && *radius > 0.0 && centre.iter().all(|x| x.is_finite())) {
                     return Err(bad("radius (m)", *radius, "> 0 with a finite centre"));
                 }
             }

@@ -225,6 +225,9 @@ pub struct Rod3dState {
     pub(crate) factor: Option<Arc<Vec<f64>>>,
 }
 
+/// A point checked against an obstacle: element, offset along it (m), capsule radius (m).
+pub(crate) type Sample = (usize, f64, f64);
+
 /// The rod3d model of one robot.
 #[derive(Debug, Clone)]
 pub struct Rod3dModel {
@@ -234,7 +237,7 @@ pub struct Rod3dModel {
     background: Option<Arc<dyn FieldSource>>,
     pairs: Vec<Pair>,
     /// Obstacles with their sample points (element, offset, radius).
-    obstacles: Vec<(Obstacle, Vec<(usize, f64, f64)>)>,
+    obstacles: Vec<(Obstacle, Vec<Sample>)>,
     barrier: crate::models::rod::contact::Barrier,
     dead_loads: Vec<PlacedLoad>,
     thinnest_radius: f64,

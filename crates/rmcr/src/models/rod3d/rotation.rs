@@ -169,7 +169,7 @@ mod tests {
     fn atan_ratio_series_and_closed_form_agree_at_the_switch() {
         for u in [0.0999999, 0.1000001, 0.05, 0.3] {
             let (f, f1, f2) = atan_ratio(u);
-            let r: f64 = (u as f64).sqrt();
+            let r = u.sqrt();
             assert!((f - r.atan() / r).abs() < 1e-15, "{u}");
             let h = 1e-5;
             let fd1 = (atan_ratio(u + h).0 - atan_ratio(u - h).0) / (2.0 * h);
@@ -180,6 +180,7 @@ mod tests {
     }
 
     #[test]
+    #[allow(clippy::needless_range_loop)]
     fn log_of_a_jet_quaternion_matches_the_rotation_vector_and_its_derivatives() {
         // φ(ω) = log(p0 · exp(ω̂)) against nalgebra's log of finite rotations.
         let p0 = UnitQuaternion::from_scaled_axis(Vector3::new(0.3, -0.2, 0.5));
