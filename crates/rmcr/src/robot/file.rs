@@ -38,6 +38,9 @@ struct RawRobot {
 struct RawBase {
     position_mm: Option<Spanned<Vec<f64>>>,
     angle_deg: Option<Spanned<f64>>,
+    // 3D keys, read by `orientation.rs`
+    #[serde(rename = "orientation")]
+    _orientation: Option<toml::Value>,
 }
 
 #[derive(Deserialize)]
@@ -46,6 +49,8 @@ struct RawMaterial {
     name: Spanned<String>,
     youngs_modulus_mpa: Spanned<f64>,
     density_kg_m3: Option<Spanned<f64>>,
+    #[serde(rename = "poisson_ratio")]
+    _poisson_ratio: Option<toml::Value>,
 }
 
 #[derive(Deserialize)]
@@ -69,6 +74,11 @@ struct RawPart {
     moment_angle_deg: Option<Spanned<f64>>,
     magnet: Option<Spanned<RawMagnet>>,
     moment_a_m2: Option<Spanned<f64>>,
+    // 3D keys, read by `orientation.rs`
+    #[serde(rename = "poisson_ratio")]
+    _poisson_ratio: Option<toml::Value>,
+    #[serde(rename = "reprogramming_axis")]
+    _reprogramming_axis: Option<toml::Value>,
 }
 
 #[derive(Deserialize)]
@@ -118,7 +128,10 @@ pub fn from_toml_str(text: &str, file: &str) -> Result<Robot> {
             Some(d) => src.bounded(d, &key("density_kg_m3"), &DENSITY_KG_M3)?,
             None => Material::ecoflex_00_30().density,
         };
-        materials.insert(mname.clone(), Material { name: mname, youngs_modulus: e * MPA, density: rho });
+        materials.insert(
+            mname.clone(),
+            Material { name: mname, youngs_modulus: e * MPA, density: rho, poisson_ratio: None },
+        );
     }
 
     if raw.parts.is_empty() {
@@ -177,7 +190,9 @@ pub fn from_toml_str(text: &str, file: &str) -> Result<Robot> {
         loads.push(dead_load(&src, l, &format!("loads[{}]", i + 1), total_length)?);
     }
 
-    Ok(Robot { name, base, parts, loads })
+    let mut robot = Robot { name, base, parts, loads };
+    super::orientation::apply(&src, &mut robot)?;
+    Ok(robot)
 }
 
 fn dead_load(src: &SourceText, l: &RawLoad, prefix: &str, total_length: f64) -> Result<DeadLoad> {
@@ -332,7 +347,7 @@ fn segment_material(
                 Some(d) => src.bounded(d, &key("density_kg_m3"), &DENSITY_KG_M3)?,
                 None => Material::ecoflex_00_30().density,
             };
-            Ok(Material { name: "inline".into(), youngs_modulus: e, density })
+            Ok(Material { name: "inline".into(), youngs_modulus: e, density, poisson_ratio: None })
         }
         (None, None) => Err(src.error(
             p.name.span(),
@@ -411,6 +426,7 @@ fn module(src: &SourceText, p: &RawPart, prefix: &str) -> Result<Module> {
         reprogrammable,
         psi,
         magnet,
+        reprogramming_axis: None,
     })
 }
 
