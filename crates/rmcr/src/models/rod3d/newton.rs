@@ -9,7 +9,8 @@ use super::Rod3dModel;
 use super::chain::Workspace;
 use super::energy::Loads;
 use super::rotation::{between, retract};
-use crate::models::rod::newton::{cholesky, cholesky_solve, inf_norm};
+use crate::numerics::dense::{cholesky, cholesky_solve};
+use crate::numerics::inf_norm;
 use crate::{Error, Result};
 use nalgebra::{UnitQuaternion, Vector3};
 
