@@ -127,18 +127,19 @@ pub fn fit_csv(data: &[u8]) {
 /// A heating-profile CSV (and the same text as a `MA:S,…` spec): segments inside bounds.
 pub fn current_profile(data: &[u8]) {
     let Ok(text) = std::str::from_utf8(data) else { return };
-    for parsed in [CurrentProfile::from_csv(text, "fuzz.csv"), CurrentProfile::parse_spec(text)] {
-        if let Ok(p) = parsed {
-            for &(i, t) in &p.segments {
-                assert!((0.0..=2.0).contains(&i) && bounds::DURATION_S.contains(t));
-            }
-            assert!(p.duration().is_finite());
+    for p in [CurrentProfile::from_csv(text, "fuzz.csv"), CurrentProfile::parse_spec(text)].into_iter().flatten() {
+        for &(i, t) in &p.segments {
+            assert!((0.0..=2.0).contains(&i) && bounds::DURATION_S.contains(t));
         }
+        assert!(p.duration().is_finite());
     }
 }
 
+/// A fuzz target: takes the raw input, panics on a broken invariant.
+pub type Target = fn(&[u8]);
+
 /// Every target by name, for the replay test.
-pub const TARGETS: &[(&str, fn(&[u8]))] = &[
+pub const TARGETS: &[(&str, Target)] = &[
     ("robot_file", robot_file),
     ("scenario_file", scenario_file),
     ("sources_file", sources_file),

@@ -34,7 +34,7 @@ fn every_committed_fuzz_input_replays_without_a_panic() {
 #[test]
 fn every_example_file_goes_through_its_harness() {
     let ex = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../examples");
-    let sets: [(&str, fn(&[u8]), &str); 6] = [
+    let sets: [(&str, harness::Target, &str); 6] = [
         ("robots", harness::robot_file, "toml"),
         ("scenarios", harness::scenario_file, "toml"),
         ("sources", harness::sources_file, "toml"),

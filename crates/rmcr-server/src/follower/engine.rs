@@ -13,8 +13,8 @@ use super::Controls;
 
 /// An equilibrium model of one robot, ready to be followed.
 pub enum Model {
-    /// The paper's PCC model, with the options path drivers use.
-    Pcc(PccModel),
+    /// The paper's PCC model, with the options path drivers use (boxed, as the rod: both are large).
+    Pcc(Box<PccModel>),
     /// The discretised rod with magnet interaction and contact (boxed: it is large).
     Rod(Box<RodModel>),
 }
@@ -32,7 +32,7 @@ impl Model {
             ModelKind::Pcc if interaction == InteractionModel::Dipole => {
                 // As `ModelKind::with`: drivers cut paths into small increments themselves.
                 let options = PccOptions { max_step: 1.0, centerline_spacing_mm: 1.0, ..PccOptions::default() };
-                Ok(Model::Pcc(PccModel::new(robot, options)?))
+                Ok(Model::Pcc(Box::new(PccModel::new(robot, options)?)))
             }
             ModelKind::Pcc => {
                 Err(Error::Invalid { message: "the pcc model has no magnet–magnet interaction to choose".into() })
@@ -48,6 +48,7 @@ impl Model {
     pub(super) fn into_engine(self) -> Box<dyn Engine> {
         match self {
             Model::Pcc(model) => {
+                let model = *model;
                 let state = model.straight();
                 Box::new(Typed { kind: ModelKind::Pcc, model, state })
             }
