@@ -9,9 +9,9 @@
 //!
 //! The file's other keys are read by `file.rs`, which passes these through to [`apply`].
 
-use crate::input::SourceText;
 use super::{Part, Robot};
 use crate::Result;
+use crate::input::SourceText;
 use nalgebra::{Matrix3, Rotation3, UnitQuaternion, Vector3};
 use serde::Deserialize;
 use toml::Spanned;

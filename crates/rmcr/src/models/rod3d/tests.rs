@@ -194,22 +194,136 @@ fn random_planar_robot(seed: &[f64]) -> (Robot, usize) {
     (r, n_modules)
 }
 
-proptest! {
-    #![proptest_config(ProptestConfig::with_cases(6))]
+/// The planar rod's element angles as rod3d body frames, R_z(θ).
+fn planar_rotations(theta: &[f64]) -> Rot {
+    theta.iter().map(|t| UnitQuaternion::from_axis_angle(&Vector3::z_axis(), *t)).collect()
+}
 
-    /// In-plane loading (field in the x–y plane, psi about +z) gives the planar rod's answer:
-    /// positions, angles, contacts and events, with interaction and contact on.
+/// rod3d's energy (J), gradient ∞-norm and softest Hessian mode at `rot` under in-plane `c`.
+fn energy_and_softest_mode(model: &Rod3dModel, rot: &[UnitQuaternion<f64>], c: &Controls) -> (f64, f64, f64, Vec<f64>) {
+    let mut ws = Workspace::new(&model.layout);
+    let loads = Loads { b: Vector3::new(c.b.x, c.b.y, 0.0), psi: &c.psi, factor: 1.0, extra: None };
+    let e = model.evaluate(rot, &loads, &mut ws, true).expect("a feasible state");
+    let g = crate::numerics::inf_norm(&ws.grad);
+    let (lambda, v) = Rod3dModel::softest_mode(&ws);
+    (e, g, lambda, v)
+}
+
+/// How far a rod3d state is from the x–y plane: the largest |z| of a node (mm) and
+/// 1 − d₃·e_z of an element frame.
+fn out_of_plane(model: &Rod3dModel, rot: &[UnitQuaternion<f64>]) -> f64 {
+    let mut f = super::layout::Frames::default();
+    model.layout.frames(rot, &mut f);
+    let z = f.nodes.iter().fold(0.0_f64, |m, p| m.max(p.z.abs() / MM));
+    f.q.iter().fold(z, |m, q| m.max(1.0 - q[(2, 2)]))
+}
+
+/// Where an in-plane comparison of the two rods ended.
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum Parity {
+    /// Equal to 1e-9 at every piece's end up to s = 1.
+    ToTheEnd,
+    /// Equal to 1e-9 up to `agreed`; at the end of the next piece the planar branch had
+    /// snapped or its state was unstable in 3D (smallest eigenvalue `lambda` of rod3d's
+    /// Hessian there, N·m/rad²), and rod3d was on another stable branch.
+    Parted { agreed: f64, lambda: f64, planar_snapped: bool },
+}
+
+/// Follows `ramp` with both rods in `pieces` equal pieces (the same path for both) and
+/// compares them after every piece: positions, angles, contacts, stability and the events
+/// of the piece, all within 1e-9 (mm, °, path parameter). The comparison ends where the
+/// planar branch ends in 3D: a planar snap, or a planar state that rod3d's Hessian finds
+/// unstable (out of the plane). rod3d leaving the plane while the planar state is stable
+/// in 3D is an error, as is either model failing.
+fn compare_in_plane(
+    planar: &RodModel,
+    spatial: &Rod3dModel,
+    ramp: &dyn Fn(f64) -> Controls,
+    pieces: usize,
+) -> std::result::Result<Parity, String> {
+    let close = |a: f64, b: f64| (a - b).abs() <= 1e-9;
+    let (mut s2, mut s3) = (planar.straight(), PathModel::straight(spatial));
+    let mut agreed = 0.0;
+    for k in 0..pieces {
+        let (a, z) = (k as f64 / pieces as f64, (k + 1) as f64 / pieces as f64);
+        let piece = |s: f64| ramp(a + (z - a) * s);
+        let (n2, ev2) = planar.follow(&s2, &piece).map_err(|e| format!("planar rod at s = {z}: {e}"))?;
+        let (n3, ev3) = spatial.follow(&s3, &piece).map_err(|e| format!("rod3d at s = {z}: {e}"))?;
+        (s2, s3) = (n2, n3);
+        let at = ramp(z);
+        let (e2, e3) = (planar.report(&s2, &at), spatial.report(&s3, &at));
+        if !(e2.converged && e3.converged && e3.stable) {
+            return Err(format!("s = {z}: converged {} {}, rod3d stable {}", e2.converged, e3.converged, e3.stable));
+        }
+        let rot = planar_rotations(&s2.theta);
+        if rot.len() != s3.rotations.len() {
+            return Err(format!("{} planar unknowns, {} rod3d bodies", rot.len(), s3.rotations.len()));
+        }
+        let (_, _, lambda, _) = energy_and_softest_mode(spatial, &rot, &at);
+        let planar_snapped = ev2.iter().any(|e| e.kind == EventKind::Snap);
+        let departure = out_of_plane(spatial, &s3.rotations);
+        if planar_snapped || !(lambda > 0.0) || departure > 1e-9 {
+            if !(planar_snapped || lambda <= 0.0) {
+                return Err(format!(
+                    "s = {z}: rod3d left the plane by {departure:e} while the planar state is stable in 3D (λ_min {lambda:e})"
+                ));
+            }
+            return Ok(Parity::Parted { agreed, lambda, planar_snapped });
+        }
+        if e2.stable != e3.stable || !close(e2.tip.angle_deg, e3.tip.angle_deg) {
+            return Err(format!("s = {z}: tip {:?} {:?}, stable {} {}", e2.tip, e3.tip, e2.stable, e3.stable));
+        }
+        for (p, q) in e2.centerline_mm.iter().zip(&e3.centerline_mm) {
+            if !(close(p[0], q[0]) && close(p[1], q[1])) {
+                return Err(format!("s = {z}: node {p:?} {q:?}"));
+            }
+        }
+        for (m2, m3) in e2.modules.iter().zip(&e3.modules) {
+            if !(close(m2.axis_angle_deg, m3.axis_angle_deg) && close(m2.moment_angle_deg, m3.moment_angle_deg)) {
+                return Err(format!("s = {z}: module {m2:?} {m3:?}"));
+            }
+        }
+        if e2.contacts.len() != e3.contacts.len() || ev2.len() != ev3.len() {
+            return Err(format!("s = {z}: contacts {:?} {:?}, events {ev2:?} {ev3:?}", e2.contacts, e3.contacts));
+        }
+        for (p, q) in ev2.iter().zip(&ev3) {
+            if !(p.kind == q.kind && close(p.at, q.at) && close(p.tip_after.angle_deg, q.tip_after.angle_deg)) {
+                return Err(format!("s = {z}: events {p:?} {q:?}"));
+            }
+        }
+        agreed = z;
+    }
+    Ok(Parity::ToTheEnd)
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(8))]
+
+    /// In-plane loading (field in the x–y plane, psi about +z) gives the planar rod's answer
+    /// along the same path — positions, angles, contacts and events within 1e-9, with
+    /// interaction and contact on — for as long as the planar branch is an equilibrium
+    /// that is stable in 3D.
     ///
-    /// KNOWN FAILURE, under investigation: some random one-module robots end on the mirror
-    /// branch of the planar answer (tip angle −45.6° vs 208.2°) without a snap in either
-    /// model; `cargo test -p rmcr --lib rod3d::tests::in_plane -- --ignored` reproduces it.
+    /// Why the comparison can end before s = 1: an in-plane state that is stable in the
+    /// plane can be unstable out of it. A magnet turned by psi about body z lies across its
+    /// module, so twisting the rod (GJ = EI/(1 + ν), softer than bending) turns the moment
+    /// out of the plane; once the moment has more than a right angle to the field, that
+    /// lowers the field energy faster than the twist stores it, and rod3d's smallest
+    /// eigenvalue crosses zero on the planar branch (a supercritical pitchfork: the planar
+    /// rod, confined to the plane, cannot see it). rod3d then leaves the plane continuously,
+    /// without a snap, and may come back to another in-plane equilibrium of lower energy
+    /// (`a_planar_branch_unstable_out_of_the_plane_is_left_by_rod3d` shows such a robot).
+    /// Both rods therefore follow the ramp in the same 20 pieces; after each, the planar
+    /// state is checked in 3D (the smallest eigenvalue of rod3d's Hessian there), and the
+    /// comparison ends at the first piece where the planar rod snapped or its state is
+    /// unstable in 3D. rod3d leaving the plane where the planar state is stable in 3D
+    /// fails the test.
     #[test]
-    #[ignore = "known discrepancy on some random robots, see the doc comment"]
     fn in_plane_loading_gives_the_planar_rods_answers(
         seed in proptest::collection::vec(0.0..1.0f64, 24),
-        b_mt in 0.5..2.0f64,
+        b_mt in 0.5..3.0f64,
         b_deg in -180.0..180.0f64,
-        psi_deg in proptest::collection::vec(-100.0..100.0f64, 2),
+        psi_deg in proptest::collection::vec(-120.0..120.0f64, 2),
     ) {
         let (r, n) = random_planar_robot(&seed);
         let planar = RodModel::new(&r, RodOptions::default().with_elements_per_mm(0.5).unwrap()).unwrap();
@@ -217,34 +331,74 @@ proptest! {
         let b = Vector2::new(b_deg.to_radians().cos(), b_deg.to_radians().sin()) * b_mt * 1e-3;
         let psi: Vec<f64> = psi_deg[..n].iter().map(|p| p.to_radians()).collect();
         let ramp = |s: f64| Controls { b: b * s.min(0.5) * 2.0, psi: psi.iter().map(|p| p * (2.0 * s - 1.0).max(0.0)).collect() };
-        let end = ramp(1.0);
-        let p2 = planar.follow(&planar.straight(), &ramp);
-        let p3 = spatial.follow(&PathModel::straight(&spatial), &ramp);
-        let (Ok((s2, ev2)), Ok((s3, ev3))) = (p2, p3) else {
-            return Err(TestCaseError::fail("one of the models failed"));
-        };
-        // At a fold the planar model snaps along its softest in-plane mode; in 3D the softest
-        // mode may be out of the plane (or the planar branch unstable out of the plane
-        // before its fold, so that rod3d snaps out of it), and the models then rightly part:
-        // parity holds along continuous branches (docs/rod3d.md, "Tests").
-        prop_assume!(ev2.iter().chain(&ev3).all(|e| e.kind != EventKind::Snap));
-        let (e2, e3) = (planar.report(&s2, &end), spatial.report(&s3, &end));
-        prop_assert!(e2.converged && e3.converged);
-        prop_assert_eq!(e2.stable, e3.stable);
-        let close = |a: f64, b: f64| (a - b).abs() <= 1e-9;
-        prop_assert!(close(e2.tip.angle_deg, e3.tip.angle_deg), "tip {:?} {:?}", e2.tip, e3.tip);
-        for (p, q) in e2.centerline_mm.iter().zip(&e3.centerline_mm) {
-            prop_assert!(close(p[0], q[0]) && close(p[1], q[1]), "{p:?} {q:?}");
-        }
-        for (m2, m3) in e2.modules.iter().zip(&e3.modules) {
-            prop_assert!(close(m2.axis_angle_deg, m3.axis_angle_deg) && close(m2.moment_angle_deg, m3.moment_angle_deg));
-        }
-        prop_assert_eq!(e2.contacts.len(), e3.contacts.len());
-        prop_assert_eq!(ev2.len(), ev3.len(), "events {:?} {:?}", ev2, ev3);
-        for (a, c) in ev2.iter().zip(&ev3) {
-            prop_assert!(a.kind == c.kind && close(a.at, c.at) && close(a.tip_after.angle_deg, c.tip_after.angle_deg), "{a:?} {c:?}");
+        if let Err(e) = compare_in_plane(&planar, &spatial, &ramp, 20) {
+            return Err(TestCaseError::fail(e));
         }
     }
+}
+
+/// The robot of the case that first showed the planar rod and rod3d parting (one module
+/// with its magnet turned 81.5° across it, 1.84 mT at −35.6°): the planar branch loses
+/// stability out of the plane near s = 0.62 of the ramp, with no fold in the plane. rod3d
+/// agrees with the planar rod to 1e-9 up to there, then leaves the plane without a snap
+/// and ends at another in-plane equilibrium (tip at 208.2° against the planar −45.6°) of
+/// lower energy; the planar end state is an equilibrium of the 3D energy too, but a saddle
+/// whose unstable mode is out of the plane.
+#[test]
+fn a_planar_branch_unstable_out_of_the_plane_is_left_by_rod3d() {
+    let mut r = robot(vec![
+        segment("s0", 8.0 + 14.0 * 0.920817702729993, 1.0, None),
+        Part::Module(Module {
+            name: "m0".into(),
+            length: 4.0 * MM,
+            diameter: 2.5 * MM,
+            mass: 2e-4,
+            reprogrammable: true,
+            psi: 0.0,
+            magnet: Magnet { moment: 1e-3 + 3e-3 * 0.9097869537269258, geometry: None },
+            reprogramming_axis: None,
+        }),
+        segment("tip", 4.0, 1.2, None),
+    ]);
+    r.base.angle = -1.0 + 3.5 * 0.8488851991071886;
+    let planar = RodModel::new(&r, RodOptions::default().with_elements_per_mm(0.5).unwrap()).unwrap();
+    let opts = Rod3dOptions::default().with_elements_per_mm(0.5).unwrap().with_self_contact(false);
+    let spatial = Rod3dModel::new(&r, opts).unwrap();
+    let (b_deg, b_mt, psi_deg) = (-35.589292547417976f64, 1.8386007428381972, 81.47545782271325f64);
+    let b = Vector2::new(b_deg.to_radians().cos(), b_deg.to_radians().sin()) * b_mt * 1e-3;
+    let ramp =
+        |s: f64| Controls { b: b * s.min(0.5) * 2.0, psi: vec![psi_deg.to_radians() * (2.0 * s - 1.0).max(0.0)] };
+    // equal along the same path until the planar branch turns unstable in 3D
+    match compare_in_plane(&planar, &spatial, &ramp, 40).unwrap() {
+        Parity::Parted { agreed, lambda, planar_snapped } => {
+            assert!(!planar_snapped && lambda < 0.0 && (0.6..0.65).contains(&agreed), "{agreed} {lambda}");
+        }
+        p => panic!("the branches were expected to part: {p:?}"),
+    }
+    // the whole ramp in one path, as a user would follow it
+    let (s2, ev2) = planar.follow(&planar.straight(), &ramp).unwrap();
+    let (s3, ev3) = spatial.follow(&PathModel::straight(&spatial), &ramp).unwrap();
+    assert!(ev2.is_empty() && ev3.is_empty(), "no snap in either: {ev2:?} {ev3:?}");
+    let end = ramp(1.0);
+    let (e2, e3) = (planar.report(&s2, &end), spatial.report(&s3, &end));
+    assert!(e2.stable && e3.stable);
+    assert!(
+        (e2.tip.angle_deg + 45.6).abs() < 0.1 && (e3.tip.angle_deg - 208.2).abs() < 0.1,
+        "{:?} {:?}",
+        e2.tip,
+        e3.tip
+    );
+    // the planar end state in 3D: an equilibrium, unstable along an out-of-plane mode
+    // (body rotations about d₁ and d₂ only), above rod3d's end state in energy
+    let (energy2, g2, lambda, mode) = energy_and_softest_mode(&spatial, &planar_rotations(&s2.theta), &end);
+    let (energy3, _, lambda3, _) = energy_and_softest_mode(&spatial, &s3.rotations, &end);
+    assert!(g2 < 1e-15 && lambda < 0.0 && lambda3 > 0.0, "|∇E| {g2:e}, λ {lambda:e} {lambda3:e}");
+    assert!(mode.chunks(3).all(|w| w[2].abs() < 1e-9), "the unstable mode is out of the plane: {mode:?}");
+    assert!(energy3 < energy2, "rod3d ends lower: {energy3:e} J against {energy2:e} J");
+    assert!(out_of_plane(&spatial, &s3.rotations) < 1e-9, "back in the plane");
+    // halfway through the psi ramp rod3d is far out of the plane
+    let (mid, _) = spatial.follow(&PathModel::straight(&spatial), &|s| ramp(0.7 * s)).unwrap();
+    assert!(out_of_plane(&spatial, &mid.rotations) > 0.5, "{}", out_of_plane(&spatial, &mid.rotations));
 }
 
 /// The paper's robot in the paper's Step-1 up to psi(MRM-1) = −90° at 4 mT (no fold on the
