@@ -297,7 +297,7 @@ fn compare_in_plane(
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig::with_cases(8))]
+    #![proptest_config(ProptestConfig::with_cases(16))]
 
     /// In-plane loading (field in the x–y plane, psi about +z) gives the planar rod's answer
     /// along the same path — positions, angles, contacts and events within 1e-9, with
