@@ -4,6 +4,7 @@
 pub mod file;
 pub mod material;
 mod orientation;
+mod params;
 
 pub use material::Material;
 

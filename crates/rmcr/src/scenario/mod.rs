@@ -5,10 +5,12 @@
 //! - [`file`] reads scenario files (TOML) with located errors;
 //! - [`simulate`] follows a scenario with any [`PathModel`](crate::models::PathModel) and
 //!   records frames, events and a summary;
-//! - [`sweep`] maps the reachable tip poses over a grid of controls (beyond the paper).
+//! - [`sweep`] maps the reachable tip poses over a grid of controls (beyond the paper);
+//! - [`design`] runs one scenario on many robot designs and reads metrics off each.
 
 pub mod checks;
 pub mod compare;
+pub mod design;
 pub mod drive;
 pub mod file;
 pub mod heat;

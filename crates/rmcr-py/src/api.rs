@@ -1,0 +1,112 @@
+//! The one module of the bindings that calls the library's models, scenarios and sweeps.
+//!
+//! Everything else in this crate converts between Python and these functions' Rust types.
+//! When the library's model API changes (one `Model`, `Controls`, a stateful `Follower`),
+//! this file is the one to change: the follower is, for now, the one `rmcr-server` keeps
+//! as a stand-in for the library's (same method names).
+
+use rmcr::magnetics::UniformField;
+use rmcr::models::pcc::{self, PccOptions};
+use rmcr::models::rod::{self, RodOptions};
+use rmcr::models::{Equilibrium, ModelKind};
+use rmcr::robot::Robot;
+use rmcr::scenario::design::{self, Metric};
+use rmcr::scenario::{Scenario, Simulation, simulate};
+use rmcr::{Error, Result};
+
+pub use rmcr_server::follower::{Controls, Saved, Step, StepEvent};
+
+/// The model called `name` (`pcc`, `rod`).
+pub fn model_kind(name: &str) -> Result<ModelKind> {
+    ModelKind::from_name(name)
+}
+
+/// The equilibrium reached by ramping the uniform field (`field_mt` at `field_deg`) up from
+/// zero on the straight robot with its own psi values: `rmcr solve`.
+pub fn solve(robot: &Robot, kind: ModelKind, field_mt: f64, field_deg: f64) -> Result<Equilibrium> {
+    check_field(field_mt, field_deg)?;
+    let field = UniformField::from_mt_deg(field_mt, field_deg);
+    match kind {
+        ModelKind::Pcc => pcc::solve_from_straight(robot, &field, &PccOptions::default()),
+        ModelKind::Rod => rod::solve_from_straight(robot, &field, &RodOptions::default()),
+        other => Err(Error::Invalid { message: format!("the {} model has no solve here", other.name()) }),
+    }
+}
+
+/// The field arguments' bounds, as `rmcr solve` checks its flags.
+pub fn check_field(field_mt: f64, field_deg: f64) -> Result<()> {
+    let max_mt = rmcr::magnetics::MAX_FIELD_T * 1e3;
+    if !(field_mt.is_finite() && (0.0..=max_mt).contains(&field_mt)) {
+        return Err(Error::out_of_range(
+            "field_mt",
+            field_mt,
+            format!("between 0 and {max_mt} mT (reverse the field with field_deg)"),
+        ));
+    }
+    if !field_deg.is_finite() {
+        return Err(Error::out_of_range("field_deg", field_deg, "a finite angle in degrees"));
+    }
+    Ok(())
+}
+
+/// `robot` with module `name`'s body-frame psi set, degrees.
+pub fn set_psi_deg(robot: &mut Robot, name: &str, deg: f64) -> Result<()> {
+    if !deg.is_finite() {
+        return Err(Error::out_of_range(format!("psi of {name} (deg)"), deg, "a finite angle"));
+    }
+    robot.set_psi(name, deg.to_radians())
+}
+
+/// A scenario from its built-in name or file path.
+pub fn load_scenario(name_or_path: &str) -> Result<Scenario> {
+    rmcr::scenario::file::load(name_or_path)
+}
+
+/// A scenario from TOML text; `file` names it in errors, `dir` resolves relative robot paths.
+pub fn scenario_from_toml(text: &str, file: &str, dir: Option<&std::path::Path>) -> Result<Scenario> {
+    rmcr::scenario::file::from_toml_str(text, file, dir)
+}
+
+/// Names of the built-in scenarios.
+pub fn builtin_scenarios() -> &'static [&'static str] {
+    Scenario::BUILTINS
+}
+
+/// Follows `scenario` with model `kind` (None: the scenario's own): `rmcr simulate`.
+pub fn run_scenario(scenario: &Scenario, kind: Option<ModelKind>) -> Result<Simulation> {
+    simulate::run(scenario, kind.unwrap_or(scenario.model))
+}
+
+/// A stateful follower of `robot` under model `kind`, with the options scenarios use.
+pub fn follower(robot: &Robot, kind: ModelKind) -> Result<rmcr_server::follower::Follower> {
+    let model = rmcr_server::follower::Model::new(kind, robot)?;
+    Ok(rmcr_server::follower::Follower::new(model, robot))
+}
+
+/// The metric called `name` (see `rmcr::scenario::design`).
+pub fn metric(name: &str) -> Result<Metric> {
+    Metric::parse(name)
+}
+
+/// Checks a sweep's parameters against `base` and its metrics against `scenario`.
+pub fn check_sweep(scenario: &Scenario, base: &Robot, params: &[String], metrics: &[Metric]) -> Result<()> {
+    for p in params {
+        base.param(p)?;
+    }
+    for m in metrics {
+        m.check(scenario)?;
+    }
+    Ok(())
+}
+
+/// One design: `base` with `params` set to `values`, `scenario` run on it, the metrics read.
+pub fn evaluate(
+    scenario: &Scenario,
+    base: &Robot,
+    kind: ModelKind,
+    params: &[String],
+    values: &[f64],
+    metrics: &[Metric],
+) -> Result<Vec<f64>> {
+    design::evaluate(scenario, base, kind, params, values, metrics)
+}
