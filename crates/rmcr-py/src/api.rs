@@ -22,21 +22,33 @@ pub fn model_kind(name: &str) -> Result<ModelKind> {
 }
 
 /// The equilibrium reached by ramping the uniform field (`field_mt` at `field_deg`) up from
-/// zero on the straight robot with its own psi values: `rmcr solve`.
+/// zero on the straight robot with its own psi values: `rmcr solve`. An equilibrium whose
+/// solver did not meet its tolerance is an error here (the CLI prints it marked "NOT
+/// converged"): Python gets no unconverged state presented as an answer.
 pub fn solve(robot: &Robot, kind: ModelKind, field_mt: f64, field_deg: f64) -> Result<Equilibrium> {
     check_field(field_mt, field_deg)?;
     let field = UniformField::from_mt_deg(field_mt, field_deg);
-    match kind {
-        ModelKind::Pcc => pcc::solve_from_straight(robot, &field, &PccOptions::default()),
-        ModelKind::Rod => rod::solve_from_straight(robot, &field, &RodOptions::default()),
-        other => Err(Error::Invalid { message: format!("the {} model has no solve here", other.name()) }),
+    let eq = match kind {
+        ModelKind::Pcc => pcc::solve_from_straight(robot, &field, &PccOptions::default())?,
+        ModelKind::Rod => rod::solve_from_straight(robot, &field, &RodOptions::default())?,
+        other => return Err(Error::Invalid { message: format!("the {} model has no solve here", other.name()) }),
+    };
+    if !eq.converged {
+        return Err(Error::NoConvergence {
+            solver: if kind == ModelKind::Pcc { "pcc" } else { "rod" },
+            residual: eq.residual,
+            iterations: eq.iterations,
+            detail: format!("the equilibrium at {field_mt} mT, {field_deg}° did not meet the solver's tolerance"),
+        });
     }
+    Ok(eq)
 }
 
 /// The field arguments' bounds, as `rmcr solve` checks its flags.
 pub fn check_field(field_mt: f64, field_deg: f64) -> Result<()> {
     let max_mt = rmcr::magnetics::MAX_FIELD_T * 1e3;
-    if !(field_mt.is_finite() && (0.0..=max_mt).contains(&field_mt)) {
+    // Compared in tesla, as the models check it (1e5 mT is 100.00000000000001 T).
+    if !(field_mt.is_finite() && field_mt >= 0.0 && field_mt * rmcr::units::MT <= rmcr::magnetics::MAX_FIELD_T) {
         return Err(Error::out_of_range(
             "field_mt",
             field_mt,

@@ -162,7 +162,8 @@ impl Equilibrium {
 /// (CCW from +x), reached by ramping the field up from zero on the straight robot, as
 /// `rmcr solve` does. `psi` sets the body-frame psi (degrees) of reprogrammable modules
 /// first, `{"MRM-1": -90}`; `model` is `"rod"` (discretised rod with interaction and
-/// contact) or `"pcc"` (the paper's model). The GIL is released while solving.
+/// contact) or `"pcc"` (the paper's model). The GIL is released while solving. Raises
+/// `rmcr.SolveError` when the solver does not meet its tolerance.
 #[pyfunction]
 #[pyo3(signature = (robot, field_mt = 4.0, field_deg = 90.0, psi = None, model = "rod"))]
 pub fn solve(

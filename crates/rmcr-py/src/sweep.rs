@@ -9,6 +9,9 @@ use crate::simulation::Scenario;
 use pyo3::prelude::*;
 use rayon::prelude::*;
 
+/// One design's answer: its metric values, or the message of the error that stopped it.
+type Answer = (Option<Vec<f64>>, Option<String>);
+
 /// Checks the parameters against `robot` and the metrics against `scenario`; returns
 /// whether each metric is a yes/no answer.
 #[pyfunction]
@@ -43,7 +46,7 @@ pub fn _sweep_evaluate(
     designs: Vec<Vec<f64>>,
     metrics: Vec<String>,
     threads: Option<usize>,
-) -> PyResult<Vec<(Option<Vec<f64>>, Option<String>)>> {
+) -> PyResult<Vec<Answer>> {
     let scenario = Scenario::from_arg(py, scenario)?;
     let robot = Robot::from_arg(py, robot)?;
     let kind = api::model_kind(model).py_err(py)?;
@@ -59,7 +62,7 @@ pub fn _sweep_evaluate(
         Ok(v) => (Some(v), None),
         Err(e) => (None, Some(e.to_string())),
     };
-    let run = || -> Vec<(Option<Vec<f64>>, Option<String>)> {
+    let run = || -> Vec<Answer> {
         match threads {
             Some(1) => designs.iter().map(one).collect(),
             _ => designs.par_iter().map(one).collect(),

@@ -100,7 +100,9 @@ class Equilibrium:
 
 def solve(robot: _RobotArg, field_mt: float = 4.0, field_deg: float = 90.0,
           psi: Optional[Mapping[str, float]] = None, model: str = "rod") -> Equilibrium:
-    """Equilibrium in a uniform field (mT, degrees CCW from +x) ramped up from the straight robot."""
+    """Equilibrium in a uniform field (mT, degrees CCW from +x) ramped up from the straight robot.
+
+    Raises InputError for bad arguments, SolveError when the solver does not converge."""
 
 def _rust_solve_seconds(robot: _RobotArg, field_mt: float = 4.0, field_deg: float = 90.0,
                         model: str = "pcc", repeat: int = 100) -> float: ...
