@@ -23,8 +23,10 @@ pub mod error;
 pub mod magnetics;
 pub mod mechanism;
 pub mod models;
+pub mod numerics;
 pub mod robot;
 pub mod scenario;
+pub mod testkit;
 pub mod units;
 
 pub use error::{Error, Result};

@@ -56,6 +56,8 @@ pub(crate) struct Chain {
     /// Number of arc links (segments, split at point moments).
     pub n_arcs: usize,
     pub n_modules: usize,
+    /// max EI_i/L_i over the arcs, N·m per rad.
+    pub stiffest: f64,
 }
 
 /// The loads of one solve: field, psi and the factor on the dead moments.
@@ -150,7 +152,20 @@ impl Chain {
         for &(_, moment) in next {
             links.push(Link::Torque { moment });
         }
-        Ok(Chain { links, base_angle: robot.base.angle, base_position: robot.base.position, n_arcs, n_modules })
+        let mut stiffest = 0.0_f64;
+        for link in &links {
+            if let Link::Arc { ei, length, .. } = *link {
+                stiffest = stiffest.max(ei / length);
+            }
+        }
+        Ok(Chain {
+            links,
+            base_angle: robot.base.angle,
+            base_position: robot.base.position,
+            n_arcs,
+            n_modules,
+            stiffest,
+        })
     }
 
     /// Sum of the dead moments, N·m.
@@ -192,6 +207,71 @@ impl Chain {
         Sweep { residual: m, derivative: dm }
     }
 
+    /// The node angles θ_1 … θ_n (rad, the tangent at the distal end of every arc) of the
+    /// shape with base moment `m0`, written into `out` (length `n_arcs`).
+    pub fn node_angles(&self, m0: f64, l: &Load, out: &mut [f64]) {
+        let mut theta = self.base_angle;
+        let mut m = m0;
+        let mut k = 0;
+        for link in &self.links {
+            match *link {
+                Link::Arc { ei, length, .. } => {
+                    theta += m / ei * length;
+                    out[k] = theta;
+                    k += 1;
+                }
+                Link::Torque { moment } => m -= moment * l.dead,
+                Link::Rigid { moment, module, .. } => {
+                    let (s, c) = (theta + l.psi[module]).sin_cos();
+                    m -= moment * (c * l.b.y - s * l.b.x);
+                }
+            }
+        }
+    }
+
+    /// The base moment (N·m) of the shape with node angles `theta`: the first arc's moment
+    /// EI_1 (θ_1 − θ_0)/L_1 plus the torques of the links before it (clamped base modules,
+    /// dead moments at the base). At an equilibrium the sweep from it gives `theta` again.
+    pub fn base_moment_of(&self, theta: &[f64], l: &Load) -> f64 {
+        let mut before = 0.0;
+        for link in &self.links {
+            match *link {
+                Link::Arc { ei, length, .. } => return before + ei / length * (theta[0] - self.base_angle),
+                Link::Torque { moment } => before += moment * l.dead,
+                Link::Rigid { moment, module, .. } => {
+                    let (s, c) = (self.base_angle + l.psi[module]).sin_cos();
+                    before += moment * (c * l.b.y - s * l.b.x);
+                }
+            }
+        }
+        before
+    }
+
+    /// Sensitivity of the shape to the base moment, max_k |∂θ_k/∂M_0| (rad per N·m). Round-off
+    /// δM_0 in the base moment moves the shape by this times δM_0: the conditioning of the
+    /// shooting. Strongly loaded magnets in series multiply it (each by ≈ 1 + m·B L/EI).
+    pub fn sensitivity(&self, m0: f64, l: &Load) -> f64 {
+        let mut theta = self.base_angle;
+        let (mut m, mut dtheta, mut dm) = (m0, 0.0_f64, 1.0);
+        let mut most = 0.0_f64;
+        for link in &self.links {
+            match *link {
+                Link::Arc { ei, length, .. } => {
+                    theta += m / ei * length;
+                    dtheta += dm / ei * length;
+                    most = most.max(dtheta.abs());
+                }
+                Link::Torque { moment } => m -= moment * l.dead,
+                Link::Rigid { moment, module, .. } => {
+                    let (s, c) = (theta + l.psi[module]).sin_cos();
+                    m -= moment * (c * l.b.y - s * l.b.x);
+                    dm += moment * (c * l.b.x + s * l.b.y) * dtheta;
+                }
+            }
+        }
+        most
+    }
+
     /// Bending moments per link (N·m, moment carried by each arc; for rigid links the moment
     /// just distal to the module) and link-start angles, for a given base moment.
     pub fn moments_and_angles(&self, m0: f64, l: &Load) -> (Vec<f64>, Vec<f64>) {
@@ -213,76 +293,6 @@ impl Chain {
         }
         (moments, angles)
     }
-
-    /// Hessian of the total energy in the coordinates δθ_i = L_i δκ_i (the angle turned by
-    /// each segment), N·m/rad²:
-    ///
-    /// ```text
-    /// H_ik = (EI_i / L_i) δ_ik + Σ_{modules j distal to both i and k} m_j·B
-    /// ```
-    ///
-    /// With torque-only loads the optimal perturbation between modules is linear in arc
-    /// length, so positive definiteness here is exactly stability of the continuous rod.
-    /// Dead moments do not change with the shape and add nothing. Returned row-major,
-    /// `n_arcs × n_arcs`.
-    pub fn hessian(&self, m0: f64, l: &Load) -> Vec<f64> {
-        let n = self.n_arcs;
-        let mut h = vec![0.0; n * n];
-        let (_, angles) = self.moments_and_angles(m0, l);
-        let mut seg = 0usize;
-        for (link, &theta) in self.links.iter().zip(&angles) {
-            match *link {
-                Link::Arc { ei, length, .. } => {
-                    h[seg * n + seg] += ei / length;
-                    seg += 1;
-                }
-                Link::Torque { .. } => {}
-                Link::Rigid { moment, module, .. } => {
-                    let (s, c) = (theta + l.psi[module]).sin_cos();
-                    let mb = moment * (c * l.b.x + s * l.b.y);
-                    // every segment proximal to this module (indices < seg) sees the term
-                    for i in 0..seg {
-                        for k in 0..seg {
-                            h[i * n + k] += mb;
-                        }
-                    }
-                }
-            }
-        }
-        h
-    }
-}
-
-/// Positive definiteness of a small dense symmetric matrix by an LDLᵀ sweep (Sylvester).
-pub(crate) fn is_positive_definite(h: &[f64], n: usize) -> bool {
-    let mut a = h.to_vec();
-    for j in 0..n {
-        let mut d = a[j * n + j];
-        for k in 0..j {
-            d -= a[j * n + k] * a[j * n + k] * a[k * n + k];
-        }
-        if d.is_nan() || d <= 0.0 {
-            return false;
-        }
-        a[j * n + j] = d;
-        for i in j + 1..n {
-            let mut l = a[i * n + j];
-            for k in 0..j {
-                l -= a[i * n + k] * a[j * n + k] * a[k * n + k];
-            }
-            a[i * n + j] = l / d;
-        }
-    }
-    true
-}
-
-/// Smallest eigenvalue of a small dense symmetric matrix.
-pub(crate) fn min_eigenvalue(h: &[f64], n: usize) -> f64 {
-    if n == 0 {
-        return f64::INFINITY;
-    }
-    let m = nalgebra::DMatrix::from_row_slice(n, n, h);
-    m.symmetric_eigenvalues().iter().cloned().fold(f64::INFINITY, f64::min)
 }
 
 /// Chord of a constant-curvature arc: displacement from its start, given the start angle

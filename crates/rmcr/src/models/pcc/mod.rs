@@ -15,8 +15,13 @@
 //! controls with adaptive steps, and [`solve_from_straight`] ramps the field up from zero
 //! (MODEL.md §6), so the branch is always the one connected to the straight robot.
 
+mod arclength;
 mod chain;
+mod descent;
+mod energy;
 mod path;
+#[cfg(test)]
+mod tests;
 
 pub use path::{Jump, PathResult};
 
@@ -25,6 +30,7 @@ use crate::magnetics::UniformField;
 use crate::robot::{Part, Robot};
 use crate::units::MM;
 use crate::{Error, Result};
+use crate::numerics::scalar::{ScalarProblem, ScalarSolver};
 use chain::{Chain, Link, Load, arc_chord};
 use nalgebra::Vector2;
 
@@ -35,17 +41,29 @@ pub struct PccOptions {
     pub tolerance: f64,
     /// Newton iterations per solve.
     pub max_iterations: usize,
-    /// Largest continuation step, as a fraction of the path.
+    /// Largest continuation step: a fraction of the path, and the largest arclength of a
+    /// step along the equilibrium curve (see `docs/pcc-model.md`).
     pub max_step: f64,
-    /// Smallest continuation step before the path is declared folded and the state jumps.
+    /// Smallest continuation step (arclength) before the path follower gives up with an
+    /// error: below it no step stays on the branch, which only a singular point can cause.
     pub min_step: f64,
+    /// Largest change of any link angle in one continuation step, rad: two equilibria whose
+    /// shapes differ by more are not taken for neighbours on one branch.
+    pub max_turn: f64,
     /// Largest spacing of the centreline polyline, mm.
     pub centerline_spacing_mm: f64,
 }
 
 impl Default for PccOptions {
     fn default() -> Self {
-        PccOptions { tolerance: 1e-12, max_iterations: 60, max_step: 0.25, min_step: 1e-5, centerline_spacing_mm: 0.5 }
+        PccOptions {
+            tolerance: 1e-12,
+            max_iterations: 60,
+            max_step: 0.25,
+            min_step: 1e-10,
+            max_turn: 0.25,
+            centerline_spacing_mm: 0.5,
+        }
     }
 }
 
@@ -69,8 +87,17 @@ pub struct PccRoot {
     pub iterations: usize,
     /// |M_tip| / load scale at the root.
     pub residual: f64,
+    /// Met the tolerance: |M_tip| ≤ tolerance × load scale, or, where the shooting is so
+    /// steep that round-off in M_0 alone leaves more at the tip, M_0 known to a few ulps
+    /// of the load scale (a Newton step |M_tip / r'| ≤ 32 ε S).
+    pub converged: bool,
     /// Second variation positive definite.
     pub stable: bool,
+}
+
+impl PccRoot {
+    /// The unloaded straight robot (M_0 = 0), an exact, stable equilibrium without loads.
+    pub const STRAIGHT: PccRoot = PccRoot { base_moment: 0.0, iterations: 0, residual: 0.0, converged: true, stable: true };
 }
 
 /// The PCC model of one robot, ready to solve many equilibria.
@@ -117,138 +144,88 @@ impl PccModel {
     }
 
     pub(crate) fn newton_load(&self, l: &Load, guess: f64) -> Result<PccRoot> {
-        self.check_psi(l.psi)?;
-        crate::magnetics::check_applied_field(&l.b)?;
+        self.check_load(l)?;
         let scale = self.chain.load_scale(l);
         if scale == 0.0 {
-            return Ok(PccRoot { base_moment: 0.0, iterations: 0, residual: 0.0, stable: true });
+            return Ok(PccRoot::STRAIGHT);
         }
-        let tol = self.options.tolerance * scale;
-        let mut m0 = guess.clamp(-scale, scale);
-        let mut sw = self.chain.sweep(m0, l);
-        for it in 0..self.options.max_iterations {
-            if sw.residual.abs() <= tol {
-                return Ok(self.root(m0, it, sw.residual / scale, l));
-            }
-            if sw.derivative.is_nan() || sw.derivative.abs() <= 1e-300 {
-                break;
-            }
-            // Damped Newton: cap the step at a quarter of the admissible interval and
-            // halve it until |r| decreases.
-            let full = (-sw.residual / sw.derivative).clamp(-0.25 * scale, 0.25 * scale);
-            let mut step = full;
-            let mut accepted = false;
-            for _ in 0..40 {
-                let trial = (m0 + step).clamp(-scale, scale);
-                let st = self.chain.sweep(trial, l);
-                if st.residual.abs() < sw.residual.abs() {
-                    m0 = trial;
-                    sw = st;
-                    accepted = true;
-                    break;
-                }
-                step *= 0.5;
-            }
-            if !accepted {
-                break;
-            }
+        let problem = Shooting { chain: &self.chain, load: l, scale };
+        match self.solver(scale).newton(&problem, guess) {
+            Ok(r) => Ok(self.root(r.x, r.iterations, l)),
+            Err(stalled) => Err(Error::NoConvergence {
+                solver: "pcc Newton",
+                residual: stalled.at.value.abs() / scale,
+                iterations: stalled.at.iterations,
+                detail: format!("on the shooting equation (eq. 9): {}", stalled.reason.describe()),
+            }),
         }
-        if sw.residual.abs() <= tol {
-            return Ok(self.root(m0, self.options.max_iterations, sw.residual / scale, l));
-        }
-        Err(Error::NoConvergence {
-            solver: "pcc Newton",
-            residual: sw.residual.abs() / scale,
-            iterations: self.options.max_iterations,
-            detail: "the shooting residual stopped decreasing (near a fold)".into(),
-        })
     }
 
-    /// Safeguarded solve near `guess`: Newton, then a bracketing scan outward from `guess`
-    /// over the admissible interval |M_0| ≤ Σ|m||B| for the nearest stable root.
+    /// The scalar solver of the shooting equation at load scale `scale`: |r| ≤ tol·S (or a
+    /// Newton step within 32 ε S, the round-off of M_0), steps at most a quarter of the
+    /// admissible interval [−S, S].
+    fn solver(&self, scale: f64) -> ScalarSolver {
+        ScalarSolver::new(self.options.tolerance * scale)
+            .and_then(|s| s.with_x_tolerance(32.0 * f64::EPSILON * scale))
+            .and_then(|s| s.with_max_iterations(self.options.max_iterations.max(1)))
+            .and_then(|s| s.with_max_step(0.25 * scale))
+            .expect("tolerance and scale are positive and finite")
+    }
+
+    /// Any stable root near `guess`, as a last resort when no path is known: Newton, then
+    /// a bracketing scan of the admissible interval |M_0| ≤ Σ|m||B| outward from `guess`
+    /// for the nearest stable root (or the nearest root at all). Which root that is depends
+    /// on the guess, not on how the robot got there: path following
+    /// ([`PccModel::follow_branch`], [`PathModel::follow`]) never uses it.
     pub fn solve_near(&self, b: &Vector2<f64>, psi: &[f64], guess: f64) -> Result<PccRoot> {
-        self.solve_near_load(&Load { b: *b, psi, dead: 1.0 }, guess)
-    }
-
-    pub(crate) fn solve_near_load(&self, l: &Load, guess: f64) -> Result<PccRoot> {
-        match self.newton_load(l, guess) {
+        let l = Load { b: *b, psi, dead: 1.0 };
+        match self.newton_load(&l, guess) {
             Ok(r) if r.stable => Ok(r),
-            first => self.scan(l, guess).or_else(|e| first.map_err(|_| e)),
+            first => self.scan(&l, guess).or_else(|e| first.map_err(|_| e)),
         }
     }
 
     /// Bracketing scan: the nearest stable root to `guess`, or the nearest root at all.
     fn scan(&self, l: &Load, guess: f64) -> Result<PccRoot> {
-        self.check_psi(l.psi)?;
-        crate::magnetics::check_applied_field(&l.b)?;
+        self.check_load(l)?;
         let scale = self.chain.load_scale(l);
         if scale == 0.0 {
-            return Ok(PccRoot { base_moment: 0.0, iterations: 0, residual: 0.0, stable: true });
+            return Ok(PccRoot::STRAIGHT);
         }
-        let n = 2000;
-        let h = 2.0 * scale / n as f64;
-        let g = guess.clamp(-scale, scale);
+        let problem = Shooting { chain: &self.chain, load: l, scale };
+        let samples = 2000;
         let mut unstable: Option<PccRoot> = None;
-        let mut right = (g, self.chain.sweep(g, l).residual);
-        let mut left = right;
-        loop {
-            let mut moved = false;
-            for (end, dir) in [(&mut right, 1.0), (&mut left, -1.0)] {
-                let x = (end.0 + dir * h).clamp(-scale, scale);
-                if x == end.0 {
-                    continue;
-                }
-                moved = true;
-                let rx = self.chain.sweep(x, l).residual;
-                if end.1 == 0.0 || end.1.signum() != rx.signum() {
-                    let root = self.bisect(l, end.0, x, scale)?;
-                    if root.stable {
-                        return Ok(root);
-                    }
-                    unstable.get_or_insert(root);
-                }
-                *end = (x, rx);
+        for (lo, hi) in ScalarSolver::scan(&problem, -scale, scale, guess, samples) {
+            let Ok(r) = self.solver(scale).bracketed(&problem, lo, hi) else { continue };
+            let root = self.root(r.x, r.iterations, l);
+            if root.stable {
+                return Ok(root);
             }
-            if !moved {
-                break;
-            }
+            unstable.get_or_insert(root);
         }
         unstable.ok_or(Error::NoConvergence {
             solver: "pcc bracketing scan",
             residual: f64::NAN,
-            iterations: n,
+            iterations: samples,
             detail: "no sign change of the tip moment over the admissible interval".into(),
         })
     }
 
-    /// Bisection polished by Newton inside a bracket [a, b].
-    fn bisect(&self, l: &Load, a: f64, b: f64, scale: f64) -> Result<PccRoot> {
-        let (mut lo, mut hi) = (a.min(b), a.max(b));
-        let mut flo = self.chain.sweep(lo, l).residual;
-        for _ in 0..200 {
-            let mid = 0.5 * (lo + hi);
-            let fm = self.chain.sweep(mid, l).residual;
-            if fm.abs() <= self.options.tolerance * scale || (hi - lo) < 1e-15 * scale {
-                return Ok(self.root(mid, 0, fm / scale, l));
-            }
-            if fm.signum() == flo.signum() {
-                lo = mid;
-                flo = fm;
-            } else {
-                hi = mid;
-            }
-        }
-        self.newton_load(l, 0.5 * (lo + hi))
+    /// The root report of base moment `m0` under `l`: residual, convergence, stability.
+    fn root(&self, m0: f64, iterations: usize, l: &Load) -> PccRoot {
+        let sw = self.chain.sweep(m0, l);
+        let scale = self.chain.load_scale(l);
+        let (residual, converged) = if scale > 0.0 {
+            (sw.residual.abs() / scale, self.solver(scale).converged(sw.residual, sw.derivative))
+        } else {
+            (sw.residual.abs(), sw.residual == 0.0)
+        };
+        PccRoot { base_moment: m0, iterations, residual, converged, stable: self.chain.inertia(m0, l).0 == 0 }
     }
 
-    fn root(&self, m0: f64, iterations: usize, residual: f64, l: &Load) -> PccRoot {
-        let h = self.chain.hessian(m0, l);
-        PccRoot {
-            base_moment: m0,
-            iterations,
-            residual: residual.abs(),
-            stable: chain::is_positive_definite(&h, self.chain.n_arcs),
-        }
+    fn check_load(&self, l: &Load) -> Result<()> {
+        self.check_psi(l.psi)?;
+        crate::magnetics::check_applied_field(&l.b)
     }
 
     fn check_psi(&self, psi: &[f64]) -> Result<()> {
@@ -261,6 +238,15 @@ impl PccModel {
             return Err(Error::out_of_range("psi (rad)", *p, "a finite angle"));
         }
         Ok(())
+    }
+
+    /// How far (rad, the largest node angle) round-off of the base moment alone can move
+    /// the shape of `root`: |∂θ/∂M_0|·32 ε S. Strongly loaded magnets in series amplify a
+    /// change of the base moment at every one, so for such robots the reported shape is
+    /// only this precise (and the solvers refuse beyond 10⁻³ rad).
+    pub fn shape_round_off(&self, root: &PccRoot, b: &Vector2<f64>, psi: &[f64]) -> f64 {
+        let l = Load { b: *b, psi, dead: 1.0 };
+        self.chain.sensitivity(root.base_moment, &l) * 32.0 * f64::EPSILON * self.chain.load_scale(&l)
     }
 
     /// The moment balance at every module, τ_j − (M⁻ − M⁺), and at the tip, M_tip, in N·m.
@@ -335,14 +321,14 @@ impl PccModel {
                 Part::Module(_) => None,
             })
             .collect();
-        let h = self.chain.hessian(root.base_moment, &l);
+        let h = self.chain.arc_hessian(root.base_moment, &l);
         Equilibrium {
             model: "pcc".into(),
-            converged: root.residual <= self.options.tolerance,
+            converged: root.converged,
             stable: root.stable,
             iterations: root.iterations,
             residual: root.residual,
-            min_eigenvalue: Some(chain::min_eigenvalue(&h, self.chain.n_arcs) / 1e-3),
+            min_eigenvalue: Some(energy::min_eigenvalue(&h, self.chain.n_arcs) / 1e-3),
             tip: TipPose { position_mm: to_mm(&p), angle_deg: theta.to_degrees() },
             modules,
             segments,
@@ -351,6 +337,26 @@ impl PccModel {
             energy_mj: None,
             events: Vec::new(),
         }
+    }
+}
+
+/// The shooting equation (eq. 9) as a scalar problem: r(M_0) = M_tip and r'(M_0) from one
+/// sweep; every root lies in [−S, S], S the load scale.
+struct Shooting<'a> {
+    chain: &'a Chain,
+    load: &'a Load<'a>,
+    scale: f64,
+}
+
+impl ScalarProblem for Shooting<'_> {
+    #[inline]
+    fn value_and_derivative(&self, m0: f64) -> (f64, f64) {
+        let sw = self.chain.sweep(m0, self.load);
+        (sw.residual, sw.derivative)
+    }
+
+    fn bracket(&self) -> Option<(f64, f64)> {
+        Some((-self.scale, self.scale))
     }
 }
 
@@ -366,10 +372,15 @@ pub fn planar(field: &UniformField) -> Vector2<f64> {
 /// The equilibrium reached by ramping `field` (and any dead moments) up from zero with the
 /// robot's own psi values, starting from the straight robot (MODEL.md §6 `solve`).
 pub fn solve_from_straight(robot: &Robot, field: &UniformField, options: &PccOptions) -> Result<Equilibrium> {
+    let (model, root) = ramp_from_straight(robot, field, options)?;
+    Ok(model.equilibrium(&root, &planar(field), &model.robot_psi()))
+}
+
+/// The model and the root of [`solve_from_straight`].
+pub(crate) fn ramp_from_straight(robot: &Robot, field: &UniformField, options: &PccOptions) -> Result<(PccModel, PccRoot)> {
     let model = PccModel::new(robot, *options)?;
     let psi = model.robot_psi();
     let b = planar(field);
-    let straight = PccRoot { base_moment: 0.0, iterations: 0, residual: 0.0, stable: true };
-    let path = model.follow_load(straight, |s| (b * s, psi.clone(), s))?;
-    Ok(model.equilibrium(&path.end, &b, &psi))
+    let path = model.follow_load(PccRoot::STRAIGHT, |s| (b * s, psi.clone(), s))?;
+    Ok((model, path.end))
 }

@@ -1,0 +1,3 @@
+//! Generic numerical kernels shared by the models (root finding, …), free of physics.
+
+pub mod scalar;
