@@ -205,6 +205,7 @@ impl StressGenerator {
                             moment: rng.log_uniform(ranges.moment_a_m2.0, ranges.moment_a_m2.1),
                             geometry: None,
                         },
+                        reprogramming_axis: None,
                     })
                 } else {
                     si += 1;
@@ -216,7 +217,7 @@ impl StressGenerator {
                         length,
                         outer_diameter: outer,
                         inner_diameter: inner,
-                        material: Material { name: "inline".into(), youngs_modulus: e, density: 1070.0 },
+                        material: Material { name: "inline".into(), youngs_modulus: e, density: 1070.0, poisson_ratio: None },
                         magnetization: None,
                     })
                 }
@@ -225,6 +226,7 @@ impl StressGenerator {
         let base = Base {
             position: Vector2::new(rng.uniform(-1.0, 1.0), rng.uniform(-1.0, 1.0)) * ranges.base_mm * MM,
             angle: rng.uniform(-180.0, 180.0).to_radians(),
+            orientation: None,
         };
         let field = UniformField::from_mt_deg(rng.uniform(ranges.field_mt.0, ranges.field_mt.1), rng.uniform(-180.0, 180.0));
         let robot = Robot { name: format!("rand-{index}"), base, parts, loads: Vec::new() };

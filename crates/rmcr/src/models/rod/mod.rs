@@ -26,13 +26,13 @@
 //! ```
 
 mod chain;
-mod contact;
+pub(crate) mod contact;
 mod continuation;
 mod discretization;
 mod energy;
 mod interaction;
-mod jet;
-mod newton;
+pub(crate) mod jet;
+pub(crate) mod newton;
 #[cfg(test)]
 mod tests;
 #[cfg(test)]
@@ -49,6 +49,11 @@ use contact::{Barrier, Pair};
 use discretization::{ElementKind, Layout};
 use energy::{Loads, Workspace};
 pub use interaction::InteractionModel;
+
+/// Most elements of a discretised robot (segments' elements and modules): the dense Newton
+/// matrices of that many unknowns take 1.6 GB. Raise it when the factorisation exploits
+/// the chain's structure.
+pub const MAX_ELEMENTS: usize = 10_000;
 use nalgebra::Vector2;
 use std::sync::Arc;
 
@@ -68,6 +73,8 @@ pub struct RodOptions {
     max_step: f64,
     min_step: f64,
     max_angle_change: f64,
+    work_budget: usize,
+    dense_hessian: bool,
 }
 
 impl Default for RodOptions {
@@ -88,6 +95,8 @@ impl Default for RodOptions {
             max_step: 1.0,
             min_step: 1e-6,
             max_angle_change: 0.1,
+            work_budget: 20_000,
+            dense_hessian: false,
         }
     }
 }
@@ -181,6 +190,25 @@ impl RodOptions {
         Ok(self)
     }
 
+    /// Newton iterations one path (a `follow`, or the load ramp of a solve from straight)
+    /// may spend in total — correctors, snaps and event location included — before it fails
+    /// with its residual (≥ 1; default 20 000, docs/rod-model.md "Budget").
+    pub fn with_work_budget(mut self, iterations: usize) -> Result<Self> {
+        if iterations == 0 {
+            return Err(Error::out_of_range("rod work budget (Newton iterations)", 0.0, "≥ 1"));
+        }
+        self.work_budget = iterations;
+        Ok(self)
+    }
+
+    /// Factorise and analyse the Hessian as a dense n × n matrix (O(n³)) instead of by its
+    /// chain structure (O(n + r³)): the same matrix and the same results to round-off, for
+    /// checking and comparison only (docs/rod-model.md, "Solver").
+    pub fn with_dense_hessian(mut self, dense: bool) -> Self {
+        self.dense_hessian = dense;
+        self
+    }
+
     /// Elements per mm.
     pub fn elements_per_mm(&self) -> f64 {
         self.elements_per_mm
@@ -235,7 +263,7 @@ pub struct RodState {
     pub(crate) solved_at: Option<(Controls, f64)>,
     /// Cholesky factor of the (positive definite) Hessian at `solved_at`, when the solve
     /// ended with one: the next path's tangent predictor.
-    pub(crate) factor: Option<Arc<Vec<f64>>>,
+    pub(crate) factor: Option<Arc<crate::numerics::ChainFactor>>,
 }
 
 /// The rod model of one robot.
@@ -453,7 +481,7 @@ impl RodModel {
             });
         }
         let Some(_) = self.evaluate(theta, &loads, &mut ws, true) else {
-            return Err(Error::Invalid { message: "the rod state interpenetrates".into() });
+            return Err(self.interpenetration("the rod state", theta));
         };
         let residual = newton::inf_norm(&ws.grad) / self.moment_scale(&loads);
         let min_eig = Self::smallest_eigenvalue(&ws);
