@@ -9,7 +9,7 @@ use rmcr::magnetics::UniformField;
 use rmcr::models::Equilibrium;
 use rmcr::models::pcc::{self, PccOptions};
 use rmcr::models::rod::{self, RodOptions};
-use rmcr::robot::{Part, Robot};
+use rmcr::robot::Robot;
 use rmcr::testkit::{StressGenerator, pcc_rod_agreement};
 
 const SEED: u64 = 2024;
@@ -72,6 +72,7 @@ fn random_robots_pass_the_sanity_checks_and_pcc_agrees_with_the_rod() {
     let spacing = PccOptions::default().centerline_spacing_mm;
     let (mut both, mut disagree, mut failures) = (0, 0, Vec::new());
     let mut worst = (0.0_f64, 0usize);
+    let (mut angles, mut positions) = (Vec::new(), Vec::new());
     for i in 0..n {
         let case = StressGenerator::case(SEED, i);
         let robot = &case.robot;
@@ -91,6 +92,8 @@ fn random_robots_pass_the_sanity_checks_and_pcc_agrees_with_the_rod() {
                     }
                     sanity(robot, eq, h).unwrap_or_else(|e| failures.push((i, format!("{}: {e}", eq.model))));
                 }
+                angles.push(a.angle_deg);
+                positions.push(a.position_mm - a.bound_mm);
                 if a.angle_deg > worst.0 {
                     worst = (a.angle_deg, i);
                 }
@@ -113,11 +116,21 @@ fn random_robots_pass_the_sanity_checks_and_pcc_agrees_with_the_rod() {
             }
             Err(e) => failures.push((i, format!("solve failed: {e}"))),
         }
-        let _ = robot.parts.iter().filter(|p| matches!(p, Part::Module(_))).count();
     }
     eprintln!(
         "{n} random robots: both solved {both}, disagree {disagree}, worst tip-angle difference {:.3e}° (case {})",
         worst.0, worst.1
+    );
+    let quantile = |v: &mut Vec<f64>, q: f64| {
+        v.sort_by(f64::total_cmp);
+        v.get(((v.len() as f64 - 1.0) * q).round() as usize).copied().unwrap_or(f64::NAN)
+    };
+    eprintln!(
+        "tip-angle difference (deg): median {:.2e}, 99 % {:.2e}; tip distance minus the chord bound (mm): median {:.2e}, max {:.2e}",
+        quantile(&mut angles, 0.5),
+        quantile(&mut angles, 0.99),
+        quantile(&mut positions, 0.5),
+        quantile(&mut positions, 1.0)
     );
     for (i, f) in failures.iter().take(40) {
         eprintln!("  case {i}: {f}");

@@ -66,7 +66,9 @@ impl Stall {
     /// A sentence for error messages.
     pub fn describe(self) -> &'static str {
         match self {
-            Stall::NoDecrease => "the residual stopped decreasing (a minimum of |f| that is not a root, as near a fold)",
+            Stall::NoDecrease => {
+                "the residual stopped decreasing (a minimum of |f| that is not a root, as near a fold)"
+            }
             Stall::FlatDerivative => "the derivative vanished",
             Stall::IterationLimit => "the iteration limit was reached",
         }

@@ -217,7 +217,12 @@ impl StressGenerator {
                         length,
                         outer_diameter: outer,
                         inner_diameter: inner,
-                        material: Material { name: "inline".into(), youngs_modulus: e, density: 1070.0, poisson_ratio: None },
+                        material: Material {
+                            name: "inline".into(),
+                            youngs_modulus: e,
+                            density: 1070.0,
+                            poisson_ratio: None,
+                        },
                         magnetization: None,
                     })
                 }
@@ -228,7 +233,8 @@ impl StressGenerator {
             angle: rng.uniform(-180.0, 180.0).to_radians(),
             orientation: None,
         };
-        let field = UniformField::from_mt_deg(rng.uniform(ranges.field_mt.0, ranges.field_mt.1), rng.uniform(-180.0, 180.0));
+        let field =
+            UniformField::from_mt_deg(rng.uniform(ranges.field_mt.0, ranges.field_mt.1), rng.uniform(-180.0, 180.0));
         let robot = Robot { name: format!("rand-{index}"), base, parts, loads: Vec::new() };
         RandomRobot { index, robot, field }
     }

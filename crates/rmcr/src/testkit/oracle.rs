@@ -18,13 +18,13 @@
 //!
 //! which is [`rod_chord_bound_mm`]. Rigid modules are exact in both models.
 
+use crate::Result;
 use crate::magnetics::UniformField;
 use crate::models::Equilibrium;
 use crate::models::pcc::{self, PccOptions};
 use crate::models::rod::{self, RodOptions};
 use crate::robot::{Part, Robot};
 use crate::units::MM;
-use crate::Result;
 
 /// The chord bound δ_tip (mm) of the rod's tip position for `robot` in the shape `eq`
 /// (whose segment curvatures are used) at `elements_per_mm` (see the module docs).
@@ -83,7 +83,8 @@ pub fn pcc_rod_agreement(robot: &Robot, field: &UniformField, elements_per_mm: f
     let (b, psi) = (pcc::planar(field), model.robot_psi());
     let p = model.equilibrium(&root, &b, &psi);
     let pcc_round_off_deg = model.shape_round_off(&root, &b, &psi).to_degrees();
-    let opts = RodOptions::default().with_interaction(false).with_contact(false).with_elements_per_mm(elements_per_mm)?;
+    let opts =
+        RodOptions::default().with_interaction(false).with_contact(false).with_elements_per_mm(elements_per_mm)?;
     let r = rod::solve_from_straight(robot, field, &opts)?;
     let angle_deg = (p.tip.angle_deg - r.tip.angle_deg).abs();
     let position_mm = (p.tip.position_mm[0] - r.tip.position_mm[0]).hypot(p.tip.position_mm[1] - r.tip.position_mm[1]);

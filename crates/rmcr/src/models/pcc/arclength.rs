@@ -168,10 +168,11 @@ impl<P: Fn(f64) -> Point> Follower<'_, P> {
                 return None;
             }
             let g = self.evaluate(&theta, &controls);
-            let along: f64 = theta.iter().zip(&from.theta).zip(t).map(|((a, b), c)| (a - b) * c).sum::<f64>()
-                + (s - from.s) * t[n];
+            let along: f64 =
+                theta.iter().zip(&from.theta).zip(t).map(|((a, b), c)| (a - b) * c).sum::<f64>() + (s - from.s) * t[n];
             let c = along - h;
-            let round_off = 8.0 * f64::EPSILON * (1.0 + s + theta.iter().zip(t).map(|(a, b)| (a * b).abs()).sum::<f64>());
+            let round_off =
+                8.0 * f64::EPSILON * (1.0 + s + theta.iter().zip(t).map(|(a, b)| (a * b).abs()).sum::<f64>());
             if g <= self.tol && c.abs() <= 1e-9 * h + round_off {
                 let moved = max_diff(&theta, &theta_p).hypot(s - s_p);
                 let stable = self.positive_definite();

@@ -52,7 +52,14 @@ impl Chain {
 
     /// E(θ), its gradient (N·m) into `grad` and the tridiagonal Hessian (N·m/rad²) into
     /// `diag` (H_kk) and `off` (off[k] = H_{k,k+1}; the last entry is 0).
-    pub fn energy_derivatives(&self, theta: &[f64], l: &Load, grad: &mut [f64], diag: &mut [f64], off: &mut [f64]) -> f64 {
+    pub fn energy_derivatives(
+        &self,
+        theta: &[f64],
+        l: &Load,
+        grad: &mut [f64],
+        diag: &mut [f64],
+        off: &mut [f64],
+    ) -> f64 {
         grad.fill(0.0);
         diag.fill(0.0);
         off.fill(0.0);
@@ -221,7 +228,13 @@ pub(crate) fn min_eigenvalue(h: &[f64], n: usize) -> f64 {
 
 /// LDLᵀ of the symmetric tridiagonal matrix (diag, off) + shift·I into `pivots` and
 /// `ratios` (L's sub-diagonal); false when a pivot is not positive.
-pub(crate) fn factor_tridiagonal(diag: &[f64], off: &[f64], shift: f64, pivots: &mut [f64], ratios: &mut [f64]) -> bool {
+pub(crate) fn factor_tridiagonal(
+    diag: &[f64],
+    off: &[f64],
+    shift: f64,
+    pivots: &mut [f64],
+    ratios: &mut [f64],
+) -> bool {
     let n = diag.len();
     for k in 0..n {
         let d = diag[k] + shift - if k > 0 { ratios[k - 1] * off[k - 1] } else { 0.0 };

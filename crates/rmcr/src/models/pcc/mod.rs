@@ -5,15 +5,14 @@
 //! curvature κ_i = M_i/(E_i I_i); modules are rigid rods. The unknown is the base moment
 //! M_0 (κ_1 = M_0/EI_1), found by shooting with the free-tip condition M_tip = 0 (eq. 9).
 //!
-//! Instead of the paper's `fmincon`, the scalar shooting equation is solved by a
-//! safeguarded Newton iteration with the exact derivative. Every equilibrium satisfies
-//! |M_0| ≤ Σ|m_j||B| (the moment at the base is the sum of the magnet torques), so when
-//! Newton cannot hold its branch a bracketing scan of that bounded interval finds the
-//! nearest stable root: the solver cannot diverge.
-//!
-//! Equilibria are path dependent; [`PccModel::follow`] tracks one along a path of
-//! controls with adaptive steps, and [`solve_from_straight`] ramps the field up from zero
-//! (MODEL.md §6), so the branch is always the one connected to the straight robot.
+//! Instead of the paper's `fmincon`, a root is polished by a safeguarded Newton iteration
+//! with the exact derivative (`numerics::scalar`). Which root the robot is in depends on
+//! how it got there: [`PccModel::follow_branch`] traces the equilibrium along a path of
+//! controls by pseudo-arclength continuation in the node angles (`arclength`, on the
+//! energy of `energy`), releases the robot past the point where its branch loses
+//! stability by an energy descent (`descent`), and [`solve_from_straight`] ramps the field
+//! up from zero, so the branch is always the one connected to the straight robot (see
+//! `docs/pcc-model.md`).
 
 mod arclength;
 mod chain;
@@ -27,10 +26,10 @@ pub use path::{Jump, PathResult};
 
 use super::{Equilibrium, ModuleState, SegmentState, TipPose};
 use crate::magnetics::UniformField;
+use crate::numerics::scalar::{ScalarProblem, ScalarSolver};
 use crate::robot::{Part, Robot};
 use crate::units::MM;
 use crate::{Error, Result};
-use crate::numerics::scalar::{ScalarProblem, ScalarSolver};
 use chain::{Chain, Link, Load, arc_chord};
 use nalgebra::Vector2;
 
@@ -97,7 +96,8 @@ pub struct PccRoot {
 
 impl PccRoot {
     /// The unloaded straight robot (M_0 = 0), an exact, stable equilibrium without loads.
-    pub const STRAIGHT: PccRoot = PccRoot { base_moment: 0.0, iterations: 0, residual: 0.0, converged: true, stable: true };
+    pub const STRAIGHT: PccRoot =
+        PccRoot { base_moment: 0.0, iterations: 0, residual: 0.0, converged: true, stable: true };
 }
 
 /// The PCC model of one robot, ready to solve many equilibria.
@@ -269,7 +269,7 @@ impl PccModel {
         out
     }
 
-    /// The full report for a root (MODEL.md §6).
+    /// The full report for a root.
     pub fn equilibrium(&self, root: &PccRoot, b: &Vector2<f64>, psi: &[f64]) -> Equilibrium {
         let l = Load { b: *b, psi, dead: 1.0 };
         let (moments, angles) = self.chain.moments_and_angles(root.base_moment, &l);
@@ -370,14 +370,18 @@ pub fn planar(field: &UniformField) -> Vector2<f64> {
 }
 
 /// The equilibrium reached by ramping `field` (and any dead moments) up from zero with the
-/// robot's own psi values, starting from the straight robot (MODEL.md §6 `solve`).
+/// robot's own psi values, starting from the straight robot (what `rmcr solve` reports).
 pub fn solve_from_straight(robot: &Robot, field: &UniformField, options: &PccOptions) -> Result<Equilibrium> {
     let (model, root) = ramp_from_straight(robot, field, options)?;
     Ok(model.equilibrium(&root, &planar(field), &model.robot_psi()))
 }
 
 /// The model and the root of [`solve_from_straight`].
-pub(crate) fn ramp_from_straight(robot: &Robot, field: &UniformField, options: &PccOptions) -> Result<(PccModel, PccRoot)> {
+pub(crate) fn ramp_from_straight(
+    robot: &Robot,
+    field: &UniformField,
+    options: &PccOptions,
+) -> Result<(PccModel, PccRoot)> {
     let model = PccModel::new(robot, *options)?;
     let psi = model.robot_psi();
     let b = planar(field);

@@ -115,7 +115,8 @@ fn energy_gradient_and_hessian_match_finite_differences_and_vanish_at_roots() {
             let (mut dd, mut oo) = (vec![0.0; n], vec![0.0; n]);
             chain.energy_derivatives(&tp, &l, &mut gp, &mut dd, &mut oo);
             chain.energy_derivatives(&tm, &l, &mut gm, &mut dd, &mut oo);
-            let hs = d.iter().fold(0.0_f64, |m, x| m.max(x.abs())) + 1e-8 * gp.iter().fold(0.0_f64, |m, x| m.max(x.abs()));
+            let hs =
+                d.iter().fold(0.0_f64, |m, x| m.max(x.abs())) + 1e-8 * gp.iter().fold(0.0_f64, |m, x| m.max(x.abs()));
             for i in 0..n {
                 let fd = (gp[i] - gm[i]) / (2.0 * h);
                 let exact = if i == k {
@@ -180,4 +181,34 @@ fn gradient_rate_matches_finite_differences_in_the_path_parameter() {
             assert!((fd - exact[k]).abs() <= tol, "{}: ∂g_{k}/∂s {} vs fd {fd}", r.robot.name, exact[k]);
         }
     }
+}
+
+/// The example of the stress run: pcc used to report tip −62.69° "converged, stable"; the
+/// branch connected to the straight robot (the rod without interaction and contact, and an
+/// independent continuation) ends at 246.22°.
+#[test]
+fn paper_rmcr_example_stays_on_the_branch_of_the_straight_robot() {
+    use crate::magnetics::UniformField;
+    use crate::robot::Robot;
+    let robot = Robot::builtin("paper-rmcr")
+        .unwrap()
+        .with_psi_deg("MRM-1", 144.3)
+        .unwrap()
+        .with_psi_deg("MRM-2", -139.2)
+        .unwrap();
+    let field = UniformField::from_mt_deg(4.0, 53.6);
+    let eq = super::solve_from_straight(&robot, &field, &super::PccOptions::default()).unwrap();
+    assert!(eq.converged && eq.stable, "{eq:?}");
+    assert!((eq.tip.angle_deg - 246.225).abs() < 0.01, "tip {}°", eq.tip.angle_deg);
+    // ramping the field across 3.3–3.35 mT (where the old follower jumped) meets no fold:
+    // the ramp to 3.4 mT reports no snap and stays near 241°
+    let model = super::PccModel::new(&robot, super::PccOptions::default()).unwrap();
+    let psi = model.robot_psi();
+    let b = super::planar(&UniformField::from_mt_deg(3.4, 53.6));
+    let path = model
+        .follow_branch(super::PccRoot::STRAIGHT, |s| crate::models::Controls { b: b * s, psi: psi.clone() })
+        .unwrap();
+    assert!(path.jumps.is_empty(), "{:?}", path.jumps);
+    let tip = model.equilibrium(&path.end, &b, &psi).tip.angle_deg;
+    assert!((tip - 241.5).abs() < 1.0, "tip at 3.4 mT {tip}°");
 }
