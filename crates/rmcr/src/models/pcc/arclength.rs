@@ -141,9 +141,7 @@ impl<P: Fn(f64) -> Point> Follower<'_, P> {
     fn tangent(&mut self) -> Vec<f64> {
         let n = self.n();
         let mut t = vec![0.0; n + 1];
-        for k in 0..n {
-            t[k] = -self.e.rate[k];
-        }
+        t.iter_mut().zip(&self.e.rate).for_each(|(t, r)| *t = -r);
         solve_tridiagonal(&self.e.pivots, &self.e.ratios, &mut t[..n]);
         t[n] = 1.0;
         let norm = t.iter().map(|x| x * x).sum::<f64>().sqrt();
@@ -160,7 +158,7 @@ impl<P: Fn(f64) -> Point> Follower<'_, P> {
         let mut s = from.s + h * t[n];
         let (theta_p, s_p) = (theta.clone(), s);
         for it in 0..CORRECTOR_ITERATIONS {
-            if !(s >= 0.0 && s <= 1.0 + 1e-6) {
+            if !(0.0..=1.0 + 1e-6).contains(&s) {
                 return None;
             }
             let controls = (self.path)(s);

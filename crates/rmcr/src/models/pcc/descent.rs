@@ -53,7 +53,6 @@ impl PccModel {
     /// Minimises the energy from node angles `theta` (in place) under `l`; returns the
     /// iterations. Converged when ‖∇E‖∞ ≤ 10⁻¹¹ of the gradient scale.
     fn minimise(&self, theta: &mut [f64], l: &Load, w: &mut Scratch) -> Result<usize> {
-        let n = theta.len();
         let tol = 1e-11 * self.gradient_scale(l);
         let mut e = self.chain.energy_derivatives(theta, l, &mut w.grad, &mut w.diag, &mut w.off);
         for it in 0..MAX_ITERATIONS {
@@ -83,8 +82,8 @@ impl PccModel {
             let mut alpha = (MAX_STEP / longest).min(1.0);
             let mut accepted = false;
             for _ in 0..60 {
-                for k in 0..n {
-                    w.trial[k] = theta[k] + alpha * w.step[k];
+                for ((x, a), d) in w.trial.iter_mut().zip(theta.iter()).zip(&w.step) {
+                    *x = a + alpha * d;
                 }
                 let et = self.chain.energy(&w.trial, l);
                 let flat = (et - e).abs() <= 1e-15 * (e.abs() + self.gradient_scale(l));
