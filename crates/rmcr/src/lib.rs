@@ -27,6 +27,7 @@ pub mod models;
 pub mod numerics;
 pub mod robot;
 pub mod scenario;
+pub mod testkit;
 pub mod units;
 
 pub use error::{Error, Result};
