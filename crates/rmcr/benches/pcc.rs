@@ -4,6 +4,7 @@
 use criterion::{Criterion, criterion_group, criterion_main};
 use nalgebra::Vector2;
 use rmcr::magnetics::UniformField;
+use rmcr::models::Controls;
 use rmcr::models::pcc::{self, PccModel, PccOptions};
 use rmcr::robot::Robot;
 use std::hint::black_box;
@@ -11,7 +12,7 @@ use std::hint::black_box;
 fn setup() -> (PccModel, Vec<f64>, f64) {
     let robot = Robot::builtin("paper-rmcr").unwrap().with_psi_deg("MRM-1", -90.0).unwrap();
     let model = PccModel::new(&robot, PccOptions::default()).unwrap();
-    let psi = model.robot_psi();
+    let psi = Controls::new(&robot).psi;
     let eq = pcc::solve_from_straight(&robot, &UniformField::from_mt_deg(4.0, 90.0), &PccOptions::default()).unwrap();
     let m0 = eq.segments[0].curvature_per_mm * 1e3 * robot.segments().next().unwrap().bending_stiffness();
     (model, psi, m0)

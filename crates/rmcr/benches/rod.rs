@@ -3,7 +3,7 @@
 //! default discretisation with interaction and contact on.
 
 use criterion::{Criterion, criterion_group, criterion_main};
-use nalgebra::Vector2;
+use nalgebra::Vector3;
 use rmcr::magnetics::UniformField;
 use rmcr::models::rod::{self, RodModel, RodOptions};
 use rmcr::models::{Controls, PathModel};
@@ -13,8 +13,8 @@ use std::hint::black_box;
 fn bench(c: &mut Criterion) {
     let robot = Robot::builtin("paper-rmcr").expect("built-in robot");
     let model = RodModel::new(&robot, RodOptions::default()).expect("model");
-    let b = Vector2::new(0.0, 4e-3);
-    let at = |psi1_deg: f64| Controls { b, psi: vec![0.0, psi1_deg.to_radians()] };
+    let b = Vector3::new(0.0, 4e-3, 0.0);
+    let at = |psi1_deg: f64| Controls::from_parts(b, vec![0.0, psi1_deg.to_radians()]);
     let (state, _) = model.follow(&model.straight(), &|s| at(-90.0 * s)).expect("path");
     let next = at(-91.0);
     c.bench_function("rod paper-rmcr warm-start equilibrium (1° step)", |bch| {

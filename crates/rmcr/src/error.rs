@@ -88,6 +88,16 @@ pub enum Error {
         /// What happened.
         detail: String,
     },
+    /// A planar model was given a field with a component out of its plane.
+    #[error(
+        "the {model} model is planar (x–y plane) and takes in-plane fields only, but the field has B_z = {bz_mt} mT; set its z component to 0, or use a 3D model (the 3D rod, `rod3d`, is coming)"
+    )]
+    OutOfPlane {
+        /// The model's name.
+        model: &'static str,
+        /// The out-of-plane component given, mT.
+        bz_mt: f64,
+    },
     /// A scenario simulation failed in one of its steps: the step, the control being ramped
     /// over the failing increment, and the underlying error.
     #[error("scenario '{scenario}', step '{step}' ({}): {source}", control_at(control, *from, *to, unit))]

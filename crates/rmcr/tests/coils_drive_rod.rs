@@ -13,9 +13,9 @@ use std::sync::Arc;
 /// Follows MRM-1's psi from 0 to −90° (MRM-2 stays at 0) with uniform controls `b` and the
 /// model's background, from the straight robot.
 fn bend(model: &RodModel, b: Vector2<f64>) -> Equilibrium {
-    let path = |s: f64| Controls { b, psi: vec![0.0, -90f64.to_radians() * s] };
+    let path = |s: f64| Controls::from_parts(Vector3::new(b.x, b.y, 0.0), vec![0.0, -90f64.to_radians() * s]);
     let (state, _) = model.follow(&model.straight(), &path).expect("path followed");
-    model.report(&state, &path(1.0))
+    model.report(&state, &path(1.0)).expect("report")
 }
 
 #[test]

@@ -2,7 +2,7 @@
 //! at every module, exact shooting derivatives, stability.
 
 use approx::assert_relative_eq;
-use nalgebra::Vector2;
+use nalgebra::{Vector2, Vector3};
 use proptest::prelude::*;
 use rmcr::magnetics::UniformField;
 use rmcr::models::pcc::{self, PccModel, PccOptions};
@@ -119,11 +119,11 @@ fn antiparallel_field_buckles_continuously_onto_the_stable_branch() {
     let robot = tip_magnet_robot(l, m);
     let model = PccModel::new(&robot, PccOptions::default()).unwrap();
     let psi = vec![0.0];
-    let field = Vector2::new(0.0, -b);
+    let field = Vector3::new(0.0, -b, 0.0);
     let (end, events) =
-        PathModel::follow(&model, &model.straight(), &|s| Controls { b: field * s, psi: psi.clone() }).unwrap();
+        PathModel::follow(&model, &model.straight(), &|s| Controls::from_parts(field * s, psi.clone())).unwrap();
     assert!(end.stable);
-    let eq = model.report(&end, &Controls { b: field, psi: psi.clone() });
+    let eq = model.report(&end, &Controls::from_parts(field, psi.clone())).unwrap();
     let theta = (eq.tip.angle_deg - 90.0).to_radians().abs();
     assert_relative_eq!(theta, 1.895494, epsilon = 1e-5);
     assert!(events.is_empty(), "a supercritical bifurcation is not a snap: {events:?}");

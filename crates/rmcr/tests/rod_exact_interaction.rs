@@ -27,10 +27,10 @@ fn exact_and_dipole_agree_with_the_modules_41_mm_apart() {
 /// Step-1 of the paper's sequence: MRM-1 from psi 0 to −225° at 4 mT; the modules attach.
 fn step1(m: InteractionModel) -> (Equilibrium, bool) {
     let model = RodModel::new(&Robot::builtin("paper-rmcr").unwrap(), options(m)).unwrap();
-    let b = Vector2::new(0.0, 4e-3);
-    let path = |s: f64| Controls { b, psi: vec![0.0, (-225.0 * s).to_radians()] };
+    let b = rmcr::nalgebra::Vector3::new(0.0, 4e-3, 0.0);
+    let path = |s: f64| Controls::from_parts(b, vec![0.0, (-225.0 * s).to_radians()]);
     let (state, events) = model.follow(&model.straight(), &path).unwrap();
-    (model.report(&state, &path(1.0)), events.iter().any(|e| e.kind == EventKind::Attach))
+    (model.report(&state, &path(1.0)).unwrap(), events.iter().any(|e| e.kind == EventKind::Attach))
 }
 
 #[test]

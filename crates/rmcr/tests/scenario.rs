@@ -2,7 +2,8 @@
 //! bookkeeping (increments, unwrapping, event mapping), the MCR's lag and the sweep.
 
 use rmcr::models::pcc::{PccModel, PccOptions};
-use rmcr::models::{Controls, Equilibrium, Event, EventKind, ModelKind, ModuleState, PathModel, TipPose};
+use rmcr::models::{Controls, Equilibrium, Event, EventKind, MagnetPose, ModelKind, ModuleState, PathModel, TipPose};
+use rmcr::nalgebra::Vector3;
 use rmcr::robot::Robot;
 use rmcr::scenario::sweep::{self, SweepGrid};
 use rmcr::scenario::{Scenario, checks, file, simulate};
@@ -136,7 +137,7 @@ fn paper_sequence_frames_follow_the_controls() {
     assert_eq!(sim.frames.len(), 901);
     assert!(sim.summary.all_converged_stable);
     let end = |name: &str| &sim.frames[sim.steps.iter().find(|st| st.name == name).unwrap().last_frame];
-    let psi = |f: &rmcr::scenario::Frame, m: &str| f.modules.iter().find(|x| x.name == m).unwrap().psi_deg;
+    let psi = |f: &rmcr::scenario::SimFrame, m: &str| f.modules.iter().find(|x| x.name == m).unwrap().psi_deg;
     assert!((psi(end("Step-1"), "MRM-1") + 225.0).abs() < 1e-9);
     assert!((psi(end("Step-2"), "MRM-2") - 45.0).abs() < 1e-9);
     assert!((end("Step-3a").field_deg - 0.0).abs() < 1e-9);
@@ -201,12 +202,35 @@ fn mcr_tip_follows_the_field_with_a_lag_that_shrinks_with_field() {
 
 /// A stand-in model that points its tip along the field, reports the angle wrapped to
 /// (−180°, 180°], and reports an attach event when the field passes 200°.
-struct Pointer;
+struct Pointer {
+    robot: Robot,
+}
+
+impl Pointer {
+    fn new() -> Self {
+        Pointer { robot: Robot::builtin("paper-rmcr").unwrap() }
+    }
+}
 
 impl PathModel for Pointer {
     type State = f64;
     fn name(&self) -> &'static str {
         "pointer"
+    }
+    fn robot(&self) -> &Robot {
+        &self.robot
+    }
+    fn magnets(&self, _: &f64, _: &Controls) -> Result<Vec<MagnetPose>> {
+        let at = |name: &str, y: f64| MagnetPose {
+            name: name.into(),
+            position: Vector3::new(0.0, y * 1e-3, 0.0),
+            axis: Vector3::y(),
+            moment: Vector3::zeros(),
+        };
+        Ok(vec![at("MRM-2", 19.5), at("MRM-1", 60.5)])
+    }
+    fn field_at_magnet(&self, _: &f64, c: &Controls, _: usize) -> Result<Vector3<f64>> {
+        Ok(c.b)
     }
     fn straight(&self) -> f64 {
         90f64.to_radians()
@@ -228,7 +252,7 @@ impl PathModel for Pointer {
         }
         Ok((a1.to_radians(), events))
     }
-    fn report(&self, state: &f64, c: &Controls) -> Equilibrium {
+    fn report(&self, state: &f64, c: &Controls) -> Result<Equilibrium> {
         let wrapped = state.to_degrees() - 360.0 * ((state.to_degrees() + 180.0) / 360.0).floor();
         let module = |name: &str, y: f64| ModuleState {
             name: name.into(),
@@ -236,7 +260,7 @@ impl PathModel for Pointer {
             axis_angle_deg: 90.0,
             moment_angle_deg: 90.0,
         };
-        Equilibrium {
+        Ok(Equilibrium {
             model: "pointer".into(),
             converged: true,
             stable: true,
@@ -250,7 +274,7 @@ impl PathModel for Pointer {
             contacts: vec![],
             energy_mj: None,
             events: vec![],
-        }
+        })
     }
 }
 
@@ -258,7 +282,7 @@ impl PathModel for Pointer {
 fn simulator_unwraps_the_tip_angle_and_maps_events_to_control_values() {
     let s = parse(&format!("resolution_deg = 7.0\n{HEAD}[[steps]]\nname = \"spin\"\nfield = {{ to_deg = 450.0 }}\n"))
         .unwrap();
-    let sim = simulate::simulate(&Pointer, &s).unwrap();
+    let sim = simulate::simulate(&Pointer::new(), &s).unwrap();
     // 360° in 7° increments: ⌈360/7⌉ = 52 equal increments, plus the start frame
     assert_eq!(sim.frames.len(), 53);
     let last = sim.frames.last().unwrap();

@@ -41,8 +41,22 @@ impl PathModel for Brittle {
         }
         PathModel::follow(&self.pcc, state, path)
     }
-    fn report(&self, state: &Self::State, controls: &Controls) -> Equilibrium {
+    fn report(&self, state: &Self::State, controls: &Controls) -> Result<Equilibrium> {
         PathModel::report(&self.pcc, state, controls)
+    }
+    fn robot(&self) -> &rmcr::robot::Robot {
+        PathModel::robot(&self.pcc)
+    }
+    fn magnets(&self, state: &Self::State, controls: &Controls) -> Result<Vec<rmcr::models::MagnetPose>> {
+        self.pcc.magnets(state, controls)
+    }
+    fn field_at_magnet(
+        &self,
+        state: &Self::State,
+        controls: &Controls,
+        module: usize,
+    ) -> Result<rmcr::nalgebra::Vector3<f64>> {
+        self.pcc.field_at_magnet(state, controls, module)
     }
 }
 

@@ -4,7 +4,8 @@
 use rmcr::Result;
 use rmcr::mechanism::MrmParams;
 use rmcr::mechanism::mrm::{CurrentProfile, simulate_fixed_module};
-use rmcr::models::{Controls, Equilibrium, Event, ModelKind, ModuleState, PathModel, TipPose};
+use rmcr::models::{Controls, Equilibrium, Event, MagnetPose, ModelKind, ModuleState, PathModel, TipPose};
+use rmcr::nalgebra::Vector3;
 use rmcr::robot::Robot;
 use rmcr::scenario::{Scenario, Simulation, simulate};
 
@@ -173,13 +174,20 @@ fn a_counter_clockwise_module_turns_psi_up() {
 /// A stand-in robot that never bends (every module's axis along +y, moment at 90° + psi)
 /// and records the largest psi change it is asked to follow in one call.
 struct Clamped {
+    robot: Robot,
     largest_step: std::cell::Cell<f64>,
 }
+
+/// The modules' centres (mm along +y) of [`Clamped`].
+const CLAMPED_Y_MM: [f64; 2] = [19.5, 60.5];
 
 impl PathModel for Clamped {
     type State = ();
     fn name(&self) -> &'static str {
         "clamped"
+    }
+    fn robot(&self) -> &Robot {
+        &self.robot
     }
     fn straight(&self) {}
     fn follow(&self, _: &(), path: &dyn Fn(f64) -> Controls) -> Result<((), Vec<Event>)> {
@@ -188,14 +196,14 @@ impl PathModel for Clamped {
         self.largest_step.set(self.largest_step.get().max(d));
         Ok(((), vec![]))
     }
-    fn report(&self, _: &(), c: &Controls) -> Equilibrium {
+    fn report(&self, _: &(), c: &Controls) -> Result<Equilibrium> {
         let module = |name: &str, y: f64, psi: f64| ModuleState {
             name: name.into(),
             center_mm: [0.0, y],
             axis_angle_deg: 90.0,
             moment_angle_deg: 90.0 + psi.to_degrees(),
         };
-        Equilibrium {
+        Ok(Equilibrium {
             model: "clamped".into(),
             converged: true,
             stable: true,
@@ -203,13 +211,34 @@ impl PathModel for Clamped {
             residual: 0.0,
             min_eigenvalue: Some(1.0),
             tip: TipPose { position_mm: [0.0, 78.0], angle_deg: 90.0 },
-            modules: vec![module("MRM-2", 19.5, c.psi[0]), module("MRM-1", 60.5, c.psi[1])],
+            modules: vec![module("MRM-2", CLAMPED_Y_MM[0], c.psi[0]), module("MRM-1", CLAMPED_Y_MM[1], c.psi[1])],
             segments: vec![],
             centerline_mm: vec![[0.0, 0.0], [0.0, 78.0]],
             contacts: vec![],
             energy_mj: None,
             events: vec![],
-        }
+        })
+    }
+    fn magnets(&self, _: &(), c: &Controls) -> Result<Vec<MagnetPose>> {
+        Ok(self
+            .robot
+            .modules()
+            .zip(CLAMPED_Y_MM)
+            .zip(&c.psi)
+            .map(|((m, y), psi)| {
+                let phi = std::f64::consts::FRAC_PI_2 + psi;
+                MagnetPose {
+                    name: m.name.clone(),
+                    position: Vector3::new(0.0, y * 1e-3, 0.0),
+                    axis: Vector3::y(),
+                    moment: Vector3::new(phi.cos(), phi.sin(), 0.0) * m.magnet.moment,
+                }
+            })
+            .collect())
+    }
+    /// The applied field only (no interaction).
+    fn field_at_magnet(&self, _: &(), c: &Controls, _: usize) -> Result<Vector3<f64>> {
+        Ok(c.b)
     }
 }
 
@@ -218,7 +247,7 @@ impl PathModel for Clamped {
 #[test]
 fn on_a_rigid_robot_the_heat_step_is_the_clamped_module() {
     let s = Scenario::builtin("mrm1-heat-cool").unwrap();
-    let model = Clamped { largest_step: std::cell::Cell::new(0.0) };
+    let model = Clamped { robot: s.robot.clone(), largest_step: std::cell::Cell::new(0.0) };
     let sim = simulate::simulate(&model, &s).unwrap();
     let moment = s.robot.modules().find(|m| m.name == "MRM-1").unwrap().magnet.moment;
     let params = MrmParams { moment, ..MrmParams::paper_mrm() };
@@ -299,4 +328,66 @@ fn the_heat_record_does_not_move_with_round_off_and_converges_with_the_resolutio
     let f = heat_record(&fine);
     assert!((base.0 - f.0).abs() < 0.05 && (base.1 - f.1).abs() < 0.05, "{base:?}\n{f:?}");
     assert!((base.2 - f.2).abs() < 0.011 && (base.3 - f.3).abs() < 0.011, "{base:?}\n{f:?}");
+}
+
+/// With `interaction = "exact"` the heat coupling takes the rod's own exact ring–ring torque
+/// (it used point dipoles whatever the model). The paper's robot with Segment-2 shortened to
+/// 2 mm (the magnets 17 mm apart, where rings and dipoles differ by 0.4 % in this torque) has
+/// MRM-2 heated at 4 mT, 30°: in every frame where its housing sticks, the recorded magnetic
+/// torque is the exact rings' torque computed directly from the frame's poses (to 1e-4; the
+/// point dipoles' is 4e-3 off), and MRM-2's psi follows a different course than under dipoles
+/// (0.7° apart after 0.3 s). The exact rings make this test take seconds (dipoles: 0.3 s).
+#[test]
+fn the_heat_coupling_uses_the_models_exact_interaction() {
+    use rmcr::magnetics::{CylinderMagnet, Quadrature, dipole::dipole_field, magnet_wrench, torque};
+    use rmcr::mechanism::mrm::Motion;
+    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../examples/robots/paper-rmcr.toml");
+    let text = std::fs::read_to_string(dir).unwrap().replace("length_mm = 26.0", "length_mm = 2.0");
+    let robot = rmcr::robot::file::from_toml_str(&text, "close.toml").unwrap();
+    let run = |interaction: &str| {
+        let text = format!(
+            "robot = \"paper-rmcr\"\nmodel = \"rod\"\ninteraction = \"{interaction}\"\nresolution_deg = 2.0\n\
+             resolution_mt = 0.5\n[field]\nmagnitude_mt = 4.0\nangle_deg = 30.0\n\
+             [[steps]]\nname = \"heat\"\nheat = {{ module = \"MRM-2\", current_ma = 250.0, duration_s = 0.5 }}\n"
+        );
+        let mut s = parse(&text).unwrap();
+        s.robot = robot.clone();
+        simulate::run(&s, ModelKind::Rod).unwrap()
+    };
+    let (exact, dipole) = (run("exact"), run("dipole"));
+    let magnets: Vec<_> = robot.modules().map(|m| m.magnet).collect();
+    let b = Vector3::new(30f64.to_radians().cos(), 30f64.to_radians().sin(), 0.0) * 4e-3;
+    let (mut checked, mut apart) = (0, 0.0f64);
+    for f in exact.frames.iter().filter(|f| f.heat.as_ref().is_some_and(|h| h.motion == Motion::Stuck)) {
+        let pose = |i: usize| {
+            let m = &f.modules[i];
+            let phi = m.moment_angle_deg.to_radians();
+            (Vector3::new(m.center_mm[0], m.center_mm[1], 0.0) * 1e-3, Vector3::new(phi.cos(), phi.sin(), 0.0))
+        };
+        let ((c2, d2), (c1, d1)) = (pose(0), pose(1));
+        let ring = |c: Vector3<f64>, d: Vector3<f64>, i: usize| {
+            let g = magnets[i].geometry.unwrap();
+            CylinderMagnet::new(g.outer_diameter, g.inner_diameter, g.height, d * g.remanence, c, d).unwrap()
+        };
+        let m2 = d2 * magnets[0].moment;
+        let exact_tau =
+            torque(&m2, &b).z + magnet_wrench(&ring(c1, d1, 1), &ring(c2, d2, 0), Quadrature::default()).torque.z;
+        let dipole_tau = torque(&m2, &(b + dipole_field(&(d1 * magnets[1].moment), &(c2 - c1)))).z;
+        // MRM-2 turns clockwise: + in the SMAS sense is −z.
+        let recorded = -f.heat.as_ref().unwrap().magnetic_torque_mn_mm * 1e-6;
+        assert!((recorded - exact_tau).abs() < 1e-4 * exact_tau.abs(), "t {}: {recorded} vs exact {exact_tau}", f.t_s);
+        apart = apart.max((exact_tau - dipole_tau).abs() / exact_tau.abs());
+        checked += 1;
+    }
+    assert!(checked >= 2, "{checked} stuck frames");
+    assert!(apart > 1e-3, "exact and dipole torques differ: {apart}");
+    let (pe, pd) = (psi_of(&exact, "MRM-2"), psi_of(&dipole, "MRM-2"));
+    assert!(pe.iter().chain(&pd).any(|p| p.abs() > 1.0), "MRM-2 turned: {pe:?}");
+    let gap = pe.iter().zip(&pd).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max);
+    assert!(gap > 0.1, "the two interactions give different psi courses: {gap}°");
+}
+
+/// psi (degrees) of `module` in every frame of the step `heat`.
+fn psi_of(sim: &Simulation, module: &str) -> Vec<f64> {
+    sim.frames.iter().filter(|f| f.step == "heat").map(|f| f.modules.iter().find(|m| m.name == module).unwrap().psi_deg).collect()
 }

@@ -19,7 +19,7 @@ fn run(s: &Scenario) -> Simulation {
     simulate::run(s, s.model).expect("scenario runs")
 }
 
-fn tip_distance(a: &rmcr::scenario::Frame, b: &rmcr::scenario::Frame) -> f64 {
+fn tip_distance(a: &rmcr::scenario::SimFrame, b: &rmcr::scenario::SimFrame) -> f64 {
     Vector2::from(a.tip.position_mm).metric_distance(&Vector2::from(b.tip.position_mm))
 }
 
@@ -90,10 +90,10 @@ fn a_moved_permanent_magnet_steers_the_mcr() {
     // solved directly (no scenario machinery).
     let set = SourceSet::from_path(&examples().join("sources/steering-magnet.toml")).unwrap();
     let model = RodModel::new(&s.robot, RodOptions::default()).unwrap().with_background(Arc::new(set));
-    let controls = Controls { b: Vector2::zeros(), psi: vec![0.0, 0.0] };
+    let controls = Controls::from_parts(Vector3::zeros(), vec![0.0, 0.0]);
     let ramp = |_: f64| controls.clone();
     let (state, _) = model.follow(&model.straight(), &ramp).unwrap();
-    let eq = model.report(&state, &controls);
+    let eq = model.report(&state, &controls).unwrap();
     let d = Vector2::from(eq.tip.position_mm).metric_distance(&Vector2::from(first.tip.position_mm));
     assert!(eq.converged && d < 1e-4, "direct solve tip differs by {d} mm");
 }

@@ -3,7 +3,7 @@
 //! and SMAS temperature against time, and the heat + cool time beside the paper's ≈ 10 s.
 
 use super::simulate::run_scenario;
-use super::solve::ModelKind;
+use rmcr::models::ModelKind;
 use super::{CliError, SummaryRow, write_file};
 use crate::figures::chart::{self, Chart, Style};
 use rmcr::scenario::Simulation;
@@ -52,7 +52,7 @@ fn heat_svg(runs: &[(&str, &Simulation)]) -> String {
             sim.frames[first.saturating_sub(1)..].iter().filter(|f| f.heat.is_some() || f.index + 1 == first).collect();
         let module = sim.frames.get(first).and_then(|f| f.heat.as_ref()).map(|h| h.module.clone()).unwrap_or_default();
         let psi_of =
-            |f: &rmcr::scenario::Frame| f.modules.iter().find(|m| m.name == module).map_or(f64::NAN, |m| m.psi_deg);
+            |f: &rmcr::scenario::SimFrame| f.modules.iter().find(|m| m.name == module).map_or(f64::NAN, |m| m.psi_deg);
         psi.add(label, heated.iter().map(|f| [f.t_s, psi_of(f)]).collect(), color, Style::Line);
         tip.add(label, heated.iter().map(|f| [f.t_s, f.tip.angle_deg]).collect(), color, Style::Line);
         let temps = heated.iter().filter_map(|f| f.heat.as_ref().map(|h| [f.t_s, h.temperature_c]));

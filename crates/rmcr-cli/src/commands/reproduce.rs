@@ -55,10 +55,10 @@ pub fn sequences(out: &Path) -> Result<Vec<SummaryRow>, CliError> {
 
 /// The same under the paper's PCC model, into `out/pcc/`.
 pub fn sequences_pcc(out: &Path) -> Result<Vec<SummaryRow>, CliError> {
-    sequences_with(&out.join("pcc"), Some(super::solve::ModelKind::Pcc))
+    sequences_with(&out.join("pcc"), Some(ModelKind::Pcc))
 }
 
-fn sequences_with(out: &Path, model: Option<super::solve::ModelKind>) -> Result<Vec<SummaryRow>, CliError> {
+fn sequences_with(out: &Path, model: Option<ModelKind>) -> Result<Vec<SummaryRow>, CliError> {
     let (rs, rsim) = run_scenario("paper-sequence", model)?;
     let (ms, msim) = run_scenario("paper-mcr-sequence", model)?;
     write_figures(out, "rmcr-", &rs, &rsim)?;

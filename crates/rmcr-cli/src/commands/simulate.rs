@@ -1,12 +1,12 @@
-//! `rmcr simulate`: follow a scenario (MODEL.md §4) quasi-statically, print frames, events
-//! and a summary, and draw the sequence.
+//! `rmcr simulate`: follow a scenario (docs/scenarios.md) quasi-statically, print frames,
+//! events and a summary, and draw the sequence.
 
-use super::solve::ModelKind;
+use super::solve::model_parser;
 use super::{CliError, CliResult, print_json};
 use crate::figures::charts::{Series, TipAngleChart, TipPositionChart};
 use crate::figures::plot::write_svg_png;
 use crate::figures::sequence::{Filmstrip, Overlay, write_gif};
-use clap::ValueEnum;
+use rmcr::models::ModelKind;
 use rmcr::scenario::{Scenario, Simulation, file, simulate};
 use std::path::{Path, PathBuf};
 
@@ -17,9 +17,10 @@ pub struct Args {
     /// paper-sequence-heated, mrm1-heat-cool, paper-hcs-sequence) or scenario file (TOML).
     pub scenario: String,
     /// Equilibrium model (default: the scenario's `model`).
-    #[arg(long, value_enum)]
+    #[arg(long, value_parser = model_parser())]
     pub model: Option<ModelKind>,
-    /// Print `{"frames": [...], "events": [...], "steps": [...], "heat": [...], "summary": {...}}`.
+    /// Print `{"frames": [...], "events": [...], "steps": [...], "heat": [...], "summary": {...}}`
+    /// (docs/json.md, "simulate").
     #[arg(long)]
     pub json: bool,
     /// Write the figures (filmstrip, GIF, overlay, tip charts) and simulation.json here.
@@ -27,16 +28,9 @@ pub struct Args {
     pub out: Option<PathBuf>,
 }
 
-/// The library model named by a `--model` value, or the scenario's own.
-pub fn model_kind(flag: Option<ModelKind>, scenario: &Scenario) -> Result<rmcr::models::ModelKind, CliError> {
-    match flag {
-        None => Ok(scenario.model),
-        Some(k) => {
-            let name = k.to_possible_value().map(|v| v.get_name().to_string()).unwrap_or_default();
-            rmcr::models::ModelKind::from_name(&name)
-                .map_err(|e| CliError::Flag(format!("--model {name}"), e.to_string()))
-        }
-    }
+/// The model of a `--model` flag, or the scenario's own.
+pub fn model_kind(flag: Option<ModelKind>, scenario: &Scenario) -> ModelKind {
+    flag.unwrap_or(scenario.model)
 }
 
 /// Loads a scenario named on the command line.
@@ -50,7 +44,7 @@ pub fn load(name_or_path: &str) -> Result<Scenario, CliError> {
 /// Loads and runs a scenario.
 pub fn run_scenario(name_or_path: &str, model: Option<ModelKind>) -> Result<(Scenario, Simulation), CliError> {
     let scenario = load(name_or_path)?;
-    let kind = model_kind(model, &scenario)?;
+    let kind = model_kind(model, &scenario);
     let sim = simulate::run(&scenario, kind)?;
     Ok((scenario, sim))
 }

@@ -2,19 +2,17 @@
 
 use super::{CliError, CliResult, print_json, write_file};
 use crate::figures::robot::{Scene, svg};
-use rmcr::magnetics::UniformField;
-use rmcr::models::pcc::{self, PccOptions};
+use clap::builder::{PossibleValuesParser, TypedValueParser};
 use rmcr::models::rod::{self, RodOptions};
+use rmcr::models::{Controls, Model, ModelKind, ModelOptions};
 use rmcr::robot::{Robot, file};
+use rmcr::units::MT;
 use std::path::PathBuf;
 
-/// Which equilibrium model to use.
-#[derive(Clone, Copy, Debug, clap::ValueEnum)]
-pub enum ModelKind {
-    /// The paper's piecewise constant curvature model (eqs. 6–9).
-    Pcc,
-    /// Discretised Kirchhoff rod with magnet forces, interaction, contact and gravity.
-    Rod,
+/// The `--model` flag's parser: the library's model names ([`ModelKind::ALL`]).
+pub fn model_parser() -> impl TypedValueParser<Value = ModelKind> {
+    let names = ModelKind::ALL.iter().map(|k| clap::builder::PossibleValue::new(k.name()).help(k.description()));
+    PossibleValuesParser::new(names).try_map(|name| ModelKind::from_name(&name))
 }
 
 /// Flags of `rmcr solve`.
@@ -24,7 +22,7 @@ pub struct Args {
     #[arg(long, default_value = "paper-rmcr")]
     pub robot: String,
     /// Equilibrium model.
-    #[arg(long, value_enum, default_value_t = ModelKind::Rod)]
+    #[arg(long, value_parser = model_parser(), default_value = "rod")]
     pub model: ModelKind,
     /// Uniform field magnitude, mT.
     #[arg(long, default_value_t = 4.0, allow_negative_numbers = true)]
@@ -32,7 +30,8 @@ pub struct Args {
     /// Field direction, degrees CCW from +x.
     #[arg(long, default_value_t = 90.0, allow_negative_numbers = true)]
     pub field_deg: f64,
-    /// Body-frame magnetisation angle of a reprogrammable module, NAME=DEG (repeatable).
+    /// Body-frame magnetisation angle of a reprogrammable module, NAME=DEG (repeatable;
+    /// modules not named keep the robot file's moment_angle_deg).
     #[arg(long = "psi", value_name = "NAME=DEG", allow_negative_numbers = true)]
     pub psi: Vec<String>,
     /// Rod model: gravity on, along this direction in degrees (default −90: −y).
@@ -50,7 +49,7 @@ pub struct Args {
     /// Rod model: elements per millimetre of flexible segment.
     #[arg(long, value_name = "N", allow_negative_numbers = true)]
     pub elements_per_mm: Option<f64>,
-    /// Print the MODEL.md §6 JSON object.
+    /// Print the equilibrium as JSON (docs/json.md, "solve").
     #[arg(long)]
     pub json: bool,
     /// Draw the equilibrium to this SVG file.
@@ -58,12 +57,17 @@ pub struct Args {
     pub svg: Option<PathBuf>,
 }
 
-/// Loads the robot and applies every `--psi NAME=DEG`.
-pub fn robot_with_psi(robot: &str, psi: &[String]) -> Result<Robot, CliError> {
-    let mut r = file::load(robot).map_err(|e| match e {
+/// Loads the robot named by `--robot`.
+pub fn load_robot(robot: &str) -> Result<Robot, CliError> {
+    file::load(robot).map_err(|e| match e {
         rmcr::Error::UnknownName { .. } => CliError::Flag(format!("--robot {robot}"), e.to_string()),
         e => CliError::Lib(e),
-    })?;
+    })
+}
+
+/// The controls of `robot` with every `--psi NAME=DEG` applied.
+pub fn controls_with_psi(robot: &Robot, psi: &[String]) -> Result<Controls, CliError> {
+    let mut c = Controls::new(robot);
     for raw in psi {
         let flag = format!("--psi {raw}");
         let (name, deg) = raw
@@ -76,13 +80,13 @@ pub fn robot_with_psi(robot: &str, psi: &[String]) -> Result<Robot, CliError> {
         if !deg.is_finite() {
             return Err(CliError::Flag(flag, "the angle must be finite".into()));
         }
-        r.set_psi(name.trim(), deg.to_radians()).map_err(|e| CliError::Flag(flag.clone(), e.to_string()))?;
+        c = c.psi_deg(name.trim(), deg).map_err(|e| CliError::Flag(flag.clone(), e.to_string()))?;
     }
-    Ok(r)
+    Ok(c)
 }
 
-/// Checks the field flags.
-pub fn field_from_flags(field_mt: f64, field_deg: f64) -> Result<UniformField, CliError> {
+/// Checks the field flags; the in-plane field in T.
+pub fn field_from_flags(field_mt: f64, field_deg: f64) -> Result<rmcr::nalgebra::Vector3<f64>, CliError> {
     if !(field_mt.is_finite() && (0.0..=rmcr::magnetics::MAX_FIELD_T * 1e3).contains(&field_mt)) {
         return Err(CliError::Flag(
             format!("--field-mt {field_mt}"),
@@ -95,31 +99,30 @@ pub fn field_from_flags(field_mt: f64, field_deg: f64) -> Result<UniformField, C
     if !field_deg.is_finite() {
         return Err(CliError::Flag(format!("--field-deg {field_deg}"), "the direction must be finite".into()));
     }
-    Ok(UniformField::from_mt_deg(field_mt, field_deg))
+    let a = field_deg.to_radians();
+    Ok(rmcr::nalgebra::Vector3::new(a.cos(), a.sin(), 0.0) * (field_mt * MT))
 }
 
 pub fn run(args: Args) -> CliResult {
-    let robot = robot_with_psi(&args.robot, &args.psi)?;
-    let field = field_from_flags(args.field_mt, args.field_deg)?;
-    let eq = match args.model {
-        ModelKind::Pcc => {
-            if args.gravity.is_some()
-                || args.no_interaction
-                || args.interaction.is_some()
-                || args.no_contact
-                || args.elements_per_mm.is_some()
-            {
-                return Err(CliError::Flag(
-                    "--model pcc".into(),
-                    "--gravity, --no-interaction, --interaction, --no-contact and --elements-per-mm apply to --model rod only".into(),
-                ));
-            }
-            pcc::solve_from_straight(&robot, &field, &PccOptions::default())?
-        }
-        ModelKind::Rod => rod::solve_from_straight(&robot, &field, &rod_options(&args)?)?,
-    };
+    let robot = load_robot(&args.robot)?;
+    let controls = controls_with_psi(&robot, &args.psi)?.field(field_from_flags(args.field_mt, args.field_deg)?);
+    let rod_only = args.gravity.is_some()
+        || args.no_interaction
+        || args.interaction.is_some()
+        || args.no_contact
+        || args.elements_per_mm.is_some();
+    if args.model != ModelKind::Rod && rod_only {
+        return Err(CliError::Flag(
+            format!("--model {}", args.model.name()),
+            "--gravity, --no-interaction, --interaction, --no-contact and --elements-per-mm apply to --model rod only"
+                .into(),
+        ));
+    }
+    let options = ModelOptions::default().with_rod(rod_options(&args)?);
+    let model = Model::new(args.model, &robot, &options)?;
+    let eq = rmcr::models::solve(&model, &controls)?;
     if let Some(path) = &args.svg {
-        let title = format!("{} — {}", robot.name, psi_summary(&robot));
+        let title = format!("{} — {}", robot.name, psi_summary(&robot, &controls));
         let doc = svg(&Scene { robot: &robot, eq: &eq, field_mt: args.field_mt, field_deg: args.field_deg, title });
         write_file(path, &doc)?;
         eprintln!("wrote {}", path.display());
@@ -193,6 +196,11 @@ pub fn rod_options(args: &Args) -> Result<RodOptions, CliError> {
 }
 
 /// "MRM-2 ψ=0°, MRM-1 ψ=-90°".
-pub fn psi_summary(robot: &Robot) -> String {
-    robot.modules().map(|m| format!("{} ψ={:.0}°", m.name, m.psi.to_degrees())).collect::<Vec<_>>().join(", ")
+pub fn psi_summary(robot: &Robot, controls: &Controls) -> String {
+    robot
+        .modules()
+        .zip(&controls.psi)
+        .map(|(m, psi)| format!("{} ψ={:.0}°", m.name, psi.to_degrees()))
+        .collect::<Vec<_>>()
+        .join(", ")
 }

@@ -2,11 +2,12 @@
 //! sequences, and a full sweep of the reachable tip poses over a grid of controls.
 
 use super::simulate::{model_kind, run_scenario};
-use super::solve::ModelKind;
+use super::solve::model_parser;
 use super::{CliError, CliResult, print_json, write_file};
 use crate::figures::charts::{Series, SweepMaps, TipAngleChart, TipPositionChart};
 use crate::figures::plot::write_svg_png;
 use crate::figures::sequence::Overlay;
+use rmcr::models::ModelKind;
 use rmcr::scenario::compare::Comparison;
 use rmcr::scenario::sweep::{self, Sweep, SweepGrid, SweepStats};
 use rmcr::scenario::{Scenario, Simulation};
@@ -23,7 +24,7 @@ pub struct Args {
     #[arg(long, default_value = "paper-mcr-sequence")]
     pub mcr: String,
     /// Equilibrium model (default: each scenario's `model`).
-    #[arg(long, value_enum)]
+    #[arg(long, value_parser = model_parser())]
     pub model: Option<ModelKind>,
     /// Grid spacing of the sweep (field direction and every reprogrammable psi), degrees.
     #[arg(long, default_value_t = 15.0)]
@@ -99,7 +100,7 @@ pub fn write_comparison_figures(
 pub fn sweeps(
     rmcr: &Scenario,
     mcr: &Scenario,
-    kinds: (rmcr::models::ModelKind, rmcr::models::ModelKind),
+    kinds: (ModelKind, ModelKind),
     grid: &SweepGrid,
     parallel: bool,
 ) -> Result<(Sweep, Sweep), CliError> {
@@ -149,7 +150,7 @@ pub fn run(args: Args) -> CliResult {
         None
     } else {
         let grid = grid_from(rs.field_magnitude * 1e3, &args)?;
-        let kinds = (model_kind(args.model, &rs)?, model_kind(args.model, &ms)?);
+        let kinds = (model_kind(args.model, &rs), model_kind(args.model, &ms));
         let (a, b) = sweeps(&rs, &ms, kinds, &grid, !args.serial)?;
         if let Some(out) = &args.out {
             files.extend(write_sweep_outputs(out, &a, &b)?);

@@ -7,12 +7,12 @@ use plotters::coord::Shift;
 use plotters::prelude::*;
 use rmcr::models::EventKind;
 use rmcr::robot::Robot;
-use rmcr::scenario::{Frame, Simulation};
+use rmcr::scenario::{SimFrame, Simulation};
 use rmcr::units::MM;
 use std::path::Path;
 
 /// The drawable pose of a frame.
-pub fn pose(f: &Frame) -> Pose<'_> {
+pub fn pose(f: &SimFrame) -> Pose<'_> {
     Pose {
         centerline_mm: &f.centerline_mm,
         modules: f.modules.iter().map(|m| (m.center_mm, m.axis_angle_deg, m.moment_angle_deg)).collect(),
@@ -20,7 +20,7 @@ pub fn pose(f: &Frame) -> Pose<'_> {
 }
 
 /// World box holding every shape of `frames`, widened for module bodies and arrows.
-pub fn bounds<'a>(robot: &Robot, frames: impl Iterator<Item = &'a Frame>) -> [f64; 4] {
+pub fn bounds<'a>(robot: &Robot, frames: impl Iterator<Item = &'a SimFrame>) -> [f64; 4] {
     let margin = robot.modules().map(|m| m.length / MM).fold(3.0, f64::max) * 0.7;
     let mut b = [f64::INFINITY, f64::INFINITY, f64::NEG_INFINITY, f64::NEG_INFINITY];
     for f in frames {
@@ -39,7 +39,7 @@ fn step_caption(sim: &Simulation, step: &str) -> String {
     }
 }
 
-fn field_arrow<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, at: (i32, i32), f: &Frame) -> DrawResult {
+fn field_arrow<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, at: (i32, i32), f: &SimFrame) -> DrawResult {
     let map = WorldMap { top_left_mm: [0.0, 0.0], px_per_mm: 1.0, origin_px: (0, 0) };
     let a = f.field_deg.to_radians();
     let c = [at.0 as f64, -(at.1 as f64)];
@@ -77,7 +77,7 @@ impl Figure for Filmstrip<'_> {
     fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> DrawResult {
         label(root, (10, 10), 18, &self.title)?;
         let (cols, _) = self.grid();
-        let ends: Vec<&Frame> = self.sim.step_ends().collect();
+        let ends: Vec<&SimFrame> = self.sim.step_ends().collect();
         let world = bounds(self.robot, ends.iter().copied());
         for (i, f) in ends.iter().enumerate() {
             let (col, row) = (i as u32 % cols, i as u32 / cols);

@@ -1,5 +1,5 @@
 //! Permanent magnets as point dipoles: moment from geometry, field, force, torque and
-//! pair interaction (VALIDATION case 6).
+//! pair interaction (closed forms checked in docs/validation.md).
 
 use super::{FieldSample, FieldSource};
 use crate::units::MU0;
@@ -93,7 +93,8 @@ pub fn interaction_energy(m1: &Vector3<f64>, m2: &Vector3<f64>, r: &Vector3<f64>
     -m2.dot(&dipole_field(m1, r))
 }
 
-/// Force on dipole 2 from dipole 1, `r` from 1 to 2 (VALIDATION case 6), in newtons.
+/// Force on dipole 2 from dipole 1, `r` from 1 to 2, in newtons:
+/// F₂ = 3μ0/(4π r⁴)[(m₁·r̂)m₂ + (m₂·r̂)m₁ + (m₁·m₂)r̂ − 5(m₁·r̂)(m₂·r̂)r̂].
 pub fn interaction_force(m1: &Vector3<f64>, m2: &Vector3<f64>, r: &Vector3<f64>) -> Vector3<f64> {
     let d = r.norm();
     let u = r / d;

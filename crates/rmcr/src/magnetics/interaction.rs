@@ -127,7 +127,7 @@ pub struct DipoleComparison {
     pub field_dipole: f64,
     /// Force on magnet 2 along the line from 1 to 2, exact (N; < 0 attracts).
     pub force_exact: f64,
-    /// The same between point dipoles (VALIDATION case 6).
+    /// The same between point dipoles.
     pub force_dipole: f64,
 }
 
@@ -219,7 +219,7 @@ mod tests {
         let w2 = magnet_wrench(&m1, &m2, Quadrature::default());
         let w1 = magnet_wrench(&m2, &m1, Quadrature::default());
         assert!((w1.force + w2.force).norm() < 1e-6 * w2.force.norm());
-        // Angular momentum balance: τ1 + τ2 + (c2 − c1) × F2 = 0 (VALIDATION case 6 identity).
+        // Angular momentum balance: τ1 + τ2 + (c2 − c1) × F2 = 0 (docs/validation.md).
         let r = m2.frame.origin - m1.frame.origin;
         assert!((w1.torque + w2.torque + r.cross(&w2.force)).norm() < 1e-5 * w2.torque.norm());
         let fine = Quadrature { radial: 8, angular: 24, axial: 12 };

@@ -25,7 +25,7 @@ pub use sources::{Source, SourceSet};
 pub use superposition::Superposition;
 pub use uniform::UniformField;
 
-use nalgebra::{Matrix3, Vector3};
+use nalgebra::{Matrix3, Vector2, Vector3};
 
 /// The field of a source at one point: flux density and its spatial gradient.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -68,7 +68,7 @@ pub trait FieldSource: Send + Sync + std::fmt::Debug {
     fn second_derivatives(&self, p: &Vector3<f64>) -> [Matrix3<f64>; 3];
 
     /// True when the field is the same everywhere (then every force on a magnet vanishes,
-    /// VALIDATION case 7, and models may skip gradient terms).
+    /// docs/validation.md, and models may skip gradient terms).
     fn is_uniform(&self) -> bool {
         false
     }
@@ -78,8 +78,8 @@ pub trait FieldSource: Send + Sync + std::fmt::Debug {
 /// far below where the energies would overflow.
 pub const MAX_FIELD_T: f64 = 100.0;
 
-/// Checks an applied in-plane field: finite and at most [`MAX_FIELD_T`].
-pub fn check_applied_field(b: &nalgebra::Vector2<f64>) -> crate::Result<()> {
+/// Checks an applied field (in-plane or in space): finite and at most [`MAX_FIELD_T`].
+pub fn check_applied_field<const D: usize>(b: &nalgebra::SVector<f64, D>) -> crate::Result<()> {
     let n = b.norm();
     if !(n.is_finite() && n <= MAX_FIELD_T) {
         return Err(crate::Error::out_of_range("field magnitude (T)", n, format!("finite and ≤ {MAX_FIELD_T} T")));
@@ -87,13 +87,49 @@ pub fn check_applied_field(b: &nalgebra::Vector2<f64>) -> crate::Result<()> {
     Ok(())
 }
 
-/// Torque on a dipole `m` in the field `b`, τ = m × B (paper eq. 1), in N·m.
+/// Torque on a dipole `m` (A·m²) in the field `b` (T), τ = m × B (paper eq. 1), in N·m.
+///
+/// The one formula of the magnetic torque: the models' energies differentiate −m·B to the
+/// same value, [`planar_torque`] is its z component for in-plane vectors, and the heat
+/// coupling and the models' torque queries call these two.
+#[inline]
 pub fn torque(m: &Vector3<f64>, b: &Vector3<f64>) -> Vector3<f64> {
     m.cross(b)
+}
+
+/// z component of [`torque`] for an in-plane dipole of magnitude `moment` (A·m²) along the
+/// unit vector `dir` = (cos φ, sin φ) in the in-plane field `b` (T):
+/// τ_z = |m| (cos φ B_y − sin φ B_x) (paper eq. 1), in N·m. Written for the solvers' inner
+/// loops, which have the direction's sine and cosine at hand.
+#[inline]
+pub fn planar_torque(moment: f64, dir: Vector2<f64>, b: &Vector2<f64>) -> f64 {
+    moment * (dir.x * b.y - dir.y * b.x)
 }
 
 /// Force on a dipole `m` (held fixed) in a field with sample `s`, F = ∇(m·B) = (∇B)ᵀ m
 /// (paper eq. 1), in newtons.
 pub fn force(m: &Vector3<f64>, s: &FieldSample) -> Vector3<f64> {
     s.gradient.transpose() * m
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The planar torque is the z component of m × B, and m × B is −∂(−m·B)/∂φ for a dipole
+    /// turned about z (eq. 1 from the energy).
+    #[test]
+    fn planar_torque_is_the_z_component_of_m_cross_b() {
+        let (moment, b) = (0.0214, Vector2::new(1.5e-3, -3.5e-3));
+        for phi in [-2.0f64, 0.3, 1.9] {
+            let dir = Vector2::new(phi.cos(), phi.sin());
+            let m = Vector3::new(dir.x, dir.y, 0.0) * moment;
+            let t = torque(&m, &Vector3::new(b.x, b.y, 0.0));
+            assert!((planar_torque(moment, dir, &b) - t.z).abs() < 1e-18 && t.x == 0.0 && t.y == 0.0);
+            let energy = |p: f64| -moment * (p.cos() * b.x + p.sin() * b.y);
+            let h = 1e-6;
+            let fd = -(energy(phi + h) - energy(phi - h)) / (2.0 * h);
+            assert!((fd - t.z).abs() < 1e-9 * moment * b.norm());
+        }
+    }
 }

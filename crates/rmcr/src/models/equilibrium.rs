@@ -1,4 +1,6 @@
-//! The equilibrium report every model returns (MODEL.md §6), in file units.
+//! The equilibrium report every model returns, in file units (mm, degrees, mJ): output only —
+//! programs query the model in SI instead ([`PathModel::magnets`](super::PathModel::magnets)).
+//! docs/json.md lists its fields as `rmcr solve --json` prints them.
 
 use serde::{Deserialize, Serialize};
 

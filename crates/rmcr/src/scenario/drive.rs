@@ -7,10 +7,11 @@
 //! direction (so a field turn stays a turn, the currents following as I = M⁻¹B with M the
 //! coils' centre field per ampere), explicit currents component-wise, a source's position
 //! along the straight segment — and the model follows the equilibrium through every
-//! increment with the source of each path point.
+//! increment with the source of each path point. On the ramp of frame 0 the sources are
+//! raised from zero with every other load by the controls' load factor.
 
 use super::{Action, Scenario};
-use crate::magnetics::{FieldSample, FieldSource, Source, SourceSet};
+use crate::magnetics::{FieldSource, Source, SourceSet};
 use crate::robot::file::SourceText;
 use crate::units::{MM, MT};
 use crate::{Error, Result};
@@ -69,8 +70,6 @@ pub(super) struct DriveState {
     pub coils: Option<CoilSetting>,
     /// Centre of every source, m.
     pub positions: Vec<Vector3<f64>>,
-    /// Multiplies every source (0 → 1 while frame 0 ramps the loads up).
-    pub scale: f64,
     pub per_ampere_inv: Option<Matrix3<f64>>,
 }
 
@@ -101,29 +100,8 @@ impl DriveState {
         DriveState {
             coils,
             positions: self.positions.iter().zip(&to.positions).map(|(a, b)| a + (b - a) * s).collect(),
-            scale: self.scale + (to.scale - self.scale) * s,
             per_ampere_inv: self.per_ampere_inv,
         }
-    }
-}
-
-/// A source multiplied by a constant.
-#[derive(Debug)]
-struct Scaled(SourceSet, f64);
-
-impl FieldSource for Scaled {
-    fn sample(&self, p: &Vector3<f64>) -> FieldSample {
-        let s = self.0.sample(p);
-        FieldSample { b: s.b * self.1, gradient: s.gradient * self.1 }
-    }
-    fn field(&self, p: &Vector3<f64>) -> Vector3<f64> {
-        self.0.field(p) * self.1
-    }
-    fn second_derivatives(&self, p: &Vector3<f64>) -> [Matrix3<f64>; 3] {
-        self.0.second_derivatives(p).map(|h| h * self.1)
-    }
-    fn is_uniform(&self) -> bool {
-        self.0.is_uniform()
     }
 }
 
@@ -185,7 +163,6 @@ impl Drive {
         DriveState {
             coils: self.coils,
             positions: self.sources.sources.iter().map(|s| s.position().unwrap_or_else(Vector3::zeros)).collect(),
-            scale: 1.0,
             per_ampere_inv: self.per_ampere_inv,
         }
     }
@@ -195,10 +172,9 @@ impl Drive {
         self.sources.is_uniform()
     }
 
-    /// The in-plane field of a uniform set, T.
-    pub(super) fn uniform_b(&self) -> Vector2<f64> {
-        let b = self.sources.field(&Vector3::zeros());
-        Vector2::new(b.x, b.y)
+    /// The field of a uniform set, T.
+    pub(super) fn uniform_b(&self) -> Vector3<f64> {
+        self.sources.field(&Vector3::zeros())
     }
 
     /// The currents of a coil setting, refusing ([`Error::CurrentLimit`]) any beyond its
@@ -249,7 +225,7 @@ impl Drive {
                 pair.current = i;
             }
         }
-        if st.scale == 1.0 { Arc::new(set) } else { Arc::new(Scaled(set, st.scale)) }
+        Arc::new(set)
     }
 
     /// Increments needed between two states: the centre field turns by at most

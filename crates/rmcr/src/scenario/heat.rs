@@ -4,10 +4,14 @@
 //! The MRM mechanism ([`MrmActuator`]) and the robot's quasi-static shape are advanced
 //! together. At each time increment:
 //!
-//! 1. the magnetic torque on the module's magnet about its NiTi wire is taken from the present
-//!    equilibrium: `T_z = (m × B)_z` with B the applied field plus, when the model's energy has
-//!    a magnet–magnet term, the dipole fields of the other modules at this one (eq. 1); with
-//!    the shape held, `φ_m(θ) = φ_m,eq + s (θ − θ_eq)`, and the load on the housing is `s T_z`;
+//! 1. the magnetic torque on the module's magnet about its NiTi wire is the model's own
+//!    ([`PathModel::magnet_torque`]: the applied field and, in models with a magnet–magnet
+//!    term, the other modules as that model computes them — point dipoles or the exact
+//!    rings), plus a non-uniform source's m × B. With the shape held the magnet turns,
+//!    `φ_m(θ) = φ_m,eq + s (θ − θ_eq)`, and its torque is written `T_z = (m(φ_m) × B_eff)_z`
+//!    (eq. 1) with the effective field B_eff that gives the model's torque and its slope in
+//!    φ_m at φ_m,eq — exactly the field at the magnet for point dipoles, the second-order
+//!    local fit of the exact rings; the load on the housing is `s T_z`;
 //! 2. the actuator is advanced by dt with that torque as a function of θ (`FollowingTorque`):
 //!    at the present angle it is the present shape's torque; away from it (along a slide) it
 //!    interpolates, linearly in θ, the torques of equilibria the model follows (quietly) to
@@ -26,16 +30,17 @@
 //! Steps other than heat steps take no time, and a module left hot keeps its state through
 //! them.
 
-use super::simulate::{Recorder, State};
+use super::record::Recorder;
+use super::simulate::ScenarioPoint;
 use super::{Action, Scenario, Step};
-use crate::magnetics::dipole::dipole_field;
+use crate::magnetics::planar_torque;
 use crate::mechanism::mrm::Motion;
 use crate::mechanism::{MrmActuator, MrmParams};
-use crate::models::{Equilibrium, PathModel};
+use crate::models::{PathModel, Resolution};
 use crate::robot::Robot;
 use crate::robot::file::SourceText;
 use crate::{Error, Result};
-use nalgebra::{Vector2, Vector3};
+use nalgebra::Vector2;
 use serde::{Deserialize, Serialize};
 use std::cell::RefCell;
 use std::collections::HashMap;
@@ -182,32 +187,43 @@ struct Mrm {
     rest_psi: f64,
 }
 
+/// The turn of the magnet, rad, by which the model's torque is sampled either side of the
+/// present angle to fit B_eff.
+const FIT_ANGLE: f64 = 1e-3;
+
 /// The torque about the wire on module `index` (+ in +θ, N·m) as a function of θ, with the
-/// shape of `eq` held: applied field `b` plus the other magnets when `eq` has an interaction
-/// energy.
-fn torque_about_wire(
-    eq: &Equilibrium,
-    robot: &Robot,
+/// shape of `state` (at the point `at`) held: the model's own torque on the magnet plus a
+/// non-uniform source's m × B, as m(φ) × B_eff. B_eff matches the model's torque τ at φ_eq
+/// exactly and its slope τ′ = (τ(φ_eq + δ) − τ(φ_eq − δ)) / (2 sin δ), δ = [`FIT_ANGLE`] —
+/// exact for any torque of the form m × B (point dipoles), second order in δ for exact rings.
+fn torque_about_wire<M: PathModel>(
+    rec: &Recorder<M>,
+    state: &M::State,
+    at: &ScenarioPoint,
     index: usize,
-    b: Vector2<f64>,
     theta_eq: f64,
     sense: f64,
-    moment: f64,
-) -> WireTorque {
-    let phi_eq = eq.modules[index].moment_angle_deg.to_radians();
-    let mut bt = Vector3::new(b.x, b.y, 0.0);
-    if eq.energy_mj.is_some_and(|e| e.interaction != 0.0) {
-        let at = eq.modules[index].center_mm;
-        for (j, (m, other)) in robot.modules().zip(&eq.modules).enumerate() {
-            let r = Vector3::new(at[0] - other.center_mm[0], at[1] - other.center_mm[1], 0.0) * 1e-3;
-            if j == index || r.norm() == 0.0 {
-                continue;
-            }
-            let phi = other.moment_angle_deg.to_radians();
-            bt += dipole_field(&(Vector3::new(phi.cos(), phi.sin(), 0.0) * m.magnet.moment), &r);
-        }
+) -> Result<WireTorque> {
+    let controls = rec.controls(at);
+    let magnets = rec.model.magnets(state, &controls)?;
+    let m = magnets.get(index).ok_or_else(|| crate::models::no_module(index, magnets.len()))?;
+    let (phi_eq, moment) = (m.moment.y.atan2(m.moment.x), m.moment.norm());
+    let tau = |d: f64| {
+        let mut c = controls.clone();
+        c.psi[index] += d;
+        rec.model.magnet_torque(state, &c, index).map(|t| t.z)
+    };
+    let t0 = tau(0.0)?;
+    let slope = (tau(FIT_ANGLE)? - tau(-FIT_ANGLE)?) / (2.0 * FIT_ANGLE.sin());
+    // τ(φ) = |m| (B_y cos φ − B_x sin φ) and τ′(φ) = −|m| (B_y sin φ + B_x cos φ) at φ_eq.
+    let (s, c) = phi_eq.sin_cos();
+    let (u, v) = if moment > 0.0 { (t0 / moment, -slope / moment) } else { (0.0, 0.0) };
+    let mut b = Vector2::new(v * c - u * s, u * c + v * s);
+    if let (Some(d), Some(ds)) = (rec.nonuniform(), &at.drive) {
+        let extra = d.source(ds).field(&m.position) * controls.load_factor;
+        b += extra.xy();
     }
-    WireTorque { phi_eq, theta_eq, b: Vector2::new(bt.x, bt.y), sense, moment }
+    Ok(WireTorque { phi_eq, theta_eq, b, sense, moment })
 }
 
 /// The torque about the wire with one shape held ([`torque_about_wire`]).
@@ -224,7 +240,7 @@ impl WireTorque {
     /// `s · (m × B)_z` with the magnet at `φ_m = φ_m,eq + s (θ − θ_eq)`, N·m.
     fn at(&self, theta: f64) -> f64 {
         let phi = self.phi_eq + self.sense * (theta - self.theta_eq);
-        self.sense * self.moment * (self.b.y * phi.cos() - self.b.x * phi.sin())
+        self.sense * planar_torque(self.moment, Vector2::new(phi.cos(), phi.sin()), &self.b)
     }
 }
 
@@ -239,9 +255,8 @@ type Nodes<M> = Vec<(<M as PathModel>::State, WireTorque)>;
 /// the caller from `error`; the torque is then NaN.
 struct FollowingTorque<'a, 'r, M: PathModel> {
     rec: &'a Recorder<'r, M>,
-    robot: &'a Robot,
     index: usize,
-    cur: &'a State,
+    cur: &'a ScenarioPoint,
     /// The present equilibrium and its torque (node 0).
     state: &'a M::State,
     t0: WireTorque,
@@ -254,25 +269,23 @@ struct FollowingTorque<'a, 'r, M: PathModel> {
 }
 
 impl<'a, 'r, M: PathModel> FollowingTorque<'a, 'r, M> {
-    #[allow(clippy::too_many_arguments)]
     fn new(
         rec: &'a Recorder<'r, M>,
-        robot: &'a Robot,
         index: usize,
-        cur: &'a State,
+        cur: &'a ScenarioPoint,
         state: &'a M::State,
         t0: WireTorque,
         theta0: f64,
         h: f64,
     ) -> Self {
         let nodes = [RefCell::new(vec![]), RefCell::new(vec![])];
-        FollowingTorque { rec, robot, index, cur, state, t0, theta0, h, nodes, error: RefCell::new(None) }
+        FollowingTorque { rec, index, cur, state, t0, theta0, h, nodes, error: RefCell::new(None) }
     }
 
     /// The controls with the module's housing at θ.
-    fn at_theta(&self, theta: f64) -> State {
+    fn at_theta(&self, theta: f64) -> ScenarioPoint {
         let mut st = self.cur.clone();
-        st.psi[self.index] += self.t0.sense * (theta - self.theta0);
+        st.set.psi[self.index] += self.t0.sense * (theta - self.theta0);
         st
     }
 
@@ -293,14 +306,12 @@ impl<'a, 'r, M: PathModel> FollowingTorque<'a, 'r, M> {
             let (ta, tb) = (self.theta0 + sign * self.h * (k - 1) as f64, self.theta0 + sign * self.h * k as f64);
             let (a, b) = (self.at_theta(ta), self.at_theta(tb));
             let last = nodes.last().map_or(self.state, |n| &n.0);
-            match follow_quiet(self.rec, last, &a, &b, self.h) {
-                Ok(st) => {
-                    let (eq, c) = (self.rec.model.report(&st, &self.rec.controls(&b)), self.rec.controls(&b));
-                    let t = torque_about_wire(&eq, self.robot, self.index, c.b, tb, self.t0.sense, self.t0.moment);
-                    nodes.push((st, t));
-                }
+            let node = follow_quiet(self.rec, last, &a, &b, self.h)
+                .and_then(|st| Ok((torque_about_wire(self.rec, &st, &b, self.index, tb, self.t0.sense)?, st)));
+            match node {
+                Ok((t, st)) => nodes.push((st, t)),
                 Err(e) => {
-                    let (v0, v1) = (a.psi[self.index].to_degrees(), b.psi[self.index].to_degrees());
+                    let (v0, v1) = (a.psi()[self.index].to_degrees(), b.psi()[self.index].to_degrees());
                     *self.error.borrow_mut() = Some((e, v0, v1));
                     return f64::NAN;
                 }
@@ -319,16 +330,15 @@ impl<'a, 'r, M: PathModel> FollowingTorque<'a, 'r, M> {
 fn follow_quiet<M: PathModel>(
     rec: &Recorder<M>,
     state: &M::State,
-    from: &State,
-    to: &State,
+    from: &ScenarioPoint,
+    to: &ScenarioPoint,
     res: f64,
 ) -> Result<M::State> {
-    let d = from.psi.iter().zip(&to.psi).map(|(a, b)| (b - a).abs()).fold(0.0, f64::max);
-    let n = ((d / res).ceil() as usize).max(1);
+    let n = from.set.increments(&to.set, &Resolution::new(res, f64::MAX)?);
     let mut st = state.clone();
     for k in 1..=n {
         let (a, b) = (from.lerp(to, (k - 1) as f64 / n as f64), from.lerp(to, k as f64 / n as f64));
-        st = rec.model.follow(&st, &|s: f64| rec.controls(&a.lerp(&b, s)))?.0;
+        st = rec.follow_quiet(&st, &a, &b)?;
     }
     Ok(st)
 }
@@ -338,7 +348,7 @@ fn follow_quiet<M: PathModel>(
 pub(super) fn run_step<M: PathModel>(
     rec: &mut Recorder<M>,
     state: M::State,
-    cur: &mut State,
+    cur: &mut ScenarioPoint,
     mrms: &mut Mrms,
     scenario: &Scenario,
     step: &Step,
@@ -353,17 +363,16 @@ pub(super) fn run_step<M: PathModel>(
         Entry::Occupied(e) => e.into_mut(),
         Entry::Vacant(v) => {
             let params = MrmParams { moment, sense, ..MrmParams::paper_mrm() };
-            v.insert(Mrm { act: MrmActuator::new(params)?, rest_psi: cur.psi[index] })
+            v.insert(Mrm { act: MrmActuator::new(params)?, rest_psi: cur.set.psi[index] })
         }
     };
-    let (res, control) = (scenario.resolution, format!("psi {module}"));
+    let (res, control) = (Resolution::new(scenario.resolution, scenario.resolution_magnitude)?, format!("psi {module}"));
     let mut state = state;
-    let (t0, psi_start, theta_start) = (rec.t, cur.psi[index], mrm.act.angle());
+    let (t0, psi_start, theta_start) = (rec.t, cur.set.psi[index], mrm.act.angle());
     let (mut t_frame, mut psi_frame) = (rec.t, psi_start);
     let mut samples = vec![(0.0, theta_start)];
     let mut peak_temp = mrm.act.sma_state().temperature_c;
-    let eq = rec.model.report(&state, &rec.controls(cur));
-    let mut t_now = torque_about_wire(&eq, robot, index, rec.controls(cur).b, theta_start, sense, moment);
+    let mut t_now = torque_about_wire(rec, &state, cur, index, theta_start, sense)?;
     let (mut slips, mut steps, mut max_res, mut reversals) = (0, 0, 0.0f64, 0);
     let mut peak = (theta_start.abs(), psi_start);
     let phases = [(*current, *duration), (0.0, *cool)];
@@ -372,12 +381,11 @@ pub(super) fn run_step<M: PathModel>(
         while t_end - rec.t > 1e-9 {
             let theta_eq = mrm.act.angle();
             if t_now.theta_eq != theta_eq {
-                let eq = rec.model.report(&state, &rec.controls(cur));
-                t_now = torque_about_wire(&eq, robot, index, rec.controls(cur).b, theta_eq, sense, moment);
+                t_now = torque_about_wire(rec, &state, cur, index, theta_eq, sense)?;
             }
             let dt = MRM_DT_S.min(t_end - rec.t);
             let s = {
-                let torque = FollowingTorque::new(rec, robot, index, cur, &state, t_now, theta_eq, res);
+                let torque = FollowingTorque::new(rec, index, cur, &state, t_now, theta_eq, res.angle());
                 let s = mrm.act.advance(dt, amps, |th| torque.torque(th));
                 if let Some((e, v0, v1)) = torque.error.into_inner() {
                     return Err(e.in_step(rec.scenario, &step.name, &control, (v0, v1), "deg"));
@@ -397,24 +405,24 @@ pub(super) fn run_step<M: PathModel>(
             if mrm.act.angle().abs() > peak.0 {
                 peak = (mrm.act.angle().abs(), psi_new);
             }
-            let d = psi_new - cur.psi[index];
-            if d != 0.0 {
-                let n = ((d.abs() / res).ceil() as usize).max(1);
+            if psi_new != cur.set.psi[index] {
                 let from = cur.clone();
                 let mut to = cur.clone();
-                to.psi[index] = psi_new;
+                to.set.psi[index] = psi_new;
+                let n = from.set.increments(&to.set, &res);
                 let mut a = from.clone();
                 for k in 1..=n {
                     let b = from.lerp(&to, k as f64 / n as f64);
-                    let (v0, v1) = (a.psi[index].to_degrees(), b.psi[index].to_degrees());
+                    let (v0, v1) = (a.set.psi[index].to_degrees(), b.set.psi[index].to_degrees());
                     state = rec.follow_only(&state, &a, &b, &step.name, &control, "deg", &|s| v0 + (v1 - v0) * s)?;
                     a = b;
                 }
                 *cur = to;
             }
             let phase_end = t_end - rec.t <= 1e-9;
-            if phase_end || rec.t - t_frame >= FRAME_DT_S - 1e-9 || (cur.psi[index] - psi_frame).abs() >= res {
-                let v = cur.psi[index].to_degrees();
+            if phase_end || rec.t - t_frame >= FRAME_DT_S - 1e-9 || (cur.set.psi[index] - psi_frame).abs() >= res.angle()
+            {
+                let v = cur.set.psi[index].to_degrees();
                 rec.record(&state, cur, &step.name)
                     .map_err(|e| e.in_step(rec.scenario, &step.name, &control, (v, v), "deg"))?;
                 let st = mrm.act.sma_state();
@@ -429,7 +437,7 @@ pub(super) fn run_step<M: PathModel>(
                         motion: s.motion,
                     });
                 }
-                (t_frame, psi_frame) = (rec.t, cur.psi[index]);
+                (t_frame, psi_frame) = (rec.t, cur.set.psi[index]);
             }
         }
     }
@@ -447,7 +455,7 @@ pub(super) fn run_step<M: PathModel>(
             start_t_s: t0,
             psi_start_deg: psi_start.to_degrees(),
             psi_peak_deg: peak.1.to_degrees(),
-            psi_end_deg: cur.psi[index].to_degrees(),
+            psi_end_deg: cur.set.psi[index].to_degrees(),
             peak_temperature_c: peak_temp,
             rise_time_s: rise_time(&samples, heat_s),
             return_time_s: return_time(&samples, heat_s, cool_s),
@@ -499,63 +507,36 @@ pub(super) fn reprogramming_time(records: &[HeatRecord]) -> Option<f64> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::magnetics::dipole::interaction_energy;
-    use crate::models::{EnergySplit, ModuleState, TipPose};
+    use crate::models::{Controls, Model, ModelKind, ModelOptions, Setpoint, ramp_from_straight};
+    use crate::models::rod::InteractionModel;
 
-    /// The torque about the wire is −dU/dφ of the magnet's energy in the applied field and
-    /// the other magnet's field (eq. 1), checked by central differences.
+    /// The wire torque is the model's own torque on the magnet as it turns with the shape
+    /// held: to round-off for point dipoles (pcc, rod), and to second order in the turn for
+    /// the exact rings (whose torque is not exactly sinusoidal in the magnet's angle).
     #[test]
-    fn torque_about_wire_is_minus_the_energy_derivative() {
+    fn the_wire_torque_is_the_models_torque_on_the_turning_magnet() {
         let robot = Robot::builtin("paper-rmcr").unwrap();
-        let ms: Vec<f64> = robot.modules().map(|m| m.magnet.moment).collect();
-        let module = |name: &str, c: [f64; 2], phi: f64| ModuleState {
-            name: name.into(),
-            center_mm: c,
-            axis_angle_deg: 90.0,
-            moment_angle_deg: phi,
-        };
-        let (c0, c1, phi0) = ([1.0, 20.0], [-4.0, 27.0], 130.0);
-        let eq = Equilibrium {
-            model: "test".into(),
-            converged: true,
-            stable: true,
-            iterations: 0,
-            residual: 0.0,
-            min_eigenvalue: Some(1.0),
-            tip: TipPose { position_mm: [0.0, 0.0], angle_deg: 90.0 },
-            modules: vec![module("MRM-2", c0, phi0), module("MRM-1", c1, 40.0)],
-            segments: vec![],
-            centerline_mm: vec![],
-            contacts: vec![],
-            energy_mj: Some(EnergySplit { interaction: -1.0, ..EnergySplit::default() }),
-            events: vec![],
-        };
-        let b = Vector2::new(1e-3, 3e-3);
-        let m1 = Vector3::new(40f64.to_radians().cos(), 40f64.to_radians().sin(), 0.0) * ms[1];
-        let r = Vector3::new(c1[0] - c0[0], c1[1] - c0[1], 0.0) * 1e-3;
-        let energy = |phi_deg: f64| {
-            let m = Vector3::new(phi_deg.to_radians().cos(), phi_deg.to_radians().sin(), 0.0) * ms[0];
-            -(m.x * b.x + m.y * b.y) + interaction_energy(&m, &m1, &r)
-        };
-        for sense in [-1.0, 1.0] {
-            let t = torque_about_wire(&eq, &robot, 0, b, 0.3, sense, ms[0]);
-            for theta in [0.3, 0.5] {
-                let phi = phi0 + sense * (theta - 0.3f64).to_degrees();
-                let h = 1e-4;
-                let tz = -(energy(phi + h) - energy(phi - h)) / (2.0 * h.to_radians());
-                assert!(
-                    (t.at(theta) - sense * tz).abs() < 1e-6 * tz.abs().max(1e-9),
-                    "{} vs {}",
-                    t.at(theta),
-                    sense * tz
-                );
+        let cases = [(ModelKind::Pcc, InteractionModel::Dipole), (ModelKind::Rod, InteractionModel::Dipole), (ModelKind::Rod, InteractionModel::Exact)];
+        for (kind, interaction) in cases {
+            let model = Model::new(kind, &robot, &ModelOptions::default().with_interaction_model(interaction)).unwrap();
+            let rec = Recorder::new(&model, &robot, None, "test");
+            let at = ScenarioPoint { set: Setpoint::planar(4e-3, 1.2, vec![0.0, (-200f64).to_radians()]), drive: None };
+            let (state, _) = ramp_from_straight(&model, &rec.controls(&at)).unwrap();
+            for (index, sense) in [(0, -1.0), (1, 1.0)] {
+                let t = torque_about_wire(&rec, &state, &at, index, 0.3, sense).unwrap();
+                for (theta, tol) in [(0.3, 1e-9), (0.31, 1e-4), (0.28, 1e-4)] {
+                    let mut c: Controls = rec.controls(&at);
+                    c.psi[index] += sense * (theta - 0.3);
+                    let direct = sense * model.magnet_torque(&state, &c, index).unwrap().z;
+                    let tol = if interaction == InteractionModel::Exact { tol } else { 1e-9 };
+                    assert!(
+                        (t.at(theta) - direct).abs() <= tol * direct.abs(),
+                        "{kind:?}/{interaction:?} module {index} at θ {theta}: {} vs {direct}",
+                        t.at(theta)
+                    );
+                }
             }
         }
-        // Without an interaction energy only the applied field acts.
-        let eq = Equilibrium { energy_mj: None, ..eq };
-        let t = torque_about_wire(&eq, &robot, 0, b, 0.0, 1.0, ms[0]);
-        let phi = phi0.to_radians();
-        assert!((t.at(0.0) - ms[0] * (b.y * phi.cos() - b.x * phi.sin())).abs() < 1e-15);
     }
 
     #[test]

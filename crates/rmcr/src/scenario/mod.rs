@@ -1,6 +1,7 @@
 //! Scenarios: a robot, an initial field and a sequence of steps (reprogram a module, turn or
-//! scale the field), followed quasi-statically (MODEL.md §4). The paper's motion sequence
-//! (Fig. 9) and its MCR counterpart (Figs. 10–11) are built in.
+//! scale the field, heat an SMA spring, drive coils or move magnets), followed
+//! quasi-statically (docs/scenarios.md). The paper's motion sequence (Fig. 9) and its MCR
+//! counterpart (Figs. 10–11) are built in.
 //!
 //! - [`file`] reads scenario files (TOML) with located errors;
 //! - [`simulate`] follows a scenario with any [`PathModel`](crate::models::PathModel) and
@@ -13,11 +14,12 @@ pub mod compare;
 pub mod drive;
 pub mod file;
 pub mod heat;
+mod record;
 pub mod simulate;
 pub mod sweep;
 
 pub use heat::{FrameHeat, HeatRecord};
-pub use simulate::{Frame, PairState, SimEvent, Simulation, StepRecord, Summary, simulate};
+pub use simulate::{PairState, SimEvent, SimFrame, Simulation, StepRecord, Summary, simulate};
 
 use crate::models::ModelKind;
 use crate::robot::Robot;

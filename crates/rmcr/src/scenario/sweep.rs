@@ -1,22 +1,17 @@
 //! The reachable workspace over a grid of controls (beyond the paper's single sequence):
 //! field direction over a full turn × every reprogrammable module's psi over a range.
 //!
-//! Each grid point's equilibrium is the one connected to the straight robot: the field is
-//! ramped up from zero at fixed direction and psi (as `rmcr solve`, MODEL.md §6), in
-//! increments of at most [`RAMP_MT`], so the
-//! result of a point does not depend on the order of the sweep, and a parallel sweep is
-//! bit-identical to a serial one.
+//! Each grid point's equilibrium is the one connected to the straight robot, reached by the
+//! ramp `rmcr solve` takes ([`crate::models::solve`]: field and every other load raised from
+//! zero together at fixed direction and psi), so the result of a point does not depend on
+//! the order of the sweep, and a parallel sweep is bit-identical to a serial one.
 
-use crate::models::{Controls, ModelKind, PathModel, WithModel};
+use crate::models::{Controls, Model, ModelKind, ModelOptions, PathModel, planar_field};
 use crate::robot::Robot;
 use crate::units::MT;
 use crate::{Error, Result};
-use nalgebra::Vector2;
 use rayon::prelude::*;
 use serde::Serialize;
-
-/// Largest field increment of the ramp from the straight robot to each grid point, mT.
-pub const RAMP_MT: f64 = 0.5;
 
 /// The grid of a sweep.
 #[derive(Debug, Clone, PartialEq, Serialize)]
@@ -54,9 +49,8 @@ impl SweepGrid {
         (0..n).map(|i| lo + step * i as f64).collect()
     }
 
-    /// Every grid point of `robot`: (field direction, psi of every module), degrees.
-    /// Fixed modules keep their psi.
-    pub fn points(&self, robot: &Robot) -> Vec<(f64, Vec<f64>)> {
+    /// Every grid point of `robot`, in grid order. Fixed modules keep their psi.
+    pub fn points(&self, robot: &Robot) -> Vec<GridPoint> {
         let dirs = Self::axis(0.0, 360.0, self.step_deg);
         let psi_axis = Self::axis(self.psi_range_deg[0], self.psi_range_deg[1], self.step_deg);
         let mut combos: Vec<Vec<f64>> = vec![Vec::new()];
@@ -73,8 +67,17 @@ impl SweepGrid {
                 })
                 .collect();
         }
-        dirs.iter().flat_map(|d| combos.iter().map(move |c| (*d, c.clone()))).collect()
+        dirs.iter().flat_map(|d| combos.iter().map(move |c| GridPoint { field_deg: *d, psi_deg: c.clone() })).collect()
     }
+}
+
+/// One point of a [`SweepGrid`].
+#[derive(Debug, Clone, PartialEq)]
+pub struct GridPoint {
+    /// Field direction, degrees CCW from +x.
+    pub field_deg: f64,
+    /// psi of every module, base to tip, degrees.
+    pub psi_deg: Vec<f64>,
 }
 
 /// One reached pose.
@@ -138,57 +141,30 @@ pub fn run(
     parallel: bool,
     progress: &(dyn Fn() + Sync),
 ) -> Result<Sweep> {
-    struct Task<'a> {
-        robot: &'a Robot,
-        grid: &'a SweepGrid,
-        parallel: bool,
-        progress: &'a (dyn Fn() + Sync),
-    }
-    impl WithModel for Task<'_> {
-        type Output = Sweep;
-        fn call<M: PathModel + Sync>(self, model: &M) -> Result<Sweep> {
-            sweep(model, self.robot, self.grid, self.parallel, self.progress)
-        }
-    }
-    kind.with(robot, Task { robot, grid, parallel, progress })
+    sweep(&Model::new(kind, robot, &ModelOptions::default())?, grid, parallel, progress)
 }
 
 /// The sweep with a given model (see the module docs for the branch each point is on).
 pub fn sweep<M: PathModel + Sync>(
     model: &M,
-    robot: &Robot,
     grid: &SweepGrid,
     parallel: bool,
     progress: &(dyn Fn() + Sync),
 ) -> Result<Sweep> {
+    let robot = model.robot();
     let points = grid.points(robot);
-    let solve = |(dir, psi): &(f64, Vec<f64>)| -> SweepPoint {
-        let a = dir.to_radians();
-        let b = Vector2::new(a.cos(), a.sin()) * grid.field_mt * MT;
-        let psi_rad: Vec<f64> = psi.iter().map(|p| p.to_radians()).collect();
-        let n = ((grid.field_mt / RAMP_MT).ceil() as usize).max(1);
-        let mut state = Ok(model.straight());
-        for k in 0..n {
-            let path = |s: f64| Controls { b: b * ((k as f64 + s) / n as f64), psi: psi_rad.clone() };
-            state = state.and_then(|st| model.follow(&st, &path).map(|(next, _)| next));
-        }
-        let out = match state {
-            Ok(state) => {
-                let eq = model.report(&state, &Controls { b, psi: psi_rad.clone() });
-                SweepPoint {
-                    field_deg: *dir,
-                    psi_deg: psi.clone(),
-                    tip_mm: Some(eq.tip.position_mm),
-                    tip_angle_deg: Some(eq.tip.angle_deg),
-                    ok: eq.converged && eq.stable,
-                }
-            }
-            Err(_) => {
-                SweepPoint { field_deg: *dir, psi_deg: psi.clone(), tip_mm: None, tip_angle_deg: None, ok: false }
-            }
-        };
+    let solve = |p: &GridPoint| -> SweepPoint {
+        let psi = p.psi_deg.iter().map(|p| p.to_radians()).collect();
+        let controls = Controls::from_parts(planar_field(grid.field_mt * MT, p.field_deg.to_radians()), psi);
+        let eq = crate::models::solve(model, &controls).ok();
         progress();
-        out
+        SweepPoint {
+            field_deg: p.field_deg,
+            psi_deg: p.psi_deg.clone(),
+            tip_mm: eq.as_ref().map(|e| e.tip.position_mm),
+            tip_angle_deg: eq.as_ref().map(|e| e.tip.angle_deg),
+            ok: eq.is_some_and(|e| e.converged && e.stable),
+        }
     };
     let samples: Vec<SweepPoint> =
         if parallel { points.par_iter().map(solve).collect() } else { points.iter().map(solve).collect() };
@@ -196,24 +172,33 @@ pub fn sweep<M: PathModel + Sync>(
     Ok(Sweep { robot: robot.name.clone(), model: model.name().to_string(), grid: grid.clone(), stats, samples })
 }
 
-/// A reached pose: tip position (mm) and angle (deg).
-type Reached = ([f64; 2], f64);
+/// A reached pose.
+struct Reached {
+    /// Tip position, mm.
+    tip_mm: [f64; 2],
+    /// Tip angle, degrees.
+    angle_deg: f64,
+}
 
 fn stats(samples: &[SweepPoint], cell: f64, step_deg: f64) -> SweepStats {
-    let ok: Vec<Reached> =
-        samples.iter().filter(|p| p.ok).filter_map(|p| Some((p.tip_mm?, p.tip_angle_deg?))).collect();
+    let ok: Vec<Reached> = samples
+        .iter()
+        .filter(|p| p.ok)
+        .filter_map(|p| Some(Reached { tip_mm: p.tip_mm?, angle_deg: p.tip_angle_deg? }))
+        .collect();
     let mut cells: Vec<(i64, i64)> =
-        ok.iter().map(|(t, _)| ((t[0] / cell).floor() as i64, (t[1] / cell).floor() as i64)).collect();
+        ok.iter().map(|r| ((r.tip_mm[0] / cell).floor() as i64, (r.tip_mm[1] / cell).floor() as i64)).collect();
     cells.sort_unstable();
     cells.dedup();
     let width = step_deg.max(1.0);
     let n_bins = (360.0 / width).ceil() as usize;
     let mut bins = vec![false; n_bins];
     for p in &ok {
-        bins[((p.1.rem_euclid(360.0) / width).floor() as usize).min(n_bins - 1)] = true;
+        bins[((p.angle_deg.rem_euclid(360.0) / width).floor() as usize).min(n_bins - 1)] = true;
     }
     let fold = |f: fn(f64, f64) -> f64, init: f64, g: &dyn Fn(&Reached) -> f64| ok.iter().map(g).fold(init, f);
-    let (amin, amax) = (fold(f64::min, f64::INFINITY, &|p| p.1), fold(f64::max, f64::NEG_INFINITY, &|p| p.1));
+    let angle = |p: &Reached| p.angle_deg;
+    let (amin, amax) = (fold(f64::min, f64::INFINITY, &angle), fold(f64::max, f64::NEG_INFINITY, &angle));
     SweepStats {
         points: samples.len(),
         reached: ok.len(),
@@ -223,10 +208,10 @@ fn stats(samples: &[SweepPoint], cell: f64, step_deg: f64) -> SweepStats {
         tip_angle_range_deg: amax - amin,
         direction_coverage: bins.iter().filter(|b| **b).count() as f64 / n_bins as f64,
         tip_bbox_mm: [
-            fold(f64::min, f64::INFINITY, &|p| p.0[0]),
-            fold(f64::min, f64::INFINITY, &|p| p.0[1]),
-            fold(f64::max, f64::NEG_INFINITY, &|p| p.0[0]),
-            fold(f64::max, f64::NEG_INFINITY, &|p| p.0[1]),
+            fold(f64::min, f64::INFINITY, &|p| p.tip_mm[0]),
+            fold(f64::min, f64::INFINITY, &|p| p.tip_mm[1]),
+            fold(f64::max, f64::NEG_INFINITY, &|p| p.tip_mm[0]),
+            fold(f64::max, f64::NEG_INFINITY, &|p| p.tip_mm[1]),
         ],
     }
 }

@@ -13,6 +13,7 @@
 //! the free-tip condition (eq. 9) is r(M_0) = M_tip = 0. One forward sweep gives r and
 //! its exact derivative dr/dM_0.
 
+use crate::magnetics::planar_torque;
 use crate::robot::{LoadPoint, Part, Robot};
 use crate::{Error, Result};
 use nalgebra::Vector2;
@@ -182,7 +183,7 @@ impl Chain {
                 Link::Torque { moment } => m -= moment * l.dead,
                 Link::Rigid { moment, module, .. } => {
                     let (s, c) = (theta + l.psi[module]).sin_cos();
-                    let tau = moment * (c * l.b.y - s * l.b.x);
+                    let tau = planar_torque(moment, Vector2::new(c, s), &l.b);
                     let dtau = -moment * (c * l.b.x + s * l.b.y);
                     m -= tau;
                     dm -= dtau * dtheta;
@@ -206,7 +207,7 @@ impl Chain {
                 Link::Torque { moment } => m -= moment * l.dead,
                 Link::Rigid { moment, module, .. } => {
                     let (s, c) = (theta + l.psi[module]).sin_cos();
-                    m -= moment * (c * l.b.y - s * l.b.x);
+                    m -= planar_torque(moment, Vector2::new(c, s), &l.b);
                 }
             }
             moments.push(m);

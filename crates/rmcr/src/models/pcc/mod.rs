@@ -11,52 +11,105 @@
 //! Newton cannot hold its branch a bracketing scan of that bounded interval finds the
 //! nearest stable root: the solver cannot diverge.
 //!
-//! Equilibria are path dependent; [`PccModel::follow`] tracks one along a path of
+//! Equilibria are path dependent; [`PccModel::follow_roots`] tracks one along a path of
 //! controls with adaptive steps, and [`solve_from_straight`] ramps the field up from zero
-//! (MODEL.md §6), so the branch is always the one connected to the straight robot.
+//! ([`crate::models::ramp_from_straight`]), so the branch is always the one connected to the
+//! straight robot. [`PathModel`](crate::models::PathModel) and the SI queries of the magnets
+//! are in `path_model.rs`.
 
 mod chain;
 mod path;
+mod path_model;
 
 pub use path::{Jump, PathResult};
 
-use super::{Equilibrium, ModuleState, SegmentState, TipPose};
-use crate::magnetics::UniformField;
+use super::{Controls, Equilibrium, ModuleState, SegmentState, TipPose};
+use crate::magnetics::{UniformField, planar_torque};
 use crate::robot::{Part, Robot};
 use crate::units::MM;
 use crate::{Error, Result};
 use chain::{Chain, Link, Load, arc_chord};
 use nalgebra::Vector2;
 
-/// Solver settings, validated when set.
+/// Solver settings, validated when set (the same style as [`RodOptions`](super::rod::RodOptions)).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct PccOptions {
-    /// Convergence tolerance on |M_tip| relative to the load scale Σ|m||B|.
-    pub tolerance: f64,
-    /// Newton iterations per solve.
-    pub max_iterations: usize,
-    /// Largest continuation step, as a fraction of the path.
-    pub max_step: f64,
-    /// Smallest continuation step before the path is declared folded and the state jumps.
-    pub min_step: f64,
-    /// Largest spacing of the centreline polyline, mm.
-    pub centerline_spacing_mm: f64,
+    tolerance: f64,
+    max_iterations: usize,
+    max_step: f64,
+    min_step: f64,
+    centerline_spacing_mm: f64,
 }
 
 impl Default for PccOptions {
+    /// Tolerance 1e-12, 60 Newton iterations, continuation steps 1e-5 … 0.25 of a path,
+    /// centreline every 0.5 mm.
     fn default() -> Self {
         PccOptions { tolerance: 1e-12, max_iterations: 60, max_step: 0.25, min_step: 1e-5, centerline_spacing_mm: 0.5 }
     }
 }
 
 impl PccOptions {
-    /// Sets the relative tolerance (0 < tol < 1e-3).
+    /// Convergence tolerance on |M_tip| relative to the load scale Σ|m||B| (0 < tol < 1e-3).
     pub fn with_tolerance(mut self, tolerance: f64) -> Result<Self> {
         if !(tolerance > 0.0 && tolerance < 1e-3) {
             return Err(Error::out_of_range("pcc tolerance", tolerance, "0 < tolerance < 1e-3"));
         }
         self.tolerance = tolerance;
         Ok(self)
+    }
+
+    /// Newton iteration limit per solve (≥ 1).
+    pub fn with_max_iterations(mut self, n: usize) -> Result<Self> {
+        if n == 0 {
+            return Err(Error::out_of_range("pcc max iterations", 0.0, "≥ 1"));
+        }
+        self.max_iterations = n;
+        Ok(self)
+    }
+
+    /// Largest and smallest continuation step as fractions of a path (0 < min < max ≤ 1);
+    /// below the smallest the branch has folded and the state jumps.
+    pub fn with_steps(mut self, max_step: f64, min_step: f64) -> Result<Self> {
+        if !(max_step > 0.0 && max_step <= 1.0) {
+            return Err(Error::out_of_range("pcc max continuation step", max_step, "0 < step ≤ 1"));
+        }
+        if !(min_step > 0.0 && min_step < max_step) {
+            return Err(Error::out_of_range("pcc min continuation step", min_step, "0 < min < max step"));
+        }
+        self.max_step = max_step;
+        self.min_step = min_step;
+        Ok(self)
+    }
+
+    /// Largest spacing of the reported centreline polyline, mm (0.01–10).
+    pub fn with_centerline_spacing_mm(mut self, spacing: f64) -> Result<Self> {
+        if !(spacing.is_finite() && (0.01..=10.0).contains(&spacing)) {
+            return Err(Error::out_of_range("pcc centreline spacing (mm)", spacing, "0.01 ≤ spacing ≤ 10"));
+        }
+        self.centerline_spacing_mm = spacing;
+        Ok(self)
+    }
+
+    /// Relative convergence tolerance.
+    pub fn tolerance(&self) -> f64 {
+        self.tolerance
+    }
+    /// Newton iteration limit.
+    pub fn max_iterations(&self) -> usize {
+        self.max_iterations
+    }
+    /// Largest continuation step, as a fraction of the path.
+    pub fn max_step(&self) -> f64 {
+        self.max_step
+    }
+    /// Smallest continuation step.
+    pub fn min_step(&self) -> f64 {
+        self.min_step
+    }
+    /// Largest centreline spacing, mm.
+    pub fn centerline_spacing_mm(&self) -> f64 {
+        self.centerline_spacing_mm
     }
 }
 
@@ -90,11 +143,6 @@ impl PccModel {
     /// The robot.
     pub fn robot(&self) -> &Robot {
         &self.robot
-    }
-
-    /// The robot's current body-frame psi values, one per module (rad).
-    pub fn robot_psi(&self) -> Vec<f64> {
-        self.robot.modules().map(|m| m.psi).collect()
     }
 
     /// The shooting map of eq. (9): the moment left at the free tip, r(M_0) in N·m, and its
@@ -274,7 +322,7 @@ impl PccModel {
             if let Link::Rigid { moment, module, .. } = *link {
                 let (s, c) = (theta + psi[module]).sin_cos();
                 // τ = (m × B)_z, computed afresh from the module's pose
-                let tau = moment * (c * b.y - s * b.x);
+                let tau = planar_torque(moment, Vector2::new(c, s), b);
                 out.push(tau - (before - m_after));
             }
             before = *m_after;
@@ -283,9 +331,14 @@ impl PccModel {
         out
     }
 
-    /// The full report for a root (MODEL.md §6).
+    /// The full report for a root (docs/json.md, `rmcr solve`).
     pub fn equilibrium(&self, root: &PccRoot, b: &Vector2<f64>, psi: &[f64]) -> Equilibrium {
-        let l = Load { b: *b, psi, dead: 1.0 };
+        self.equilibrium_load(root, &Load { b: *b, psi, dead: 1.0 })
+    }
+
+    /// [`equilibrium`](Self::equilibrium) under the loads `l` (dead moments scaled).
+    pub(crate) fn equilibrium_load(&self, root: &PccRoot, l: &Load) -> Equilibrium {
+        let (psi, l) = (l.psi, *l);
         let (moments, angles) = self.chain.moments_and_angles(root.base_moment, &l);
         let spacing = self.options.centerline_spacing_mm * MM;
         let mut p = self.chain.base_position;
@@ -363,13 +416,10 @@ pub fn planar(field: &UniformField) -> Vector2<f64> {
     Vector2::new(field.b.x, field.b.y)
 }
 
-/// The equilibrium reached by ramping `field` (and any dead moments) up from zero with the
-/// robot's own psi values, starting from the straight robot (MODEL.md §6 `solve`).
+/// The equilibrium reached by ramping `field` and any dead moments up from zero with the
+/// robot's own psi values, starting from the straight robot (`rmcr solve`): a thin wrapper of
+/// [`crate::models::solve`] for this model.
 pub fn solve_from_straight(robot: &Robot, field: &UniformField, options: &PccOptions) -> Result<Equilibrium> {
     let model = PccModel::new(robot, *options)?;
-    let psi = model.robot_psi();
-    let b = planar(field);
-    let straight = PccRoot { base_moment: 0.0, iterations: 0, residual: 0.0, stable: true };
-    let path = model.follow_load(straight, |s| (b * s, psi.clone(), s))?;
-    Ok(model.equilibrium(&path.end, &b, &psi))
+    crate::models::solve(&model, &Controls::new(robot).field(field.b))
 }

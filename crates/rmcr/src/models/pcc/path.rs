@@ -5,7 +5,6 @@
 use super::chain::Load;
 use super::{PccModel, PccRoot};
 use crate::Result;
-use crate::models::{Controls, Event, EventKind, PathModel};
 use nalgebra::Vector2;
 
 /// The end of a followed path.
@@ -36,21 +35,14 @@ pub struct Jump {
 pub const SNAP_ANGLE: f64 = 2.0 * std::f64::consts::PI / 180.0;
 
 impl PccModel {
-    /// Follows the equilibrium `start` (valid at `path(0)`) to `path(1)`.
+    /// Follows the equilibrium `start` (valid at `path(0)`) to `path(1)`, the path giving
+    /// (in-plane field, psi, dead-moment factor).
     ///
     /// Each step is predicted by secant extrapolation and corrected by Newton. A step is
     /// accepted when Newton converges quickly, the state moved continuously (no silent
     /// branch switch) and stability was not lost; otherwise it is halved. Below the
     /// minimum step the branch has folded: the state jumps to the nearest stable root,
     /// and the jump is recorded.
-    pub fn follow(&self, start: PccRoot, path: impl Fn(f64) -> Controls) -> Result<PathResult> {
-        self.follow_load(start, |s| {
-            let c = path(s);
-            (c.b, c.psi, 1.0)
-        })
-    }
-
-    /// [`PccModel::follow`] with the dead-moment factor as a third control.
     pub(crate) fn follow_load(
         &self,
         start: PccRoot,
@@ -115,41 +107,5 @@ impl PccModel {
             }
         }
         Ok(PathResult { end: cur, steps, jumps })
-    }
-}
-
-impl PathModel for PccModel {
-    type State = PccRoot;
-
-    fn name(&self) -> &'static str {
-        "pcc"
-    }
-
-    fn straight(&self) -> PccRoot {
-        PccRoot { base_moment: 0.0, iterations: 0, residual: 0.0, stable: true }
-    }
-
-    fn follow(&self, state: &PccRoot, path: &dyn Fn(f64) -> Controls) -> Result<(PccRoot, Vec<Event>)> {
-        let result = PccModel::follow(self, *state, path)?;
-        let events = result
-            .jumps
-            .iter()
-            .map(|j| {
-                let (cb, ca) = (path(j.s_before), path(j.s_after));
-                Event {
-                    kind: EventKind::Snap,
-                    at: j.s_after,
-                    tip_before: self.equilibrium(&j.before, &cb.b, &cb.psi).tip,
-                    tip_after: self.equilibrium(&j.after, &ca.b, &ca.psi).tip,
-                    module_distance_mm: None,
-                    modules: None,
-                }
-            })
-            .collect();
-        Ok((result.end, events))
-    }
-
-    fn report(&self, state: &PccRoot, controls: &Controls) -> crate::models::Equilibrium {
-        self.equilibrium(state, &controls.b, &controls.psi)
     }
 }

@@ -1,5 +1,5 @@
 //! Contact between bodies: every module is a capsule (a segment swept by a disc of its
-//! radius, total length = module length, MODEL.md §2), every flexible element a capsule of
+//! radius, total length = module length), every flexible element a capsule of
 //! the tube's outer radius. Contacts module–module and module–rod are kept apart by the
 //! smooth IPC barrier (Li et al., "Incremental Potential Contact", ACM TOG 2020)
 //!
@@ -16,6 +16,7 @@ use super::RodModel;
 use super::discretization::{ElementKind, Frames, Layout};
 use super::energy::{Local, Workspace};
 use super::jet::Jet;
+use crate::geometry::{point_segment_distance_2d as point_segment, segment_distance_2d as segment_segment};
 use nalgebra::Vector2;
 
 /// A body: the capsule around the axis from `offset0` to `offset1` along element `element`.
@@ -90,33 +91,6 @@ pub(crate) fn pairs(layout: &Layout) -> Vec<Pair> {
         }
     }
     out
-}
-
-/// Distance from `p` to the segment [a, b].
-pub(crate) fn point_segment(p: Vector2<f64>, a: Vector2<f64>, b: Vector2<f64>) -> f64 {
-    let e = b - a;
-    let l2 = e.norm_squared();
-    let t = if l2 > 0.0 { ((p - a).dot(&e) / l2).clamp(0.0, 1.0) } else { 0.0 };
-    (p - a - t * e).norm()
-}
-
-fn cross(a: Vector2<f64>, b: Vector2<f64>) -> f64 {
-    a.x * b.y - a.y * b.x
-}
-
-/// Distance between segments [p0, p1] and [q0, q1] (0 when they cross).
-pub(crate) fn segment_segment(p0: Vector2<f64>, p1: Vector2<f64>, q0: Vector2<f64>, q1: Vector2<f64>) -> f64 {
-    let d1 = cross(p1 - p0, q0 - p0);
-    let d2 = cross(p1 - p0, q1 - p0);
-    let d3 = cross(q1 - q0, p0 - q0);
-    let d4 = cross(q1 - q0, p1 - q0);
-    if d1 * d2 < 0.0 && d3 * d4 < 0.0 {
-        return 0.0;
-    }
-    point_segment(p0, q0, q1)
-        .min(point_segment(p1, q0, q1))
-        .min(point_segment(q0, p0, p1))
-        .min(point_segment(q1, p0, p1))
 }
 
 /// Distance from point (vars 0, 1) to segment (vars 2–5) as a jet.

@@ -11,9 +11,9 @@
 
 use super::energy::{Loads, Workspace};
 use super::newton::Branch;
-use super::{RodModel, RodState};
+use super::{PlanarControls, RodModel, RodState};
 use crate::magnetics::FieldSource;
-use crate::models::{Controls, Event, EventKind};
+use crate::models::{Event, EventKind};
 use crate::{Error, Result};
 use std::sync::Arc;
 
@@ -21,7 +21,7 @@ use std::sync::Arc;
 const SNAP_BARRIER_FACTOR: f64 = 100.0;
 
 /// A point of a load path: controls, load factor, and an optional source of that point.
-pub(crate) type PathPoint = (Controls, f64, Option<Arc<dyn FieldSource>>);
+pub(crate) type PathPoint = (PlanarControls, f64, Option<Arc<dyn FieldSource>>);
 type LoadPath<'a> = dyn Fn(f64) -> PathPoint + 'a;
 
 impl RodModel {

@@ -7,7 +7,7 @@
 use super::RodModel;
 use super::discretization::{ElementKind, Frames, Layout};
 use super::jet::Jet;
-use crate::magnetics::FieldSource;
+use crate::magnetics::{FieldSource, planar_torque};
 use crate::models::EnergySplit;
 use crate::units::STANDARD_GRAVITY;
 use nalgebra::{DMatrix, Vector2, Vector3};
@@ -185,7 +185,7 @@ impl RodModel {
             e -= mb;
             if derivatives && let Some(d) = el.dof {
                 // dE/dφ = −τ = −|m|(cos φ b_y − sin φ b_x); d²E/dφ² = m·B
-                ws.grad[d] -= moment * (c * b.y - s * b.x);
+                ws.grad[d] -= planar_torque(moment, Vector2::new(c, s), &b);
                 ws.hess[(d, d)] += mb;
             }
         }

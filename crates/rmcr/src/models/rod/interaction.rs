@@ -118,6 +118,13 @@ impl RodModel {
     }
 }
 
+/// The ring magnet of shape `g` centred at `p` (m, in the plane) with its axis and
+/// polarisation at angle `a` (rad): how the exact interaction sees a module's magnet.
+pub(crate) fn ring(g: &MagnetGeometry, p: [f64; 2], a: f64) -> Result<CylinderMagnet> {
+    let dir = Vector3::new(a.cos(), a.sin(), 0.0);
+    CylinderMagnet::new(g.outer_diameter, g.inner_diameter, g.height, dir * g.remanence, Vector3::new(p[0], p[1], 0.0), dir)
+}
+
 /// The exact ring–ring term: energy and gradient in (x₁, y₁, x₂, y₂, a₁, a₂) from ring 1's
 /// exact field integrated over ring 2 (force F₂, torque τ₂ about its centre; F₁ = −F₂ and
 /// τ₁ = −τ₂ − (x₂ − x₁) × F₂), with the Hessian of the dipole term `dipole`. Falls back to
@@ -131,17 +138,6 @@ pub(crate) fn exact_pair(
     g1: &MagnetGeometry,
     g2: &MagnetGeometry,
 ) -> Jet<6> {
-    let ring = |g: &MagnetGeometry, p: [f64; 2], a: f64| {
-        let dir = Vector3::new(a.cos(), a.sin(), 0.0);
-        CylinderMagnet::new(
-            g.outer_diameter,
-            g.inner_diameter,
-            g.height,
-            dir * g.remanence,
-            Vector3::new(p[0], p[1], 0.0),
-            dir,
-        )
-    };
     let (Ok(r1), Ok(r2)) = (ring(g1, p1, a1), ring(g2, p2, a2)) else { return *dipole };
     let (w, energy) = magnet_wrench_energy(&r1, &r2, Quadrature::default());
     let r = Vector3::new(p2[0] - p1[0], p2[1] - p1[1], 0.0);

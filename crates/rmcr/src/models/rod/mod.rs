@@ -1,4 +1,4 @@
-//! The `rod` model (MODEL.md §5): a planar Kirchhoff rod — inextensible, unshearable —
+//! The `rod` model: a planar Kirchhoff rod — inextensible, unshearable —
 //! discretised along every flexible segment and carrying the rigid modules at their true
 //! length, loaded by magnet torques and forces from any field source, magnet–magnet
 //! interaction, magnetised segments, dead loads, optional gravity, and kept free of
@@ -8,19 +8,20 @@
 //!
 //! With interaction, gravity and contact off, in a uniform field, the bending moment is
 //! piecewise constant and the discrete element angles coincide with the exact arcs of the
-//! `pcc` model at the element midpoints (VALIDATION case 3).
+//! `pcc` model at the element midpoints (docs/validation.md, "chain of magnets").
 //!
 //! ```
 //! use rmcr::prelude::*;
-//! use rmcr::models::{Controls, EventKind, PathModel};
+//! use rmcr::models::EventKind;
 //!
 //! // Turn MRM-1 of the paper's robot from psi 0 to −225° at 4 mT (the paper's Step-1).
-//! let model = RodModel::new(&Robot::builtin("paper-rmcr")?, RodOptions::default())?;
-//! let b = nalgebra::Vector2::new(0.0, 4e-3);
-//! let path = |s: f64| Controls { b, psi: vec![0.0, (-225.0 * s).to_radians()] };
+//! let robot = Robot::builtin("paper-rmcr")?;
+//! let model = RodModel::new(&robot, RodOptions::default())?;
+//! let at = Controls::new(&robot).field_mt_deg(4.0, 90.0);
+//! let path = |s: f64| at.clone().psi_deg("MRM-1", -225.0 * s).expect("a reprogrammable module");
 //! let (state, events) = model.follow(&model.straight(), &path)?;
 //! assert!(events.iter().any(|e| e.kind == EventKind::Attach));
-//! let eq = model.report(&state, &path(1.0));
+//! let eq = model.report(&state, &path(1.0))?;
 //! assert!(eq.converged && eq.stable && !eq.contacts.is_empty());
 //! # Ok::<(), rmcr::Error>(())
 //! ```
@@ -32,16 +33,16 @@ mod discretization;
 mod energy;
 mod interaction;
 mod jet;
+mod magnets;
 mod newton;
+mod path_model;
 #[cfg(test)]
 mod tests;
 #[cfg(test)]
 mod tests_derivatives;
 
-use super::{
-    Contact, Controls, EnergySplit, Equilibrium, Event, ModuleState, PathModel, SegmentState, SourcePath, TipPose,
-};
-use crate::magnetics::{FieldSource, UniformField};
+use super::{Contact, Controls, EnergySplit, Equilibrium, ModuleState, SegmentState, TipPose};
+use crate::magnetics::FieldSource;
 use crate::robot::{LoadPoint, Part, Robot};
 use crate::units::MM;
 use crate::{Error, Result};
@@ -50,6 +51,7 @@ use discretization::{ElementKind, Layout};
 use energy::{Loads, Workspace};
 pub use interaction::InteractionModel;
 use nalgebra::Vector2;
+pub use path_model::solve_from_straight;
 use std::sync::Arc;
 
 /// Settings of the rod model, validated when set.
@@ -207,6 +209,14 @@ impl RodOptions {
     }
 }
 
+/// The controls as the solver takes them: the in-plane field (T) and psi (rad); the load
+/// factor travels beside them. Converted from [`Controls`] at the model's boundary.
+#[derive(Debug, Clone, PartialEq)]
+pub(crate) struct PlanarControls {
+    pub b: Vector2<f64>,
+    pub psi: Vec<f64>,
+}
+
 /// A dead load located on the discretisation.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub(crate) struct PlacedLoad {
@@ -232,7 +242,7 @@ pub struct RodState {
     pub stable: bool,
     /// The controls and load factor this state was last converged at, so that a path
     /// starting there need not solve its first point again.
-    pub(crate) solved_at: Option<(Controls, f64)>,
+    pub(crate) solved_at: Option<(PlanarControls, f64)>,
     /// Cholesky factor of the (positive definite) Hessian at `solved_at`, when the solve
     /// ended with one: the next path's tangent predictor.
     pub(crate) factor: Option<Arc<Vec<f64>>>,
@@ -321,11 +331,6 @@ impl RodModel {
         self.layout.n_dof
     }
 
-    /// The robot's own psi values (rad), base to tip.
-    pub fn robot_psi(&self) -> Vec<f64> {
-        self.robot.modules().map(|m| m.psi).collect()
-    }
-
     fn straight_state(&self) -> RodState {
         RodState {
             theta: self.layout.straight(),
@@ -342,7 +347,7 @@ impl RodModel {
         self.pairs.iter().filter(|p| p.modules.is_some())
     }
 
-    fn check_controls(&self, c: &Controls) -> Result<()> {
+    fn check_controls(&self, c: &PlanarControls) -> Result<()> {
         if c.psi.len() != self.layout.modules.len() {
             return Err(Error::Invalid {
                 message: format!("{} psi values given for {} modules", c.psi.len(), self.layout.modules.len()),
@@ -355,11 +360,18 @@ impl RodModel {
         Ok(())
     }
 
+    /// `c` as the solver takes it (checked: in-plane field, one psi per module) and its
+    /// load factor.
+    pub(crate) fn planar(&self, c: &Controls) -> Result<(PlanarControls, f64)> {
+        let b = c.planar_field("rod", self.layout.modules.len())?;
+        Ok((PlanarControls { b, psi: c.psi.clone() }, c.load_factor))
+    }
+
     /// One Newton solve at `controls` warm-started from `start` (no continuation).
     pub fn solve(&self, start: &RodState, controls: &Controls) -> Result<RodState> {
-        self.check_controls(controls)?;
+        let (controls, factor) = self.planar(controls)?;
         let mut ws = Workspace::new(&self.layout);
-        let loads = Loads { b: controls.b, psi: &controls.psi, factor: 1.0, extra: None };
+        let loads = Loads { b: controls.b, psi: &controls.psi, factor, extra: None };
         let m = self.minimise(&start.theta, &loads, &mut ws)?;
         let attached = self.attachment(&m.theta, &start.attached, &mut ws);
         Ok(RodState {
@@ -368,7 +380,7 @@ impl RodModel {
             iterations: m.iterations,
             residual: m.residual,
             stable: m.stable,
-            solved_at: Some((controls.clone(), 1.0)),
+            solved_at: Some((controls, factor)),
             factor: None,
         })
     }
@@ -431,7 +443,7 @@ impl RodModel {
         a
     }
 
-    /// The MODEL.md §6 report of `state` at `controls` (events empty: the path adds them).
+    /// The report of `state` at `controls` (docs/json.md; events empty: the path adds them).
     pub fn equilibrium(&self, state: &RodState, controls: &Controls) -> Result<Equilibrium> {
         self.equilibrium_in(state, controls, None)
     }
@@ -443,9 +455,9 @@ impl RodModel {
         controls: &Controls,
         extra: Option<&dyn FieldSource>,
     ) -> Result<Equilibrium> {
-        self.check_controls(controls)?;
+        let (planar, factor) = self.planar(controls)?;
         let mut ws = Workspace::new(&self.layout);
-        let loads = Loads { b: controls.b, psi: &controls.psi, factor: 1.0, extra };
+        let loads = Loads { b: planar.b, psi: &planar.psi, factor, extra };
         let theta = &state.theta;
         if theta.len() != self.layout.n_dof {
             return Err(Error::Invalid {
@@ -463,9 +475,9 @@ impl RodModel {
     /// The light report of a simulation frame ([`PathModel::frame_report`]): the energy
     /// without derivatives, residual and stability from the solve at these controls.
     fn light_equilibrium(&self, state: &RodState, controls: &Controls) -> Result<Equilibrium> {
-        self.check_controls(controls)?;
+        let (planar, factor) = self.planar(controls)?;
         let mut ws = Workspace::new(&self.layout);
-        let loads = Loads { b: controls.b, psi: &controls.psi, factor: 1.0, extra: None };
+        let loads = Loads { b: planar.b, psi: &planar.psi, factor, extra: None };
         if state.theta.len() != self.layout.n_dof || self.evaluate(&state.theta, &loads, &mut ws, false).is_none() {
             return Err(Error::Invalid { message: "the rod state is malformed or interpenetrates".into() });
         }
@@ -563,82 +575,4 @@ impl RodModel {
 
 fn to_mm(p: &Vector2<f64>) -> [f64; 2] {
     [p.x / MM, p.y / MM]
-}
-
-impl PathModel for RodModel {
-    type State = RodState;
-
-    fn name(&self) -> &'static str {
-        "rod"
-    }
-
-    fn straight(&self) -> RodState {
-        self.straight_state()
-    }
-
-    fn follow(&self, state: &RodState, path: &dyn Fn(f64) -> Controls) -> Result<(RodState, Vec<Event>)> {
-        self.follow_loads(state, &|s| (path(s), 1.0, None))
-    }
-
-    fn follow_in(&self, state: &RodState, path: &SourcePath) -> Result<(RodState, Vec<Event>)> {
-        self.follow_loads(state, &|s| {
-            let (c, src) = path(s);
-            (c, 1.0, Some(src))
-        })
-    }
-
-    fn report_in(&self, state: &RodState, controls: &Controls, source: &dyn FieldSource) -> Result<Equilibrium> {
-        self.equilibrium_in(state, controls, Some(source))
-    }
-
-    fn frame_report(&self, state: &RodState, controls: &Controls) -> Equilibrium {
-        let at_end = state.solved_at.as_ref().is_some_and(|(c, f)| c == controls && *f == 1.0);
-        match at_end.then(|| self.light_equilibrium(state, controls)) {
-            Some(Ok(eq)) => eq,
-            _ => self.report(state, controls),
-        }
-    }
-
-    fn report(&self, state: &RodState, controls: &Controls) -> Equilibrium {
-        match self.equilibrium(state, controls) {
-            Ok(eq) => eq,
-            Err(_) => {
-                // Only a malformed state gets here; report it as not converged.
-                let mut ws = Workspace::new(&self.layout);
-                Equilibrium {
-                    model: "rod".into(),
-                    converged: false,
-                    stable: false,
-                    iterations: state.iterations,
-                    residual: f64::INFINITY,
-                    min_eigenvalue: None,
-                    tip: if state.theta.len() == self.layout.n_dof {
-                        self.tip(&state.theta, &mut ws)
-                    } else {
-                        TipPose { position_mm: [f64::NAN; 2], angle_deg: f64::NAN }
-                    },
-                    modules: Vec::new(),
-                    segments: Vec::new(),
-                    centerline_mm: Vec::new(),
-                    contacts: Vec::new(),
-                    energy_mj: None,
-                    events: Vec::new(),
-                }
-            }
-        }
-    }
-}
-
-/// The equilibrium reached by ramping every load (field, interaction, gravity, dead loads)
-/// up from zero at the robot's own psi values, starting from the straight robot
-/// (MODEL.md §6 `solve`), with the events met on the ramp.
-pub fn solve_from_straight(robot: &Robot, field: &UniformField, options: &RodOptions) -> Result<Equilibrium> {
-    let model = RodModel::new(robot, *options)?;
-    let psi = model.robot_psi();
-    let b = Vector2::new(field.b.x, field.b.y);
-    let controls = |s: f64| (Controls { b: b * s, psi: psi.clone() }, s, None);
-    let (state, events) = model.follow_loads(&model.straight_state(), &controls)?;
-    let mut eq = model.equilibrium(&state, &Controls { b, psi: psi.clone() })?;
-    eq.events = events;
-    Ok(eq)
 }

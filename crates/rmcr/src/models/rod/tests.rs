@@ -1,12 +1,14 @@
 //! Tests of the rod model against closed forms, the pcc model and published values.
 
 use super::*;
-use crate::models::EventKind;
+use crate::magnetics::UniformField;
+use crate::models::{Event, EventKind, PathModel};
 use crate::models::pcc::{self, PccOptions};
 
 pub(crate) fn controls(b_mt: f64, field_deg: f64, psi_deg: &[f64]) -> Controls {
     let a = field_deg.to_radians();
-    Controls { b: Vector2::new(a.cos(), a.sin()) * b_mt * 1e-3, psi: psi_deg.iter().map(|p| p.to_radians()).collect() }
+    let b = Vector2::new(a.cos(), a.sin()) * b_mt * 1e-3;
+    Controls::from_parts(nalgebra::Vector3::new(b.x, b.y, 0.0), psi_deg.iter().map(|p| p.to_radians()).collect())
 }
 
 /// (field_deg, psi MRM-2, psi MRM-1) along the paper's five steps, 1° apart.
@@ -262,7 +264,7 @@ fn hard_magnetic_buckling_at_pi_squared_over_four() {
         let seg = robot.segments().next().cloned().unwrap();
         let b = lambda * seg.bending_stiffness() / (1.0e5 * seg.area() * seg.length * seg.length);
         let model = RodModel::new(&robot, RodOptions::default()).unwrap();
-        let c = Controls { b: Vector2::new(0.0, -b), psi: vec![] };
+        let c = Controls::from_parts(nalgebra::Vector3::new(0.0, -b, 0.0), vec![]);
         model.equilibrium(&model.straight(), &c).unwrap().min_eigenvalue.unwrap()
     };
     assert!(eig_straight(0.99 * lc) > 0.0 && eig_straight(1.01 * lc) < 0.0);
@@ -284,15 +286,17 @@ pub(crate) fn drive(model: &RodModel, path: &[(&'static str, f64, f64, f64)]) ->
         let ca = controls(4.0, a.1, &[a.2, a.3]);
         let cb = controls(4.0, b.1, &[b.2, b.3]);
         let cb2 = cb.clone();
-        let p = move |s: f64| Controls {
-            b: ca.b * (1.0 - s) + cb2.b * s,
-            psi: ca.psi.iter().zip(&cb2.psi).map(|(x, y)| x * (1.0 - s) + y * s).collect(),
+        let p = move |s: f64| {
+            Controls::from_parts(
+                ca.b * (1.0 - s) + cb2.b * s,
+                ca.psi.iter().zip(&cb2.psi).map(|(x, y)| x * (1.0 - s) + y * s).collect(),
+            )
         };
         let (next, ev) = model.follow(&state, &p).unwrap_or_else(|e| panic!("{} at {:?}: {e}", b.0, b));
         state = next;
         events.extend(ev.into_iter().map(|e| (k, b.0, e)));
         let clearance = model.clearance_mm(&state);
-        reports.push((b.0, model.report(&state, &cb), clearance));
+        reports.push((b.0, model.report(&state, &cb).unwrap(), clearance));
     }
     (events, reports)
 }
@@ -326,7 +330,7 @@ fn two_modules_snap_together_attach_and_detach_when_magnetisation_turns_away() {
     let c0 = controls(4.0, 90.0, &[0.0, 0.0]);
     let c1 = controls(4.0, 90.0, &[0.0, -225.0]);
     let (_, ev) = model
-        .follow(&model.straight(), &|s| Controls { b: c0.b, psi: vec![0.0, c0.psi[1] * (1.0 - s) + c1.psi[1] * s] })
+        .follow(&model.straight(), &|s| Controls::from_parts(c0.b, vec![0.0, c0.psi[1] * (1.0 - s) + c1.psi[1] * s]))
         .unwrap();
     let one = ev.iter().find(|e| e.kind == EventKind::Attach).expect("attach in one call");
     assert!(ev.iter().any(|e| e.kind == EventKind::Snap));
