@@ -28,13 +28,21 @@ fn cross(a: Vector2<f64>, b: Vector2<f64>) -> f64 {
 /// In the plane two disjoint segments are closest at an end point of one of them, so the
 /// distance is the smallest of the four end-point-to-segment distances; a proper crossing
 /// (strict sign changes of both orientation tests) gives 0.
+///
+/// The crossing test is taken only for segments that are not parallel to within 10⁻⁹ rad:
+/// for (nearly) collinear segments the four side tests are round-off, and disjoint segments
+/// on one line would read as crossing. Overlapping collinear or nearly parallel segments
+/// have an end point on, or within 10⁻⁹ of their length of, the other segment, which the
+/// point distances see.
 #[inline]
 pub fn segment_distance_2d(p0: Vector2<f64>, p1: Vector2<f64>, q0: Vector2<f64>, q1: Vector2<f64>) -> f64 {
-    let d1 = cross(p1 - p0, q0 - p0);
-    let d2 = cross(p1 - p0, q1 - p0);
-    let d3 = cross(q1 - q0, p0 - q0);
-    let d4 = cross(q1 - q0, p1 - q0);
-    if d1 * d2 < 0.0 && d3 * d4 < 0.0 {
+    let (e, f) = (p1 - p0, q1 - q0);
+    let d1 = cross(e, q0 - p0);
+    let d2 = cross(e, q1 - p0);
+    let d3 = cross(f, p0 - q0);
+    let d4 = cross(f, p1 - q0);
+    let parallel = cross(e, f).abs() <= 1e-9 * e.norm() * f.norm();
+    if !parallel && d1 * d2 < 0.0 && d3 * d4 < 0.0 {
         return 0.0;
     }
     point_segment_distance_2d(p0, q0, q1)
@@ -134,7 +142,8 @@ mod tests {
         );
         assert!((c.distance - 1.0).abs() < 1e-15 && (c.s - 0.5).abs() < 1e-15 && (c.t - 0.5).abs() < 1e-15);
         // parallel, overlapping: distance is the offset
-        let d = segment_distance(Vector3::zeros(), Vector3::x(), Vector3::new(0.5, 0.0, 2.0), Vector3::new(3.0, 0.0, 2.0));
+        let d =
+            segment_distance(Vector3::zeros(), Vector3::x(), Vector3::new(0.5, 0.0, 2.0), Vector3::new(3.0, 0.0, 2.0));
         assert!((d - 2.0).abs() < 1e-15);
         // two points
         assert_eq!(segment_distance(Vector3::zeros(), Vector3::zeros(), Vector3::z(), Vector3::z()), 1.0);

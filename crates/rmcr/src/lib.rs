@@ -34,9 +34,11 @@
 
 pub mod error;
 pub mod geometry;
+pub mod input;
 pub mod magnetics;
 pub mod mechanism;
 pub mod models;
+pub mod numerics;
 pub mod robot;
 pub mod scenario;
 pub mod units;

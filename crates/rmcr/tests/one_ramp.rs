@@ -12,7 +12,8 @@ use rmcr::units::MT;
 /// The paper's robot with both magnets at psi −90°, 4 mT at 90° — a strongly bent shape.
 fn setup() -> (Robot, Controls) {
     let robot = Robot::builtin("paper-rmcr").unwrap();
-    let c = Controls::new(&robot).field_mt_deg(4.0, 90.0).psi_deg("MRM-1", -90.0).unwrap().psi_deg("MRM-2", -90.0).unwrap();
+    let c =
+        Controls::new(&robot).field_mt_deg(4.0, 90.0).psi_deg("MRM-1", -90.0).unwrap().psi_deg("MRM-2", -90.0).unwrap();
     (robot, c)
 }
 

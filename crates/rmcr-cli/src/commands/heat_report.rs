@@ -3,9 +3,9 @@
 //! and SMAS temperature against time, and the heat + cool time beside the paper's ≈ 10 s.
 
 use super::simulate::run_scenario;
-use rmcr::models::ModelKind;
 use super::{CliError, SummaryRow, write_file};
 use crate::figures::chart::{self, Chart, Style};
+use rmcr::models::ModelKind;
 use rmcr::scenario::Simulation;
 use std::path::Path;
 

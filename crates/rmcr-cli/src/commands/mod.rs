@@ -1,5 +1,6 @@
 //! One module per subcommand.
 
+pub mod args;
 pub mod check;
 pub mod coils;
 pub mod design;
@@ -10,6 +11,7 @@ pub mod mechanism_report;
 pub mod mrm;
 pub mod reproduce;
 pub mod robots;
+pub mod serve;
 pub mod simulate;
 pub mod sma;
 pub mod solve;

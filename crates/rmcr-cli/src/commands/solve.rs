@@ -28,14 +28,15 @@ pub struct Args {
     #[arg(long, default_value_t = 4.0, allow_negative_numbers = true)]
     pub field_mt: f64,
     /// Field direction, degrees CCW from +x.
-    #[arg(long, default_value_t = 90.0, allow_negative_numbers = true)]
+    #[arg(long, default_value_t = 90.0, value_parser = super::args::angle_deg, allow_negative_numbers = true)]
     pub field_deg: f64,
     /// Body-frame magnetisation angle of a reprogrammable module, NAME=DEG (repeatable;
     /// modules not named keep the robot file's moment_angle_deg).
     #[arg(long = "psi", value_name = "NAME=DEG", allow_negative_numbers = true)]
     pub psi: Vec<String>,
     /// Rod model: gravity on, along this direction in degrees (default −90: −y).
-    #[arg(long, value_name = "DEG", num_args = 0..=1, default_missing_value = "-90", allow_negative_numbers = true)]
+    #[arg(long, value_name = "DEG", num_args = 0..=1, default_missing_value = "-90", allow_negative_numbers = true,
+          value_parser = super::args::angle_deg)]
     pub gravity: Option<f64>,
     /// Rod model: switch the magnet–magnet interaction off.
     #[arg(long)]
@@ -89,7 +90,7 @@ pub fn controls_with_psi(robot: &Robot, psi: &[String]) -> Result<Controls, CliE
 pub fn field_from_flags(field_mt: f64, field_deg: f64) -> Result<rmcr::nalgebra::Vector3<f64>, CliError> {
     if !(field_mt.is_finite() && (0.0..=rmcr::magnetics::MAX_FIELD_T * 1e3).contains(&field_mt)) {
         return Err(CliError::Flag(
-            format!("--field-mt {field_mt}"),
+            format!("--field-mt {}", rmcr::error::Readable(field_mt)),
             format!(
                 "the field magnitude must be between 0 and {} mT (reverse it with --field-deg)",
                 rmcr::magnetics::MAX_FIELD_T * 1e3

@@ -1,5 +1,5 @@
 //! Uniformly magnetised cylinders and rings with any polarisation direction: exact B from
-//! complete elliptic integrals, exact ∇B and ∇∇B by dual numbers (VALIDATION case 9).
+//! complete elliptic integrals, exact ∇B and ∇∇B by dual numbers (docs/validation.md, cylinder on the axis).
 //!
 //! In the magnet's frame (local z = cylinder axis, local x = the transverse part of the
 //! polarisation J = μ0 M, so J = J_z ẑ + J_x x̂), lengths are scaled by the radius a, z₀ is
@@ -125,7 +125,7 @@ impl CylinderMagnet {
         self.polarization * self.volume() / MU0
     }
 
-    /// On-axis field for axial polarisation (VALIDATION case 9), T, at signed distance `z`
+    /// On-axis field for axial polarisation (docs/validation.md, cylinder on the axis), T, at signed distance `z`
     /// (m) from the centre along the axis:
     /// B_z = (J/2)[(z + h/2)/√((z + h/2)² + a²) − (z − h/2)/√((z − h/2)² + a²)], ring = outer − inner.
     pub fn on_axis_axial(&self, z: f64) -> f64 {

@@ -1,4 +1,4 @@
-//! Helmholtz pairs and the three-axis Helmholtz coil system (VALIDATION case 8).
+//! Helmholtz pairs and the three-axis Helmholtz coil system (docs/validation.md, circular loop and Helmholtz pair).
 //!
 //! A pair is two identical coaxial thin coils of radius R, N turns each, at ±R/2 along the
 //! axis, carrying the same current in the same sense. Its centre field is

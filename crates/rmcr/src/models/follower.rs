@@ -58,7 +58,11 @@ impl Follower {
         let state = model.straight();
         let equilibrium = model.report(&state, &controls)?;
         let setpoint = Setpoint::of(&controls);
-        Ok(Follower { model, resolution: Resolution::default(), at: FollowerState { state, controls, setpoint, equilibrium } })
+        Ok(Follower {
+            model,
+            resolution: Resolution::default(),
+            at: FollowerState { state, controls, setpoint, equilibrium },
+        })
     }
 
     /// This follower with increments of at most `resolution`.
@@ -156,7 +160,13 @@ impl Follower {
         self.arrive(state, target, to, events)
     }
 
-    fn arrive(&mut self, state: ModelState, controls: Controls, setpoint: Setpoint, events: Vec<FollowEvent>) -> Result<Step> {
+    fn arrive(
+        &mut self,
+        state: ModelState,
+        controls: Controls,
+        setpoint: Setpoint,
+        events: Vec<FollowEvent>,
+    ) -> Result<Step> {
         let mut equilibrium = self.model.frame_report(&state, &controls)?;
         equilibrium.events = events.iter().map(|e| e.event.clone()).collect();
         self.at = FollowerState { state, controls, setpoint, equilibrium: equilibrium.clone() };
@@ -213,7 +223,8 @@ mod tests {
         f.restore(start).unwrap();
         let mut tip = None;
         for k in 1..=9 {
-            tip = Some(f.set(&f.controls().clone().psi_deg("MRM-1", -25.0 * k as f64).unwrap()).unwrap().equilibrium.tip);
+            tip =
+                Some(f.set(&f.controls().clone().psi_deg("MRM-1", -25.0 * k as f64).unwrap()).unwrap().equilibrium.tip);
         }
         let (a, b) = (one.equilibrium.tip, tip.unwrap());
         assert!((a.angle_deg - b.angle_deg).abs() < 1e-6, "{a:?} vs {b:?}");

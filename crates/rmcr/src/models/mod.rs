@@ -27,15 +27,14 @@ mod model;
 pub mod pcc;
 mod ramp;
 pub mod rod;
+pub mod rod3d;
 
 pub use controls::Controls;
 pub use equilibrium::{Contact, EnergySplit, Equilibrium, Event, EventKind, ModuleState, SegmentState, TipPose};
 pub use follower::{FollowEvent, Follower, FollowerState, Step};
 pub use kind::ModelKind;
 pub use model::{Model, ModelOptions, ModelState};
-pub use ramp::{
-    Resolution, Setpoint, ramp_fraction, ramp_from_straight, ramp_increments, ramp_with, solve,
-};
+pub use ramp::{Resolution, Setpoint, ramp_fraction, ramp_from_straight, ramp_increments, ramp_with, solve};
 pub use rod::InteractionModel;
 
 pub(crate) use controls::{PlanarPath, planar_field};

@@ -88,7 +88,14 @@ impl<'a, M: PathModel> Recorder<'a, M> {
         }
     }
 
-    fn push_events(&mut self, events: Vec<Event>, step: &str, control: &str, unit: &'static str, value: &dyn Fn(f64) -> f64) {
+    fn push_events(
+        &mut self,
+        events: Vec<Event>,
+        step: &str,
+        control: &str,
+        unit: &'static str,
+        value: &dyn Fn(f64) -> f64,
+    ) {
         let frame = self.frames.len();
         for e in events {
             self.events.push(SimEvent {

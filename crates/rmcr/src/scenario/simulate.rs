@@ -259,11 +259,8 @@ pub fn simulate<M: PathModel>(model: &M, scenario: &Scenario) -> Result<Simulati
     let mut n0 = ramp_increments(&c0, &res);
     let source = rec.nonuniform().zip(start.drive.as_ref()).map(|(d, ds)| d.source(ds));
     if let Some(src) = &source {
-        let peak = model
-            .magnets(&model.straight(), &c0)?
-            .iter()
-            .map(|m| src.field(&m.position).norm())
-            .fold(0.0, f64::max);
+        let peak =
+            model.magnets(&model.straight(), &c0)?.iter().map(|m| src.field(&m.position).norm()).fold(0.0, f64::max);
         n0 = n0.max((peak / res.field()).ceil().min(1e6) as usize);
     }
     let mut state = model.straight();
@@ -272,11 +269,12 @@ pub fn simulate<M: PathModel>(model: &M, scenario: &Scenario) -> Result<Simulati
         let (f0, f1) = (ramp_fraction(k, n0, 0.0), ramp_fraction(k, n0, 1.0));
         let value = |s: f64| v1 * ramp_fraction(k, n0, s);
         let point = |s: f64| (c0.scaled(ramp_fraction(k, n0, s)), source.clone());
-        state = rec.follow_path(&state, &point, "start", "field magnitude", "mT", &value).map_err(|e| {
-            e.in_step(&scenario.name, "start", "field magnitude", (v1 * f0, v1 * f1), "mT")
-        })?;
+        state = rec
+            .follow_path(&state, &point, "start", "field magnitude", "mT", &value)
+            .map_err(|e| e.in_step(&scenario.name, "start", "field magnitude", (v1 * f0, v1 * f1), "mT"))?;
     }
-    rec.record(&state, &start, "start").map_err(|e| e.in_step(&scenario.name, "start", "field magnitude", (v1, v1), "mT"))?;
+    rec.record(&state, &start, "start")
+        .map_err(|e| e.in_step(&scenario.name, "start", "field magnitude", (v1, v1), "mT"))?;
 
     let mut cur = start;
     let mut steps = Vec::with_capacity(scenario.steps.len());
@@ -403,4 +401,3 @@ fn summarize(scenario: &Scenario, model: &str, frames: &[SimFrame], events: usiz
         duration_s: 0.0,
     }
 }
-

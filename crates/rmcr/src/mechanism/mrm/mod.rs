@@ -71,7 +71,7 @@ impl MrmParams {
     /// `rmcr design spring` on its defaults (music wire d = 0.05 mm, D0 = 0.775 mm, N = 20:
     /// K = 8.375 mN/mm) with 45 mN preload, 1.5 mm lever arm, 225° range, a 0.2 mm-radius NiTi
     /// pin, μ_s = 0.3 and μ_k = 0.2 (typical dry polymer-on-metal values; assumed), the ring
-    /// magnet of MODEL.md (0.02145 A·m²), turning clockwise.
+    /// paper's ring magnet (0.02145 A·m²), turning clockwise.
     pub fn paper_mrm() -> Self {
         MrmParams {
             sma: SmaParams::paper_smas(),

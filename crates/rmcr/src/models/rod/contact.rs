@@ -125,6 +125,20 @@ pub(crate) struct PairState {
 }
 
 impl RodModel {
+    /// "the starting state interpenetrates (MRM-1 and Segment-2 overlap by 0.3 mm)": which
+    /// bodies of state `theta` overlap, for error messages.
+    pub(crate) fn interpenetration(&self, what: &str, theta: &[f64]) -> crate::Error {
+        let mut nodes = Frames::default();
+        self.layout.nodes(theta, &mut nodes);
+        let name = |b: &Body| self.robot.parts[self.layout.elements[b.element].part].name().to_string();
+        let overlap = self.pairs.iter().find_map(|p| {
+            let ((a0, a1), (b0, b1)) = (p.a.ends(&self.layout, &nodes), p.b.ends(&self.layout, &nodes));
+            let g = segment_segment(a0, a1, b0, b1) - p.a.radius - p.b.radius;
+            (!(g > 0.0)).then(|| format!(" ({} and {} overlap by {:.3} mm)", name(&p.a), name(&p.b), -g * 1e3))
+        });
+        crate::Error::Invalid { message: format!("{what} interpenetrates{}", overlap.unwrap_or_default()) }
+    }
+
     /// The smallest surface gap over all pairs, m; `None` when some pair interpenetrates.
     pub(crate) fn min_gap(&self, nodes: &Frames) -> Option<f64> {
         let mut min = f64::INFINITY;
@@ -209,5 +223,26 @@ impl RodModel {
             }
         }
         e
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn collinear_disjoint_segments_are_apart_not_crossing() {
+        // A module's axis and a straight tip element on one line, 2 mm apart: the side tests
+        // are pure round-off there (this read as "crossing", gap −(R + r), in a report of
+        // paper-sequence).
+        let t = Vector2::new(0.3_f64.cos(), 0.3_f64.sin());
+        let o = Vector2::new(1e-3, -2e-3);
+        let (p0, p1) = (o, o + 9e-3 * t);
+        let (q0, q1) = (o + 11e-3 * t, o + 12e-3 * t);
+        assert!((segment_segment(p0, p1, q0, q1) - 2e-3).abs() < 1e-15);
+        // a real crossing, and touching collinear segments
+        let n = Vector2::new(-t.y, t.x);
+        assert_eq!(segment_segment(p0, p1, o + 4e-3 * t - n * 1e-3, o + 4e-3 * t + n * 1e-3), 0.0);
+        assert!(segment_segment(p0, p1, p1, p1 + 1e-3 * t) < 1e-15);
     }
 }

@@ -2,7 +2,7 @@
 //!
 //! U = μ0/(4π)·[m₁·m₂/|r|³ − 3(m₁·r)(m₂·r)/|r|⁵],  r = x₂ − x₁,
 //!
-//! (VALIDATION case 6). The forces and torques on both magnets are exactly −∇U because the
+//! (docs/validation.md, dipole field and pair force). The forces and torques on both magnets are exactly −∇U because the
 //! solver only ever uses the derivatives of U (through jets in the magnets' positions and
 //! angles); [`pair_energy`] is the single formula.
 
@@ -19,7 +19,7 @@ use std::f64::consts::PI;
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum InteractionModel {
     /// Point dipoles at the magnet centres: exact energy, gradient and Hessian of the
-    /// dipole–dipole energy (VALIDATION case 6).
+    /// dipole–dipole energy (docs/validation.md, dipole field and pair force).
     #[default]
     Dipole,
     /// The finite ring magnets: energy, forces and torques from the exact field of one
@@ -122,7 +122,14 @@ impl RodModel {
 /// polarisation at angle `a` (rad): how the exact interaction sees a module's magnet.
 pub(crate) fn ring(g: &MagnetGeometry, p: [f64; 2], a: f64) -> Result<CylinderMagnet> {
     let dir = Vector3::new(a.cos(), a.sin(), 0.0);
-    CylinderMagnet::new(g.outer_diameter, g.inner_diameter, g.height, dir * g.remanence, Vector3::new(p[0], p[1], 0.0), dir)
+    CylinderMagnet::new(
+        g.outer_diameter,
+        g.inner_diameter,
+        g.height,
+        dir * g.remanence,
+        Vector3::new(p[0], p[1], 0.0),
+        dir,
+    )
 }
 
 /// The exact ring–ring term: energy and gradient in (x₁, y₁, x₂, y₂, a₁, a₂) from ring 1's

@@ -133,8 +133,8 @@ impl RodModel {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::models::{PathModel, ramp_from_straight};
     use crate::models::rod::RodOptions;
+    use crate::models::{PathModel, ramp_from_straight};
     use crate::robot::Robot;
 
     /// The torque the model reports is −∂E/∂ψ of its own energy (central differences of the
@@ -161,7 +161,11 @@ mod tests {
                 let fd = -(energy(h) - energy(-h)) / (2.0 * h);
                 let tau = model.magnet_torque(&state, &c, i).unwrap();
                 assert!(tau.x.abs() < 1e-9 * tau.norm() && tau.y.abs() < 1e-9 * tau.norm(), "{tau:?}");
-                assert!((tau.z - fd).abs() < 1e-6 * fd.abs().max(1e-7), "{interaction:?} module {i}: {} vs {fd}", tau.z);
+                assert!(
+                    (tau.z - fd).abs() < 1e-6 * fd.abs().max(1e-7),
+                    "{interaction:?} module {i}: {} vs {fd}",
+                    tau.z
+                );
             }
             let mags = model.magnets(&state, &c).unwrap();
             let b = model.field_at_magnet(&state, &c, 1).unwrap();

@@ -2,8 +2,8 @@
 
 use super::*;
 use crate::magnetics::UniformField;
-use crate::models::{Event, EventKind, PathModel};
 use crate::models::pcc::{self, PccOptions};
+use crate::models::{Event, EventKind, PathModel};
 
 pub(crate) fn controls(b_mt: f64, field_deg: f64, psi_deg: &[f64]) -> Controls {
     let a = field_deg.to_radians();
@@ -118,7 +118,7 @@ pub(crate) fn cantilever(l_mm: f64, magnetization: Option<f64>, tip_moment: Opti
         length: l_mm * MM,
         outer_diameter: 1.0 * MM,
         inner_diameter: 0.0,
-        material: Material { name: "test".into(), youngs_modulus: 1.0e6, density: 1000.0 },
+        material: Material { name: "test".into(), youngs_modulus: 1.0e6, density: 1000.0, poisson_ratio: None },
         magnetization: magnetization.map(|m| Magnetization { magnitude: m, angle: 0.0 }),
     })];
     if let Some(m) = tip_moment {
@@ -130,6 +130,7 @@ pub(crate) fn cantilever(l_mm: f64, magnetization: Option<f64>, tip_moment: Opti
             reprogrammable: true,
             psi: 0.0,
             magnet: Magnet { moment: m, geometry: None },
+            reprogramming_axis: None,
         }));
     }
     Robot { name: "cantilever".into(), base: Base::default(), parts, loads: vec![] }
@@ -339,7 +340,7 @@ fn two_modules_snap_together_attach_and_detach_when_magnetisation_turns_away() {
     assert!((psi_one - psi_inc).abs() < 1.0, "attach at psi {psi_one}° (one call) vs {psi_inc}° (1° increments)");
 }
 
-/// Drives the paper's five steps (MODEL.md §4) at 1° increments with MRM-2's Step-2
+/// Drives the paper's five steps (docs/scenarios.md) at 1° increments with MRM-2's Step-2
 /// target `psi2` and checks the paper's narrative: a curl in Step-1, attached at the end
 /// of Step-2, no detach in Step-3, a detach in Step-4, the final tip within 1° of the start.
 fn paper_narrative(psi2: f64) -> std::result::Result<(), String> {
@@ -383,7 +384,7 @@ fn paper_narrative(psi2: f64) -> std::result::Result<(), String> {
     Ok(())
 }
 
-/// The paper's sequence exactly as MODEL.md §4 states it (Step-2: MRM-2 psi 0 → +45°)
+/// The paper's sequence exactly as the paper-sequence scenario states it (Step-2: MRM-2 psi 0 → +45°)
 /// does not give the paper's narrative with the default physics, and this test pins what
 /// the model does instead: the modules attach during Step-1 (snap at psi ≈ −218°) and
 /// separate during Step-2 (psi ≈ +26°). Step-1 curls the robot counter-clockwise and leaves
@@ -398,7 +399,7 @@ fn paper_sequence_as_specified_separates_in_step_2() {
 }
 
 /// The same sequence with MRM-2 turned clockwise in Step-2 (psi 0 → −45°, the mirror image
-/// of MODEL.md's +45°): the paper's narrative holds — attach in Step-1, held through Steps
+/// of the paper-sequence scenario's +45°): the paper's narrative holds — attach in Step-1, held through Steps
 /// 2–3 (≈ 117 mN contact force), detach in Step-4, final tip within 1°. Kept as a
 /// regression test of the rod model's snap/attach/detach machinery along a long path;
 /// the sign question is reported in docs/rod-model.md.

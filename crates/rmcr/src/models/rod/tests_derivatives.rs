@@ -1,5 +1,5 @@
 //! Analytic gradient and Hessian of the rod energy against finite differences, and the
-//! dipole-pair interaction against the magnetics module (VALIDATION case 6).
+//! dipole-pair interaction against the magnetics module (docs/validation.md, dipole field and pair force).
 
 use super::energy::{Loads, Workspace};
 use super::interaction::pair_energy;
@@ -30,7 +30,7 @@ fn check_derivatives(model: &RodModel, theta: &[f64], loads: &Loads, h: f64) -> 
     let n = theta.len();
     let mut ws = Workspace::new(&model.layout);
     model.evaluate(theta, loads, &mut ws, true).ok_or("infeasible")?;
-    let (g, hs) = (ws.grad.clone(), ws.hess.clone());
+    let (g, hs) = (ws.grad.clone(), ws.hess.to_dense());
     let gscale = g.iter().fold(0.0_f64, |m, x| m.max(x.abs())).max(1e-9);
     let hscale = hs.iter().fold(0.0_f64, |m, x| m.max(x.abs()));
     let mut t = theta.to_vec();
@@ -118,7 +118,7 @@ proptest! {
 
 #[test]
 fn coaxial_pair_attracts_with_closed_form_force() {
-    // F = 3μ0 m²/(2π r⁴) along the axis (VALIDATION case 6)
+    // F = 3μ0 m²/(2π r⁴) along the axis (docs/validation.md, dipole field and pair force)
     let (m, r) = (0.02145, 0.01);
     let u = pair_energy([0.0, 0.0], [r, 0.0], 0.0, 0.0, m, m);
     let f = 3.0 * crate::units::MU0 * m * m / (2.0 * std::f64::consts::PI * r.powi(4));
