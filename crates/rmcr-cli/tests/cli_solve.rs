@@ -21,7 +21,7 @@ fn assert_clean_failure(o: &Output, says: &[&str]) {
 }
 
 #[test]
-fn solve_json_has_every_model_md_field() {
+fn solve_json_has_every_documented_field() {
     let o = rmcr(&["solve", "--model", "pcc", "--robot", "paper-rmcr", "--psi", "MRM-1=-90", "--json"]);
     assert!(o.status.success(), "{}", stderr(&o));
     let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();

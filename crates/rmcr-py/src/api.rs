@@ -92,7 +92,7 @@ pub fn run_scenario(scenario: &Scenario, kind: Option<ModelKind>) -> Result<Simu
 /// A stateful follower of `robot` under model `kind`, with the options scenarios use.
 pub fn follower(robot: &Robot, kind: ModelKind) -> Result<rmcr_server::follower::Follower> {
     let model = rmcr_server::follower::Model::new(kind, robot)?;
-    Ok(rmcr_server::follower::Follower::new(model, robot))
+    rmcr_server::follower::Follower::new(model, robot)
 }
 
 /// The metric called `name` (see `rmcr::scenario::design`).

@@ -1,5 +1,5 @@
 //! Cylinder and ring magnets against independent references: the on-axis closed form
-//! (VALIDATION case 9), brute-force quadrature of the equivalent surface currents (axial
+//! (docs/validation.md, cylinder on the axis), brute-force quadrature of the equivalent surface currents (axial
 //! part) and surface charges (transverse part), and the dipole far field.
 
 use nalgebra::Vector3;
@@ -119,7 +119,7 @@ fn tilted_polarisation_is_the_sum_of_its_parts() {
 
 #[test]
 fn far_field_tends_to_the_dipole_like_one_over_z_squared() {
-    // VALIDATION case 9: about 1.5 % at 10 mm for the paper's ring.
+    // docs/validation.md, cylinder on the axis: about 1.5 % at 10 mm for the paper's ring.
     let ring = paper_ring(Vector3::new(0.0, 0.0, 1.3));
     let m = ring.moment();
     let err = |z_mm: f64| {

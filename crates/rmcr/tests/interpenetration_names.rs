@@ -1,6 +1,5 @@
 //! A rod state whose bodies overlap is refused with the names of two bodies that overlap.
 
-use nalgebra::Vector2;
 use rmcr::models::rod::{RodModel, RodOptions};
 use rmcr::models::{Controls, PathModel};
 use rmcr::robot::file::from_toml_str;
@@ -19,7 +18,7 @@ fn an_interpenetrating_state_names_the_bodies() {
     for t in &mut state.theta[n / 2 + 1..] {
         *t += std::f64::consts::PI;
     }
-    let controls = Controls { b: Vector2::zeros(), psi: vec![0.0, 0.0] };
+    let controls = Controls::from_parts(nalgebra::Vector3::zeros(), vec![0.0, 0.0]);
     let e = model.equilibrium_in(&state, &controls, None).unwrap_err().to_string();
     assert!(e.contains("interpenetrates (") && e.contains(" overlap by "), "{e}");
     let named: Vec<&str> = ["Base", "A", "Fold", "B"]

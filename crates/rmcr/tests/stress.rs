@@ -69,7 +69,7 @@ fn straight(robot: &Robot, eq: &Equilibrium) -> Result<(), String> {
 #[test]
 fn random_robots_pass_the_sanity_checks_and_pcc_agrees_with_the_rod() {
     let n = cases();
-    let spacing = PccOptions::default().centerline_spacing_mm;
+    let spacing = PccOptions::default().centerline_spacing_mm();
     let (mut both, mut disagree, mut failures) = (0, 0, Vec::new());
     let mut worst = (0.0_f64, 0usize);
     let (mut angles, mut positions) = (Vec::new(), Vec::new());

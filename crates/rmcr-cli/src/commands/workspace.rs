@@ -2,13 +2,14 @@
 //! sequences, and a full sweep of the reachable tip poses over a grid of controls.
 
 use super::simulate::{load, model_kind, run_scenario};
-use super::solve::ModelKind;
+use super::solve::model_parser;
 use super::{CliError, CliResult, args, print_json, write_file};
 use crate::figures::charts::{Series, SweepMaps, TipAngleChart, TipPositionChart};
 use crate::figures::plot::write_svg_png;
 use crate::figures::sequence::Overlay;
 use rmcr::error::Readable;
 use rmcr::input::bounds::MAX_SWEEP_POINTS;
+use rmcr::models::ModelKind;
 use rmcr::scenario::compare::Comparison;
 use rmcr::scenario::sweep::{self, Sweep, SweepGrid, SweepStats};
 use rmcr::scenario::{Scenario, Simulation};
@@ -25,7 +26,7 @@ pub struct Args {
     #[arg(long, default_value = "paper-mcr-sequence")]
     pub mcr: String,
     /// Equilibrium model (default: each scenario's `model`).
-    #[arg(long, value_enum)]
+    #[arg(long, value_parser = model_parser())]
     pub model: Option<ModelKind>,
     /// Grid spacing of the sweep (field direction and every reprogrammable psi), degrees.
     #[arg(long, default_value_t = 15.0, value_parser = args::grid_deg, allow_negative_numbers = true)]
@@ -101,7 +102,7 @@ pub fn write_comparison_figures(
 pub fn sweeps(
     rmcr: &Scenario,
     mcr: &Scenario,
-    kinds: (rmcr::models::ModelKind, rmcr::models::ModelKind),
+    kinds: (ModelKind, ModelKind),
     grid: &SweepGrid,
     parallel: bool,
 ) -> Result<(Sweep, Sweep), CliError> {
@@ -208,7 +209,7 @@ pub fn run(args: Args) -> CliResult {
         files.extend(write_comparison_figures(out, (&rs, &rsim), (&ms, &msim))?);
     }
     let pair = if let Some(grid) = grid {
-        let kinds = (model_kind(args.model, &rs)?, model_kind(args.model, &ms)?);
+        let kinds = (model_kind(args.model, &rs), model_kind(args.model, &ms));
         let (a, b) = sweeps(&rs, &ms, kinds, &grid, !args.serial)?;
         if let Some(out) = &args.out {
             files.extend(write_sweep_outputs(out, &a, &b)?);

@@ -1,7 +1,7 @@
 //! The controls a follower is driven along: the uniform field's magnitude and direction
 //! and every module's psi, in SI, interpolated exactly as scenario steps are.
 
-use nalgebra::Vector2;
+use nalgebra::Vector3;
 use rmcr::robot::Robot;
 use rmcr::units::MT;
 use rmcr::{Error, Result};
@@ -91,10 +91,10 @@ impl Controls {
 
     /// The model's controls: the field vector (T) and the psi values.
     pub fn model_controls(&self) -> rmcr::models::Controls {
-        rmcr::models::Controls {
-            b: Vector2::new(self.angle.cos(), self.angle.sin()) * self.magnitude,
-            psi: self.psi.clone(),
-        }
+        rmcr::models::Controls::from_parts(
+            Vector3::new(self.angle.cos(), self.angle.sin(), 0.0) * self.magnitude,
+            self.psi.clone(),
+        )
     }
 
     /// Whether `other` belongs to the same robot (same modules).

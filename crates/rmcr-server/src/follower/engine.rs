@@ -1,9 +1,9 @@
 //! One model and its present state behind an object-safe interface, so that a follower can
 //! hold either model ([`PathModel`] has an associated state type).
 
-use rmcr::models::pcc::{PccModel, PccOptions};
+use rmcr::models::pcc::PccModel;
 use rmcr::models::rod::{InteractionModel, RodModel, RodOptions};
-use rmcr::models::{Equilibrium, Event, ModelKind, PathModel};
+use rmcr::models::{Equilibrium, Event, ModelKind, ModelOptions, PathModel};
 use rmcr::robot::Robot;
 use rmcr::{Error, Result};
 use std::any::Any;
@@ -30,8 +30,8 @@ impl Model {
     pub fn with_interaction(kind: ModelKind, robot: &Robot, interaction: InteractionModel) -> Result<Model> {
         match kind {
             ModelKind::Pcc if interaction == InteractionModel::Dipole => {
-                // As `ModelKind::with`: drivers cut paths into small increments themselves.
-                let options = PccOptions { max_step: 1.0, centerline_spacing_mm: 1.0, ..PccOptions::default() };
+                // The library's path-driver options: drivers cut paths into small increments.
+                let options = *ModelOptions::default().pcc();
                 Ok(Model::Pcc(Box::new(PccModel::new(robot, options)?)))
             }
             ModelKind::Pcc => {
@@ -73,9 +73,9 @@ pub(super) trait Engine: Send {
     /// the state is unchanged.
     fn follow(&mut self, a: &Controls, b: &Controls) -> Result<Vec<Event>>;
     /// The light report of the state a path has just ended at `c`.
-    fn frame(&self, c: &Controls) -> Equilibrium;
+    fn frame(&self, c: &Controls) -> Result<Equilibrium>;
     /// The full report at `c` (with the Hessian's smallest eigenvalue).
-    fn report(&self, c: &Controls) -> Equilibrium;
+    fn report(&self, c: &Controls) -> Result<Equilibrium>;
     fn save(&self) -> SavedState;
     fn restore(&mut self, saved: &SavedState) -> Result<()>;
 }
@@ -105,11 +105,11 @@ where
         Ok(events)
     }
 
-    fn frame(&self, c: &Controls) -> Equilibrium {
+    fn frame(&self, c: &Controls) -> Result<Equilibrium> {
         self.model.frame_report(&self.state, &c.model_controls())
     }
 
-    fn report(&self, c: &Controls) -> Equilibrium {
+    fn report(&self, c: &Controls) -> Result<Equilibrium> {
         self.model.report(&self.state, &c.model_controls())
     }
 

@@ -96,6 +96,7 @@ pub struct Saved {
     state: SavedState,
     controls: Controls,
     tip_angle_deg: f64,
+    equilibrium: Equilibrium,
 }
 
 /// A robot's equilibrium, followed along the controls it is given.
@@ -105,20 +106,25 @@ pub struct Follower {
     controls: Controls,
     tip_angle_deg: f64,
     resolution: Resolution,
+    /// The full report of the present equilibrium.
+    present: Equilibrium,
 }
 
 impl Follower {
     /// The unloaded straight robot (no field, the robot's own psi) under `model` of `robot`.
-    pub fn new(model: Model, robot: &Robot) -> Follower {
-        let mut f = Follower {
-            engine: model.into_engine(),
+    pub fn new(model: Model, robot: &Robot) -> Result<Follower> {
+        let engine = model.into_engine();
+        let controls = Controls::new(robot);
+        let present = engine.report(&controls)?;
+        let tip_angle_deg = present.tip.angle_deg;
+        Ok(Follower {
+            engine,
             robot: robot.clone(),
-            controls: Controls::new(robot),
-            tip_angle_deg: 0.0,
+            controls,
+            tip_angle_deg,
             resolution: Resolution::default(),
-        };
-        f.tip_angle_deg = f.engine.frame(&f.controls).tip.angle_deg;
-        f
+            present,
+        })
     }
 
     /// Sets the largest increments of every later path.
@@ -144,14 +150,17 @@ impl Follower {
 
     /// The full report of the present equilibrium.
     pub fn equilibrium(&self) -> Equilibrium {
-        let mut eq = self.engine.report(&self.controls);
-        eq.tip.angle_deg = self.tip_angle_deg;
-        eq
+        self.present.clone()
     }
 
     /// A copy of the present state, to [`restore`](Follower::restore) later.
     pub fn state(&self) -> Saved {
-        Saved { state: self.engine.save(), controls: self.controls.clone(), tip_angle_deg: self.tip_angle_deg }
+        Saved {
+            state: self.engine.save(),
+            controls: self.controls.clone(),
+            tip_angle_deg: self.tip_angle_deg,
+            equilibrium: self.present.clone(),
+        }
     }
 
     /// Goes back to a saved state of this follower.
@@ -162,6 +171,7 @@ impl Follower {
         self.engine.restore(&saved.state)?;
         self.controls = saved.controls.clone();
         self.tip_angle_deg = saved.tip_angle_deg;
+        self.present = saved.equilibrium.clone();
         Ok(())
     }
 
@@ -213,9 +223,15 @@ impl Follower {
     }
 
     fn finish(&mut self, result: Result<(Vec<StepEvent>, Vec<[f64; 2]>, usize)>, saved: Saved) -> Result<Step> {
-        match result {
-            Ok((events, trace_mm, increments)) => {
-                Ok(Step { equilibrium: self.equilibrium(), events, trace_mm, increments })
+        let reported = result.and_then(|r| {
+            let mut eq = self.engine.report(&self.controls)?;
+            eq.tip.angle_deg = self.tip_angle_deg;
+            Ok((r, eq))
+        });
+        match reported {
+            Ok(((events, trace_mm, increments), eq)) => {
+                self.present = eq.clone();
+                Ok(Step { equilibrium: eq, events, trace_mm, increments })
             }
             Err(e) => {
                 self.restore(&saved)?;
@@ -257,7 +273,7 @@ impl Follower {
                 modules: e.modules,
                 module_distance_mm: e.module_distance_mm,
             }));
-            let mut eq = self.engine.frame(&b);
+            let mut eq = self.engine.frame(&b)?;
             if unwrap {
                 self.tip_angle_deg += wrap_deg(eq.tip.angle_deg - self.tip_angle_deg);
             } else if k == n {

@@ -19,7 +19,7 @@ fn psi_steps(values: &[f64]) -> String {
 
 fn follower(kind: ModelKind) -> Follower {
     let robot = Robot::builtin("paper-rmcr").unwrap();
-    let mut f = Follower::new(Model::new(kind, &robot).unwrap(), &robot);
+    let mut f = Follower::new(Model::new(kind, &robot).unwrap(), &robot).unwrap();
     f.ramp_to(Controls::new(&robot).field_mt_deg(4.0, 90.0)).unwrap();
     f
 }
@@ -92,7 +92,7 @@ fn state_restores_exactly() {
 #[test]
 fn straight_robot_has_no_field() {
     let robot = Robot::builtin("paper-rmcr").unwrap();
-    let f = Follower::new(Model::new(ModelKind::Rod, &robot).unwrap(), &robot);
+    let f = Follower::new(Model::new(ModelKind::Rod, &robot).unwrap(), &robot).unwrap();
     assert_eq!(f.controls().magnitude, 0.0);
     let tip = f.equilibrium().tip;
     assert!(tip.position_mm[0].abs() < 1e-9, "{tip:?}");
@@ -106,7 +106,7 @@ fn every_frame_of_the_paper_sequence_is_simulates() {
     let sim = simulate::run(&sc, ModelKind::Pcc).unwrap();
     let robot = sc.robot.clone();
     let resolution = Resolution { angle: sc.resolution, magnitude: sc.resolution_magnitude };
-    let mut f = Follower::new(Model::new(ModelKind::Pcc, &robot).unwrap(), &robot).with_resolution(resolution);
+    let mut f = Follower::new(Model::new(ModelKind::Pcc, &robot).unwrap(), &robot).unwrap().with_resolution(resolution);
     let mut start = Controls::new(&robot);
     (start.magnitude, start.angle) = (sc.field_magnitude, sc.field_angle);
     f.ramp_to(start).unwrap();

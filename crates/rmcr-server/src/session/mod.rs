@@ -52,7 +52,7 @@ impl Session {
     ) -> Result<Session, ApiError> {
         let model = Model::new(kind, robot).map_err(ApiError::model)?;
         let mut s = Session {
-            follower: Follower::new(model, robot).with_resolution(resolution(&history)),
+            follower: Follower::new(model, robot).map_err(ApiError::model)?.with_resolution(resolution(&history)),
             robot_ref,
             history: History { moves: Vec::new(), ..history.clone() },
             trace: VecDeque::new(),

@@ -1,5 +1,5 @@
 //! Circular current loop and thin coil of N turns: exact B from complete elliptic
-//! integrals, exact ∇B and ∇∇B by dual numbers (VALIDATION case 8).
+//! integrals, exact ∇B and ∇∇B by dual numbers (docs/validation.md, circular loop and Helmholtz pair).
 //!
 //! Loop of radius a in its local x–y plane, centred at the origin, current I flowing
 //! counter-clockwise about the local +z axis (right-hand rule), so B points along +z at the
@@ -65,7 +65,7 @@ impl CurrentLoop {
     }
 
     /// On-axis field at signed distance `z` (m) from the centre, along the axis:
-    /// B = μ0 N I a² / (2 (a² + z²)^{3/2}) (VALIDATION case 8).
+    /// B = μ0 N I a² / (2 (a² + z²)^{3/2}) (docs/validation.md, circular loop and Helmholtz pair).
     pub fn on_axis(&self, z: f64) -> f64 {
         let a = self.radius;
         MU0 * self.ampere_turns() * a * a / (2.0 * (a * a + z * z).powf(1.5))

@@ -50,7 +50,7 @@ mod tests {
     use crate::magnetics::{force, torque};
     use approx::assert_relative_eq;
 
-    /// VALIDATION case 7: in a uniform field the net force vanishes and the torque is m × B.
+    /// docs/validation.md, uniform field: in a uniform field the net force vanishes and the torque is m × B.
     #[test]
     fn uniform_field_exerts_torque_only() {
         let f = UniformField::from_mt_deg(4.0, 90.0);

@@ -134,7 +134,7 @@ impl Metric {
             |m: &StepMatch| sim.steps.iter().rev().find(|st| m.matches(&st.name)).map(|st| &sim.frames[st.last_frame]);
         // The rod model reports contacts; the pcc model has none, and there "attached" means
         // that two module capsules touch or overlap (surface gap ≤ 0).
-        let attached = |f: &super::simulate::Frame| f.in_contact || f.pairs.iter().any(|p| p.gap_mm <= 0.0);
+        let attached = |f: &super::simulate::SimFrame| f.in_contact || f.pairs.iter().any(|p| p.gap_mm <= 0.0);
         match self {
             Metric::Summary(name) => match *name {
                 "tip_angle_range_deg" => s.tip_angle_range_deg,

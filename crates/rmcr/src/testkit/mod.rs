@@ -88,7 +88,10 @@ pub struct RandomRobot {
 impl RandomRobot {
     /// The controls of the case: its in-plane field and every module's psi (rad).
     pub fn controls(&self) -> Controls {
-        Controls { b: Vector2::new(self.field.b.x, self.field.b.y), psi: self.robot.modules().map(|m| m.psi).collect() }
+        Controls::from_parts(
+            nalgebra::Vector3::new(self.field.b.x, self.field.b.y, 0.0),
+            self.robot.modules().map(|m| m.psi).collect(),
+        )
     }
 
     /// Field magnitude, mT.

@@ -80,7 +80,7 @@ impl Agreement {
 /// `elements_per_mm`), and compares them. Errors are either model's.
 pub fn pcc_rod_agreement(robot: &Robot, field: &UniformField, elements_per_mm: f64) -> Result<Agreement> {
     let (model, root) = pcc::ramp_from_straight(robot, field, &PccOptions::default())?;
-    let (b, psi) = (pcc::planar(field), model.robot_psi());
+    let (b, psi): (_, Vec<f64>) = (pcc::planar(field), robot.modules().map(|m| m.psi).collect());
     let p = model.equilibrium(&root, &b, &psi);
     let pcc_round_off_deg = model.shape_round_off(&root, &b, &psi).to_degrees();
     let opts =

@@ -7,25 +7,29 @@
 //!
 //! Instead of the paper's `fmincon`, a root is polished by a safeguarded Newton iteration
 //! with the exact derivative (`numerics::scalar`). Which root the robot is in depends on
-//! how it got there: [`PccModel::follow_branch`] traces the equilibrium along a path of
+//! how it got there: [`PccModel::follow_roots`] traces the equilibrium along a path of
 //! controls by pseudo-arclength continuation in the node angles (`arclength`, on the
 //! energy of `energy`), releases the robot past the point where its branch loses
 //! stability by an energy descent (`descent`), and [`solve_from_straight`] ramps the field
-//! up from zero, so the branch is always the one connected to the straight robot (see
+//! up from zero ([`crate::models::ramp_from_straight`]), so the branch is always the one connected to the straight robot (see
 //! `docs/pcc-model.md`).
+//!
+//! [`PathModel`](crate::models::PathModel) and the SI queries of the magnets are in
+//! `path_model.rs`.
 
 mod arclength;
 mod chain;
 mod descent;
 mod energy;
 mod path;
+mod path_model;
 #[cfg(test)]
 mod tests;
 
 pub use path::{Jump, PathResult};
 
-use super::{Equilibrium, ModuleState, SegmentState, TipPose};
-use crate::magnetics::UniformField;
+use super::{Controls, Equilibrium, ModuleState, SegmentState, TipPose};
+use crate::magnetics::{UniformField, planar_torque};
 use crate::numerics::scalar::{ScalarProblem, ScalarSolver};
 use crate::robot::{Part, Robot};
 use crate::units::MM;
@@ -33,27 +37,29 @@ use crate::{Error, Result};
 use chain::{Chain, Link, Load, arc_chord};
 use nalgebra::Vector2;
 
-/// Solver settings, validated when set.
+/// Solver settings, validated when set (the same style as [`RodOptions`](super::rod::RodOptions)).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct PccOptions {
     /// Convergence tolerance on |M_tip| relative to the load scale Σ|m||B|.
-    pub tolerance: f64,
+    tolerance: f64,
     /// Newton iterations per solve.
-    pub max_iterations: usize,
+    max_iterations: usize,
     /// Largest continuation step: a fraction of the path, and the largest arclength of a
     /// step along the equilibrium curve (see `docs/pcc-model.md`).
-    pub max_step: f64,
+    max_step: f64,
     /// Smallest continuation step (arclength) before the path follower gives up with an
     /// error: below it no step stays on the branch, which only a singular point can cause.
-    pub min_step: f64,
+    min_step: f64,
     /// Largest change of any link angle in one continuation step, rad: two equilibria whose
     /// shapes differ by more are not taken for neighbours on one branch.
-    pub max_turn: f64,
+    max_turn: f64,
     /// Largest spacing of the centreline polyline, mm.
-    pub centerline_spacing_mm: f64,
+    centerline_spacing_mm: f64,
 }
 
 impl Default for PccOptions {
+    /// Tolerance 1e-12, 60 Newton iterations, continuation steps 1e-10 … 0.25 (arclength), link turns ≤ 0.25 rad per step,
+    /// centreline every 0.5 mm.
     fn default() -> Self {
         PccOptions {
             tolerance: 1e-12,
@@ -67,13 +73,66 @@ impl Default for PccOptions {
 }
 
 impl PccOptions {
-    /// Sets the relative tolerance (0 < tol < 1e-3).
+    /// Convergence tolerance on |M_tip| relative to the load scale Σ|m||B| (0 < tol < 1e-3).
     pub fn with_tolerance(mut self, tolerance: f64) -> Result<Self> {
         if !(tolerance > 0.0 && tolerance < 1e-3) {
             return Err(Error::out_of_range("pcc tolerance", tolerance, "0 < tolerance < 1e-3"));
         }
         self.tolerance = tolerance;
         Ok(self)
+    }
+
+    /// Newton iteration limit per solve (≥ 1).
+    pub fn with_max_iterations(mut self, n: usize) -> Result<Self> {
+        if n == 0 {
+            return Err(Error::out_of_range("pcc max iterations", 0.0, "≥ 1"));
+        }
+        self.max_iterations = n;
+        Ok(self)
+    }
+
+    /// Largest and smallest continuation step as fractions of a path (0 < min < max ≤ 1);
+    /// below the smallest the branch has folded and the state jumps.
+    pub fn with_steps(mut self, max_step: f64, min_step: f64) -> Result<Self> {
+        if !(max_step > 0.0 && max_step <= 1.0) {
+            return Err(Error::out_of_range("pcc max continuation step", max_step, "0 < step ≤ 1"));
+        }
+        if !(min_step > 0.0 && min_step < max_step) {
+            return Err(Error::out_of_range("pcc min continuation step", min_step, "0 < min < max step"));
+        }
+        self.max_step = max_step;
+        self.min_step = min_step;
+        Ok(self)
+    }
+
+    /// Largest spacing of the reported centreline polyline, mm (0.01–10).
+    pub fn with_centerline_spacing_mm(mut self, spacing: f64) -> Result<Self> {
+        if !(spacing.is_finite() && (0.01..=10.0).contains(&spacing)) {
+            return Err(Error::out_of_range("pcc centreline spacing (mm)", spacing, "0.01 ≤ spacing ≤ 10"));
+        }
+        self.centerline_spacing_mm = spacing;
+        Ok(self)
+    }
+
+    /// Relative convergence tolerance.
+    pub fn tolerance(&self) -> f64 {
+        self.tolerance
+    }
+    /// Newton iteration limit.
+    pub fn max_iterations(&self) -> usize {
+        self.max_iterations
+    }
+    /// Largest continuation step, as a fraction of the path.
+    pub fn max_step(&self) -> f64 {
+        self.max_step
+    }
+    /// Smallest continuation step.
+    pub fn min_step(&self) -> f64 {
+        self.min_step
+    }
+    /// Largest centreline spacing, mm.
+    pub fn centerline_spacing_mm(&self) -> f64 {
+        self.centerline_spacing_mm
     }
 }
 
@@ -117,11 +176,6 @@ impl PccModel {
     /// The robot.
     pub fn robot(&self) -> &Robot {
         &self.robot
-    }
-
-    /// The robot's current body-frame psi values, one per module (rad).
-    pub fn robot_psi(&self) -> Vec<f64> {
-        self.robot.modules().map(|m| m.psi).collect()
     }
 
     /// The shooting map of eq. (9): the moment left at the free tip, r(M_0) in N·m, and its
@@ -260,7 +314,7 @@ impl PccModel {
             if let Link::Rigid { moment, module, .. } = *link {
                 let (s, c) = (theta + psi[module]).sin_cos();
                 // τ = (m × B)_z, computed afresh from the module's pose
-                let tau = moment * (c * b.y - s * b.x);
+                let tau = planar_torque(moment, Vector2::new(c, s), b);
                 out.push(tau - (before - m_after));
             }
             before = *m_after;
@@ -269,9 +323,14 @@ impl PccModel {
         out
     }
 
-    /// The full report for a root.
+    /// The full report for a root (docs/json.md, `rmcr solve`).
     pub fn equilibrium(&self, root: &PccRoot, b: &Vector2<f64>, psi: &[f64]) -> Equilibrium {
-        let l = Load { b: *b, psi, dead: 1.0 };
+        self.equilibrium_load(root, &Load { b: *b, psi, dead: 1.0 })
+    }
+
+    /// [`equilibrium`](Self::equilibrium) under the loads `l` (dead moments scaled).
+    pub(crate) fn equilibrium_load(&self, root: &PccRoot, l: &Load) -> Equilibrium {
+        let (psi, l) = (l.psi, *l);
         let (moments, angles) = self.chain.moments_and_angles(root.base_moment, &l);
         let spacing = self.options.centerline_spacing_mm * MM;
         let mut p = self.chain.base_position;
@@ -369,22 +428,21 @@ pub fn planar(field: &UniformField) -> Vector2<f64> {
     Vector2::new(field.b.x, field.b.y)
 }
 
-/// The equilibrium reached by ramping `field` (and any dead moments) up from zero with the
-/// robot's own psi values, starting from the straight robot (what `rmcr solve` reports).
+/// The equilibrium reached by ramping `field` and any dead moments up from zero with the
+/// robot's own psi values, starting from the straight robot (`rmcr solve`): a thin wrapper of
+/// [`crate::models::solve`] for this model.
 pub fn solve_from_straight(robot: &Robot, field: &UniformField, options: &PccOptions) -> Result<Equilibrium> {
-    let (model, root) = ramp_from_straight(robot, field, options)?;
-    Ok(model.equilibrium(&root, &planar(field), &model.robot_psi()))
+    let model = PccModel::new(robot, *options)?;
+    crate::models::solve(&model, &Controls::new(robot).field(field.b))
 }
 
-/// The model and the root of [`solve_from_straight`].
+/// The model and the root of [`solve_from_straight`] (the one ramp from straight).
 pub(crate) fn ramp_from_straight(
     robot: &Robot,
     field: &UniformField,
     options: &PccOptions,
 ) -> Result<(PccModel, PccRoot)> {
     let model = PccModel::new(robot, *options)?;
-    let psi = model.robot_psi();
-    let b = planar(field);
-    let path = model.follow_load(PccRoot::STRAIGHT, |s| (b * s, psi.clone(), s))?;
-    Ok((model, path.end))
+    let (root, _) = crate::models::ramp_from_straight(&model, &Controls::new(robot).field(field.b))?;
+    Ok((model, root))
 }

@@ -203,10 +203,11 @@ fn paper_rmcr_example_stays_on_the_branch_of_the_straight_robot() {
     // ramping the field across 3.3–3.35 mT (where the old follower jumped) meets no fold:
     // the ramp to 3.4 mT reports no snap and stays near 241°
     let model = super::PccModel::new(&robot, super::PccOptions::default()).unwrap();
-    let psi = model.robot_psi();
+    let psi: Vec<f64> = robot.modules().map(|m| m.psi).collect();
+    let b3 = UniformField::from_mt_deg(3.4, 53.6).b;
     let b = super::planar(&UniformField::from_mt_deg(3.4, 53.6));
     let path = model
-        .follow_branch(super::PccRoot::STRAIGHT, |s| crate::models::Controls { b: b * s, psi: psi.clone() })
+        .follow_roots(super::PccRoot::STRAIGHT, &|s| crate::models::Controls::from_parts(b3 * s, psi.clone()))
         .unwrap();
     assert!(path.jumps.is_empty(), "{:?}", path.jumps);
     let tip = model.equilibrium(&path.end, &b, &psi).tip.angle_deg;

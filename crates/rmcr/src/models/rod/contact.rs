@@ -1,5 +1,5 @@
 //! Contact between bodies: every module is a capsule (a segment swept by a disc of its
-//! radius, total length = module length, MODEL.md §2), every flexible element a capsule of
+//! radius, total length = module length), every flexible element a capsule of
 //! the tube's outer radius. Contacts module–module and module–rod are kept apart by the
 //! smooth IPC barrier (Li et al., "Incremental Potential Contact", ACM TOG 2020)
 //!
@@ -16,6 +16,7 @@ use super::RodModel;
 use super::discretization::{ElementKind, Frames, Layout};
 use super::energy::{Local, Workspace};
 use super::jet::Jet;
+use crate::geometry::{point_segment_distance_2d as point_segment, segment_distance_2d as segment_segment};
 use nalgebra::Vector2;
 
 /// A body: the capsule around the axis from `offset0` to `offset1` along element `element`.
@@ -90,41 +91,6 @@ pub(crate) fn pairs(layout: &Layout) -> Vec<Pair> {
         }
     }
     out
-}
-
-/// Distance from `p` to the segment [a, b].
-pub(crate) fn point_segment(p: Vector2<f64>, a: Vector2<f64>, b: Vector2<f64>) -> f64 {
-    let e = b - a;
-    let l2 = e.norm_squared();
-    let t = if l2 > 0.0 { ((p - a).dot(&e) / l2).clamp(0.0, 1.0) } else { 0.0 };
-    (p - a - t * e).norm()
-}
-
-fn cross(a: Vector2<f64>, b: Vector2<f64>) -> f64 {
-    a.x * b.y - a.y * b.x
-}
-
-/// Distance between segments [p0, p1] and [q0, q1] (0 when they cross).
-///
-/// The crossing test (each segment's ends on opposite sides of the other's line) is taken
-/// only for segments that are not parallel to within 10⁻⁹ rad: for (nearly) collinear
-/// segments the four side tests are round-off, and disjoint segments on one line would
-/// read as crossing. Overlapping collinear or nearly parallel segments have an end point
-/// on, or within 10⁻⁹ of their length of, the other segment, which the point distances see.
-pub(crate) fn segment_segment(p0: Vector2<f64>, p1: Vector2<f64>, q0: Vector2<f64>, q1: Vector2<f64>) -> f64 {
-    let (e, f) = (p1 - p0, q1 - q0);
-    let d1 = cross(e, q0 - p0);
-    let d2 = cross(e, q1 - p0);
-    let d3 = cross(f, p0 - q0);
-    let d4 = cross(f, p1 - q0);
-    let parallel = cross(e, f).abs() <= 1e-9 * e.norm() * f.norm();
-    if !parallel && d1 * d2 < 0.0 && d3 * d4 < 0.0 {
-        return 0.0;
-    }
-    point_segment(p0, q0, q1)
-        .min(point_segment(p1, q0, q1))
-        .min(point_segment(q0, p0, p1))
-        .min(point_segment(q1, p0, p1))
 }
 
 /// Distance from point (vars 0, 1) to segment (vars 2–5) as a jet.

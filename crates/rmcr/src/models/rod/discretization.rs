@@ -1,5 +1,5 @@
 //! The robot cut into elements: every flexible segment into equal straight elements,
-//! every module into one rigid element of its true length (ROD-NOTES "State and energy").
+//! every module into one rigid element of its true length (docs/rod-model.md).
 //!
 //! The unknowns are element tangent angles θ. Node positions follow by summation,
 //! x_{k+1} = x_k + l_k (cos θ_k, sin θ_k), so the rod is inextensible by construction. Two

@@ -8,7 +8,7 @@
 use super::RodModel;
 use super::discretization::{ElementKind, Frames, Layout};
 use super::jet::Jet;
-use crate::magnetics::FieldSource;
+use crate::magnetics::{FieldSource, planar_torque};
 use crate::models::EnergySplit;
 use crate::numerics::structured::ChainHessian;
 use crate::numerics::{ChainFactor, Level, newton};
@@ -196,7 +196,7 @@ impl RodModel {
             e -= mb;
             if derivatives && let Some(d) = el.dof {
                 // dE/dφ = −τ = −|m|(cos φ b_y − sin φ b_x); d²E/dφ² = m·B
-                ws.grad[d] -= moment * (c * b.y - s * b.x);
+                ws.grad[d] -= planar_torque(moment, Vector2::new(c, s), &b);
                 if ws.hessian_on() {
                     ws.hess.add_diagonal(d, mb);
                 }

@@ -1,5 +1,5 @@
 //! Analytic gradient and Hessian of the rod energy against finite differences, and the
-//! dipole-pair interaction against the magnetics module (VALIDATION case 6).
+//! dipole-pair interaction against the magnetics module (docs/validation.md, dipole field and pair force).
 
 use super::energy::{Loads, Workspace};
 use super::interaction::pair_energy;
@@ -118,7 +118,7 @@ proptest! {
 
 #[test]
 fn coaxial_pair_attracts_with_closed_form_force() {
-    // F = 3μ0 m²/(2π r⁴) along the axis (VALIDATION case 6)
+    // F = 3μ0 m²/(2π r⁴) along the axis (docs/validation.md, dipole field and pair force)
     let (m, r) = (0.02145, 0.01);
     let u = pair_energy([0.0, 0.0], [r, 0.0], 0.0, 0.0, m, m);
     let f = 3.0 * crate::units::MU0 * m * m / (2.0 * std::f64::consts::PI * r.powi(4));

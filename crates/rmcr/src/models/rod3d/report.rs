@@ -6,9 +6,10 @@ use super::energy::Loads;
 use super::layout::Kind;
 use super::{Controls3, Rod3dModel, Rod3dState};
 use crate::models::{
-    Contact, Controls, EnergySplit, Equilibrium, Event, EventKind, ModuleState, PathModel, SegmentState, TipPose,
+    Contact, Controls, EnergySplit, Equilibrium, Event, EventKind, MagnetPose, ModuleState, PathModel, SegmentState,
+    TipPose,
 };
-use crate::robot::Part;
+use crate::robot::{Part, Robot};
 use crate::units::MM;
 use crate::{Error, Result};
 use nalgebra::{UnitQuaternion, Vector3};
@@ -329,7 +330,7 @@ impl Rod3dModel {
 }
 
 fn to3(c: &Controls) -> Controls3 {
-    Controls3 { b: Vector3::new(c.b.x, c.b.y, 0.0), psi: c.psi.clone() }
+    Controls3 { b: c.b, psi: c.psi.clone() }
 }
 
 fn planar_pose(t: &TipPose3, reference: f64) -> TipPose {
@@ -365,24 +366,36 @@ impl PathModel for Rod3dModel {
         Ok((st, events))
     }
 
-    fn report(&self, state: &Rod3dState, controls: &Controls) -> Equilibrium {
-        match self.report3(state, &to3(controls)) {
-            Ok(eq) => self.planar_report(state, &eq, controls),
-            Err(_) => Equilibrium {
-                model: "rod3d".into(),
-                converged: false,
-                stable: false,
-                iterations: state.iterations,
-                residual: f64::INFINITY,
-                min_eigenvalue: None,
-                tip: TipPose { position_mm: [f64::NAN; 2], angle_deg: f64::NAN },
-                modules: Vec::new(),
-                segments: Vec::new(),
-                centerline_mm: Vec::new(),
-                contacts: Vec::new(),
-                energy_mj: None,
-                events: Vec::new(),
-            },
-        }
+    fn robot(&self) -> &Robot {
+        Rod3dModel::robot(self)
+    }
+
+    fn report(&self, state: &Rod3dState, controls: &Controls) -> Result<Equilibrium> {
+        let eq = self.report3(state, &to3(controls))?;
+        Ok(self.planar_report(state, &eq, controls))
+    }
+
+    /// The magnets in 3D (the planar view does not flatten them).
+    fn magnets(&self, state: &Rod3dState, controls: &Controls) -> Result<Vec<MagnetPose>> {
+        let eq = self.report3(state, &to3(controls))?;
+        Ok(eq
+            .modules
+            .iter()
+            .zip(self.robot.modules())
+            .map(|(s, m)| MagnetPose {
+                name: s.name.clone(),
+                position: Vector3::from(s.center_mm) * MM,
+                axis: Vector3::from(s.axis),
+                moment: Vector3::from(s.moment_direction) * m.magnet.moment,
+            })
+            .collect())
+    }
+
+    /// Not answered yet: the 3D rod's interaction field at a magnet is not exposed, and the
+    /// applied field alone would be a wrong answer.
+    fn field_at_magnet(&self, _state: &Rod3dState, _controls: &Controls, _module: usize) -> Result<Vector3<f64>> {
+        Err(Error::Invalid {
+            message: "the rod3d model does not answer field_at_magnet (nor magnet_torque) yet".into(),
+        })
     }
 }

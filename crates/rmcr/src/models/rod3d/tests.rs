@@ -251,7 +251,8 @@ fn compare_in_plane(
         let (n3, ev3) = spatial.follow(&s3, &piece).map_err(|e| format!("rod3d at s = {z}: {e}"))?;
         (s2, s3) = (n2, n3);
         let at = ramp(z);
-        let (e2, e3) = (planar.report(&s2, &at), spatial.report(&s3, &at));
+        let e2 = planar.report(&s2, &at).map_err(|e| format!("planar report at s = {z}: {e}"))?;
+        let e3 = spatial.report(&s3, &at).map_err(|e| format!("rod3d report at s = {z}: {e}"))?;
         if !(e2.converged && e3.converged && e3.stable) {
             return Err(format!("s = {z}: converged {} {}, rod3d stable {}", e2.converged, e3.converged, e3.stable));
         }
@@ -328,9 +329,9 @@ proptest! {
         let (r, n) = random_planar_robot(&seed);
         let planar = RodModel::new(&r, RodOptions::default().with_elements_per_mm(0.5).unwrap()).unwrap();
         let spatial = Rod3dModel::new(&r, Rod3dOptions::default().with_elements_per_mm(0.5).unwrap().with_self_contact(false)).unwrap();
-        let b = Vector2::new(b_deg.to_radians().cos(), b_deg.to_radians().sin()) * b_mt * 1e-3;
+        let b = nalgebra::Vector3::new(b_deg.to_radians().cos(), b_deg.to_radians().sin(), 0.0) * b_mt * 1e-3;
         let psi: Vec<f64> = psi_deg[..n].iter().map(|p| p.to_radians()).collect();
-        let ramp = |s: f64| Controls { b: b * s.min(0.5) * 2.0, psi: psi.iter().map(|p| p * (2.0 * s - 1.0).max(0.0)).collect() };
+        let ramp = |s: f64| Controls::from_parts(b * s.min(0.5) * 2.0, psi.iter().map(|p| p * (2.0 * s - 1.0).max(0.0)).collect());
         if let Err(e) = compare_in_plane(&planar, &spatial, &ramp, 20) {
             return Err(TestCaseError::fail(e));
         }
@@ -365,9 +366,9 @@ fn a_planar_branch_unstable_out_of_the_plane_is_left_by_rod3d() {
     let opts = Rod3dOptions::default().with_elements_per_mm(0.5).unwrap().with_self_contact(false);
     let spatial = Rod3dModel::new(&r, opts).unwrap();
     let (b_deg, b_mt, psi_deg) = (-35.589292547417976f64, 1.8386007428381972, 81.47545782271325f64);
-    let b = Vector2::new(b_deg.to_radians().cos(), b_deg.to_radians().sin()) * b_mt * 1e-3;
+    let b = nalgebra::Vector3::new(b_deg.to_radians().cos(), b_deg.to_radians().sin(), 0.0) * b_mt * 1e-3;
     let ramp =
-        |s: f64| Controls { b: b * s.min(0.5) * 2.0, psi: vec![psi_deg.to_radians() * (2.0 * s - 1.0).max(0.0)] };
+        |s: f64| Controls::from_parts(b * s.min(0.5) * 2.0, vec![psi_deg.to_radians() * (2.0 * s - 1.0).max(0.0)]);
     // equal along the same path until the planar branch turns unstable in 3D
     match compare_in_plane(&planar, &spatial, &ramp, 40).unwrap() {
         Parity::Parted { agreed, lambda, planar_snapped } => {
@@ -380,7 +381,7 @@ fn a_planar_branch_unstable_out_of_the_plane_is_left_by_rod3d() {
     let (s3, ev3) = spatial.follow(&PathModel::straight(&spatial), &ramp).unwrap();
     assert!(ev2.is_empty() && ev3.is_empty(), "no snap in either: {ev2:?} {ev3:?}");
     let end = ramp(1.0);
-    let (e2, e3) = (planar.report(&s2, &end), spatial.report(&s3, &end));
+    let (e2, e3) = (planar.report(&s2, &end).unwrap(), spatial.report(&s3, &end).unwrap());
     assert!(e2.stable && e3.stable);
     assert!(
         (e2.tip.angle_deg + 45.6).abs() < 0.1 && (e3.tip.angle_deg - 208.2).abs() < 0.1,
@@ -408,14 +409,14 @@ fn paper_step_one_in_plane_gives_the_planar_rods_answer() {
     let r = Robot::builtin("paper-rmcr").unwrap();
     let planar = RodModel::new(&r, RodOptions::default()).unwrap();
     let spatial = Rod3dModel::new(&r, Rod3dOptions::default().with_self_contact(false)).unwrap();
-    let b = Vector2::new(0.0, 4e-3);
-    let ramp = |s: f64| Controls { b: b * s, psi: vec![0.0, 0.0] };
-    let turn = |s: f64| Controls { b, psi: vec![0.0, (-90.0 * s).to_radians()] };
+    let b = nalgebra::Vector3::new(0.0, 4e-3, 0.0);
+    let ramp = |s: f64| Controls::from_parts(b * s, vec![0.0, 0.0]);
+    let turn = |s: f64| Controls::from_parts(b, vec![0.0, (-90.0 * s).to_radians()]);
     let (s2, _) = planar.follow(&planar.straight(), &ramp).unwrap();
     let (s2, ev2) = planar.follow(&s2, &turn).unwrap();
     let (s3, _) = spatial.follow(&PathModel::straight(&spatial), &ramp).unwrap();
     let (s3, ev3) = spatial.follow(&s3, &turn).unwrap();
-    let (e2, e3) = (planar.report(&s2, &turn(1.0)), spatial.report(&s3, &turn(1.0)));
+    let (e2, e3) = (planar.report(&s2, &turn(1.0)).unwrap(), spatial.report(&s3, &turn(1.0)).unwrap());
     assert!(e2.converged && e3.converged && e2.stable && e3.stable);
     assert_eq!(ev2.len(), ev3.len());
     assert!((e2.tip.angle_deg - e3.tip.angle_deg).abs() < 1e-9, "{:?} {:?}", e2.tip, e3.tip);
