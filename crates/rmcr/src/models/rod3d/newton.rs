@@ -45,6 +45,16 @@ fn decreases(e: f64, energy: f64, descent: f64, scale: f64) -> bool {
     e <= energy + 1e-4 * descent || (e - energy).abs() <= 1e-13 * (energy.abs() + scale)
 }
 
+/// Whether the energy change a Newton step predicts, `slope` = ∇E·Δω, is below the
+/// round-off level of the energy (the level [`decreases`] accepts as no change): no descent
+/// can then resolve a better state, and a step that stays above 1e-7 rad only reflects a
+/// (numerically) singular Hessian (a degenerate minimum, e.g. at a pitchfork where the
+/// energy is quartic along the softest mode), along which the gradient's round-off moves
+/// the state without changing the energy.
+fn below_round_off(slope: f64, energy: f64, scale: f64) -> bool {
+    slope.abs() <= 1e-13 * (energy.abs() + scale)
+}
+
 /// Largest rotation (rad) of any body between two states.
 pub(crate) fn max_rotation(a: &[UnitQuaternion<f64>], b: &[UnitQuaternion<f64>]) -> f64 {
     a.iter().zip(b).fold(0.0, |m, (x, y)| m.max(between(x, y).norm()))
@@ -127,29 +137,37 @@ impl Rod3dModel {
             ws.step.iter_mut().zip(&ws.grad).for_each(|(p, g)| *p = -g);
             cholesky_solve(&ws.factor, &mut ws.step);
             let step_norm = inf_norm(&ws.step);
-            if residual <= self.options.tolerance && (step_norm <= 1e-7 || residual == 0.0) {
+            let slope: f64 = ws.grad.iter().zip(&ws.step).map(|(g, p)| g * p).sum();
+            if residual <= self.options.tolerance
+                && (step_norm <= 1e-7 || residual == 0.0 || below_round_off(slope, energy, scale))
+            {
                 if pd_unshifted && let Some(r) = self.polish(&mut rot, loads, ws, scale, residual) {
                     residual = r;
                 }
-                return Ok(Minimum { rot, iterations: it, residual, stable: pd_unshifted });
+                let stable = pd_unshifted || self.degenerate_minimum(&rot, loads, ws, energy, scale, diag);
+                return Ok(Minimum { rot, iterations: it, residual, stable });
             }
-            let mut alpha = self.first_step_length(ws, step_norm);
-            let slope: f64 = ws.grad.iter().zip(&ws.step).map(|(g, p)| g * p).sum();
-            let mut accepted = false;
+            let gap = ws.min_gap;
+            let first = self.first_step_length(ws, step_norm);
+            let mut alpha = first;
+            let mut accepted = None;
             let mut with_derivatives = true;
             for _ in 0..60 {
                 retract_all(&rot, &ws.step, alpha, &mut trial);
                 let e = self.evaluate(&trial, loads, ws, with_derivatives);
-                if e.is_some_and(|e| decreases(e, energy, alpha * slope, scale)) {
+                if let Some(e) = e.filter(|e| decreases(*e, energy, alpha * slope, scale)) {
                     std::mem::swap(&mut rot, &mut trial);
-                    accepted = true;
+                    accepted = Some(e);
                     break;
                 }
                 with_derivatives = false;
                 alpha *= 0.5;
             }
-            if !accepted {
+            let Some(e) = accepted else {
                 return Err(no_convergence(residual, it, "the line search found no decrease of the energy"));
+            };
+            if !pd_unshifted && alpha == 1.0 && self.expand_step(&mut rot, &trial, e, loads, ws, step_norm, gap) {
+                with_derivatives = false;
             }
             energy = if with_derivatives {
                 ws.energy
@@ -161,6 +179,82 @@ impl Rod3dModel {
             residual = inf_norm(&ws.grad) / scale;
         }
         Err(no_convergence(residual, max_iterations, "iteration limit reached"))
+    }
+
+    /// Whether an equilibrium whose Hessian needed a shift is a degenerate minimum rather
+    /// than a saddle: its smallest eigenvalue is zero to the Hessian's round-off (within
+    /// 10⁻¹⁰ of the largest diagonal entry), and the energy rises, or stays within round-off,
+    /// on both sides along that softest mode (probes turning the most-turned body by 10⁻³
+    /// and 10⁻² rad). At a pitchfork the energy is quartic along that mode, so the
+    /// second-order test cannot tell; the energy can. Leaves `ws.hess` and `ws.grad` alone.
+    fn degenerate_minimum(
+        &self,
+        rot: &[UnitQuaternion<f64>],
+        loads: &Loads,
+        ws: &mut Workspace,
+        energy: f64,
+        scale: f64,
+        diag: f64,
+    ) -> bool {
+        let (lambda, v) = Self::softest_mode(ws);
+        if !(lambda >= -1e-10 * diag) {
+            return false;
+        }
+        let vmax = v.iter().fold(0.0_f64, |m, x| m.max(x.abs()));
+        if !(vmax > 0.0) {
+            return false;
+        }
+        let floor = energy - 1e-13 * (energy.abs() + scale);
+        let mut trial = Vec::with_capacity(rot.len());
+        for eps in [1e-3, 1e-2] {
+            for sign in [1.0, -1.0] {
+                retract_all(rot, &v, sign * eps / vmax, &mut trial);
+                if self.evaluate(&trial, loads, ws, false).is_some_and(|e| e < floor) {
+                    return false;
+                }
+            }
+        }
+        true
+    }
+
+    /// Along a flat or slightly concave direction the shifted Hessian (its shift ≥ 10⁻⁸ of
+    /// the diagonal) makes the full step far shorter than the way to the next minimum (near
+    /// a pitchfork the energy is quartic along the softest mode), and the descent would
+    /// crawl. After a full shifted step is accepted, the step from `origin` is doubled while
+    /// the energy keeps falling, within the step cap and the no-tunnelling travel bound of
+    /// `origin` (gap `gap`). Returns whether `rot` moved on (then `ws` holds no derivatives
+    /// of it).
+    #[allow(clippy::too_many_arguments)]
+    fn expand_step(
+        &self,
+        rot: &mut Rot,
+        origin: &[UnitQuaternion<f64>],
+        mut energy: f64,
+        loads: &Loads,
+        ws: &mut Workspace,
+        step_norm: f64,
+        gap: f64,
+    ) -> bool {
+        let limit = self.travel_ratio(&ws.step, gap);
+        let mut alpha = 1.0;
+        let mut moved = false;
+        let mut trial = Vec::with_capacity(rot.len());
+        for _ in 0..40 {
+            alpha *= 2.0;
+            if alpha * step_norm > self.options.max_newton_step || alpha > limit {
+                break;
+            }
+            retract_all(origin, &ws.step, alpha, &mut trial);
+            match self.evaluate(&trial, loads, ws, false) {
+                Some(e) if e < energy => {
+                    std::mem::swap(rot, &mut trial);
+                    energy = e;
+                    moved = true;
+                }
+                _ => break,
+            }
+        }
+        moved
     }
 
     /// Up to three chord steps with the factor of a nearby positive definite Hessian (the
@@ -238,8 +332,14 @@ impl Rod3dModel {
     /// |Q exp(δ̂)v − Qv| ≤ |δ||v|), so no body passes through another or an obstacle between
     /// two feasible states; 1 without contact.
     pub(crate) fn travel_scale(&self, delta: &[f64], gap: f64) -> f64 {
+        self.travel_ratio(delta, gap).min(1.0)
+    }
+
+    /// The largest factor of `delta` within the travel bound of
+    /// [`travel_scale`](Self::travel_scale); infinite without contact.
+    fn travel_ratio(&self, delta: &[f64], gap: f64) -> f64 {
         if !self.has_contact() {
-            return 1.0;
+            return f64::INFINITY;
         }
         let travel: f64 = self
             .layout
@@ -250,7 +350,7 @@ impl Rod3dModel {
             })
             .sum();
         let limit = 0.5 * gap + self.thinnest_radius;
-        if travel > limit { limit / travel } else { 1.0 }
+        if travel > 0.0 { limit / travel } else { f64::INFINITY }
     }
 
     /// Smallest eigenvalue and its eigenvector of the Hessian last assembled in `ws`.

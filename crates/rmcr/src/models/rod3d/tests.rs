@@ -448,3 +448,45 @@ fn a_rod_sagging_onto_a_floor_rests_on_it_without_penetrating() {
         assert!(json.contains(key), "{key}");
     }
 }
+
+/// A cantilever along +x with a tip magnet along its axis, the field against it: the
+/// straight state is an equilibrium for every field; it buckles at the field B* where the
+/// smallest eigenvalue of its Hessian (found by bisection) crosses zero. At B* the energy
+/// is quartic along the buckling mode (+|m|B θ⁴/24 of the field energy), so the straight
+/// state is a degenerate minimum: stable, although no unshifted Cholesky factor exists to
+/// round-off, and a start off it along the mode converges (the residual falls below the
+/// tolerance while the shifted Newton step stays above 10⁻⁷ rad). Above B* it is a saddle.
+#[test]
+fn a_degenerate_minimum_at_a_pitchfork_is_converged_and_stable() {
+    let mut r = robot(vec![segment("s", 20.0, 1.0, None), tip_module("tip", 2e-3)]);
+    r.base.angle = 0.0;
+    let model = Rod3dModel::new(&r, no_contact()).unwrap();
+    let straight = model.straight().rotations;
+    let mut ws = Workspace::new(&model.layout);
+    let loads = |b: f64| Loads { b: Vector3::new(-b, 0.0, 0.0), psi: &[0.0], factor: 1.0, extra: None };
+    let mut softest = |b: f64| {
+        model.evaluate(&straight, &loads(b), &mut ws, true).unwrap();
+        assert_eq!(crate::numerics::inf_norm(&ws.grad), 0.0, "straight is an equilibrium");
+        Rod3dModel::softest_mode(&ws)
+    };
+    let (mut lo, mut hi) = (0.0, 1.0);
+    assert!(softest(hi).0 < 0.0, "buckled at 1 T");
+    for _ in 0..80 {
+        let mid = 0.5 * (lo + hi);
+        if softest(mid).0 > 0.0 { lo = mid } else { hi = mid }
+    }
+    let (lambda, mode) = softest(lo);
+    let mut ws = Workspace::new(&model.layout);
+    let at = loads(lo);
+    let m = model.minimise(&straight, &at, &mut ws).unwrap();
+    assert!(m.stable && m.iterations == 0, "straight at B* = {lo} T (λ {lambda:e}): {m:?}");
+    let vmax = mode.iter().fold(0.0_f64, |a, x| a.max(x.abs()));
+    let mut start = Vec::new();
+    super::newton::retract_all(&straight, &mode, 1e-3 / vmax, &mut start);
+    let m = model.minimise(&start, &at, &mut ws).expect("converges from a start off the degenerate minimum");
+    let off = |rot: &[UnitQuaternion<f64>]| super::newton::max_rotation(rot, &straight);
+    assert!(m.stable && m.residual <= model.options.tolerance, "{m:?}");
+    assert!(off(&m.rot) < 1e-3, "moved toward the straight state: {} rad off", off(&m.rot));
+    let m = model.minimise(&straight, &loads(1.01 * lo), &mut ws).unwrap();
+    assert!(!m.stable, "above B* straight is a saddle");
+}
