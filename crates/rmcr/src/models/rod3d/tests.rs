@@ -467,7 +467,9 @@ fn a_degenerate_minimum_at_a_pitchfork_is_converged_and_stable() {
     let mut softest = |b: f64| {
         model.evaluate(&straight, &loads(b), &mut ws, true).unwrap();
         assert_eq!(crate::numerics::inf_norm(&ws.grad), 0.0, "straight is an equilibrium");
-        Rod3dModel::softest_mode(&ws)
+        let diag = (0..ws.hess.nrows()).fold(0.0_f64, |m, i| m.max(ws.hess[(i, i)].abs()));
+        let (lambda, mode) = Rod3dModel::softest_mode(&ws);
+        (lambda, mode, diag)
     };
     let (mut lo, mut hi) = (0.0, 1.0);
     assert!(softest(hi).0 < 0.0, "buckled at 1 T");
@@ -475,11 +477,17 @@ fn a_degenerate_minimum_at_a_pitchfork_is_converged_and_stable() {
         let mid = 0.5 * (lo + hi);
         if softest(mid).0 > 0.0 { lo = mid } else { hi = mid }
     }
-    let (lambda, mode) = softest(lo);
+    // just past B*: the smallest eigenvalue 10⁻¹² of the largest diagonal entry below zero,
+    // zero to round-off but with no unshifted Cholesky factor
+    let diag = softest(hi).2;
+    let slope = (softest(hi).0 - softest(1.01 * hi).0) / (0.01 * hi);
+    let b_star = hi + 1e-12 * diag / slope;
+    let (lambda, mode, _) = softest(b_star);
+    assert!(lambda < 0.0 && lambda > -1e-10 * diag, "λ {lambda:e}, diagonal {diag:e}");
     let mut ws = Workspace::new(&model.layout);
-    let at = loads(lo);
+    let at = loads(b_star);
     let m = model.minimise(&straight, &at, &mut ws).unwrap();
-    assert!(m.stable && m.iterations == 0, "straight at B* = {lo} T (λ {lambda:e}): {m:?}");
+    assert!(m.stable && m.iterations == 0, "straight at B* = {b_star} T (λ {lambda:e}): {m:?}");
     let vmax = mode.iter().fold(0.0_f64, |a, x| a.max(x.abs()));
     let mut start = Vec::new();
     super::newton::retract_all(&straight, &mode, 1e-3 / vmax, &mut start);
@@ -487,6 +495,6 @@ fn a_degenerate_minimum_at_a_pitchfork_is_converged_and_stable() {
     let off = |rot: &[UnitQuaternion<f64>]| super::newton::max_rotation(rot, &straight);
     assert!(m.stable && m.residual <= model.options.tolerance, "{m:?}");
     assert!(off(&m.rot) < 1e-3, "moved toward the straight state: {} rad off", off(&m.rot));
-    let m = model.minimise(&straight, &loads(1.01 * lo), &mut ws).unwrap();
+    let m = model.minimise(&straight, &loads(1.01 * b_star), &mut ws).unwrap();
     assert!(!m.stable, "above B* straight is a saddle");
 }
