@@ -1,7 +1,6 @@
 //! The controls a follower is driven along: the uniform field's magnitude and direction
 //! and every module's psi, in SI, interpolated exactly as scenario steps are.
 
-use nalgebra::Vector3;
 use rmcr::robot::Robot;
 use rmcr::units::MT;
 use rmcr::{Error, Result};
@@ -80,7 +79,8 @@ impl Controls {
     /// the same arithmetic as a scenario's ramp, so that a follower and `rmcr simulate`
     /// reach bit-identical states along the same steps.
     pub fn lerp(&self, to: &Controls, s: f64) -> Controls {
-        let mix = |a: f64, b: f64| a * (1.0 - s) + b * s;
+        // As `rmcr::models::Setpoint::lerp`: a control that does not change stays put.
+        let mix = |a: f64, b: f64| if a == b { a } else { a * (1.0 - s) + b * s };
         Controls {
             magnitude: mix(self.magnitude, to.magnitude),
             angle: mix(self.angle, to.angle),
@@ -91,10 +91,7 @@ impl Controls {
 
     /// The model's controls: the field vector (T) and the psi values.
     pub fn model_controls(&self) -> rmcr::models::Controls {
-        rmcr::models::Controls::from_parts(
-            Vector3::new(self.angle.cos(), self.angle.sin(), 0.0) * self.magnitude,
-            self.psi.clone(),
-        )
+        rmcr::models::Setpoint::planar(self.magnitude, self.angle, self.psi.clone()).controls()
     }
 
     /// Whether `other` belongs to the same robot (same modules).

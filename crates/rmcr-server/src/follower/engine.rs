@@ -69,11 +69,11 @@ pub(super) trait Engine: Send {
     fn kind(&self) -> ModelKind;
     /// Back to the unloaded straight robot.
     fn reset(&mut self);
-    /// Follows the straight-line path from `a` to `b` (see [`Controls::lerp`]); on error
+    /// Follows `path` (the model's controls at s ∈ [0, 1]) from the present state; on error
     /// the state is unchanged.
-    fn follow(&mut self, a: &Controls, b: &Controls) -> Result<Vec<Event>>;
+    fn follow(&mut self, path: &dyn Fn(f64) -> rmcr::models::Controls) -> Result<Vec<Event>>;
     /// The light report of the state a path has just ended at `c`.
-    fn frame(&self, c: &Controls) -> Result<Equilibrium>;
+    fn frame(&self, c: &rmcr::models::Controls) -> Result<Equilibrium>;
     /// The full report at `c` (with the Hessian's smallest eigenvalue).
     fn report(&self, c: &Controls) -> Result<Equilibrium>;
     fn save(&self) -> SavedState;
@@ -99,14 +99,14 @@ where
         self.state = self.model.straight();
     }
 
-    fn follow(&mut self, a: &Controls, b: &Controls) -> Result<Vec<Event>> {
-        let (next, events) = self.model.follow(&self.state, &|s| a.lerp(b, s).model_controls())?;
+    fn follow(&mut self, path: &dyn Fn(f64) -> rmcr::models::Controls) -> Result<Vec<Event>> {
+        let (next, events) = self.model.follow(&self.state, path)?;
         self.state = next;
         Ok(events)
     }
 
-    fn frame(&self, c: &Controls) -> Result<Equilibrium> {
-        self.model.frame_report(&self.state, &c.model_controls())
+    fn frame(&self, c: &rmcr::models::Controls) -> Result<Equilibrium> {
+        self.model.frame_report(&self.state, c)
     }
 
     fn report(&self, c: &Controls) -> Result<Equilibrium> {

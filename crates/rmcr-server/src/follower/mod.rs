@@ -24,7 +24,7 @@ pub use engine::Model;
 
 use engine::{Engine, SavedState};
 use rmcr::Result;
-use rmcr::models::{Equilibrium, EventKind, ModelKind, TipPose};
+use rmcr::models::{Equilibrium, EventKind, ModelKind, TipPose, ramp_fraction, ramp_increments};
 use rmcr::robot::Robot;
 use rmcr::units::MT;
 use serde::Serialize;
@@ -183,11 +183,16 @@ impl Follower {
         let saved = self.state();
         let mut zero = to.clone();
         zero.magnitude = 0.0;
-        let n = ((to.magnitude / self.resolution.magnitude).ceil() as usize).max(1);
+        // As a scenario's frame 0 (`rmcr::scenario::simulate`): the target's field and loads
+        // scaled by (k + s)/n in n = ⌈|B|/resolution⌉ increments.
+        let target = to.model_controls();
+        let res = rmcr::models::Resolution::new(self.resolution.angle, self.resolution.magnitude)?;
+        let n = ramp_increments(&target, &res);
         self.engine.reset();
         self.controls = zero.clone();
         let line = Line { control: "field magnitude".into(), unit: "mT", from: 0.0, to: to.magnitude / MT };
-        let result = self.follow_line(&zero, &to, n, &line, false, "start", &mut |_| {});
+        let path = |k: usize, s: f64| target.scaled(ramp_fraction(k - 1, n, s));
+        let result = self.follow_line(&zero, &to, n, &line, false, "start", &mut |_| {}, &path);
         self.finish(result, saved)
     }
 
@@ -211,7 +216,14 @@ impl Follower {
             n = n.max(angle_n(*a, *b));
         }
         let line = Line::between(&from, &to);
-        let result = self.follow_line(&from, &to, (n as usize).max(1), &line, true, name, on);
+        let n = (n as usize).max(1);
+        // As a scenario step: increment k follows the straight line between the controls a
+        // fraction (k − 1)/n and k/n of the way.
+        let path = |k: usize, s: f64| {
+            let (a, b) = (from.lerp(&to, (k - 1) as f64 / n as f64), from.lerp(&to, k as f64 / n as f64));
+            a.lerp(&b, s).model_controls()
+        };
+        let result = self.follow_line(&from, &to, n, &line, true, name, on, &path);
         self.finish(result, saved)
     }
 
@@ -252,14 +264,14 @@ impl Follower {
         unwrap: bool,
         name: &str,
         on: &mut dyn FnMut(Increment),
+        path: &dyn Fn(usize, f64) -> rmcr::models::Controls,
     ) -> Result<(Vec<StepEvent>, Vec<[f64; 2]>, usize)> {
         let (mut events, mut trace) = (Vec::new(), Vec::with_capacity(n));
-        let mut a = from.clone();
         for k in 1..=n {
             let b = from.lerp(to, k as f64 / n as f64);
             let s0 = (k - 1) as f64 / n as f64;
             let value = |s: f64| line.from + (line.to - line.from) * (s0 + s / n as f64);
-            let met = self.engine.follow(&a, &b).map_err(|e| {
+            let met = self.engine.follow(&|s| path(k, s)).map_err(|e| {
                 e.in_step("interactive session", name, &line.control, (value(0.0), value(1.0)), line.unit)
             })?;
             let first = events.len();
@@ -273,7 +285,7 @@ impl Follower {
                 modules: e.modules,
                 module_distance_mm: e.module_distance_mm,
             }));
-            let mut eq = self.engine.frame(&b)?;
+            let mut eq = self.engine.frame(&path(k, 1.0))?;
             if unwrap {
                 self.tip_angle_deg += wrap_deg(eq.tip.angle_deg - self.tip_angle_deg);
             } else if k == n {
@@ -282,7 +294,6 @@ impl Follower {
             eq.tip.angle_deg = self.tip_angle_deg;
             trace.push(eq.tip.position_mm);
             on(Increment { controls: &b, equilibrium: &eq, events: &events[first..] });
-            a = b;
         }
         self.controls = to.clone();
         Ok((events, trace, n))

@@ -222,7 +222,14 @@ impl PlanarPath {
     /// The in-plane field of `c`; a field that cannot be taken becomes NaN (which stops the
     /// model's solve) and is remembered for [`finish`](Self::finish).
     pub(crate) fn field(&self, c: &Controls) -> Vector2<f64> {
-        match c.planar_field(self.model, self.modules) {
+        // A continuation probes points a round-off beyond its path's end (s slightly above
+        // 1, so a load factor slightly above 1): these are the path extended, not input,
+        // and only their field and psi are checked here (the path's ends were checked whole).
+        let checked = match c.load_factor > 1.0 && c.load_factor <= 1.0 + 1e-6 {
+            true => c.clone().with_load_factor(1.0).map(|p| p.planar_field(self.model, self.modules)),
+            false => Ok(c.planar_field(self.model, self.modules)),
+        };
+        match checked.and_then(|r| r) {
             Ok(b) => b,
             Err(e) => {
                 self.error.borrow_mut().get_or_insert(e);
