@@ -100,12 +100,13 @@ def test_bad_arguments_are_input_errors():
 
 
 def test_an_unconverged_solve_is_a_solve_error_with_its_residual():
-    # 50 T against the robot: the pcc ramp ends without meeting its tolerance (the CLI prints
-    # that state marked NOT converged; Python raises)
+    # 100 T against the robot: the shooting equation of pcc is too ill-conditioned to
+    # reproduce the equilibrium the continuation found, and pcc refuses (the rod model solves it)
     with pytest.raises(rmcr.SolveError) as e:
-        rmcr.solve("paper-rmcr", field_mt=50000.0, field_deg=180.0, model="pcc")
+        rmcr.solve("paper-rmcr", field_mt=100000.0, field_deg=180.0, model="pcc")
     err = e.value
-    assert err.solver == "pcc" and err.residual > 0 and err.iterations >= 0 and err.kind == "no_convergence"
+    assert err.solver.startswith("pcc") and err.residual >= 0 and err.iterations >= 0 and err.kind == "no_convergence"
+    assert "ill-conditioned" in str(err)
     back = pickle.loads(pickle.dumps(err))
     assert (back.solver, back.residual, back.iterations) == (err.solver, err.residual, err.iterations)
 

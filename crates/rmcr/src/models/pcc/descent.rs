@@ -142,6 +142,7 @@ impl PccModel {
         }
         let mut theta = from.to_vec();
         let mut w = Scratch::new(n);
+        let mut last: Option<PccRoot> = None;
         for _ in 0..6 {
             self.chain.energy_derivatives(&theta, to, &mut w.grad, &mut w.diag, &mut w.off);
             let v = Self::softest_mode(&w);
@@ -164,12 +165,13 @@ impl PccModel {
             if root.stable {
                 return Ok(root);
             }
+            last = Some(root);
             theta = start;
         }
         Err(Error::NoConvergence {
             solver: "pcc snap",
-            residual: f64::NAN,
-            iterations: 6,
+            residual: last.map_or(0.0, |r| r.residual),
+            iterations: last.map_or(0, |r| r.iterations),
             detail: "no stable state found after the branch ended: every descent stopped at a saddle".into(),
         })
     }
@@ -185,18 +187,20 @@ impl PccModel {
         self.chain.node_angles(root.base_moment, l, &mut shape);
         let off = shape.iter().zip(theta).fold(0.0_f64, |m, (a, b)| m.max((a - b).abs()));
         if !(off <= 1e-3) {
-            return Err(self.ill_conditioned(root.base_moment, l, off));
+            return Err(self.ill_conditioned(&root, l, off));
         }
         Ok(root)
     }
 
-    /// The error for a robot whose shooting cannot resolve its shape.
-    pub(crate) fn ill_conditioned(&self, m0: f64, l: &Load, off: f64) -> Error {
+    /// The error for a robot whose shooting cannot resolve its shape (`root`: the shooting
+    /// root whose shape is `off` rad from the energy minimum's).
+    pub(crate) fn ill_conditioned(&self, root: &PccRoot, l: &Load, off: f64) -> Error {
+        let m0 = root.base_moment;
         let a = self.chain.sensitivity(m0, l);
         Error::NoConvergence {
             solver: "pcc shooting",
-            residual: f64::NAN,
-            iterations: 0,
+            residual: root.residual,
+            iterations: root.iterations,
             detail: format!(
                 "the shooting equation is too ill-conditioned for this robot in this field: a change of one part in 10¹⁶ of the base moment turns the shape by {:.1e} rad, and the root's shape is {off:.1e} rad off the energy minimum (strongly loaded magnets in series); use the rod model",
                 a * m0.abs().max(self.chain.load_scale(l)) * f64::EPSILON
