@@ -64,6 +64,9 @@ impl ModelOptions {
 /// An equilibrium model of one robot, whichever kind.
 #[derive(Debug, Clone)]
 #[non_exhaustive]
+// One model per robot, built once and held for a whole run: its size does not matter, and
+// boxing the rod would add an indirection to every solve.
+#[allow(clippy::large_enum_variant)]
 pub enum Model {
     /// The paper's piecewise constant curvature model.
     Pcc(PccModel),
