@@ -105,18 +105,17 @@ impl Controls {
     /// ([`Error::NotReprogrammable`]), a non-finite angle, or controls built without a robot.
     pub fn psi(mut self, name: &str, psi: f64) -> Result<Self> {
         let i = self.reprogrammable_index(name)?;
-        if !psi.is_finite() {
-            return Err(Error::out_of_range(format!("psi of {name} (rad)"), psi, "a finite angle"));
+        // as in robot files: an angle beyond ten turns has no meaning (and loses precision)
+        let bound = crate::input::bounds::ANGLE_DEG;
+        if !bound.contains(psi.to_degrees()) {
+            return Err(Error::out_of_range(format!("psi of {name} (deg)"), psi.to_degrees(), bound.describe("psi")));
         }
         self.psi[i] = psi;
         Ok(self)
     }
 
-    /// [`psi`](Self::psi) in degrees.
+    /// [`psi`](Self::psi) in degrees (|psi| ≤ 3600°).
     pub fn psi_deg(self, name: &str, psi_deg: f64) -> Result<Self> {
-        if !psi_deg.is_finite() {
-            return Err(Error::out_of_range(format!("psi of {name} (deg)"), psi_deg, "a finite angle"));
-        }
         self.psi(name, psi_deg.to_radians())
     }
 
