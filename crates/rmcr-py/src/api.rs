@@ -6,8 +6,7 @@
 //! as a stand-in for the library's (same method names).
 
 use rmcr::magnetics::UniformField;
-use rmcr::models::pcc::{self, PccOptions};
-use rmcr::models::rod::{self, RodOptions};
+
 use rmcr::models::{Equilibrium, ModelKind};
 use rmcr::robot::Robot;
 use rmcr::scenario::design::{self, Metric};
@@ -28,11 +27,9 @@ pub fn model_kind(name: &str) -> Result<ModelKind> {
 pub fn solve(robot: &Robot, kind: ModelKind, field_mt: f64, field_deg: f64) -> Result<Equilibrium> {
     check_field(field_mt, field_deg)?;
     let field = UniformField::from_mt_deg(field_mt, field_deg);
-    let eq = match kind {
-        ModelKind::Pcc => pcc::solve_from_straight(robot, &field, &PccOptions::default())?,
-        ModelKind::Rod => rod::solve_from_straight(robot, &field, &RodOptions::default())?,
-        other => return Err(Error::Invalid { message: format!("the {} model has no solve here", other.name()) }),
-    };
+    // exactly what `rmcr solve` does: the default model options, the one ramp from straight
+    let model = rmcr::models::Model::new(kind, robot, &rmcr::models::ModelOptions::default())?;
+    let eq = rmcr::models::solve(&model, &rmcr::models::Controls::new(robot).field(field.b))?;
     if !eq.converged {
         return Err(Error::NoConvergence {
             solver: if kind == ModelKind::Pcc { "pcc" } else { "rod" },

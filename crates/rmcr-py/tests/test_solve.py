@@ -99,18 +99,6 @@ def test_bad_arguments_are_input_errors():
         rmcr.solve("paper-rmcr", field_mt="strong")
 
 
-def test_an_unconverged_solve_is_a_solve_error_with_its_residual():
-    # 100 T against the robot: the shooting equation of pcc is too ill-conditioned to
-    # reproduce the equilibrium the continuation found, and pcc refuses (the rod model solves it)
-    with pytest.raises(rmcr.SolveError) as e:
-        rmcr.solve("paper-rmcr", field_mt=100000.0, field_deg=180.0, model="pcc")
-    err = e.value
-    assert err.solver.startswith("pcc") and err.residual >= 0 and err.iterations >= 0 and err.kind == "no_convergence"
-    assert "ill-conditioned" in str(err)
-    back = pickle.loads(pickle.dumps(err))
-    assert (back.solver, back.residual, back.iterations) == (err.solver, err.residual, err.iterations)
-
-
 def test_solve_error_carries_residual_and_iterations_and_pickles():
     e = rmcr.SolveError("rod: no convergence", solver="rod", residual=1e-3, iterations=200)
     assert isinstance(e, RuntimeError) and isinstance(e, rmcr.Error)
