@@ -10,41 +10,16 @@
 use crate::models::rod::jet::Jet;
 use nalgebra::Vector3;
 
-/// Parameters (s, t) ∈ [0, 1]² of the closest points of [p0, p1] and [q0, q1].
+/// Parameters (s, t) ∈ [0, 1]² of the closest points of [p0, p1] and [q0, q1]
+/// ([`crate::geometry::closest_points`]).
 pub(crate) fn closest_parameters(
     p0: &Vector3<f64>,
     p1: &Vector3<f64>,
     q0: &Vector3<f64>,
     q1: &Vector3<f64>,
 ) -> (f64, f64) {
-    let d1 = p1 - p0;
-    let d2 = q1 - q0;
-    let r = p0 - q0;
-    let a = d1.norm_squared();
-    let e = d2.norm_squared();
-    let f = d2.dot(&r);
-    if a <= 1e-300 && e <= 1e-300 {
-        return (0.0, 0.0);
-    }
-    if a <= 1e-300 {
-        return (0.0, (f / e).clamp(0.0, 1.0));
-    }
-    let c = d1.dot(&r);
-    if e <= 1e-300 {
-        return ((-c / a).clamp(0.0, 1.0), 0.0);
-    }
-    let b = d1.dot(&d2);
-    let denom = a * e - b * b;
-    let mut s = if denom > 1e-14 * a * e { ((b * f - c * e) / denom).clamp(0.0, 1.0) } else { 0.0 };
-    let mut t = (b * s + f) / e;
-    if t < 0.0 {
-        t = 0.0;
-        s = (-c / a).clamp(0.0, 1.0);
-    } else if t > 1.0 {
-        t = 1.0;
-        s = ((b - c) / a).clamp(0.0, 1.0);
-    }
-    (s, t)
+    let c = crate::geometry::closest_points(*p0, *p1, *q0, *q1);
+    (c.s, c.t)
 }
 
 /// Distance between two segments.
