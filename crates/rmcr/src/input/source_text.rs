@@ -243,7 +243,10 @@ impl KeyScan {
                     let start = i + if array { 2 } else { 1 };
                     let end = text[start..].find([']', '\n']).map_or(text.len(), |n| start + n);
                     self.set_header(&text[start..end], array);
-                    i = (end + if array { 2 } else { 1 }).min(text.len());
+                    // Past the closing bracket(s) only where they are there: an unclosed
+                    // header ends at its line's end, and a multi-byte character may follow.
+                    let close = if array { "]]" } else { "]" };
+                    i = if text[end..].starts_with(close) { end + close.len() } else { end };
                     if offset < i {
                         return self.path(None);
                     }
@@ -360,6 +363,17 @@ mod tests {
         // a multi-line array keeps its key; strings with brackets do not confuse the scan
         let t = "[[sources]]\nname = \"a [b] = {c\"\nposition_mm = [\n  1,\n  \"z\"\n]\n";
         assert_eq!(key(t, "\"z\""), "sources[1].position_mm");
+    }
+
+    #[test]
+    fn an_unclosed_header_before_a_multibyte_character_is_scanned_without_a_panic() {
+        // Found by fuzzing (fuzz/regressions/design_file): the scan stepped over the two
+        // brackets an unclosed `[[` header never had, into the middle of `Ғ`.
+        let t = "[[[ \n\u{492}\u{3ce}s = 1\n";
+        for at in 0..=t.len() {
+            SourceText::new(t, "t.toml").key_at(at);
+        }
+        assert_eq!(key("[[a\n\u{492}x = 1\n", "1"), "a[1].\u{492}x");
     }
 
     #[test]
