@@ -1,6 +1,7 @@
 //! The controls a follower is driven along: the uniform field's magnitude and direction
 //! and every module's psi, in SI, interpolated exactly as scenario steps are.
 
+use rmcr::models::Setpoint;
 use rmcr::robot::Robot;
 use rmcr::units::MT;
 use rmcr::{Error, Result};
@@ -75,23 +76,15 @@ impl Controls {
         self.modules.iter().filter(|m| m.reprogrammable).map(|m| m.name.clone()).collect()
     }
 
-    /// The controls a fraction `s` of the way to `to`: exactly `self` at 0 and `to` at 1,
-    /// the same arithmetic as a scenario's ramp, so that a follower and `rmcr simulate`
-    /// reach bit-identical states along the same steps.
-    pub fn lerp(&self, to: &Controls, s: f64) -> Controls {
-        // As `rmcr::models::Setpoint::lerp`: a control that does not change stays put.
-        let mix = |a: f64, b: f64| if a == b { a } else { a * (1.0 - s) + b * s };
-        Controls {
-            magnitude: mix(self.magnitude, to.magnitude),
-            angle: mix(self.angle, to.angle),
-            psi: self.psi.iter().zip(&to.psi).map(|(a, b)| mix(*a, *b)).collect(),
-            modules: self.modules.clone(),
-        }
+    /// The controls as the library's paths are linear in: field magnitude, unwrapped
+    /// direction in the x–y plane, psi, full loads.
+    pub fn setpoint(&self) -> Setpoint {
+        Setpoint::planar(self.magnitude, self.angle, self.psi.clone())
     }
 
-    /// The model's controls: the field vector (T) and the psi values.
-    pub fn model_controls(&self) -> rmcr::models::Controls {
-        rmcr::models::Setpoint::planar(self.magnitude, self.angle, self.psi.clone()).controls()
+    /// These controls' robot at the (planar) setpoint `at`.
+    pub fn at_setpoint(&self, at: &Setpoint) -> Controls {
+        Controls { magnitude: at.magnitude, angle: at.angle, psi: at.psi.clone(), modules: self.modules.clone() }
     }
 
     /// Whether `other` belongs to the same robot (same modules).
@@ -105,12 +98,12 @@ mod tests {
     use super::*;
 
     #[test]
-    fn lerp_ends_are_exact() {
+    fn setpoints_keep_the_unwrapped_direction() {
         let robot = Robot::builtin("paper-rmcr").unwrap();
-        let a = Controls::new(&robot).field_mt_deg(4.0, 90.0);
-        let b = a.clone().psi_deg("MRM-1", -225.0).unwrap().field_mt_deg(3.3, -17.0);
-        assert_eq!(a.lerp(&b, 0.0), a);
-        assert_eq!(a.lerp(&b, 1.0), b);
+        let a = Controls::new(&robot).field_mt_deg(4.0, 450.0).psi_deg("MRM-1", -225.0).unwrap();
+        let sp = a.setpoint();
+        assert_eq!((sp.magnitude, sp.angle, &sp.psi), (a.magnitude, a.angle, &a.psi));
+        assert_eq!(Controls::new(&robot).at_setpoint(&sp), a);
     }
 
     #[test]

@@ -19,7 +19,7 @@ fn psi_steps(values: &[f64]) -> String {
 
 fn follower(kind: ModelKind) -> Follower {
     let robot = Robot::builtin("paper-rmcr").unwrap();
-    let mut f = Follower::new(Model::new(kind, &robot).unwrap(), &robot).unwrap();
+    let mut f = Follower::new(kind, &robot).unwrap();
     f.ramp_to(Controls::new(&robot).field_mt_deg(4.0, 90.0)).unwrap();
     f
 }
@@ -77,22 +77,9 @@ fn field_moves_equal_a_scenario() {
 }
 
 #[test]
-fn state_restores_exactly() {
-    let mut f = follower(ModelKind::Rod);
-    let before = f.state();
-    let eq0 = f.equilibrium();
-    f.set(f.controls().clone().psi_deg("MRM-1", -60.0).unwrap()).unwrap();
-    assert_ne!(f.equilibrium().tip.position_mm, eq0.tip.position_mm);
-    f.restore(&before).unwrap();
-    assert_eq!(f.equilibrium(), eq0);
-    let other = follower(ModelKind::Pcc).state();
-    assert!(f.restore(&other).is_err(), "a pcc state into a rod follower");
-}
-
-#[test]
 fn straight_robot_has_no_field() {
     let robot = Robot::builtin("paper-rmcr").unwrap();
-    let f = Follower::new(Model::new(ModelKind::Rod, &robot).unwrap(), &robot).unwrap();
+    let f = Follower::new(ModelKind::Rod, &robot).unwrap();
     assert_eq!(f.controls().magnitude, 0.0);
     let tip = f.equilibrium().tip;
     assert!(tip.position_mm[0].abs() < 1e-9, "{tip:?}");
@@ -106,7 +93,7 @@ fn every_frame_of_the_paper_sequence_is_simulates() {
     let sim = simulate::run(&sc, ModelKind::Pcc).unwrap();
     let robot = sc.robot.clone();
     let resolution = Resolution { angle: sc.resolution, magnitude: sc.resolution_magnitude };
-    let mut f = Follower::new(Model::new(ModelKind::Pcc, &robot).unwrap(), &robot).unwrap().with_resolution(resolution);
+    let mut f = Follower::new(ModelKind::Pcc, &robot).unwrap().with_resolution(resolution).unwrap();
     let mut start = Controls::new(&robot);
     (start.magnitude, start.angle) = (sc.field_magnitude, sc.field_angle);
     f.ramp_to(start).unwrap();
@@ -121,10 +108,24 @@ fn every_frame_of_the_paper_sequence_is_simulates() {
             }
             other => panic!("{other:?}"),
         }
-        f.set_streamed(to, &st.name, &mut |inc| tips.push((inc.equilibrium.tip, st.name.clone()))).unwrap();
+        f.set_streamed(to, &mut |inc| tips.push((inc.equilibrium.tip, st.name.clone()))).unwrap();
     }
     assert_eq!(tips.len(), sim.frames.len());
     for (i, ((tip, step), frame)) in tips.iter().zip(&sim.frames).enumerate() {
         assert_eq!((tip, step), (&frame.tip, &frame.step), "frame {i}");
     }
+}
+
+/// A refused move names what is wrong and leaves the follower where it was.
+#[test]
+fn a_failing_move_names_what_failed() {
+    let mut f = follower(ModelKind::Pcc);
+    f.set(f.controls().clone().psi_deg("MRM-1", -30.0).unwrap()).unwrap();
+    let before = f.equilibrium();
+    let mut to = f.controls().clone();
+    to.magnitude = f64::NAN;
+    let e = f.set(to).unwrap_err().to_string();
+    assert!(e.contains("field magnitude") && e.contains("NaN"), "{e}");
+    assert_eq!(f.equilibrium(), before);
+    assert_eq!(f.moves(), 1);
 }

@@ -8,7 +8,7 @@ pub use history::{History, Move, RobotRef, decimal};
 pub use store::{SessionHandle, Sessions};
 
 use crate::api::ApiError;
-use crate::follower::{Controls, Follower, Increment, Model, Resolution, Step, StepEvent};
+use crate::follower::{Controls, Follower, Increment, Resolution, Step, StepEvent};
 use crate::limits::Limits;
 use rmcr::models::ModelKind;
 use rmcr::robot::Robot;
@@ -50,9 +50,9 @@ impl Session {
         history: History,
         limits: &Limits,
     ) -> Result<Session, ApiError> {
-        let model = Model::new(kind, robot).map_err(ApiError::model)?;
+        let follower = Follower::new(kind, robot).map_err(ApiError::model)?;
         let mut s = Session {
-            follower: Follower::new(model, robot).map_err(ApiError::model)?.with_resolution(resolution(&history)),
+            follower: follower.with_resolution(resolution(&history)).map_err(ApiError::invalid)?,
             robot_ref,
             history: History { moves: Vec::new(), ..history.clone() },
             trace: VecDeque::new(),
@@ -87,8 +87,9 @@ impl Session {
             )));
         }
         let to = m.apply(self.follower.controls()).map_err(ApiError::invalid)?;
-        let name = format!("move-{}", self.history.moves.len() + 1);
-        let step = self.follower.set_streamed(to, &name, on).map_err(ApiError::solver)?;
+        // the follower names its moves in errors as the path does: move-1, move-2, …
+        debug_assert_eq!(self.follower.moves(), self.history.moves.len());
+        let step = self.follower.set_streamed(to, on).map_err(ApiError::solver)?;
         self.history.moves.push(m);
         self.log(self.history.moves.len(), step.clone());
         Ok(step)

@@ -2,26 +2,54 @@
 //! program (a notebook, a viewer) keeps between user actions.
 
 use super::ramp::{Resolution, Setpoint, ramp_fraction, ramp_increments};
-use super::{Controls, Equilibrium, Event, Model, ModelState, PathModel};
+use super::{Controls, Equilibrium, Event, Model, ModelState, PathModel, TipPose};
+use crate::units::MT;
 use crate::{Error, Result};
 
-/// An event met by a [`Follower`], with the controls at which it happened.
+/// An event met by a [`Follower`], with where on the path it happened.
 #[derive(Debug, Clone, PartialEq)]
 pub struct FollowEvent {
     /// The event; its `at` is the fraction of the move (or of the ramp) at which it happened.
     pub event: Event,
     /// The controls there.
     pub controls: Controls,
+    /// The control the move is reported against, as a scenario names it: the first psi that
+    /// changes (`psi MRM-1`), else `field direction`, else `field magnitude`.
+    pub control: String,
+    /// That control's value at the event, in `unit`, computed as a simulation's events are.
+    pub value: f64,
+    /// `deg` or `mT`.
+    pub unit: &'static str,
 }
 
 /// What one move of a [`Follower`] reached.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Step {
     /// The equilibrium at the new controls (a model's light frame report: for `rod` without
-    /// `min_eigenvalue`), with the move's events.
+    /// `min_eigenvalue`; [`Follower::report`] gives the full one), its tip angle unwrapped
+    /// along the path, with the move's events.
     pub equilibrium: Equilibrium,
     /// The events met on the way, in order.
     pub events: Vec<FollowEvent>,
+    /// The tip at the end of every increment (angle unwrapped along the path): the frames a
+    /// scenario step of the same move writes.
+    pub tips: Vec<TipPose>,
+}
+
+/// The end of one increment of a move, for a caller that streams the path
+/// ([`Follower::follow_to`]).
+#[derive(Debug)]
+pub struct Increment<'a> {
+    /// Which increment (1 to `of`).
+    pub index: usize,
+    /// The move's number of increments.
+    pub of: usize,
+    /// The setpoint reached.
+    pub setpoint: &'a Setpoint,
+    /// The light report there (tip angle unwrapped along the path).
+    pub equilibrium: &'a Equilibrium,
+    /// The events met in this increment.
+    pub events: &'a [FollowEvent],
 }
 
 /// A saved [`Follower`] position ([`Follower::state`], [`Follower::restore`]).
@@ -31,6 +59,7 @@ pub struct FollowerState {
     controls: Controls,
     setpoint: Setpoint,
     equilibrium: Equilibrium,
+    moves: usize,
 }
 
 /// A model, its present equilibrium and the controls it is at.
@@ -40,15 +69,65 @@ pub struct FollowerState {
 /// the plane of the two directions) and in every psi, cut into increments of at most the
 /// [`Resolution`] (default 1°, 0.1 mT), each followed by the model's continuation — as a
 /// scenario steps. The branch it ends on depends on the path: to turn the field by more than
-/// 180°, or psi the long way, make several moves. [`ramp_to`](Self::ramp_to) starts afresh
-/// from the straight robot ([`ramp_from_straight`](super::ramp_from_straight)).
+/// 180°, or psi the long way, make several moves, or give the target as a [`Setpoint`]
+/// with an unwrapped angle ([`follow_to`](Self::follow_to)). [`ramp_to`](Self::ramp_to)
+/// starts afresh from the straight robot ([`ramp_from_straight`](super::ramp_from_straight)).
 ///
-/// A move that fails leaves the follower where it was.
+/// **Same path as a scenario.** The ramp is a scenario's frame 0 and a move one scenario
+/// step, with the same increments and the same interpolation arithmetic: a follower and a
+/// scenario with the same steps reach bit-identical states, tip angles (unwrapped at every
+/// increment, as frames are) and event values.
+///
+/// A move that fails leaves the follower where it was; its error names the move
+/// (`start` for the ramp, `move-k` for the k-th move since), the control and the failing
+/// increment, as a scenario's do.
 #[derive(Debug, Clone)]
 pub struct Follower {
     model: Model,
     resolution: Resolution,
+    label: String,
     at: FollowerState,
+}
+
+/// The control a move is reported against, and its values at the ends.
+struct Line {
+    control: String,
+    unit: &'static str,
+    from: f64,
+    to: f64,
+}
+
+impl Line {
+    /// The first control that changes from `a` to `b`, as scenarios name it: a psi, else
+    /// the field direction, else its magnitude.
+    fn between(a: &Setpoint, b: &Setpoint, names: &[String]) -> Line {
+        for (i, (pa, pb)) in a.psi.iter().zip(&b.psi).enumerate() {
+            if pa != pb {
+                let name = names.get(i).cloned().unwrap_or_else(|| format!("module {}", i + 1));
+                return Line {
+                    control: format!("psi {name}"),
+                    unit: "deg",
+                    from: pa.to_degrees(),
+                    to: pb.to_degrees(),
+                };
+            }
+        }
+        if a.angle != b.angle {
+            return Line {
+                control: "field direction".into(),
+                unit: "deg",
+                from: a.angle.to_degrees(),
+                to: b.angle.to_degrees(),
+            };
+        }
+        Line { control: "field magnitude".into(), unit: "mT", from: a.magnitude / MT, to: b.magnitude / MT }
+    }
+}
+
+/// The angle `d` (degrees) wrapped into (−180, 180].
+fn wrap_deg(d: f64) -> f64 {
+    let w = d.rem_euclid(360.0);
+    if w > 180.0 { w - 360.0 } else { w }
 }
 
 impl Follower {
@@ -61,13 +140,21 @@ impl Follower {
         Ok(Follower {
             model,
             resolution: Resolution::default(),
-            at: FollowerState { state, controls, setpoint, equilibrium },
+            label: "follower".into(),
+            at: FollowerState { state, controls, setpoint, equilibrium, moves: 0 },
         })
     }
 
     /// This follower with increments of at most `resolution`.
     pub fn with_resolution(mut self, resolution: Resolution) -> Self {
         self.resolution = resolution;
+        self
+    }
+
+    /// This follower with its errors naming it `label` where a scenario's name its scenario
+    /// (default `follower`).
+    pub fn with_label(mut self, label: &str) -> Self {
+        self.label = label.to_string();
         self
     }
 
@@ -86,9 +173,31 @@ impl Follower {
         &self.at.controls
     }
 
-    /// The present equilibrium.
+    /// The present controls as the setpoint paths are linear in (the field direction
+    /// unwrapped along the moves that led here).
+    pub fn setpoint(&self) -> &Setpoint {
+        &self.at.setpoint
+    }
+
+    /// The present equilibrium (tip angle unwrapped along the path; after a move, the light
+    /// frame report).
     pub fn equilibrium(&self) -> &Equilibrium {
         &self.at.equilibrium
+    }
+
+    /// The model's full report of the present equilibrium (for `rod` with the Hessian's
+    /// smallest eigenvalue), with the tip angle unwrapped along the path and the last move's
+    /// events.
+    pub fn report(&self) -> Result<Equilibrium> {
+        let mut eq = self.model.report(&self.at.state, &self.at.controls)?;
+        eq.tip.angle_deg = self.at.equilibrium.tip.angle_deg;
+        eq.events.clone_from(&self.at.equilibrium.events);
+        Ok(eq)
+    }
+
+    /// Number of moves since the last ramp (0 right after [`ramp_to`](Self::ramp_to)).
+    pub fn moves(&self) -> usize {
+        self.at.moves
     }
 
     /// A copy of the present position, to [`restore`](Self::restore) later.
@@ -115,18 +224,47 @@ impl Follower {
     /// zero together, in field increments of at most the resolution).
     pub fn ramp_to(&mut self, controls: &Controls) -> Result<Step> {
         let target = controls.clone().named_like(&self.at.controls);
+        let setpoint = Setpoint::of(&target);
+        self.ramp(target, setpoint)
+    }
+
+    /// [`ramp_to`](Self::ramp_to) the controls of `setpoint`, keeping its (unwrapped)
+    /// direction angle for the moves that follow: a scenario's frame 0.
+    pub fn ramp_to_setpoint(&mut self, setpoint: &Setpoint) -> Result<Step> {
+        let target = setpoint.controls().named_like(&self.at.controls);
+        self.ramp(target, setpoint.clone())
+    }
+
+    fn ramp(&mut self, target: Controls, setpoint: Setpoint) -> Result<Step> {
+        target.check(self.at.controls.psi.len())?;
         let n = ramp_increments(&target, &self.resolution);
+        let v1 = setpoint.magnitude / MT;
         let mut state = self.model.straight();
-        let mut events = Vec::new();
+        let (mut events, mut tips) = (Vec::new(), Vec::with_capacity(n));
+        let mut equilibrium = None;
         for k in 0..n {
-            let (next, met) = self.model.follow(&state, &|s| target.scaled(ramp_fraction(k, n, s)))?;
+            let path = |s: f64| target.scaled(ramp_fraction(k, n, s));
+            let value = |s: f64| v1 * ramp_fraction(k, n, s);
+            let at = |e: Error| e.in_step(&self.label, "start", "field magnitude", (value(0.0), value(1.0)), "mT");
+            let (next, met) = self.model.follow(&state, &path).map_err(at)?;
             for e in met {
-                let at = ramp_fraction(k, n, e.at);
-                events.push(FollowEvent { controls: target.scaled(at), event: Event { at, ..e } });
+                events.push(FollowEvent {
+                    controls: path(e.at),
+                    control: "field magnitude".into(),
+                    value: value(e.at),
+                    unit: "mT",
+                    event: Event { at: ramp_fraction(k, n, e.at), ..e },
+                });
             }
             state = next;
+            let eq = self.model.frame_report(&state, &path(1.0)).map_err(at)?;
+            tips.push(eq.tip);
+            equilibrium = Some(eq);
         }
-        self.arrive(state, target.clone(), Setpoint::of(&target), events)
+        let mut equilibrium = equilibrium.expect("a ramp has at least one increment");
+        equilibrium.events = events.iter().map(|e| e.event.clone()).collect();
+        self.at = FollowerState { state, controls: target, setpoint, equilibrium: equilibrium.clone(), moves: 0 };
+        Ok(Step { equilibrium, events, tips })
     }
 
     /// Follows the path from the present controls to `controls` (see the type's docs).
@@ -134,43 +272,86 @@ impl Follower {
         let target = controls.clone().named_like(&self.at.controls);
         target.check(self.at.controls.psi.len())?;
         let (from, to) = self.at.setpoint.toward(&target);
-        let n = from.increments(&to, &self.resolution);
-        // The path's ends are the controls given, bit for bit (so that a model can reuse the
-        // solve that ended the previous move); in between, the setpoints' interpolation.
-        let start = self.at.controls.clone();
-        let at = |u: f64| -> Controls {
-            if u == 0.0 {
-                start.clone()
-            } else if u == 1.0 {
-                target.clone()
-            } else {
-                from.lerp(&to, u).controls()
-            }
-        };
-        let mut state = self.at.state.clone();
-        let mut events = Vec::new();
-        for k in 0..n {
-            let (next, met) = self.model.follow(&state, &|s| at(ramp_fraction(k, n, s)))?;
-            for e in met {
-                let u = ramp_fraction(k, n, e.at);
-                events.push(FollowEvent { controls: at(u).named_like(&start), event: Event { at: u, ..e } });
-            }
-            state = next;
-        }
-        self.arrive(state, target, to, events)
+        self.follow(from, to, target, &mut |_| {})
     }
 
-    fn arrive(
+    /// Follows the path from the present setpoint to `to`, linear in its numbers (an angle of
+    /// 450° from 90° is a full turn), calling `on` at the end of every increment: a scenario
+    /// step. `to` must turn the field in the present setpoint's plane (for the planar models,
+    /// the x–y plane of [`Setpoint::planar`]).
+    pub fn follow_to(&mut self, to: &Setpoint, on: &mut dyn FnMut(Increment<'_>)) -> Result<Step> {
+        let from = self.at.setpoint.clone();
+        let plane = |p: &Setpoint| p.plane.iter().zip(&from.plane).all(|(a, b)| (a - b).norm() <= 1e-12);
+        if !plane(to) {
+            return Err(Error::Invalid {
+                message: "the target setpoint turns the field in another plane than the follower's; give it as controls (Follower::set)".into(),
+            });
+        }
+        let target = to.controls().named_like(&self.at.controls);
+        target.check(self.at.controls.psi.len())?;
+        let to = Setpoint { plane: from.plane, ..to.clone() };
+        self.follow(from, to, target, on)
+    }
+
+    fn follow(
         &mut self,
-        state: ModelState,
-        controls: Controls,
-        setpoint: Setpoint,
-        events: Vec<FollowEvent>,
+        from: Setpoint,
+        to: Setpoint,
+        target: Controls,
+        on: &mut dyn FnMut(Increment<'_>),
     ) -> Result<Step> {
-        let mut equilibrium = self.model.frame_report(&state, &controls)?;
+        let names: Vec<String> = self.model.robot().modules().map(|m| m.name.clone()).collect();
+        let line = Line::between(&from, &to, &names);
+        let step = format!("move-{}", self.at.moves + 1);
+        let n = from.increments(&to, &self.resolution);
+        // As a scenario step: increment k follows the straight line between the setpoints a
+        // fraction (k − 1)/n and k/n of the way. The path's ends are the controls given, bit
+        // for bit (so that a model can reuse the solve that ended the previous move).
+        let start = self.at.controls.clone();
+        let mut state = self.at.state.clone();
+        let mut tip_angle = self.at.equilibrium.tip.angle_deg;
+        let (mut events, mut tips) = (Vec::new(), Vec::with_capacity(n));
+        let mut equilibrium = None;
+        let mut a = from.clone();
+        for k in 1..=n {
+            let b = from.lerp(&to, k as f64 / n as f64);
+            let path = |s: f64| -> Controls {
+                if k == 1 && s == 0.0 {
+                    start.clone()
+                } else if k == n && s == 1.0 {
+                    target.clone()
+                } else {
+                    a.lerp(&b, s).controls().named_like(&start)
+                }
+            };
+            let s0 = (k - 1) as f64 / n as f64;
+            let value = |s: f64| line.from + (line.to - line.from) * (s0 + s / n as f64);
+            let at = |e: Error| e.in_step(&self.label, &step, &line.control, (value(0.0), value(1.0)), line.unit);
+            let (next, met) = self.model.follow(&state, &path).map_err(at)?;
+            let first = events.len();
+            for e in met {
+                events.push(FollowEvent {
+                    controls: path(e.at),
+                    control: line.control.clone(),
+                    value: value(e.at),
+                    unit: line.unit,
+                    event: Event { at: ramp_fraction(k - 1, n, e.at), ..e },
+                });
+            }
+            state = next;
+            let mut eq = self.model.frame_report(&state, &path(1.0)).map_err(at)?;
+            tip_angle += wrap_deg(eq.tip.angle_deg - tip_angle);
+            eq.tip.angle_deg = tip_angle;
+            tips.push(eq.tip);
+            on(Increment { index: k, of: n, setpoint: &b, equilibrium: &eq, events: &events[first..] });
+            equilibrium = Some(eq);
+            a = b;
+        }
+        let mut equilibrium = equilibrium.expect("a move has at least one increment");
         equilibrium.events = events.iter().map(|e| e.event.clone()).collect();
-        self.at = FollowerState { state, controls, setpoint, equilibrium: equilibrium.clone() };
-        Ok(Step { equilibrium, events })
+        let moves = self.at.moves + 1;
+        self.at = FollowerState { state, controls: target, setpoint: to, equilibrium: equilibrium.clone(), moves };
+        Ok(Step { equilibrium, events, tips })
     }
 }
 
@@ -236,7 +417,13 @@ mod tests {
         f.ramp_to(&Controls::new(&robot).field_mt_deg(4.0, 90.0)).unwrap();
         let before = f.state();
         let out = f.controls().clone().field(nalgebra::Vector3::new(0.0, 4e-3, 1e-3));
-        assert!(matches!(f.set(&out).unwrap_err(), Error::OutOfPlane { model: "pcc", .. }));
+        match f.set(&out).unwrap_err() {
+            Error::Step { source, scenario, step, .. } => {
+                assert!(matches!(*source, Error::OutOfPlane { model: "pcc", .. }), "{source}");
+                assert_eq!((scenario.as_str(), step.as_str()), ("follower", "move-1"));
+            }
+            e => panic!("{e}"),
+        }
         assert!(f.set(&Controls::from_parts(out.b, vec![0.0])).is_err());
         assert_eq!(f.state(), before);
     }

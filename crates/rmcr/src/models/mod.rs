@@ -31,7 +31,7 @@ pub mod rod3d;
 
 pub use controls::Controls;
 pub use equilibrium::{Contact, EnergySplit, Equilibrium, Event, EventKind, ModuleState, SegmentState, TipPose};
-pub use follower::{FollowEvent, Follower, FollowerState, Step};
+pub use follower::{FollowEvent, Follower, FollowerState, Increment, Step};
 pub use kind::ModelKind;
 pub use model::{Model, ModelOptions, ModelState};
 pub use ramp::{Resolution, Setpoint, ramp_fraction, ramp_from_straight, ramp_increments, ramp_with, solve};
