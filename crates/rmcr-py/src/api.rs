@@ -1,9 +1,7 @@
 //! The one module of the bindings that calls the library's models, scenarios and sweeps.
 //!
 //! Everything else in this crate converts between Python and these functions' Rust types.
-//! When the library's model API changes (one `Model`, `Controls`, a stateful `Follower`),
-//! this file is the one to change: the follower is, for now, the one `rmcr-server` keeps
-//! as a stand-in for the library's (same method names).
+//! When the library's model API changes, this file is the one to change.
 
 use rmcr::magnetics::UniformField;
 
@@ -13,7 +11,7 @@ use rmcr::scenario::design::{self, Metric};
 use rmcr::scenario::{Scenario, Simulation, simulate};
 use rmcr::{Error, Result};
 
-pub use rmcr_server::follower::{Controls, Saved, Step, StepEvent};
+pub use rmcr::models::{FollowEvent, Follower, FollowerState, Setpoint, Step};
 
 /// The model called `name` (`pcc`, `rod`).
 pub fn model_kind(name: &str) -> Result<ModelKind> {
@@ -87,9 +85,9 @@ pub fn run_scenario(scenario: &Scenario, kind: Option<ModelKind>) -> Result<Simu
 }
 
 /// A stateful follower of `robot` under model `kind`, with the options scenarios use.
-pub fn follower(robot: &Robot, kind: ModelKind) -> Result<rmcr_server::follower::Follower> {
-    let model = rmcr_server::follower::Model::new(kind, robot)?;
-    rmcr_server::follower::Follower::new(model, robot)
+pub fn follower(robot: &Robot, kind: ModelKind) -> Result<Follower> {
+    let model = rmcr::models::Model::new(kind, robot, &rmcr::models::ModelOptions::default())?;
+    Follower::new(model)
 }
 
 /// The metric called `name` (see `rmcr::scenario::design`).

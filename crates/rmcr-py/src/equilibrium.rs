@@ -1,7 +1,7 @@
 //! `rmcr.Equilibrium` (one equilibrium, as `rmcr solve --json` reports it) and
 //! `rmcr.solve`.
 
-use crate::api::{self, StepEvent};
+use crate::api::{self, FollowEvent};
 use crate::errors::{self, IntoPy};
 use crate::robot::{Robot, pairs};
 use numpy::{PyArray1, PyArray2, PyArrayMethods};
@@ -15,7 +15,7 @@ pub struct Equilibrium {
     pub(crate) inner: Lib,
     /// For a follower's move: the events met on the way (with the control and its value)
     /// and the tip position after every increment; None for `solve`.
-    pub(crate) step: Option<(Vec<StepEvent>, Vec<[f64; 2]>, usize)>,
+    pub(crate) step: Option<(Vec<FollowEvent>, Vec<[f64; 2]>, usize)>,
 }
 
 impl Equilibrium {

@@ -1,12 +1,13 @@
 //! `rmcr.Follower`: a robot's equilibrium followed along the controls it is given, from its
 //! present state (path-dependent, like the physical robot).
 
-use crate::api::{self, Controls, Saved};
+use crate::api::{self, FollowerState as Saved, Setpoint};
 use crate::equilibrium::Equilibrium;
 use crate::errors::{self, IntoPy};
 use crate::robot::{Robot, pairs};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
+use rmcr::models::PathModel;
 use rmcr::units::MT;
 use std::sync::Mutex;
 
@@ -34,24 +35,25 @@ impl FollowerState {
 /// error the follower stays where it was.
 #[pyclass(module = "rmcr")]
 pub struct Follower {
-    inner: Mutex<rmcr_server::follower::Follower>,
+    inner: Mutex<api::Follower>,
     model: &'static str,
 }
 
 impl Follower {
-    fn lock(&self, py: Python<'_>) -> PyResult<std::sync::MutexGuard<'_, rmcr_server::follower::Follower>> {
+    fn lock(&self, py: Python<'_>) -> PyResult<std::sync::MutexGuard<'_, api::Follower>> {
         self.inner.lock().map_err(|_| errors::argument(py, "follower", "a previous call panicked; make a new Follower"))
     }
 
-    /// The present controls with the arguments given applied.
+    /// The present setpoint with the arguments given applied (psi checked by module name).
     fn target(
         &self,
         py: Python<'_>,
-        now: &Controls,
+        f: &api::Follower,
         field_mt: Option<f64>,
         field_deg: Option<f64>,
         psi: Option<&Bound<'_, PyAny>>,
-    ) -> PyResult<Controls> {
+    ) -> PyResult<Setpoint> {
+        let now = f.setpoint();
         let mt = field_mt.unwrap_or(now.magnitude / MT);
         let deg = field_deg.unwrap_or(now.angle.to_degrees());
         api::check_field(mt, deg).py_err(py)?;
@@ -63,16 +65,22 @@ impl Follower {
             to.angle = deg.to_radians();
         }
         if let Some(psi) = psi {
+            let mut named = f.controls().clone();
+            named.psi.clone_from(&to.psi);
             for (name, v) in pairs(py, "psi", Some(psi), None)? {
-                to = to.psi_deg(&name, v).py_err(py)?;
+                named = named.psi_deg(&name, v).py_err(py)?;
             }
+            to.psi = named.psi;
         }
         Ok(to)
     }
 }
 
-fn step_result(step: api::Step) -> Equilibrium {
-    Equilibrium { inner: step.equilibrium, step: Some((step.events, step.trace_mm, step.increments)) }
+/// A move's result: the full report reached, with the move's events and tip trace.
+fn step_result(py: Python<'_>, f: &api::Follower, step: api::Step) -> PyResult<Equilibrium> {
+    let inner = f.report().py_err(py)?;
+    let trace = step.tips.iter().map(|t| t.position_mm).collect();
+    Ok(Equilibrium { inner, step: Some((step.events, trace, step.tips.len())) })
 }
 
 #[pymethods]
@@ -101,9 +109,9 @@ impl Follower {
     ) -> PyResult<Equilibrium> {
         let mut guard = self.lock(py)?;
         let f = &mut *guard;
-        let to = self.target(py, f.controls(), Some(field_mt), field_deg, psi)?;
-        let step = py.detach(|| f.ramp_to(to)).py_err(py)?;
-        Ok(step_result(step))
+        let to = self.target(py, f, Some(field_mt), field_deg, psi)?;
+        let step = py.detach(|| f.ramp_to_setpoint(&to)).py_err(py)?;
+        step_result(py, f, step)
     }
 
     /// Moves the given controls (field magnitude in mT, direction in degrees, psi of
@@ -121,15 +129,15 @@ impl Follower {
     ) -> PyResult<Equilibrium> {
         let mut guard = self.lock(py)?;
         let f = &mut *guard;
-        let to = self.target(py, f.controls(), field_mt, field_deg, psi)?;
-        let step = py.detach(|| f.set(to)).py_err(py)?;
-        Ok(step_result(step))
+        let to = self.target(py, f, field_mt, field_deg, psi)?;
+        let step = py.detach(|| f.follow_to(&to, &mut |_| {})).py_err(py)?;
+        step_result(py, f, step)
     }
 
     /// The present equilibrium (full report).
     #[getter]
     fn equilibrium(&self, py: Python<'_>) -> PyResult<Equilibrium> {
-        Ok(Equilibrium::new(self.lock(py)?.equilibrium()))
+        Ok(Equilibrium::new(self.lock(py)?.report().py_err(py)?))
     }
 
     /// The model followed (`rod`, `pcc`).
@@ -141,23 +149,22 @@ impl Follower {
     /// Present field magnitude, mT.
     #[getter]
     fn field_mt(&self, py: Python<'_>) -> PyResult<f64> {
-        Ok(self.lock(py)?.controls().magnitude / MT)
+        Ok(self.lock(py)?.setpoint().magnitude / MT)
     }
 
     /// Present field direction, degrees (unwrapped: 450 is a full CCW turn from 90).
     #[getter]
     fn field_deg(&self, py: Python<'_>) -> PyResult<f64> {
-        Ok(self.lock(py)?.controls().angle.to_degrees())
+        Ok(self.lock(py)?.setpoint().angle.to_degrees())
     }
 
     /// Present body-frame psi of every module, `{name: degrees}`.
     #[getter]
     fn psi_deg<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
         let f = self.lock(py)?;
-        let c = f.controls();
         let d = PyDict::new(py);
-        for (n, p) in c.module_names().zip(&c.psi) {
-            d.set_item(n, p.to_degrees())?;
+        for (m, p) in f.model().robot().modules().zip(&f.setpoint().psi) {
+            d.set_item(&m.name, p.to_degrees())?;
         }
         Ok(d)
     }
@@ -179,15 +186,15 @@ impl Follower {
                 format!("a state of the {} model cannot be restored into a {} follower", s.model, self.model),
             ));
         }
-        self.lock(py)?.restore(&s.saved).py_err(py)
+        self.lock(py)?.restore(s.saved.clone()).py_err(py)
     }
 
     fn __repr__(&self, py: Python<'_>) -> PyResult<String> {
         let f = self.lock(py)?;
-        let c = f.controls();
+        let c = f.setpoint();
         Ok(format!(
             "Follower({:?}, model={}, field {:.4} mT at {:.4}°)",
-            f.robot().name,
+            f.model().robot().name,
             self.model,
             c.magnitude / MT,
             c.angle.to_degrees()

@@ -6,12 +6,15 @@ use super::{Controls, Equilibrium, Event, Model, ModelState, PathModel, TipPose}
 use crate::units::MT;
 use crate::{Error, Result};
 
-/// An event met by a [`Follower`], with where on the path it happened.
-#[derive(Debug, Clone, PartialEq)]
+/// An event met by a [`Follower`], with where on the path it happened. It serialises as
+/// the event's fields with `control`, `value` and `unit` (not the controls).
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
 pub struct FollowEvent {
     /// The event; its `at` is the fraction of the move (or of the ramp) at which it happened.
+    #[serde(flatten)]
     pub event: Event,
     /// The controls there.
+    #[serde(skip)]
     pub controls: Controls,
     /// The control the move is reported against, as a scenario names it: the first psi that
     /// changes (`psi MRM-1`), else `field direction`, else `field magnitude`.
