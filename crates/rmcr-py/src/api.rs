@@ -90,6 +90,17 @@ pub fn follower(robot: &Robot, kind: ModelKind) -> Result<Follower> {
     Follower::new(model)
 }
 
+/// A follower's saved state as text (JSON), for pickling.
+pub fn state_to_text(state: &FollowerState) -> Result<String> {
+    serde_json::to_string(state)
+        .map_err(|e| Error::Invalid { message: format!("this follower state cannot be written out: {e}") })
+}
+
+/// A follower's saved state from [`state_to_text`]'s text.
+pub fn state_from_text(text: &str) -> Result<FollowerState> {
+    serde_json::from_str(text).map_err(|e| Error::Invalid { message: format!("not a pickled follower state: {e}") })
+}
+
 /// The metric called `name` (see `rmcr::scenario::design`).
 pub fn metric(name: &str) -> Result<Metric> {
     Metric::parse(name)

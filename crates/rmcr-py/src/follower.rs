@@ -6,13 +6,15 @@ use crate::equilibrium::Equilibrium;
 use crate::errors::{self, IntoPy};
 use crate::robot::{Robot, pairs};
 use pyo3::prelude::*;
-use pyo3::types::PyDict;
+use pyo3::types::{PyDict, PyTuple};
 use rmcr::models::PathModel;
 use rmcr::units::MT;
 use std::sync::Mutex;
 
 /// A saved state of a follower (`Follower.state`), to restore later on the same follower
-/// or another of the same robot and model.
+/// or another of the same robot and model. It pickles (as text holding the equilibrium, the
+/// controls and the model's state; the rod's warm-start caches are not kept, so a rod
+/// follower restored from a pickle solves the first point of its next move again).
 #[pyclass(module = "rmcr", frozen)]
 pub struct FollowerState {
     saved: Saved,
@@ -23,6 +25,22 @@ pub struct FollowerState {
 impl FollowerState {
     fn __repr__(&self) -> String {
         format!("FollowerState(model={:?})", self.model)
+    }
+
+    fn __reduce__<'py>(slf: &Bound<'py, Self>) -> PyResult<(Bound<'py, PyAny>, Bound<'py, PyTuple>)> {
+        let py = slf.py();
+        let me = slf.get();
+        let text = api::state_to_text(&me.saved).py_err(py)?;
+        let args = (me.model, text).into_pyobject(py)?;
+        Ok((slf.get_type().getattr("_rebuild")?, args))
+    }
+
+    /// Rebuilds a pickled state (see `__reduce__`).
+    #[staticmethod]
+    fn _rebuild(py: Python<'_>, model: &str, text: &str) -> PyResult<FollowerState> {
+        let kind = api::model_kind(model).py_err(py)?;
+        let saved = api::state_from_text(text).py_err(py)?;
+        Ok(FollowerState { saved, model: kind.name() })
     }
 }
 

@@ -54,3 +54,25 @@ def test_rod_follower_attaches_on_the_way_to_minus_225():
     kinds = [e["kind"] for e in eq.events]
     assert "attach" in kinds, kinds
     assert eq.events[kinds.index("attach")]["control"] == "psi MRM-1"
+
+
+@pytest.mark.parametrize("model", ["pcc", "rod"])
+def test_state_pickles(model):
+    import pickle
+
+    f = rmcr.Follower("paper-rmcr", model=model)
+    f.ramp_to(4.0, 90.0)
+    f.set(psi={"MRM-1": -60.0})
+    here = f.equilibrium
+    data = pickle.dumps(f.state)
+    f.set(field_deg=45.0)
+    g = rmcr.Follower("paper-rmcr", model=model)
+    g.state = pickle.loads(data)
+    assert np.array_equal(g.equilibrium.tip_position_mm, here.tip_position_mm)
+    assert g.psi_deg["MRM-1"] == pytest.approx(-60.0) and g.field_deg == pytest.approx(90.0)
+    # the next move lands where the original follower's does
+    f.state = pickle.loads(data)
+    a, b = f.set(psi={"MRM-1": -150.0}), g.set(psi={"MRM-1": -150.0})
+    assert np.allclose(a.tip_position_mm, b.tip_position_mm, atol=1e-6)
+    with pytest.raises(rmcr.InputError):
+        rmcr.FollowerState._rebuild(model, "not a state")

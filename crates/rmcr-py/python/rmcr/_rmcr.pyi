@@ -107,7 +107,9 @@ def solve(robot: _RobotArg, field_mt: float = 4.0, field_deg: float = 90.0,
 def _rust_solve_seconds(robot: _RobotArg, field_mt: float = 4.0, field_deg: float = 90.0,
                         model: str = "pcc", repeat: int = 100) -> float: ...
 
-class FollowerState: ...
+class FollowerState:
+    """A saved follower position (picklable)."""
+    ...
 
 class Follower:
     """A stateful follower of one robot's equilibrium (path-dependent, like the robot)."""

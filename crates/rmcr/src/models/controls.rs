@@ -26,11 +26,13 @@ use std::sync::Arc;
 /// ```
 ///
 /// Two controls are equal when their field, psi and load factor are (the module names they
-/// remember for [`psi_deg`](Self::psi_deg) do not count).
-#[derive(Debug, Clone)]
+/// remember for [`psi_deg`](Self::psi_deg) do not count). They serialise without the module
+/// names.
+#[derive(Debug, Clone, serde::Serialize, serde::Deserialize)]
 pub struct Controls {
     /// Uniform applied field in the global frame, T. The planar models (`pcc`, `rod`) work in
     /// the x–y plane and refuse a non-zero z component ([`Error::OutOfPlane`]).
+    #[serde(with = "vector3_serde")]
     pub b: Vector3<f64>,
     /// Body-frame psi per module (base to tip), rad: the angle of the magnet's moment from
     /// the module's axis (toward the tip), counter-clockwise.
@@ -40,6 +42,7 @@ pub struct Controls {
     /// the straight robot, which raises it from 0 together with the field
     /// ([`ramp_from_straight`](super::ramp_from_straight)).
     pub load_factor: f64,
+    #[serde(skip)]
     modules: Option<Arc<ModuleNames>>,
 }
 
@@ -197,6 +200,20 @@ impl Controls {
             return Err(Error::OutOfPlane { model, bz_mt: self.b.z / MT });
         }
         Ok(self.b.xy())
+    }
+}
+
+/// A vector as an array of three numbers (serde).
+pub(crate) mod vector3_serde {
+    use nalgebra::Vector3;
+    use serde::{Deserialize, Deserializer, Serialize, Serializer};
+
+    pub fn serialize<S: Serializer>(v: &Vector3<f64>, s: S) -> Result<S::Ok, S::Error> {
+        [v.x, v.y, v.z].serialize(s)
+    }
+
+    pub fn deserialize<'de, D: Deserializer<'de>>(d: D) -> Result<Vector3<f64>, D::Error> {
+        Ok(Vector3::from(<[f64; 3]>::deserialize(d)?))
     }
 }
 

@@ -56,7 +56,12 @@ pub struct Increment<'a> {
 }
 
 /// A saved [`Follower`] position ([`Follower::state`], [`Follower::restore`]).
-#[derive(Debug, Clone, PartialEq)]
+///
+/// It serialises (serde) to keep a position across processes; a position read back restores
+/// the same equilibrium and controls, and the model's state without its warm-start caches
+/// (the rod then solves the first point of the next move again, which can change that
+/// move's result in the last digits).
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct FollowerState {
     state: ModelState,
     controls: Controls,
@@ -208,8 +213,9 @@ impl Follower {
         self.at.clone()
     }
 
-    /// Goes back to a saved position of this follower's model.
-    pub fn restore(&mut self, saved: FollowerState) -> Result<()> {
+    /// Goes back to a saved position of this follower's model (of its robot: psi values for
+    /// as many modules).
+    pub fn restore(&mut self, mut saved: FollowerState) -> Result<()> {
         let same = matches!(
             (&self.model, &saved.state),
             (Model::Pcc(_), ModelState::Pcc(_)) | (Model::Rod(_), ModelState::Rod(_))
@@ -219,6 +225,7 @@ impl Follower {
                 message: format!("the saved position is not one of this follower's {} model", self.model.name()),
             });
         }
+        saved.controls = saved.controls.named_like(&self.at.controls);
         self.at = saved;
         Ok(())
     }
@@ -429,5 +436,36 @@ mod tests {
         }
         assert!(f.set(&Controls::from_parts(out.b, vec![0.0])).is_err());
         assert_eq!(f.state(), before);
+    }
+
+    /// A position written out and read back (serde) restores the same equilibrium and
+    /// controls; the next move from it lands where it lands from the original (pcc: bit for
+    /// bit; rod: to its solver's tolerance, as it solves the move's first point again).
+    #[test]
+    fn a_serialised_position_restores() {
+        for kind in [ModelKind::Pcc, ModelKind::Rod] {
+            let (robot, mut f) = follower(kind);
+            f.ramp_to(&Controls::new(&robot).field_mt_deg(4.0, 90.0)).unwrap();
+            f.set(&f.controls().clone().psi_deg("MRM-1", -60.0).unwrap()).unwrap();
+            let saved = f.state();
+            let text = serde_json::to_string(&saved).unwrap();
+            let read: FollowerState = serde_json::from_str(&text).unwrap();
+            assert_eq!(read.equilibrium, saved.equilibrium, "{kind:?}");
+            assert_eq!((&read.controls, &read.setpoint, read.moves), (&saved.controls, &saved.setpoint, saved.moves));
+            let to = f.controls().clone().psi_deg("MRM-1", -150.0).unwrap();
+            let a = f.set(&to).unwrap().equilibrium.tip;
+            let (_, mut g) = follower(kind);
+            g.restore(read).unwrap();
+            // the names come back from the follower's robot
+            assert_eq!(g.controls().psi_of("MRM-1").unwrap(), (-60f64).to_radians());
+            let b = g.set(&to).unwrap().equilibrium.tip;
+            match kind {
+                ModelKind::Pcc => assert_eq!(a, b),
+                _ => {
+                    assert!((a.angle_deg - b.angle_deg).abs() < 1e-6, "{a:?} vs {b:?}");
+                    assert!((a.position_mm[0] - b.position_mm[0]).abs() < 1e-6, "{a:?} vs {b:?}");
+                }
+            }
+        }
     }
 }

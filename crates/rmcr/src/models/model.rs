@@ -75,7 +75,7 @@ pub enum Model {
 }
 
 /// A state of a [`Model`] (the warm start of its next solve).
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 #[non_exhaustive]
 pub enum ModelState {
     /// A `pcc` root.

@@ -64,7 +64,7 @@ impl Resolution {
 
 /// Controls in the coordinates paths are linear in: field magnitude, field direction as an
 /// angle in the plane the field turns in, psi, load factor.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Setpoint {
     /// Field magnitude, T.
     pub magnitude: f64,
@@ -76,6 +76,7 @@ pub struct Setpoint {
     /// Load factor ([`Controls::load_factor`]).
     pub load_factor: f64,
     /// Orthonormal vectors spanning the plane the field turns in; (x, y) for planar fields.
+    #[serde(with = "plane_serde")]
     pub plane: [Vector3<f64>; 2],
 }
 
@@ -165,6 +166,22 @@ impl Setpoint {
         end.plane = start.plane;
         end.angle = d1.dot(&e2).atan2(d1.dot(&d0));
         (start, end)
+    }
+}
+
+/// A setpoint's plane as two arrays of three numbers.
+mod plane_serde {
+    use nalgebra::Vector3;
+    use serde::{Deserialize, Deserializer, Serialize, Serializer};
+
+    pub fn serialize<S: Serializer>(plane: &[Vector3<f64>; 2], s: S) -> Result<S::Ok, S::Error> {
+        let a = |v: &Vector3<f64>| [v.x, v.y, v.z];
+        [a(&plane[0]), a(&plane[1])].serialize(s)
+    }
+
+    pub fn deserialize<'de, D: Deserializer<'de>>(d: D) -> Result<[Vector3<f64>; 2], D::Error> {
+        let [a, b] = <[[f64; 3]; 2]>::deserialize(d)?;
+        Ok([Vector3::from(a), Vector3::from(b)])
     }
 }
 

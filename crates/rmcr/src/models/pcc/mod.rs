@@ -137,7 +137,7 @@ impl PccOptions {
 }
 
 /// A root of the shooting equation.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct PccRoot {
     /// Base bending moment M_0 in N·m (the shooting unknown).
     pub base_moment: f64,

@@ -254,8 +254,10 @@ pub(crate) struct PlacedLoad {
     moment: f64,
 }
 
-/// An equilibrium of the rod model (warm start for the next solve).
-#[derive(Debug, Clone, PartialEq)]
+/// An equilibrium of the rod model (warm start for the next solve). It serialises without
+/// its caches (the controls it was last solved at and its Hessian's factor): a state read
+/// back solves the first point of its next path again.
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct RodState {
     /// Tangent angle of every unknown element, rad (unwrapped).
     pub theta: Vec<f64>,
@@ -270,9 +272,11 @@ pub struct RodState {
     pub stable: bool,
     /// The controls and load factor this state was last converged at, so that a path
     /// starting there need not solve its first point again.
+    #[serde(skip)]
     pub(crate) solved_at: Option<(PlanarControls, f64)>,
     /// Cholesky factor of the (positive definite) Hessian at `solved_at`, when the solve
     /// ended with one: the next path's tangent predictor.
+    #[serde(skip)]
     pub(crate) factor: Option<Arc<crate::numerics::ChainFactor>>,
 }
 
