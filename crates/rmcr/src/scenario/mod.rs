@@ -19,6 +19,9 @@ mod record;
 pub mod simulate;
 pub mod sweep;
 
+#[cfg(test)]
+mod one_ramp_tests;
+
 pub use heat::{FrameHeat, HeatRecord};
 pub use simulate::{PairState, SimEvent, SimFrame, Simulation, StepRecord, Summary, simulate};
 
