@@ -3,12 +3,13 @@
 //!
 //! CI runs the first `RMCR_STRESS_CASES` cases (default 300) of seed 2024; the full run is
 //! `RMCR_STRESS_CASES=3000 cargo test -p rmcr --release --test stress -- --nocapture`
-//! (see docs/testing.md), which also prints the agreement statistics.
+//! (see docs/testing.md), which also prints the agreement statistics and the rod's
+//! convergence count with interaction and contact.
 
 use rmcr::magnetics::UniformField;
-use rmcr::models::Equilibrium;
 use rmcr::models::pcc::{self, PccOptions};
 use rmcr::models::rod::{self, RodOptions};
+use rmcr::models::{Controls, Equilibrium, Model, ModelKind, ModelOptions};
 use rmcr::robot::Robot;
 use rmcr::testkit::{StressGenerator, pcc_rod_agreement};
 
@@ -136,4 +137,45 @@ fn random_robots_pass_the_sanity_checks_and_pcc_agrees_with_the_rod() {
         eprintln!("  case {i}: {f}");
     }
     assert!(failures.is_empty(), "{} failures of {n} random robots", failures.len());
+}
+
+/// The rod with magnet–magnet interaction and contact (the default options, as `rmcr solve
+/// --model rod`) converges to a stable equilibrium on all but at most 1 in 600 random robots
+/// (the target: ≥ 2,995 of 3,000), and every failure names what failed.
+#[test]
+fn the_rod_with_interaction_and_contact_converges_on_random_robots() {
+    let n = cases();
+    let t0 = std::time::Instant::now();
+    let (mut failures, mut slowest) = (Vec::new(), (0.0_f64, 0usize));
+    for i in 0..n {
+        let case = StressGenerator::case(SEED, i);
+        let t = std::time::Instant::now();
+        let solved = Model::new(ModelKind::Rod, &case.robot, &ModelOptions::default())
+            .and_then(|m| rmcr::models::solve(&m, &Controls::from_parts(case.controls().b, case.controls().psi)));
+        let dt = t.elapsed().as_secs_f64();
+        if dt > slowest.0 {
+            slowest = (dt, i);
+        }
+        match solved {
+            Ok(eq) if eq.converged && eq.stable => {}
+            Ok(eq) => failures
+                .push((i, format!("converged {} stable {} (residual {:.2e})", eq.converged, eq.stable, eq.residual))),
+            Err(e) => {
+                let message = e.to_string();
+                assert!(!message.is_empty() && !message.contains("NaN"), "case {i}: {message}");
+                failures.push((i, message));
+            }
+        }
+    }
+    eprintln!(
+        "rod with interaction and contact: {} of {n} random robots converged and stable, {:.1} s in all, slowest {:.2} s (case {})",
+        n - failures.len(),
+        t0.elapsed().as_secs_f64(),
+        slowest.0,
+        slowest.1
+    );
+    for (i, f) in &failures {
+        eprintln!("  case {i}: {f}");
+    }
+    assert!(failures.len() * 600 <= n, "{} of {n} random robots failed under the rod", failures.len());
 }

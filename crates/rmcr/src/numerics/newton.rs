@@ -94,7 +94,7 @@ fn no_convergence(opts: &Options, residual: f64, iterations: usize, detail: impl
 
 /// The first trial length α along `step` (∞-norm `step_norm`): at most `max_step` per
 /// unknown and the problem's [`Problem::step_limit`].
-fn first_step_length<P: Problem>(p: &P, ws: &P::Workspace, step: &[f64], step_norm: f64, opts: &Options) -> f64 {
+fn first_step_length<P: Problem>(p: &P, ws: &P::Scratch, step: &[f64], step_norm: f64, opts: &Options) -> f64 {
     (opts.max_step / step_norm).min(1.0).min(p.step_limit(step, ws))
 }
 
@@ -104,7 +104,7 @@ fn first_step_length<P: Problem>(p: &P, ws: &P::Workspace, step: &[f64], step_no
 pub fn minimise<P: Problem>(
     problem: &P,
     start: &[f64],
-    ws: &mut P::Workspace,
+    ws: &mut P::Scratch,
     buf: &mut Buffers<FactorOf<P>>,
     opts: &Options,
     corrector: Option<&Corrector<FactorOf<P>>>,
@@ -218,7 +218,7 @@ pub fn shifted_factor<H: SymmetricMatrix>(h: &H, factor: &mut H::Factor) -> Opti
 fn chord_steps<P: Problem>(
     problem: &P,
     x: &mut Vec<f64>,
-    ws: &mut P::Workspace,
+    ws: &mut P::Scratch,
     buf: &mut Buffers<FactorOf<P>>,
     factor: &FactorOf<P>,
     scale: f64,
@@ -274,7 +274,7 @@ fn chord_steps<P: Problem>(
 fn polish<P: Problem>(
     problem: &P,
     x: &mut [f64],
-    ws: &mut P::Workspace,
+    ws: &mut P::Scratch,
     buf: &mut Buffers<FactorOf<P>>,
     scale: f64,
     residual: f64,
@@ -309,7 +309,7 @@ mod tests {
 
     impl Problem for DoubleWell {
         type Hessian = DenseSymmetric;
-        type Workspace = Ws;
+        type Scratch = Ws;
         fn dim(&self) -> usize {
             2
         }

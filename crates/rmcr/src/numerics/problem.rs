@@ -1,5 +1,5 @@
 //! The traits between a problem and its solvers, in the shape of argmin's `CostFunction`,
-//! `Gradient` and `Hessian`, but allocation-free: a problem evaluates into a workspace it
+//! `Gradient` and `Hessian`, but allocation-free: a problem evaluates into a scratch space it
 //! owns, and the solver reads the gradient and Hessian back from it.
 
 use crate::Error;
@@ -9,7 +9,7 @@ use crate::Error;
 pub enum Level {
     /// The value only.
     Value,
-    /// The value and the gradient (the Hessian in the workspace is left stale).
+    /// The value and the gradient (the Hessian in the scratch space is left stale).
     Gradient,
     /// The value, the gradient and the Hessian.
     Hessian,
@@ -55,27 +55,27 @@ pub trait SymmetricMatrix {
 
 /// A minimisation problem: a scalar function of n unknowns with its gradient and Hessian.
 ///
-/// The solver owns the iterate; the problem owns a workspace that every evaluation fills
+/// The solver owns the iterate; the problem owns a scratch space that every evaluation fills
 /// and that the solver reads through [`gradient`](Self::gradient) and
 /// [`hessian`](Self::hessian).
 pub trait Problem {
     /// The Hessian's representation.
     type Hessian: SymmetricMatrix;
     /// Buffers of one evaluation.
-    type Workspace;
+    type Scratch;
 
     /// Number of unknowns.
     fn dim(&self) -> usize;
 
     /// Value at `x`, with what `level` asks for into `ws`; `None` when `x` is infeasible
     /// (the solver then backtracks).
-    fn evaluate(&self, x: &[f64], level: Level, ws: &mut Self::Workspace) -> Option<f64>;
+    fn evaluate(&self, x: &[f64], level: Level, ws: &mut Self::Scratch) -> Option<f64>;
 
     /// Gradient of the last evaluation at [`Level::Gradient`] or above.
-    fn gradient<'w>(&self, ws: &'w Self::Workspace) -> &'w [f64];
+    fn gradient<'w>(&self, ws: &'w Self::Scratch) -> &'w [f64];
 
     /// Hessian of the last evaluation at [`Level::Hessian`].
-    fn hessian<'w>(&self, ws: &'w Self::Workspace) -> &'w Self::Hessian;
+    fn hessian<'w>(&self, ws: &'w Self::Scratch) -> &'w Self::Hessian;
 
     /// Scale of the gradient: a point is converged when ‖∇‖∞ ≤ tolerance · scale.
     fn scale(&self) -> f64;
@@ -83,7 +83,7 @@ pub trait Problem {
     /// The largest α ≤ 1 for which the solver may try `x ⊕ α·step`, where `ws` holds the
     /// evaluation at `x` (feasibility-preserving steps: no body may pass through another
     /// between two feasible points). Default 1.
-    fn step_limit(&self, step: &[f64], ws: &Self::Workspace) -> f64 {
+    fn step_limit(&self, step: &[f64], ws: &Self::Scratch) -> f64 {
         let _ = (step, ws);
         1.0
     }
@@ -103,7 +103,7 @@ pub trait Problem {
     }
 
     /// The error for an infeasible starting point.
-    fn infeasible_start(&self, x: &[f64], ws: &mut Self::Workspace) -> Error {
+    fn infeasible_start(&self, x: &[f64], ws: &mut Self::Scratch) -> Error {
         let _ = (x, ws);
         Error::Invalid { message: "the starting point is infeasible".into() }
     }

@@ -14,7 +14,7 @@
 
 use super::RodModel;
 use super::discretization::{ElementKind, Frames, Layout};
-use super::energy::{Local, Workspace};
+use super::energy::{Local, Scratch};
 use super::jet::Jet;
 use crate::geometry::{point_segment_distance_2d as point_segment, segment_distance_2d as segment_segment};
 use nalgebra::Vector2;
@@ -182,7 +182,7 @@ impl RodModel {
     }
 
     /// Σ of barriers over the active primitives, with derivatives into `ws`.
-    pub(crate) fn contact_energy(&self, ws: &mut Workspace, derivatives: bool) -> f64 {
+    pub(crate) fn contact_energy(&self, ws: &mut Scratch, derivatives: bool) -> f64 {
         let layout = &self.layout;
         let mut e = 0.0;
         for p in &self.pairs {

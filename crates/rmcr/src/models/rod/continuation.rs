@@ -9,7 +9,7 @@
 //! accepted states are located by bisection on s, so the reported path parameter does not
 //! depend on the step size.
 
-use super::energy::{Loads, Workspace};
+use super::energy::{Loads, Scratch};
 use super::newton::Branch;
 use super::{PlanarControls, RodModel, RodState};
 use crate::magnetics::FieldSource;
@@ -26,7 +26,7 @@ pub(crate) type PathPoint = (PlanarControls, f64, Option<Arc<dyn FieldSource>>);
 type LoadPath<'a> = dyn Fn(f64) -> PathPoint + 'a;
 
 impl RodModel {
-    fn solve_at(&self, start: &[f64], c: &PathPoint, ws: &mut Workspace) -> Result<super::newton::Minimum> {
+    fn solve_at(&self, start: &[f64], c: &PathPoint, ws: &mut Scratch) -> Result<super::newton::Minimum> {
         self.check_controls(&c.0)?;
         let loads = Loads { b: c.0.b, psi: &c.0.psi, factor: c.1, extra: c.2.as_deref() };
         self.minimise(start, &loads, ws)
@@ -35,7 +35,7 @@ impl RodModel {
     /// Follows the equilibrium from `start` along `path(s) = (controls, load factor)`.
     pub(crate) fn follow_loads(&self, start: &RodState, path: &LoadPath) -> Result<(RodState, Vec<Event>)> {
         let opts = self.options;
-        let mut ws = Workspace::new(&self.layout);
+        let mut ws = Scratch::new(&self.layout);
         if start.theta.len() != self.layout.n_dof {
             return Err(Error::Invalid {
                 message: format!("rod state has {} angles, the model {}", start.theta.len(), self.layout.n_dof),
@@ -155,7 +155,7 @@ impl RodModel {
         Ok((cur, events))
     }
 
-    fn state_from(&self, m: super::newton::Minimum, attached_before: &[bool], ws: &mut Workspace) -> RodState {
+    fn state_from(&self, m: super::newton::Minimum, attached_before: &[bool], ws: &mut Scratch) -> RodState {
         let attached = self.attachment(&m.theta, attached_before, ws);
         RodState {
             theta: m.theta,
@@ -170,7 +170,7 @@ impl RodModel {
 
     /// The state after a fold: push along the softest mode (the side of lower energy) and
     /// minimise; repeat from saddles until a stable minimum is reached.
-    fn snap(&self, cur: &RodState, c: &PathPoint, ws: &mut Workspace) -> Result<RodState> {
+    fn snap(&self, cur: &RodState, c: &PathPoint, ws: &mut Scratch) -> Result<RodState> {
         let loads = Loads { b: c.0.b, psi: &c.0.psi, factor: c.1, extra: c.2.as_deref() };
         let mut theta = cur.theta.clone();
         let mut last_err = None;
@@ -242,7 +242,7 @@ impl RodModel {
     /// when either stage fails, or the second stops at a saddle (a contact the stiffer
     /// barrier held that the true one does not), the direct descent with the true barrier
     /// is the answer.
-    fn snap_descent(&self, start: &[f64], loads: &Loads, ws: &mut Workspace) -> Result<super::newton::Minimum> {
+    fn snap_descent(&self, start: &[f64], loads: &Loads, ws: &mut Scratch) -> Result<super::newton::Minimum> {
         if self.pairs.is_empty() {
             return self.minimise(start, loads, ws);
         }
@@ -255,7 +255,7 @@ impl RodModel {
     }
 
     /// Attach/detach events between two states, all at path parameter `at`.
-    fn contact_events(&self, a: &RodState, b: &RodState, at: f64, ws: &mut Workspace, out: &mut Vec<Event>) {
+    fn contact_events(&self, a: &RodState, b: &RodState, at: f64, ws: &mut Scratch, out: &mut Vec<Event>) {
         for (i, (was, is)) in a.attached.iter().zip(&b.attached).enumerate() {
             if was == is {
                 continue;
@@ -281,7 +281,7 @@ impl RodModel {
         a: &RodState,
         s1: f64,
         b: &RodState,
-        ws: &mut Workspace,
+        ws: &mut Scratch,
         out: &mut Vec<Event>,
     ) {
         let (mut lo, mut hi) = (s0, s1);

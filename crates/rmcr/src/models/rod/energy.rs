@@ -1,7 +1,7 @@
 //! Total potential energy of the discretised rod with its exact gradient and Hessian in the
 //! element angles: bending, magnets in the applied field, magnetised segments, gravity and
 //! dead loads; interaction and contact terms live in their own files and use the same
-//! [`Workspace::add_local`] chain rule (`chain.rs`, which also derives it). Bending and
+//! [`Scratch::add_local`] chain rule (`chain_rule.rs`, which also derives it). Bending and
 //! every term linear in the positions are tridiagonal, every term of second order in the
 //! positions adds a low-rank block (`numerics::structured`).
 
@@ -30,11 +30,11 @@ pub(crate) struct Loads<'a> {
     pub extra: Option<&'a dyn FieldSource>,
 }
 
-pub(crate) use super::chain::Local;
+pub(crate) use super::chain_rule::Local;
 
 /// Reused buffers of one solve (no allocation inside Newton iterations).
 #[derive(Debug, Clone)]
-pub(crate) struct Workspace {
+pub(crate) struct Scratch {
     pub nodes: Frames,
     pub grad: Vec<f64>,
     /// T + V K Vᵀ in the element angles (`numerics::structured`): bending and every term
@@ -54,17 +54,17 @@ pub(crate) struct Workspace {
     pub min_gap: f64,
     /// What the current evaluation computes.
     pub(super) level: Level,
-    /// Newton iterations (chord steps included) spent with this workspace: the work of a
+    /// Newton iterations (chord steps included) spent with this scratch space: the work of a
     /// path, checked against its budget.
     pub work: usize,
     /// Residual of the last minimisation, converged or not.
     pub last_residual: f64,
 }
 
-impl Workspace {
+impl Scratch {
     pub fn new(layout: &Layout) -> Self {
         let (n, ne) = (layout.n_dof, layout.elements.len());
-        Workspace {
+        Scratch {
             nodes: Frames { nodes: Vec::with_capacity(ne + 1), tangents: Vec::with_capacity(ne) },
             grad: vec![0.0; n],
             hess: ChainHessian::new(n),
@@ -91,13 +91,13 @@ impl Workspace {
 impl RodModel {
     /// Energy (J) at `theta`; with `derivatives`, also the gradient and Hessian into `ws`.
     /// `None` when the state is infeasible (bodies interpenetrate).
-    pub(crate) fn evaluate(&self, theta: &[f64], loads: &Loads, ws: &mut Workspace, derivatives: bool) -> Option<f64> {
+    pub(crate) fn evaluate(&self, theta: &[f64], loads: &Loads, ws: &mut Scratch, derivatives: bool) -> Option<f64> {
         self.evaluate_at(theta, loads, ws, if derivatives { Level::Hessian } else { Level::Value })
     }
 
     /// Energy (J) at `theta` with what `level` asks for into `ws`; `None` when the state is
     /// infeasible (bodies interpenetrate).
-    pub(crate) fn evaluate_at(&self, theta: &[f64], loads: &Loads, ws: &mut Workspace, level: Level) -> Option<f64> {
+    pub(crate) fn evaluate_at(&self, theta: &[f64], loads: &Loads, ws: &mut Scratch, level: Level) -> Option<f64> {
         let layout = &self.layout;
         layout.nodes(theta, &mut ws.nodes);
         ws.min_gap = f64::INFINITY;
@@ -141,7 +141,7 @@ impl RodModel {
     }
 
     /// Σ c_j (θ_b − θ_a)²/2 over the joints (θ_a the clamp angle at the base).
-    fn bending(&self, theta: &[f64], ws: &mut Workspace, derivatives: bool) -> f64 {
+    fn bending(&self, theta: &[f64], ws: &mut Scratch, derivatives: bool) -> f64 {
         let layout = &self.layout;
         let mut e = 0.0;
         for j in &layout.joints {
@@ -175,7 +175,7 @@ impl RodModel {
 
     /// −m·B of every module magnet and magnetised element in the uniform field; depends on
     /// the element's own angle only.
-    fn uniform_field(&self, loads: &Loads, ws: &mut Workspace, derivatives: bool) -> f64 {
+    fn uniform_field(&self, loads: &Loads, ws: &mut Scratch, derivatives: bool) -> f64 {
         let layout = &self.layout;
         let b = loads.b;
         if b == Vector2::zeros() {
@@ -207,7 +207,7 @@ impl RodModel {
 
     /// Gravity and dead loads: potentials linear in positions, −F·P (and −M θ for moments).
     /// The gradient is −n_i·(l_i ΣF_beyond + Σ a F_own), found with one suffix sum.
-    fn linear_loads(&self, theta: &[f64], loads: &Loads, ws: &mut Workspace, derivatives: bool) -> (f64, f64) {
+    fn linear_loads(&self, theta: &[f64], loads: &Loads, ws: &mut Scratch, derivatives: bool) -> (f64, f64) {
         let layout = &self.layout;
         let ne = layout.elements.len();
         ws.force_sum[..ne].fill(Vector2::zeros());
@@ -265,7 +265,7 @@ impl RodModel {
         src: &dyn FieldSource,
         theta: &[f64],
         loads: &Loads,
-        ws: &mut Workspace,
+        ws: &mut Scratch,
         derivatives: bool,
     ) -> f64 {
         let layout = &self.layout;

@@ -7,7 +7,7 @@
 //! angles); [`pair_energy`] is the single formula.
 
 use super::RodModel;
-use super::energy::{Loads, Local, Workspace};
+use super::energy::{Loads, Local, Scratch};
 use super::jet::Jet;
 use crate::magnetics::{CylinderMagnet, MagnetGeometry, Quadrature, magnet_wrench_energy};
 use crate::units::MU0;
@@ -74,7 +74,7 @@ pub(crate) fn pair_energy(p1: [f64; 2], p2: [f64; 2], a1: f64, a2: f64, m1: f64,
 
 impl RodModel {
     /// Σ over module pairs of U, with its derivatives into `ws`.
-    pub(crate) fn interaction(&self, theta: &[f64], loads: &Loads, ws: &mut Workspace, derivatives: bool) -> f64 {
+    pub(crate) fn interaction(&self, theta: &[f64], loads: &Loads, ws: &mut Scratch, derivatives: bool) -> f64 {
         let layout = &self.layout;
         let mut e = 0.0;
         for (i, mi) in layout.modules.iter().enumerate() {

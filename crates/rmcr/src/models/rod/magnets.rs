@@ -153,7 +153,7 @@ mod tests {
                     c.psi[i] += d;
                     let (planar, factor) = model.planar(&c).unwrap();
                     let loads = super::super::energy::Loads { b: planar.b, psi: &planar.psi, factor, extra: None };
-                    let mut ws = super::super::energy::Workspace::new(&model.layout);
+                    let mut ws = super::super::energy::Scratch::new(&model.layout);
                     model.evaluate(&state.theta, &loads, &mut ws, false).unwrap();
                     ws.split.field + ws.split.interaction
                 };

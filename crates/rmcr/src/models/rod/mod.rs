@@ -26,7 +26,7 @@
 //! # Ok::<(), rmcr::Error>(())
 //! ```
 
-mod chain;
+mod chain_rule;
 pub(crate) mod contact;
 mod continuation;
 mod discretization;
@@ -48,7 +48,7 @@ use crate::units::MM;
 use crate::{Error, Result};
 use contact::{Barrier, Pair};
 use discretization::{ElementKind, Layout};
-use energy::{Loads, Workspace};
+use energy::{Loads, Scratch};
 pub use interaction::InteractionModel;
 
 /// Most elements of a discretised robot (segments' elements and modules): the dense Newton
@@ -402,7 +402,7 @@ impl RodModel {
     /// One Newton solve at `controls` warm-started from `start` (no continuation).
     pub fn solve(&self, start: &RodState, controls: &Controls) -> Result<RodState> {
         let (controls, factor) = self.planar(controls)?;
-        let mut ws = Workspace::new(&self.layout);
+        let mut ws = Scratch::new(&self.layout);
         let loads = Loads { b: controls.b, psi: &controls.psi, factor, extra: None };
         let m = self.minimise(&start.theta, &loads, &mut ws)?;
         let attached = self.attachment(&m.theta, &start.attached, &mut ws);
@@ -418,7 +418,7 @@ impl RodModel {
     }
 
     /// Updated attachment flags of the module pairs for `theta` (with hysteresis).
-    fn attachment(&self, theta: &[f64], before: &[bool], ws: &mut Workspace) -> Vec<bool> {
+    fn attachment(&self, theta: &[f64], before: &[bool], ws: &mut Scratch) -> Vec<bool> {
         self.layout.nodes(theta, &mut ws.nodes);
         self.module_pairs()
             .enumerate()
@@ -431,7 +431,7 @@ impl RodModel {
     }
 
     /// Centre distance (mm) of the modules of module pair `i`.
-    fn module_distance_mm(&self, i: usize, theta: &[f64], ws: &mut Workspace) -> (f64, [String; 2]) {
+    fn module_distance_mm(&self, i: usize, theta: &[f64], ws: &mut Scratch) -> (f64, [String; 2]) {
         let Some(p) = self.module_pairs().nth(i) else { return (f64::NAN, [String::new(), String::new()]) };
         self.layout.nodes(theta, &mut ws.nodes);
         let centre =
@@ -456,7 +456,7 @@ impl RodModel {
     }
 
     /// Tip pose of a state (mm, degrees).
-    fn tip(&self, theta: &[f64], ws: &mut Workspace) -> TipPose {
+    fn tip(&self, theta: &[f64], ws: &mut Scratch) -> TipPose {
         self.layout.nodes(theta, &mut ws.nodes);
         let p = ws.nodes.nodes.last().copied().unwrap_or(self.layout.base);
         TipPose { position_mm: to_mm(&p), angle_deg: self.tip_angle(theta).to_degrees() }
@@ -488,7 +488,7 @@ impl RodModel {
         extra: Option<&dyn FieldSource>,
     ) -> Result<Equilibrium> {
         let (planar, factor) = self.planar(controls)?;
-        let mut ws = Workspace::new(&self.layout);
+        let mut ws = Scratch::new(&self.layout);
         let loads = Loads { b: planar.b, psi: &planar.psi, factor, extra };
         let theta = &state.theta;
         if theta.len() != self.layout.n_dof {
@@ -508,7 +508,7 @@ impl RodModel {
     /// without derivatives, residual and stability from the solve at these controls.
     fn light_equilibrium(&self, state: &RodState, controls: &Controls) -> Result<Equilibrium> {
         let (planar, factor) = self.planar(controls)?;
-        let mut ws = Workspace::new(&self.layout);
+        let mut ws = Scratch::new(&self.layout);
         let loads = Loads { b: planar.b, psi: &planar.psi, factor, extra: None };
         if state.theta.len() != self.layout.n_dof || self.evaluate(&state.theta, &loads, &mut ws, false).is_none() {
             return Err(Error::Invalid { message: "the rod state is malformed or interpenetrates".into() });
@@ -522,7 +522,7 @@ impl RodModel {
         &self,
         state: &RodState,
         controls: &Controls,
-        ws: &mut Workspace,
+        ws: &mut Scratch,
         residual: f64,
         stable: bool,
         min_eigenvalue: Option<f64>,

@@ -9,7 +9,7 @@
 //! ([`RodModel::travel_scale`]), and the line search rejects interpenetrating states.
 
 use super::RodModel;
-use super::energy::{Loads, Workspace};
+use super::energy::{Loads, Scratch};
 use crate::numerics::structured::ChainHessian;
 use crate::numerics::{ChainFactor, Level, Problem, SymmetricMatrix, newton};
 use crate::{Error, Result};
@@ -36,21 +36,21 @@ pub(crate) struct RodProblem<'a> {
 
 impl Problem for RodProblem<'_> {
     type Hessian = ChainHessian;
-    type Workspace = Workspace;
+    type Scratch = Scratch;
 
     fn dim(&self) -> usize {
         self.model.layout.n_dof
     }
 
-    fn evaluate(&self, x: &[f64], level: Level, ws: &mut Workspace) -> Option<f64> {
+    fn evaluate(&self, x: &[f64], level: Level, ws: &mut Scratch) -> Option<f64> {
         self.model.evaluate_at(x, self.loads, ws, level)
     }
 
-    fn gradient<'w>(&self, ws: &'w Workspace) -> &'w [f64] {
+    fn gradient<'w>(&self, ws: &'w Scratch) -> &'w [f64] {
         &ws.grad
     }
 
-    fn hessian<'w>(&self, ws: &'w Workspace) -> &'w ChainHessian {
+    fn hessian<'w>(&self, ws: &'w Scratch) -> &'w ChainHessian {
         &ws.hess
     }
 
@@ -58,11 +58,11 @@ impl Problem for RodProblem<'_> {
         self.model.moment_scale(self.loads)
     }
 
-    fn step_limit(&self, step: &[f64], ws: &Workspace) -> f64 {
+    fn step_limit(&self, step: &[f64], ws: &Scratch) -> f64 {
         self.model.travel_scale(step, ws.min_gap)
     }
 
-    fn infeasible_start(&self, x: &[f64], _ws: &mut Workspace) -> Error {
+    fn infeasible_start(&self, x: &[f64], _ws: &mut Scratch) -> Error {
         self.model.interpenetration("the starting state", x)
     }
 }
@@ -89,7 +89,7 @@ impl RodModel {
 
     /// Minimises the energy from `start` (which must be feasible); Newton with a shift that
     /// makes the Hessian positive definite, so the iteration descends even at saddles.
-    pub(crate) fn minimise(&self, start: &[f64], loads: &Loads, ws: &mut Workspace) -> Result<Minimum> {
+    pub(crate) fn minimise(&self, start: &[f64], loads: &Loads, ws: &mut Scratch) -> Result<Minimum> {
         self.minimise_within(start, loads, ws, self.options.max_iterations, None)
     }
 
@@ -99,7 +99,7 @@ impl RodModel {
         &self,
         start: &[f64],
         loads: &Loads,
-        ws: &mut Workspace,
+        ws: &mut Scratch,
         max_iterations: usize,
         branch: Option<Branch>,
     ) -> Result<Minimum> {
@@ -132,12 +132,12 @@ impl RodModel {
     }
 
     /// Smallest eigenvalue (N·m/rad²) of the Hessian last assembled in `ws`.
-    pub(crate) fn smallest_eigenvalue(ws: &Workspace) -> f64 {
+    pub(crate) fn smallest_eigenvalue(ws: &Scratch) -> f64 {
         ws.hess.smallest_eigenpair().0
     }
 
     /// Smallest eigenvalue (N·m/rad²) and its eigenvector of the Hessian last assembled in `ws`.
-    pub(crate) fn softest_mode(ws: &Workspace) -> (f64, Vec<f64>) {
+    pub(crate) fn softest_mode(ws: &Scratch) -> (f64, Vec<f64>) {
         ws.hess.smallest_eigenpair()
     }
 }

@@ -1,7 +1,7 @@
 //! Analytic gradient and Hessian of the rod energy against finite differences, and the
 //! dipole-pair interaction against the magnetics module (docs/validation.md, dipole field and pair force).
 
-use super::energy::{Loads, Workspace};
+use super::energy::{Loads, Scratch};
 use super::interaction::pair_energy;
 use super::*;
 use crate::magnetics::{Dipole, dipole};
@@ -28,7 +28,7 @@ fn loaded_model() -> RodModel {
 /// Checks ws.grad and ws.hess at `theta` against central differences.
 fn check_derivatives(model: &RodModel, theta: &[f64], loads: &Loads, h: f64) -> std::result::Result<(), String> {
     let n = theta.len();
-    let mut ws = Workspace::new(&model.layout);
+    let mut ws = Scratch::new(&model.layout);
     model.evaluate(theta, loads, &mut ws, true).ok_or("infeasible")?;
     let (g, hs) = (ws.grad.clone(), ws.hess.to_dense());
     let gscale = g.iter().fold(0.0_f64, |m, x| m.max(x.abs())).max(1e-9);
@@ -71,7 +71,7 @@ proptest! {
         let theta: Vec<f64> = (0..n).map(|i| model.layout.base_angle + curl * i as f64 + noise[i % 64]).collect();
         let psi = [psi2, psi1];
         let loads = Loads { b: Vector2::new(field.cos(), field.sin()) * 4e-3, psi: &psi, factor: 0.8, extra: None };
-        let mut ws = Workspace::new(&model.layout);
+        let mut ws = Scratch::new(&model.layout);
         prop_assume!(model.evaluate(&theta, &loads, &mut ws, false).is_some());
         prop_assert!(check_derivatives(&model, &theta, &loads, 1e-6).is_ok(), "{:?}", check_derivatives(&model, &theta, &loads, 1e-6));
     }
@@ -147,8 +147,8 @@ fn contact_barrier_derivatives_match_finite_differences() {
         }
         theta
     };
-    let mut ws = Workspace::new(&model.layout);
-    let gap = |beta: f64, ws: &mut Workspace| {
+    let mut ws = Scratch::new(&model.layout);
+    let gap = |beta: f64, ws: &mut Scratch| {
         let th = shape(beta);
         model.layout.nodes(&th, &mut ws.nodes);
         model.min_gap(&ws.nodes).unwrap_or(-1.0)

@@ -14,7 +14,7 @@
 //! the centreline).
 
 use super::Rod3dModel;
-use super::chain::Workspace;
+use super::chain_rule::Scratch;
 use super::geometry::{self, const3, interior_case, line_line_jet, point_segment_jet, var3};
 use super::layout::{Frames, Kind, Layout};
 use crate::models::rod::contact::Barrier;
@@ -304,7 +304,7 @@ impl Rod3dModel {
     }
 
     /// The barrier energy of every pair and obstacle, with derivatives into `ws`.
-    pub(crate) fn contact_energy(&self, ws: &mut Workspace, derivatives: bool) -> f64 {
+    pub(crate) fn contact_energy(&self, ws: &mut Scratch, derivatives: bool) -> f64 {
         let layout = &self.layout;
         let reach = self.barrier.reach;
         let mut e = 0.0;
@@ -366,7 +366,7 @@ impl Rod3dModel {
         e
     }
 
-    fn obstacle_energy(&self, o: usize, ws: &mut Workspace, derivatives: bool) -> f64 {
+    fn obstacle_energy(&self, o: usize, ws: &mut Scratch, derivatives: bool) -> f64 {
         let layout = &self.layout;
         let reach = self.barrier.reach;
         let mut active = Vec::new();

@@ -4,7 +4,7 @@
 //! softest mode (a `snap`), attach/detach of module pairs and touch/release of obstacles
 //! located by bisection on the path parameter.
 
-use super::chain::Workspace;
+use super::chain_rule::Scratch;
 use super::energy::Loads;
 use super::newton::{Branch, Minimum, Rot, max_rotation, retract_all};
 use super::report::TipPose3;
@@ -77,7 +77,7 @@ impl Rod3dModel {
         })
     }
 
-    fn solve_at(&self, start: &[nalgebra::UnitQuaternion<f64>], c: &PathPoint, ws: &mut Workspace) -> Result<Minimum> {
+    fn solve_at(&self, start: &[nalgebra::UnitQuaternion<f64>], c: &PathPoint, ws: &mut Scratch) -> Result<Minimum> {
         self.check_controls(&c.0)?;
         let loads = Loads { b: c.0.b, psi: &c.0.psi, factor: c.1, extra: c.2.as_deref() };
         self.minimise(start, &loads, ws)
@@ -87,7 +87,7 @@ impl Rod3dModel {
         self.check_state(start)?;
         let opts = self.options;
         let n = self.layout.n_dof();
-        let mut ws = Workspace::new(&self.layout);
+        let mut ws = Scratch::new(&self.layout);
         let mut events = Vec::new();
         let c0 = path(0.0);
         let here = c0.2.is_none() && start.solved_at.as_ref().is_some_and(|(c, f)| *c == c0.0 && *f == c0.1);
@@ -187,7 +187,7 @@ impl Rod3dModel {
     }
 
     /// A state from a minimum, with contact flags updated from `before` (hysteresis).
-    pub(crate) fn state_from(&self, m: Minimum, before: &Rod3dState, ws: &mut Workspace) -> Rod3dState {
+    pub(crate) fn state_from(&self, m: Minimum, before: &Rod3dState, ws: &mut Scratch) -> Rod3dState {
         self.layout.frames(&m.rot, &mut ws.frames);
         let reach = self.barrier.reach;
         let flag = |was: bool, gap: f64| if was { gap < reach } else { gap < 0.5 * reach };
@@ -215,7 +215,7 @@ impl Rod3dModel {
 
     /// After a fold: push along the softest mode to the lower side and minimise; repeat
     /// from saddles until a stable minimum is reached.
-    fn snap(&self, cur: &Rod3dState, c: &PathPoint, ws: &mut Workspace) -> Result<Rod3dState> {
+    fn snap(&self, cur: &Rod3dState, c: &PathPoint, ws: &mut Scratch) -> Result<Rod3dState> {
         let loads = Loads { b: c.0.b, psi: &c.0.psi, factor: c.1, extra: c.2.as_deref() };
         let mut rot = cur.rotations.clone();
         let mut pushes = 0;
@@ -268,7 +268,7 @@ impl Rod3dModel {
         &self,
         start: &[nalgebra::UnitQuaternion<f64>],
         loads: &Loads,
-        ws: &mut Workspace,
+        ws: &mut Scratch,
     ) -> Result<Minimum> {
         if !self.has_contact() {
             return self.minimise(start, loads, ws);
@@ -282,7 +282,7 @@ impl Rod3dModel {
     }
 
     /// Attach/detach and touch/release events between two states, at path parameter `at`.
-    fn contact_events(&self, a: &Rod3dState, b: &Rod3dState, at: f64, ws: &mut Workspace, out: &mut Vec<Event3>) {
+    fn contact_events(&self, a: &Rod3dState, b: &Rod3dState, at: f64, ws: &mut Scratch, out: &mut Vec<Event3>) {
         let module_pairs: Vec<_> = self.pairs.iter().filter_map(|p| p.modules.map(|m| (p, m))).collect();
         for (i, (was, is)) in a.attached.iter().zip(&b.attached).enumerate() {
             if was == is {
@@ -328,7 +328,7 @@ impl Rod3dModel {
         a: &Rod3dState,
         s1: f64,
         b: &Rod3dState,
-        ws: &mut Workspace,
+        ws: &mut Scratch,
         out: &mut Vec<Event3>,
     ) {
         let (mut lo, mut hi) = (s0, s1);

@@ -4,7 +4,7 @@
 //! interaction, gravity and dead loads. Contact lives in `contact.rs`.
 
 use super::Rod3dModel;
-use super::chain::Workspace;
+use super::chain_rule::Scratch;
 use super::layout::Kind;
 use super::rotation::{QJet, body_vector_derivatives, body_vector_jet};
 use crate::magnetics::FieldSource;
@@ -41,7 +41,7 @@ impl Rod3dModel {
         &self,
         rot: &[UnitQuaternion<f64>],
         loads: &Loads,
-        ws: &mut Workspace,
+        ws: &mut Scratch,
         derivatives: bool,
     ) -> Option<f64> {
         let layout = &self.layout;
@@ -84,7 +84,7 @@ impl Rod3dModel {
         &self,
         rot: &[UnitQuaternion<f64>],
         loads: &Loads,
-        ws: &mut Workspace,
+        ws: &mut Scratch,
     ) -> Option<f64> {
         ws.gradient_only = true;
         let e = self.evaluate(rot, loads, ws, true);
@@ -95,7 +95,7 @@ impl Rod3dModel {
     /// Σ_joints ½ φᵀ C φ, φ = log(Q_aᵀ Q_b) the relative rotation vector in the body frame
     /// (the same in a's and b's frames), C = diag(GJ, EI, EI)/ℓ. `None` when a joint turns
     /// by π or more (log is not defined there).
-    fn bending(&self, rot: &[UnitQuaternion<f64>], ws: &mut Workspace, derivatives: bool) -> Option<f64> {
+    fn bending(&self, rot: &[UnitQuaternion<f64>], ws: &mut Scratch, derivatives: bool) -> Option<f64> {
         let layout = &self.layout;
         let mut e = 0.0;
         for j in &layout.joints {
@@ -146,7 +146,7 @@ impl Rod3dModel {
 
     /// −m·B of every module magnet and magnetised element in the uniform field; depends on
     /// the body's own rotation only.
-    fn uniform_field(&self, loads: &Loads, ws: &mut Workspace, derivatives: bool) -> f64 {
+    fn uniform_field(&self, loads: &Loads, ws: &mut Scratch, derivatives: bool) -> f64 {
         let layout = &self.layout;
         let b = loads.b;
         if b == Vector3::zeros() {
@@ -178,7 +178,7 @@ impl Rod3dModel {
         &self,
         rot: &[UnitQuaternion<f64>],
         loads: &Loads,
-        ws: &mut Workspace,
+        ws: &mut Scratch,
         derivatives: bool,
     ) -> (f64, f64) {
         let layout = &self.layout;
@@ -230,7 +230,7 @@ impl Rod3dModel {
 
     /// −m·B(P) of every magnet (and magnetised element) in a non-uniform source: torque and
     /// gradient force, with the source's exact second derivatives in the Hessian.
-    fn source_field(&self, src: &dyn FieldSource, loads: &Loads, ws: &mut Workspace, derivatives: bool) -> f64 {
+    fn source_field(&self, src: &dyn FieldSource, loads: &Loads, ws: &mut Scratch, derivatives: bool) -> f64 {
         let layout = &self.layout;
         let mut e = 0.0;
         for (i, el) in layout.elements.iter().enumerate() {
@@ -272,7 +272,7 @@ impl Rod3dModel {
     /// Σ over module pairs of the point-dipole energy
     /// U = μ0/(4π)[m₁·m₂/r³ − 3(m₁·r)(m₂·r)/r⁵], r = x₂ − x₁, as a jet in both magnets'
     /// positions and rotations (forces and torques are −∇U by construction).
-    fn interaction(&self, loads: &Loads, ws: &mut Workspace, derivatives: bool) -> f64 {
+    fn interaction(&self, loads: &Loads, ws: &mut Scratch, derivatives: bool) -> f64 {
         let layout = &self.layout;
         let mut e = 0.0;
         let k = MU0 / (4.0 * PI) * loads.factor;

@@ -21,7 +21,7 @@
 //! # Ok::<(), rmcr::Error>(())
 //! ```
 
-mod chain;
+mod chain_rule;
 mod contact;
 mod continuation;
 mod energy;
@@ -45,7 +45,7 @@ use crate::magnetics::{FieldSource, MAX_FIELD_T};
 use crate::robot::{LoadPoint, Robot};
 use crate::units::MM;
 use crate::{Error, Result};
-use chain::Workspace;
+use chain_rule::Scratch;
 use contact::Pair;
 use layout::Layout;
 use nalgebra::{UnitQuaternion, Vector3};
@@ -400,7 +400,7 @@ impl Rod3dModel {
     pub fn solve3(&self, start: &Rod3dState, controls: &Controls3) -> Result<Rod3dState> {
         self.check_controls(controls)?;
         self.check_state(start)?;
-        let mut ws = Workspace::new(&self.layout);
+        let mut ws = Scratch::new(&self.layout);
         let loads = energy::Loads { b: controls.b, psi: &controls.psi, factor: 1.0, extra: None };
         let m = self.minimise(&start.rotations, &loads, &mut ws)?;
         let mut st = self.state_from(m, start, &mut ws);

@@ -6,7 +6,7 @@
 //! with a retraction hook.
 
 use super::Rod3dModel;
-use super::chain::Workspace;
+use super::chain_rule::Scratch;
 use super::energy::Loads;
 use super::rotation::{between, retract};
 use crate::numerics::dense::{cholesky, cholesky_solve};
@@ -78,7 +78,7 @@ impl Rod3dModel {
     }
 
     /// Minimises from `start` (feasible).
-    pub(crate) fn minimise(&self, start: &[UnitQuaternion<f64>], loads: &Loads, ws: &mut Workspace) -> Result<Minimum> {
+    pub(crate) fn minimise(&self, start: &[UnitQuaternion<f64>], loads: &Loads, ws: &mut Scratch) -> Result<Minimum> {
         self.minimise_within(start, loads, ws, self.options.max_iterations, None)
     }
 
@@ -87,7 +87,7 @@ impl Rod3dModel {
         &self,
         start: &[UnitQuaternion<f64>],
         loads: &Loads,
-        ws: &mut Workspace,
+        ws: &mut Scratch,
         max_iterations: usize,
         branch: Option<Branch>,
     ) -> Result<Minimum> {
@@ -191,7 +191,7 @@ impl Rod3dModel {
         &self,
         rot: &[UnitQuaternion<f64>],
         loads: &Loads,
-        ws: &mut Workspace,
+        ws: &mut Scratch,
         energy: f64,
         scale: f64,
         diag: f64,
@@ -231,7 +231,7 @@ impl Rod3dModel {
         origin: &[UnitQuaternion<f64>],
         mut energy: f64,
         loads: &Loads,
-        ws: &mut Workspace,
+        ws: &mut Scratch,
         step_norm: f64,
         gap: f64,
     ) -> bool {
@@ -264,7 +264,7 @@ impl Rod3dModel {
         &self,
         rot: &mut Rot,
         loads: &Loads,
-        ws: &mut Workspace,
+        ws: &mut Scratch,
         factor: &[f64],
         scale: f64,
     ) -> Result<(usize, bool)> {
@@ -309,7 +309,7 @@ impl Rod3dModel {
 
     /// Applies the last unshifted Newton step of a converged iterate when that lowers the
     /// residual, so the equilibrium found does not depend on how the tolerance was reached.
-    fn polish(&self, rot: &mut Rot, loads: &Loads, ws: &mut Workspace, scale: f64, residual: f64) -> Option<f64> {
+    fn polish(&self, rot: &mut Rot, loads: &Loads, ws: &mut Scratch, scale: f64, residual: f64) -> Option<f64> {
         let alpha = self.travel_scale(&ws.step, ws.min_gap);
         let mut trial = Vec::with_capacity(rot.len());
         retract_all(rot, &ws.step, alpha, &mut trial);
@@ -323,7 +323,7 @@ impl Rod3dModel {
 
     /// First trial length: at most `max_newton_step` rad per body and the no-tunnelling
     /// travel bound.
-    fn first_step_length(&self, ws: &Workspace, step_norm: f64) -> f64 {
+    fn first_step_length(&self, ws: &Scratch, step_norm: f64) -> f64 {
         (self.options.max_newton_step / step_norm).min(1.0).min(self.travel_scale(&ws.step, ws.min_gap))
     }
 
@@ -354,7 +354,7 @@ impl Rod3dModel {
     }
 
     /// Smallest eigenvalue and its eigenvector of the Hessian last assembled in `ws`.
-    pub(crate) fn softest_mode(ws: &Workspace) -> (f64, Vec<f64>) {
+    pub(crate) fn softest_mode(ws: &Scratch) -> (f64, Vec<f64>) {
         let eig = nalgebra::SymmetricEigen::new(ws.hess.clone());
         let (i, &lam) = eig.eigenvalues.iter().enumerate().min_by(|a, b| a.1.total_cmp(b.1)).unwrap_or((0, &0.0));
         (lam, eig.eigenvectors.column(i).iter().copied().collect())

@@ -1,7 +1,7 @@
 //! Reports of 3D equilibria (JSON, docs/rod3d.md "Output"), and the planar [`PathModel`]
 //! view of the model for in-plane controls.
 
-use super::chain::Workspace;
+use super::chain_rule::Scratch;
 use super::energy::Loads;
 use super::layout::Kind;
 use super::{Controls3, Rod3dModel, Rod3dState};
@@ -133,10 +133,16 @@ impl Rod3dModel {
 
     /// The report of `state` at `controls`, with the smallest Hessian eigenvalue.
     pub fn report3(&self, state: &Rod3dState, controls: &Controls3) -> Result<Rod3dEquilibrium> {
+        self.report3_at(state, controls, 1.0)
+    }
+
+    /// [`report3`](Self::report3) with every load but the uniform field scaled by `factor`
+    /// (the load factor of a ramp).
+    fn report3_at(&self, state: &Rod3dState, controls: &Controls3, factor: f64) -> Result<Rod3dEquilibrium> {
         self.check_controls(controls)?;
         self.check_state(state)?;
-        let mut ws = Workspace::new(&self.layout);
-        let loads = Loads { b: controls.b, psi: &controls.psi, factor: 1.0, extra: None };
+        let mut ws = Scratch::new(&self.layout);
+        let loads = Loads { b: controls.b, psi: &controls.psi, factor, extra: None };
         let rot = &state.rotations;
         if self.evaluate(rot, &loads, &mut ws, true).is_none() {
             return Err(Error::Invalid { message: "the rod3d state interpenetrates".into() });
@@ -342,7 +348,9 @@ fn planar_pose(t: &TipPose3, reference: f64) -> TipPose {
 
 /// The planar view: in-plane controls (field in x–y), reports projected on x–y. Events:
 /// snaps, attach and detach (touch/release have no planar kind and are left out); their
-/// tip angles are unwrapped next to the end state's.
+/// tip angles are unwrapped next to the end state's. The controls' load factor scales every
+/// load but the uniform field (dead loads, gravity, interaction), along paths and in
+/// reports, as in the planar models.
 impl PathModel for Rod3dModel {
     type State = Rod3dState;
 
@@ -355,7 +363,15 @@ impl PathModel for Rod3dModel {
     }
 
     fn follow(&self, state: &Rod3dState, path: &dyn Fn(f64) -> Controls) -> Result<(Rod3dState, Vec<Event>)> {
-        let (st, events) = self.follow3(state, &|s| to3(&path(s)))?;
+        // the ends are checked whole (field, psi, load factor); a continuation may probe a
+        // round-off beyond them
+        for s in [0.0, 1.0] {
+            path(s).check(self.robot.modules().count())?;
+        }
+        let (st, events) = self.follow_loads(state, &|s| {
+            let c = path(s);
+            (to3(&c), c.load_factor.min(1.0), None)
+        })?;
         let reference = self.planar_tip(&st.rotations).angle_deg.to_radians();
         let events = events
             .iter()
@@ -371,7 +387,8 @@ impl PathModel for Rod3dModel {
     }
 
     fn report(&self, state: &Rod3dState, controls: &Controls) -> Result<Equilibrium> {
-        let eq = self.report3(state, &to3(controls))?;
+        controls.check(self.robot.modules().count())?;
+        let eq = self.report3_at(state, &to3(controls), controls.load_factor)?;
         Ok(self.planar_report(state, &eq, controls))
     }
 

@@ -1,7 +1,7 @@
 //! Closed forms and the planar rod: torsion, a tip force out of the plane, the Kirchhoff
 //! helix, in-plane parity with the `rod` model, obstacles.
 
-use super::chain::Workspace;
+use super::chain_rule::Scratch;
 use super::energy::Loads;
 use super::newton::Rot;
 use super::{Load3, Obstacle, Rod3dModel, Rod3dOptions, Spatial};
@@ -135,7 +135,7 @@ fn kirchhoff_helix_is_an_equilibrium_under_its_closed_form_end_wrench() {
         let force = q_end * (u * (u1 * (gj - ei)));
         let moment = q_end * Vector3::new(gj * u.x, ei * u.y, ei * u.z);
         let model = model0.with_loads(&[Load3 { at: LoadPoint::Tip, force, moment: Vector3::zeros() }]).unwrap();
-        let mut ws = Workspace::new(&model.layout);
+        let mut ws = Scratch::new(&model.layout);
         let loads = Loads { b: Vector3::zeros(), psi: &[], factor: 1.0, extra: None };
         model.evaluate(&rot, &loads, &mut ws, true).unwrap();
         // the dead moment on the last element: generalised force Q_lastᵀ M
@@ -201,7 +201,7 @@ fn planar_rotations(theta: &[f64]) -> Rot {
 
 /// rod3d's energy (J), gradient ∞-norm and softest Hessian mode at `rot` under in-plane `c`.
 fn energy_and_softest_mode(model: &Rod3dModel, rot: &[UnitQuaternion<f64>], c: &Controls) -> (f64, f64, f64, Vec<f64>) {
-    let mut ws = Workspace::new(&model.layout);
+    let mut ws = Scratch::new(&model.layout);
     let loads = Loads { b: Vector3::new(c.b.x, c.b.y, 0.0), psi: &c.psi, factor: 1.0, extra: None };
     let e = model.evaluate(rot, &loads, &mut ws, true).expect("a feasible state");
     let g = crate::numerics::inf_norm(&ws.grad);
@@ -463,7 +463,7 @@ fn a_degenerate_minimum_at_a_pitchfork_is_converged_and_stable() {
     r.base.angle = 0.0;
     let model = Rod3dModel::new(&r, no_contact()).unwrap();
     let straight = model.straight().rotations;
-    let mut ws = Workspace::new(&model.layout);
+    let mut ws = Scratch::new(&model.layout);
     let loads = |b: f64| Loads { b: Vector3::new(-b, 0.0, 0.0), psi: &[0.0], factor: 1.0, extra: None };
     let mut softest = |b: f64| {
         model.evaluate(&straight, &loads(b), &mut ws, true).unwrap();
@@ -485,7 +485,7 @@ fn a_degenerate_minimum_at_a_pitchfork_is_converged_and_stable() {
     let b_star = hi + 1e-12 * diag / slope;
     let (lambda, mode, _) = softest(b_star);
     assert!(lambda < 0.0 && lambda > -1e-10 * diag, "λ {lambda:e}, diagonal {diag:e}");
-    let mut ws = Workspace::new(&model.layout);
+    let mut ws = Scratch::new(&model.layout);
     let at = loads(b_star);
     let m = model.minimise(&straight, &at, &mut ws).unwrap();
     assert!(m.stable && m.iterations == 0, "straight at B* = {b_star} T (λ {lambda:e}): {m:?}");
@@ -498,4 +498,34 @@ fn a_degenerate_minimum_at_a_pitchfork_is_converged_and_stable() {
     assert!(off(&m.rot) < 1e-3, "moved toward the straight state: {} rad off", off(&m.rot));
     let m = model.minimise(&straight, &loads(1.01 * b_star), &mut ws).unwrap();
     assert!(!m.stable, "above B* straight is a saddle");
+}
+
+/// The planar view takes the load factor: following to load factor ½ reaches the
+/// equilibrium under half the dead load, and its report there is converged (before, the
+/// factor was ignored and the full load applied).
+#[test]
+fn the_planar_view_scales_the_loads_by_the_load_factor() {
+    let with = |force: f64| {
+        let mut r = robot(vec![segment("s1", 20.0, 1.5, None), segment("s2", 15.0, 1.0, None)]);
+        r.loads = vec![DeadLoad { at: LoadPoint::Tip, force: Vector2::new(force, 0.0), moment: 0.0 }];
+        r
+    };
+    let (full, half) =
+        (Rod3dModel::new(&with(2e-3), no_contact()).unwrap(), Rod3dModel::new(&with(1e-3), no_contact()).unwrap());
+    let c = Controls::from_parts(Vector3::zeros(), vec![]);
+    let (a, _) = PathModel::follow(&full, &full.straight(), &|s| c.scaled(0.5 * s)).unwrap();
+    let (b, _) = PathModel::follow(&half, &half.straight(), &|s| c.scaled(s)).unwrap();
+    let at_half = c.clone().with_load_factor(0.5).unwrap();
+    let (ra, rb) = (PathModel::report(&full, &a, &at_half).unwrap(), PathModel::report(&half, &b, &c).unwrap());
+    assert!(rb.tip.position_mm[0] > 2.0, "a visible deflection: {:?}", rb.tip);
+    assert!(ra.converged && ra.stable, "{ra:?}");
+    for (p, q) in ra.tip.position_mm.iter().zip(&rb.tip.position_mm) {
+        assert!((p - q).abs() < 1e-9, "{:?} vs {:?}", ra.tip, rb.tip);
+    }
+    // at full loads the same state is far from equilibrium
+    assert!(!PathModel::report(&full, &a, &c).unwrap().converged);
+    assert!(PathModel::follow(&full, &a, &|_| c.clone().with_load_factor(1.5).unwrap_or(c.clone())).is_ok());
+    let mut bad = c.clone();
+    bad.load_factor = 1.5;
+    assert!(PathModel::follow(&full, &a, &|_| bad.clone()).is_err());
 }

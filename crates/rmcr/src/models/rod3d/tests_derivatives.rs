@@ -1,7 +1,7 @@
 //! The exact gradient and Hessian of the 3D energy against finite differences of the energy
 //! in the local chart Q exp(ω̂), and stability ⇔ local minimum by perturbation.
 
-use super::chain::Workspace;
+use super::chain_rule::Scratch;
 use super::energy::Loads;
 use super::newton::{Rot, retract_all};
 use super::tests::{robot, segment, tip_module};
@@ -42,14 +42,14 @@ fn model_with_everything() -> Rod3dModel {
 }
 
 /// Energy at `rot` moved by ω (one chart per body).
-fn energy_at(model: &Rod3dModel, rot: &[UnitQuaternion<f64>], omega: &[f64], loads: &Loads, ws: &mut Workspace) -> f64 {
+fn energy_at(model: &Rod3dModel, rot: &[UnitQuaternion<f64>], omega: &[f64], loads: &Loads, ws: &mut Scratch) -> f64 {
     let mut moved: Rot = Vec::new();
     retract_all(rot, omega, 1.0, &mut moved);
     model.evaluate(&moved, loads, ws, false).expect("feasible")
 }
 
 fn check_derivatives(model: &Rod3dModel, rot: &[UnitQuaternion<f64>], loads: &Loads, dirs: &[Vec<f64>], tol: f64) {
-    let mut ws = Workspace::new(&model.layout);
+    let mut ws = Scratch::new(&model.layout);
     model.evaluate(rot, loads, &mut ws, true).expect("feasible");
     let (grad, hess) = (ws.grad.clone(), ws.hess.clone());
     let scale = model.moment_scale(loads);
@@ -139,7 +139,7 @@ fn contact_barrier_derivatives_match_finite_differences() {
         })
         .collect();
     let loads = Loads { b: Vector3::zeros(), psi: &[0.0], factor: 1.0, extra: None };
-    let mut ws = Workspace::new(&model.layout);
+    let mut ws = Scratch::new(&model.layout);
     model.evaluate(&rot, &loads, &mut ws, true).expect("feasible");
     assert!(ws.split.contact > 0.0, "some barrier is active");
     let seed: Vec<f64> = (0..64).map(|i| ((i * 37 % 64) as f64) / 64.0).collect();
@@ -158,7 +158,7 @@ fn stability_from_the_hessian_matches_perturbations() {
     for (b, stable) in [(1e-4, true), (2e-2, false)] {
         let loads = Loads { b: Vector3::new(0.0, -b, 0.0), psi: &[0.0], factor: 1.0, extra: None };
         let rot = model.layout.straight();
-        let mut ws = Workspace::new(&model.layout);
+        let mut ws = Scratch::new(&model.layout);
         let e0 = model.evaluate(&rot, &loads, &mut ws, true).unwrap();
         assert!(crate::models::rod::newton::inf_norm(&ws.grad) < 1e-15, "an equilibrium");
         let (lam, v) = Rod3dModel::softest_mode(&ws);

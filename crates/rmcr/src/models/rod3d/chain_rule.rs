@@ -7,7 +7,7 @@
 //! w_i[½(f′e₁ᵀ + e₁f′ᵀ) − f′₁ I], f′ = Q_iᵀf. A local energy e of a few points and body
 //! rotations adds J∇e to the gradient and Jᵀ∇²eJ + Σ_P ∇_P e·∂²P to the Hessian. The ∇_P e
 //! parts of every term are collected per element and spread in one suffix sum
-//! ([`Workspace::finish`]); Jᵀ∇²eJ is assembled per pair of body intervals on which the
+//! ([`Scratch::finish`]); Jᵀ∇²eJ is assembled per pair of body intervals on which the
 //! points' weights are proportional (a few 3 × 3 products per term, then 2 × 2 blocks).
 
 use super::layout::{Frames, Layout};
@@ -17,7 +17,7 @@ use nalgebra::{DMatrix, Matrix3, Vector3};
 
 /// Reused buffers of one solve.
 #[derive(Debug, Clone)]
-pub(crate) struct Workspace {
+pub(crate) struct Scratch {
     pub frames: Frames,
     pub grad: Vec<f64>,
     pub hess: DMatrix<f64>,
@@ -26,7 +26,7 @@ pub(crate) struct Workspace {
     pub step: Vec<f64>,
     pf_sum: Vec<Vector3<f64>>,
     pf_mom: Vec<Vector3<f64>>,
-    /// Per body: ρ_b(p) of the current local term (see [`Workspace::add_jet`]).
+    /// Per body: ρ_b(p) of the current local term (see [`Scratch::add_jet`]).
     rho: Vec<[f64; 4]>,
     intervals: Vec<(usize, usize)>,
     g_body: Vec<nalgebra::Matrix3x2<f64>>,
@@ -38,10 +38,10 @@ pub(crate) struct Workspace {
     pub gradient_only: bool,
 }
 
-impl Workspace {
+impl Scratch {
     pub fn new(layout: &Layout) -> Self {
         let (n, ne) = (layout.n_dof(), layout.elements.len());
-        Workspace {
+        Scratch {
             frames: Frames::default(),
             grad: vec![0.0; n],
             hess: DMatrix::zeros(n, n),

@@ -13,7 +13,7 @@
 //!
 //! - the gradient and the diagonal term need, per point, only its special unknown and a
 //!   "force beyond" that one suffix sum per evaluation spreads over the unknowns below it
-//!   ([`Workspace::finish_chain`]);
+//!   ([`Scratch::finish_chain`]);
 //! - each column of J is an x column, a y column or a unit column of a
 //!   [`ChainHessian`](crate::numerics::structured::ChainHessian) with the profiles
 //!   pₓ = u_x, p_y = u_y and its own entry at the special unknown, so J∇²eJᵀ is ∇²e added
@@ -22,7 +22,7 @@
 //!   index.
 
 use super::discretization::Layout;
-use super::energy::Workspace;
+use super::energy::Scratch;
 use super::jet::Jet;
 use crate::numerics::structured::ColumnKind;
 use nalgebra::Vector2;
@@ -38,7 +38,7 @@ pub(crate) enum Local {
     Angle(usize),
 }
 
-impl Workspace {
+impl Scratch {
     /// Starts an evaluation with derivatives: u_d from the tangents, no force beyond.
     pub(crate) fn start_chain(&mut self, layout: &Layout) {
         for d in 0..self.grad.len() {
@@ -69,7 +69,7 @@ impl Workspace {
     }
 
     /// Adds a local energy (its jet over `vars`) to the gradient and Hessian; returns its
-    /// value. Needs [`Workspace::start_chain`] before and [`Workspace::finish_chain`] after.
+    /// value. Needs [`Scratch::start_chain`] before and [`Scratch::finish_chain`] after.
     pub fn add_local<const N: usize>(&mut self, layout: &Layout, vars: &[Local; N], e: &Jet<N>) -> f64 {
         let hessian = self.hessian_on();
         // Per variable: its column of the Hessian's core (None: fixed with the clamp).
@@ -148,7 +148,7 @@ mod tests {
     use proptest::prelude::*;
 
     /// The plain chain rule: J column by column, then J∇e and J∇²eJᵀ + diag(∇_P e · ∂²P).
-    fn dense<const N: usize>(layout: &Layout, ws: &Workspace, vars: &[Local; N], e: &Jet<N>) -> (Vec<f64>, Vec<f64>) {
+    fn dense<const N: usize>(layout: &Layout, ws: &Scratch, vars: &[Local; N], e: &Jet<N>) -> (Vec<f64>, Vec<f64>) {
         let n = layout.n_dof;
         let mut jac = vec![[0.0; N]; n];
         let mut g = vec![0.0; n];
@@ -207,7 +207,7 @@ mod tests {
                 let n = layout.n_dof;
                 let ne = layout.elements.len();
                 let theta: Vec<f64> = (0..n).map(|i| 1.5 + seed[i % 64]).collect();
-                let mut ws = Workspace::new(&layout);
+                let mut ws = Scratch::new(&layout);
                 layout.nodes(&theta, &mut ws.nodes);
                 // two points (x, y) and two angles on picked elements, offsets within them
                 let el = |i: usize| picks[i] % ne;
