@@ -1,9 +1,7 @@
 //! The one module of the bindings that calls the library's models, scenarios and sweeps.
 //!
 //! Everything else in this crate converts between Python and these functions' Rust types.
-//! When the library's model API changes (one `Model`, `Controls`, a stateful `Follower`),
-//! this file is the one to change: the follower is, for now, the one `rmcr-server` keeps
-//! as a stand-in for the library's (same method names).
+//! When the library's model API changes, this file is the one to change.
 
 use rmcr::magnetics::UniformField;
 
@@ -13,7 +11,7 @@ use rmcr::scenario::design::{self, Metric};
 use rmcr::scenario::{Scenario, Simulation, simulate};
 use rmcr::{Error, Result};
 
-pub use rmcr_server::follower::{Controls, Saved, Step, StepEvent};
+pub use rmcr::models::{FollowEvent, Follower, FollowerState, Setpoint, Step};
 
 /// The model called `name` (`pcc`, `rod`).
 pub fn model_kind(name: &str) -> Result<ModelKind> {
@@ -87,9 +85,20 @@ pub fn run_scenario(scenario: &Scenario, kind: Option<ModelKind>) -> Result<Simu
 }
 
 /// A stateful follower of `robot` under model `kind`, with the options scenarios use.
-pub fn follower(robot: &Robot, kind: ModelKind) -> Result<rmcr_server::follower::Follower> {
-    let model = rmcr_server::follower::Model::new(kind, robot)?;
-    rmcr_server::follower::Follower::new(model, robot)
+pub fn follower(robot: &Robot, kind: ModelKind) -> Result<Follower> {
+    let model = rmcr::models::Model::new(kind, robot, &rmcr::models::ModelOptions::default())?;
+    Follower::new(model)
+}
+
+/// A follower's saved state as text (JSON), for pickling.
+pub fn state_to_text(state: &FollowerState) -> Result<String> {
+    serde_json::to_string(state)
+        .map_err(|e| Error::Invalid { message: format!("this follower state cannot be written out: {e}") })
+}
+
+/// A follower's saved state from [`state_to_text`]'s text.
+pub fn state_from_text(text: &str) -> Result<FollowerState> {
+    serde_json::from_str(text).map_err(|e| Error::Invalid { message: format!("not a pickled follower state: {e}") })
 }
 
 /// The metric called `name` (see `rmcr::scenario::design`).
