@@ -41,6 +41,7 @@ pub mod models;
 pub mod numerics;
 pub mod robot;
 pub mod scenario;
+pub mod sensitivity;
 pub mod testkit;
 pub mod units;
 

@@ -23,6 +23,7 @@ mod descent;
 mod energy;
 mod path;
 mod path_model;
+pub(crate) mod sensitivity;
 #[cfg(test)]
 mod tests;
 

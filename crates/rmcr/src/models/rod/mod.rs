@@ -36,6 +36,7 @@ pub(crate) mod jet;
 mod magnets;
 pub(crate) mod newton;
 mod path_model;
+pub(crate) mod sensitivity;
 #[cfg(test)]
 mod tests;
 #[cfg(test)]

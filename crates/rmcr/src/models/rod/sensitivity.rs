@@ -1,0 +1,332 @@
+//! The rod model linearised at an equilibrium for [`crate::sensitivity`]: the Hessian the
+//! Newton solver assembles (bending, field, interaction, contact barrier) factored once by
+//! its chain structure, and ∂g/∂u from the analytic gradient — exact differences where the
+//! gradient is affine (field vector, magnet moments) or a first-degree trigonometric
+//! polynomial (psi, point dipoles), the joint stiffnesses' derivatives in Young's moduli in
+//! closed form, and the base angle in closed form unless an element is clamped to it (then
+//! a central difference of the gradient over 10⁻⁶ rad).
+
+use super::RodModel;
+use super::RodState;
+use super::discretization::{ElementKind, Frames};
+use super::energy::{Loads, Workspace};
+use super::interaction::InteractionModel;
+use crate::models::Controls;
+use crate::numerics::{ChainFactor, Factor, Level, SymmetricMatrix};
+use crate::robot::Part;
+use crate::sensitivity::{Input, Linearisation, Output, material_key};
+use crate::{Error, Result};
+use nalgebra::Vector2;
+
+/// The rod model at one equilibrium.
+pub(crate) struct RodLinear<'a> {
+    model: &'a RodModel,
+    b: Vector2<f64>,
+    psi: Vec<f64>,
+    factor: f64,
+    theta: Vec<f64>,
+    ws: Workspace,
+    chol: ChainFactor,
+    /// Active contacts as the report lists them: body names and their pairs' indices.
+    contacts: Vec<(String, String, Vec<usize>)>,
+    /// Smallest gap of the active contacts, m (∞ without).
+    min_active_gap: f64,
+    /// A copy of the model whose layout the parameter differences move.
+    moved: Option<Box<RodModel>>,
+    scratch: Vec<f64>,
+}
+
+impl RodModel {
+    /// Linearises the equilibrium `state` at `controls`: fails unless it is one (gradient
+    /// within 10 × the tolerance) and stable, and for the exact ring interaction, whose
+    /// Hessian is the dipole one.
+    pub(crate) fn linearise(&self, state: &RodState, controls: &Controls) -> Result<RodLinear<'_>> {
+        if self.options.interaction && self.options.interaction_model == InteractionModel::Exact {
+            return Err(Error::Invalid {
+                message: "sensitivities need the exact Hessian; the exact ring interaction uses the dipole one — use interaction = \"dipole\"".into(),
+            });
+        }
+        let (planar, factor) = self.planar(controls)?;
+        if state.theta.len() != self.layout.n_dof {
+            return Err(Error::Invalid {
+                message: format!("rod state has {} angles, the model {}", state.theta.len(), self.layout.n_dof),
+            });
+        }
+        let mut ws = Workspace::new(&self.layout);
+        let loads = Loads { b: planar.b, psi: &planar.psi, factor, extra: None };
+        if self.evaluate_at(&state.theta, &loads, &mut ws, Level::Hessian).is_none() {
+            return Err(self.interpenetration("the rod state", &state.theta));
+        }
+        let residual = crate::numerics::inf_norm(&ws.grad) / self.moment_scale(&loads);
+        let allowed = (10.0 * self.options.tolerance).max(1e-8);
+        if !(residual <= allowed) {
+            return Err(Error::Invalid {
+                message: format!(
+                    "the rod state is not an equilibrium at these controls (residual {residual:.1e}, tolerance {allowed:.0e}); solve at these controls first"
+                ),
+            });
+        }
+        let mut chol = ChainFactor::default();
+        if ws.hess.cholesky(0.0, &mut chol).is_err() {
+            return Err(Error::Invalid {
+                message: "sensitivities need a stable equilibrium: the rod state's Hessian is not positive definite".into(),
+            });
+        }
+        let mut contacts: Vec<(String, String, Vec<usize>)> = Vec::new();
+        let mut min_active_gap = f64::INFINITY;
+        for (i, p) in self.pairs.iter().enumerate() {
+            let st = self.pair_state(p, &ws.nodes);
+            if st.gap >= self.barrier.reach {
+                continue;
+            }
+            min_active_gap = min_active_gap.min(st.gap);
+            let (a, b) = (self.body_name(&p.a), self.body_name(&p.b));
+            match contacts.iter_mut().find(|c| c.0 == a && c.1 == b) {
+                Some(c) => c.2.push(i),
+                None => contacts.push((a, b, vec![i])),
+            }
+        }
+        Ok(RodLinear {
+            model: self,
+            b: planar.b,
+            psi: planar.psi,
+            factor,
+            theta: state.theta.clone(),
+            ws,
+            chol,
+            contacts,
+            min_active_gap,
+            moved: None,
+            scratch: Vec::new(),
+        })
+    }
+}
+
+impl RodLinear<'_> {
+    /// ∇E at θ* with field `b`, psi `psi`, for `model` (the model or its moved copy), into
+    /// `out`.
+    fn gradient(model: &RodModel, theta: &[f64], loads: &Loads, ws: &mut Workspace, out: &mut Vec<f64>) -> Result<()> {
+        // Level::Gradient leaves the workspace's Hessian (the one factored) as it was
+        if model.evaluate_at(theta, loads, ws, Level::Gradient).is_none() {
+            return Err(model.interpenetration("the rod state", theta));
+        }
+        out.clear();
+        out.extend_from_slice(&ws.grad);
+        Ok(())
+    }
+
+    /// (g(plus) − g(minus)) / width into `out`, both at the unmoved model.
+    fn difference(&mut self, plus: (Vector2<f64>, &[f64]), minus: (Vector2<f64>, &[f64]), width: f64, out: &mut [f64]) -> Result<()> {
+        let mut gm = Vec::new();
+        let lp = Loads { b: plus.0, psi: plus.1, factor: self.factor, extra: None };
+        Self::gradient(self.model, &self.theta, &lp, &mut self.ws, &mut self.scratch)?;
+        let lm = Loads { b: minus.0, psi: minus.1, factor: self.factor, extra: None };
+        Self::gradient(self.model, &self.theta, &lm, &mut self.ws, &mut gm)?;
+        for ((o, p), m) in out.iter_mut().zip(&self.scratch).zip(&gm) {
+            *o = (p - m) / width;
+        }
+        Ok(())
+    }
+
+    /// (g − g′)/width where `set(model, +1/−1)` moves the copy's layout and `set(model, 0)`
+    /// restores it.
+    fn moved_difference(&mut self, set: &dyn Fn(&mut RodModel, f64), width: f64, out: &mut [f64]) -> Result<()> {
+        let moved = self.moved.get_or_insert_with(|| Box::new(self.model.clone()));
+        let loads = Loads { b: self.b, psi: &self.psi, factor: self.factor, extra: None };
+        let mut gm = Vec::new();
+        set(moved, 1.0);
+        let plus = Self::gradient(moved, &self.theta, &loads, &mut self.ws, &mut self.scratch);
+        set(moved, -1.0);
+        let minus = Self::gradient(moved, &self.theta, &loads, &mut self.ws, &mut gm);
+        set(moved, 0.0);
+        plus?;
+        minus?;
+        for ((o, p), m) in out.iter_mut().zip(&self.scratch).zip(&gm) {
+            *o = (p - m) / width;
+        }
+        Ok(())
+    }
+
+    /// ∂g/∂E of `material` in closed form: joint j's stiffness is 1/Σ_sides (l/2)/EI, so
+    /// ∂k_j/∂E = k_j² Σ_{sides of the material} (l/2)/(EI·E), and g_j = ±k_j (θ_b − θ_a).
+    fn modulus_rate(&self, material: &str, out: &mut [f64]) -> Result<()> {
+        let model = self.model;
+        let layout = &model.layout;
+        out.fill(0.0);
+        let mut found = false;
+        let of_material = |e: usize| -> Option<(f64, f64)> {
+            let el = &layout.elements[e];
+            let ElementKind::Flexible { ei, .. } = el.kind else { return None };
+            match &model.robot.parts[el.part] {
+                Part::Segment(s) if material_key(s) == material => Some((0.5 * el.length / ei, s.material.youngs_modulus)),
+                _ => None,
+            }
+        };
+        for j in &layout.joints {
+            let sides = [Some(j.b), j.a];
+            let mut dc = 0.0;
+            for e in sides.into_iter().flatten() {
+                if let Some((compliance, modulus)) = of_material(e) {
+                    dc += compliance / modulus;
+                    found = true;
+                }
+            }
+            if dc == 0.0 {
+                continue;
+            }
+            let dk = j.stiffness * j.stiffness * dc;
+            let ta = j.a.map_or(layout.base_angle, |a| layout.angle(&self.theta, a));
+            let d = layout.angle(&self.theta, j.b) - ta;
+            if let Some(b) = layout.elements[j.b].dof {
+                out[b] += dk * d;
+            }
+            if let Some(a) = j.a.and_then(|a| layout.elements[a].dof) {
+                out[a] -= dk * d;
+            }
+        }
+        match found {
+            true => Ok(()),
+            false => Err(Error::Invalid { message: format!("no segment of the robot is of material '{material}'") }),
+        }
+    }
+
+    /// Frames of unknowns `x` with the base angle moved by `db`.
+    fn frames(&self, x: &[f64], db: f64) -> Frames {
+        let layout = &self.model.layout;
+        let mut f = Frames { nodes: Vec::with_capacity(layout.elements.len() + 1), tangents: Vec::with_capacity(layout.elements.len()) };
+        let mut p = layout.base;
+        f.nodes.push(p);
+        for e in &layout.elements {
+            let a = e.dof.map_or(layout.base_angle + db, |d| x[d]);
+            let t = Vector2::new(a.cos(), a.sin());
+            p += e.length * t;
+            f.nodes.push(p);
+            f.tangents.push(t);
+        }
+        f
+    }
+}
+
+impl Linearisation for RodLinear<'_> {
+    fn x(&self) -> &[f64] {
+        &self.theta
+    }
+
+    fn gradient_rate(&mut self, input: &Input, out: &mut [f64]) -> Result<()> {
+        let b = self.b;
+        let bn = b.norm();
+        let psi = self.psi.clone();
+        match input {
+            Input::FieldMagnitude | Input::FieldDirection => {
+                if bn == 0.0 {
+                    return Err(Error::Invalid { message: "field sensitivities need a non-zero field".into() });
+                }
+                let (dir, factor) = match input {
+                    Input::FieldMagnitude => (b / bn, 1.0),
+                    _ => (Vector2::new(-b.y, b.x) / bn, bn),
+                };
+                let s = 0.5 * bn;
+                self.difference((b + dir * s, &psi), (b - dir * s, &psi), 2.0 * s / factor, out)
+            }
+            Input::Psi { index, .. } => {
+                let (mut p, mut m) = (psi.clone(), psi.clone());
+                p[*index] += std::f64::consts::FRAC_PI_2;
+                m[*index] -= std::f64::consts::FRAC_PI_2;
+                self.difference((b, &p), (b, &m), 2.0, out)
+            }
+            Input::YoungsModulus { material } => self.modulus_rate(material, out),
+            Input::Moment { index, .. } => {
+                let modules = self.model.layout.modules.len();
+                let moment = self.model.layout.modules.get(*index).ok_or_else(|| crate::models::no_module(*index, modules))?.moment;
+                let h = if moment > 0.0 { 0.5 * moment } else { 1e-3 };
+                let k = *index;
+                self.moved_difference(&|m: &mut RodModel, s: f64| m.layout.modules[k].moment = moment + s * h, 2.0 * h, out)
+            }
+            Input::BaseAngle => {
+                let layout = &self.model.layout;
+                if layout.elements[0].dof.is_some() {
+                    // only the clamp's joint sees the base angle: g_0 = k_0 (θ_0 − β)
+                    out.fill(0.0);
+                    if let (Some(j), Some(d)) = (layout.joints.iter().find(|j| j.a.is_none()), layout.elements[0].dof) {
+                        out[d] = -j.stiffness;
+                    }
+                    Ok(())
+                } else {
+                    let (beta, h) = (layout.base_angle, 1e-6);
+                    self.moved_difference(&|m: &mut RodModel, s: f64| m.layout.base_angle = beta + s * h, 2.0 * h, out)
+                }
+            }
+        }
+    }
+
+    fn solve(&self, b: &mut [f64]) {
+        self.chol.solve_in_place(b);
+    }
+
+    fn spectrum(&self) -> (f64, f64, f64) {
+        let h = &self.ws.hess;
+        let min = h.smallest_eigenpair().0;
+        // largest by power iteration (its Rayleigh quotient: a lower bound, converging fast
+        // as the stiffest joints dominate)
+        let n = self.theta.len();
+        let mut x: Vec<f64> = (0..n).map(|i| 1.0 + (i % 3) as f64 * 0.1).collect();
+        let mut y = vec![0.0; n];
+        let mut max = 0.0;
+        for _ in 0..30 {
+            let norm = x.iter().map(|v| v * v).sum::<f64>().sqrt();
+            x.iter_mut().for_each(|v| *v /= norm);
+            h.mul_vec(&x, &mut y);
+            max = x.iter().zip(&y).map(|(a, b)| a * b).sum::<f64>();
+            std::mem::swap(&mut x, &mut y);
+        }
+        let loads = Loads { b: self.b, psi: &self.psi, factor: self.factor, extra: None };
+        (min, max.max(min), self.model.moment_scale(&loads))
+    }
+
+    fn outputs(&self) -> Vec<Output> {
+        let mut v = vec![Output::TipX, Output::TipY, Output::TipAngle];
+        for k in 0..self.model.layout.modules.len() {
+            v.extend([Output::ModuleX(k), Output::ModuleY(k), Output::ModuleAxis(k), Output::ModuleMoment(k)]);
+        }
+        v.extend(self.contacts.iter().map(|(a, b, _)| Output::ContactForce { a: a.clone(), b: b.clone() }));
+        v
+    }
+
+    fn evaluate_outputs(&self, x: &[f64], input: &Input, t: f64, out: &mut Vec<f64>) {
+        let model = self.model;
+        let layout = &model.layout;
+        let db = if *input == Input::BaseAngle { t } else { 0.0 };
+        let f = self.frames(x, db);
+        out.clear();
+        let tip = f.nodes.last().copied().unwrap_or(layout.base);
+        let last = layout.elements.len() - 1;
+        let tip_angle = model.tip_angle(x) + if layout.elements[last].dof.is_none() { db } else { 0.0 };
+        out.extend([tip.x, tip.y, tip_angle]);
+        for (k, m) in layout.modules.iter().enumerate() {
+            let e = m.element;
+            let c = layout.point(&f, e, 0.5 * layout.elements[e].length);
+            let axis = layout.elements[e].dof.map_or(layout.base_angle + db, |d| x[d]);
+            let dpsi = match input {
+                Input::Psi { index, .. } if *index == k => t,
+                _ => 0.0,
+            };
+            out.extend([c.x, c.y, axis, axis + self.psi[k] + dpsi]);
+        }
+        for (_, _, pairs) in &self.contacts {
+            out.push(pairs.iter().map(|&i| model.pair_state(&model.pairs[i], &f).normal_force).sum());
+        }
+    }
+
+    fn output_step(&self, v: &[f64], input: &Input) -> f64 {
+        let direct = matches!(input, Input::Psi { .. } | Input::BaseAngle);
+        let h = crate::sensitivity::driver::angle_step(v, direct, 1e-4);
+        if self.contacts.is_empty() {
+            return h;
+        }
+        // no node may move by more than 1 % of the smallest active gap
+        let layout = &self.model.layout;
+        let base = if *input == Input::BaseAngle { 1.0 } else { 0.0 };
+        let travel: f64 = layout.elements.iter().map(|e| e.length * e.dof.map_or(base, |d| v[d].abs())).sum();
+        if travel > 0.0 { h.min(0.01 * self.min_active_gap / travel) } else { h }
+    }
+}
