@@ -14,9 +14,21 @@ pub(super) fn run<L: Linearisation>(lin: &mut L, inputs: &[Input]) -> Result<Sen
     let mut v = vec![0.0; n];
     let (mut plus, mut minus) = (Vec::new(), Vec::new());
     let mut xs = vec![0.0; n];
+    let (mut rhs, mut hv, mut r) = (vec![0.0; n], vec![0.0; n], vec![0.0; n]);
     for (j, input) in inputs.iter().enumerate() {
         lin.gradient_rate(input, &mut v)?;
+        rhs.copy_from_slice(&v);
         lin.solve(&mut v);
+        // one step of iterative refinement: the stiff contact directions carry little of v
+        // and the most of its round-off
+        lin.mul(&v, &mut hv);
+        for k in 0..n {
+            r[k] = rhs[k] - hv[k];
+        }
+        lin.solve(&mut r);
+        for k in 0..n {
+            v[k] += r[k];
+        }
         v.iter_mut().for_each(|x| *x = -*x);
         state.column_mut(j).copy_from_slice(&v);
         if outputs.is_empty() {
@@ -38,9 +50,9 @@ pub(super) fn run<L: Linearisation>(lin: &mut L, inputs: &[Input]) -> Result<Sen
         };
         let coarse = central(h);
         let fine = central(0.5 * h);
-        for (r, (f, c)) in fine.iter().zip(&coarse).enumerate() {
-            jacobian[(r, j)] = (4.0 * f - c) / 3.0;
-        }
+        let mut column: Vec<f64> = fine.iter().zip(&coarse).map(|(f, c)| (4.0 * f - c) / 3.0).collect();
+        lin.exact_rates(&v, input, &mut column);
+        jacobian.column_mut(j).copy_from_slice(&column);
     }
     let (min, max, scale) = lin.spectrum();
     Ok(Sensitivities {

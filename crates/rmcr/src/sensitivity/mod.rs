@@ -303,6 +303,8 @@ pub(crate) trait Linearisation {
     fn gradient_rate(&mut self, input: &Input, out: &mut [f64]) -> Result<()>;
     /// Solves H v = b in place.
     fn solve(&self, b: &mut [f64]);
+    /// y = H x.
+    fn mul(&self, x: &[f64], y: &mut [f64]);
     /// Smallest and largest eigenvalue of H, and the stiffness scale S (N·m/rad).
     fn spectrum(&self) -> (f64, f64, f64);
     /// The reported quantities, in the order of [`outputs`](Self::outputs).
@@ -310,7 +312,15 @@ pub(crate) trait Linearisation {
     /// The reported quantities at unknowns `x` with `input` moved by `t` (only inputs that
     /// the outputs depend on directly: psi, base angle), into `out`.
     fn evaluate_outputs(&self, x: &[f64], input: &Input, t: f64, out: &mut Vec<f64>);
+    /// Overwrites in `column` (d(output)/d(input) by differences) the outputs the model
+    /// differentiates in closed form along (`v`, 1). Default: none.
+    fn exact_rates(&self, v: &[f64], input: &Input, column: &mut [f64]) {
+        let _ = (v, input, column);
+    }
     /// The largest step t along (`v`, 1) the output differences may take (rad-scale moves,
     /// contact gaps kept within 1 %).
     fn output_step(&self, v: &[f64], input: &Input) -> f64;
 }
+
+#[cfg(test)]
+mod tests;

@@ -182,6 +182,20 @@ impl Linearisation for PccLinear<'_> {
         solve_tridiagonal(&self.pivots, &self.ratios, b);
     }
 
+    fn mul(&self, x: &[f64], y: &mut [f64]) {
+        let n = x.len();
+        for k in 0..n {
+            let mut v = self.diag[k] * x[k];
+            if k > 0 {
+                v += self.off[k - 1] * x[k - 1];
+            }
+            if k + 1 < n {
+                v += self.off[k] * x[k + 1];
+            }
+            y[k] = v;
+        }
+    }
+
     fn spectrum(&self) -> (f64, f64, f64) {
         let n = self.theta.len();
         let h = nalgebra::DMatrix::from_fn(n, n, |i, j| match i.abs_diff(j) {

@@ -94,7 +94,7 @@ pub(crate) fn pairs(layout: &Layout) -> Vec<Pair> {
 }
 
 /// Distance from point (vars 0, 1) to segment (vars 2–5) as a jet.
-fn point_segment_jet(p: Vector2<f64>, a: Vector2<f64>, b: Vector2<f64>) -> Jet<6> {
+pub(crate) fn point_segment_jet(p: Vector2<f64>, a: Vector2<f64>, b: Vector2<f64>) -> Jet<6> {
     let v = |x: f64, i| Jet::<6>::var(x, i);
     let (px, py, ax, ay, bx, by) = (v(p.x, 0), v(p.y, 1), v(a.x, 2), v(a.y, 3), v(b.x, 4), v(b.y, 5));
     let e = b - a;

@@ -8,6 +8,7 @@
 
 use super::RodModel;
 use super::RodState;
+use super::contact::point_segment_jet;
 use super::discretization::{ElementKind, Frames};
 use super::energy::{Loads, Workspace};
 use super::interaction::InteractionModel;
@@ -263,6 +264,10 @@ impl Linearisation for RodLinear<'_> {
         self.chol.solve_in_place(b);
     }
 
+    fn mul(&self, x: &[f64], y: &mut [f64]) {
+        self.ws.hess.mul_vec(x, y);
+    }
+
     fn spectrum(&self) -> (f64, f64, f64) {
         let h = &self.ws.hess;
         let min = h.smallest_eigenpair().0;
@@ -323,10 +328,65 @@ impl Linearisation for RodLinear<'_> {
         if self.contacts.is_empty() {
             return h;
         }
-        // no node may move by more than 1 % of the smallest active gap
+        // keep every body clear of the others (the contact forces themselves are
+        // differentiated in closed form, exact_rates)
         let layout = &self.model.layout;
         let base = if *input == Input::BaseAngle { 1.0 } else { 0.0 };
         let travel: f64 = layout.elements.iter().map(|e| e.length * e.dof.map_or(base, |d| v[d].abs())).sum();
-        if travel > 0.0 { h.min(0.01 * self.min_active_gap / travel) } else { h }
+        if travel > 0.0 { h.min(0.25 * self.min_active_gap / travel) } else { h }
+    }
+
+    /// The contact forces F = Σ −b′(g_i) over the active point–segment primitives:
+    /// dF = Σ −b″(g_i) ∇g_i · dP, with the point velocities dP of the rod's kinematics
+    /// (node k moves by Σ_{i<k} l_i n_i dθ_i).
+    fn exact_rates(&self, v: &[f64], input: &Input, column: &mut [f64]) {
+        if self.contacts.is_empty() {
+            return;
+        }
+        let model = self.model;
+        let layout = &model.layout;
+        let db = if *input == Input::BaseAngle { 1.0 } else { 0.0 };
+        let f = self.frames(&self.theta, 0.0);
+        let rate = |e: usize| layout.elements[e].dof.map_or(db, |d| v[d]);
+        // node velocities
+        let mut node_rate = Vec::with_capacity(layout.elements.len() + 1);
+        let mut acc = Vector2::zeros();
+        node_rate.push(acc);
+        for (i, e) in layout.elements.iter().enumerate() {
+            let t = f.tangents[i];
+            acc += Vector2::new(-t.y, t.x) * (e.length * rate(i));
+            node_rate.push(acc);
+        }
+        let point_rate = |e: usize, offset: f64| {
+            let t = f.tangents[e];
+            node_rate[e] + Vector2::new(-t.y, t.x) * (offset * rate(e))
+        };
+        let first = column.len() - self.contacts.len();
+        for (c, (_, _, pairs)) in self.contacts.iter().enumerate() {
+            let mut df = 0.0;
+            for &i in pairs {
+                let p = &model.pairs[i];
+                let (a0, a1) = p.a.ends(layout, &f);
+                let (b0, b1) = p.b.ends(layout, &f);
+                let radii = p.a.radius + p.b.radius;
+                let prims = [
+                    (a0, (p.a.element, p.a.offset0), b0, b1, &p.b),
+                    (a1, (p.a.element, p.a.offset1), b0, b1, &p.b),
+                    (b0, (p.b.element, p.b.offset0), a0, a1, &p.a),
+                    (b1, (p.b.element, p.b.offset1), a0, a1, &p.a),
+                ];
+                for (q, (qe, qo), s0, s1, sb) in prims {
+                    let jet = point_segment_jet(q, s0, s1);
+                    let g = jet.v - radii;
+                    if !(g > 0.0 && g < model.barrier.reach) {
+                        continue;
+                    }
+                    let rates = [point_rate(qe, qo), point_rate(sb.element, sb.offset0), point_rate(sb.element, sb.offset1)];
+                    let dg: f64 = (0..3).map(|k| jet.g[2 * k] * rates[k].x + jet.g[2 * k + 1] * rates[k].y).sum();
+                    df -= model.barrier.eval(g).2 * dg;
+                }
+            }
+            column[first + c] = df;
+        }
     }
 }

@@ -1,0 +1,223 @@
+//! The sensitivities against central finite differences of full re-solves.
+
+use super::*;
+use crate::models::{Equilibrium, ModelKind, ModelOptions, PathModel};
+use crate::testkit::{StressGenerator, StressRanges};
+use proptest::prelude::*;
+
+/// The outputs of a report, in SI, in the order of `outputs` (contacts by body names).
+fn values(eq: &Equilibrium, outputs: &[Output]) -> Vec<f64> {
+    outputs
+        .iter()
+        .map(|o| match o {
+            Output::TipX => eq.tip.position_mm[0] * 1e-3,
+            Output::TipY => eq.tip.position_mm[1] * 1e-3,
+            Output::TipAngle => eq.tip.angle_deg.to_radians(),
+            Output::ModuleX(k) => eq.modules[*k].center_mm[0] * 1e-3,
+            Output::ModuleY(k) => eq.modules[*k].center_mm[1] * 1e-3,
+            Output::ModuleAxis(k) => eq.modules[*k].axis_angle_deg.to_radians(),
+            Output::ModuleMoment(k) => eq.modules[*k].moment_angle_deg.to_radians(),
+            Output::ContactForce { a, b } => {
+                eq.contacts.iter().find(|c| c.a == *a && c.b == *b).map_or(0.0, |c| c.normal_force_mn * 1e-3)
+            }
+        })
+        .collect()
+}
+
+/// The robot and controls with `input` moved by `t` (SI).
+fn moved(robot: &Robot, controls: &Controls, input: &Input, t: f64) -> (Robot, Controls) {
+    let (mut r, mut c) = (robot.clone(), controls.clone());
+    match input {
+        Input::FieldMagnitude => c.b *= (c.b.norm() + t) / c.b.norm(),
+        Input::FieldDirection => c.b = nalgebra::Rotation3::from_axis_angle(&nalgebra::Vector3::z_axis(), t) * c.b,
+        Input::Psi { index, .. } => c.psi[*index] += t,
+        Input::YoungsModulus { material } => {
+            for p in r.parts.iter_mut() {
+                if let Part::Segment(s) = p
+                    && material_key(s) == *material
+                {
+                    s.material.youngs_modulus += t;
+                }
+            }
+        }
+        Input::Moment { index, .. } => {
+            let name = r.modules().nth(*index).unwrap().name.clone();
+            r.module_mut(&name).unwrap().magnet.moment += t;
+        }
+        Input::BaseAngle => r.base.angle += t,
+    }
+    (r, c)
+}
+
+/// A relative step for `input` at these robot and controls.
+fn step(robot: &Robot, controls: &Controls, input: &Input) -> f64 {
+    match input {
+        Input::FieldMagnitude => 1e-4 * controls.b.norm(),
+        Input::YoungsModulus { material } => {
+            1e-4 * robot
+                .segments()
+                .find(|s| material_key(s) == *material)
+                .map_or(1.0, |s| s.material.youngs_modulus)
+        }
+        Input::Moment { index, .. } => 1e-4 * robot.modules().nth(*index).unwrap().magnet.moment,
+        _ => 1e-4,
+    }
+}
+
+/// Checks every column of the sensitivities of `state` against central differences of
+/// re-solves warm-started from it; `tol` relative to the largest entry of its kind.
+fn check(kind: ModelKind, robot: &Robot, controls: &Controls, state: &ModelState, tol: f64) -> Sensitivities {
+    let options = ModelOptions::default();
+    let model = Model::new(kind, robot, &options).unwrap();
+    let s = Sensitivities::all(&model, state, controls).unwrap();
+    for (j, input) in s.inputs.iter().enumerate() {
+        let h = step(robot, controls, input);
+        let solve = |t: f64| {
+            let (r, c) = moved(robot, controls, input, t);
+            let m = Model::new(kind, &r, &options).unwrap();
+            let (st, events) = m.follow(state, &|_| c.clone()).unwrap();
+            assert!(events.is_empty(), "{}: events on a step of {t}: {events:?}", input.name());
+            values(&m.report(&st, &c).unwrap(), &s.outputs)
+        };
+        let (p, m) = (solve(h), solve(-h));
+        // the largest entry among outputs of the same unit (m, rad, N)
+        let unit = |o: &Output| match o {
+            Output::TipX | Output::TipY | Output::ModuleX(_) | Output::ModuleY(_) => 0,
+            Output::ContactForce { .. } => 2,
+            _ => 1,
+        };
+        let mut scale = [0.0_f64; 3];
+        for (r, o) in s.outputs.iter().enumerate() {
+            scale[unit(o)] = scale[unit(o)].max(s.jacobian[(r, j)].abs());
+        }
+        for (r, o) in s.outputs.iter().enumerate() {
+            let fd = (p[r] - m[r]) / (2.0 * h);
+            let exact = s.jacobian[(r, j)];
+            // a floor for entries that vanish: 10⁻⁶ of a unit sensitivity (robot length or a
+            // radian or a millinewton per nominal input)
+            let typical = [robot.length(), 1.0, 1e-3][unit(o)];
+            let bound = tol * scale[unit(o)] + 1e-6 * typical / (h * 1e4);
+            assert!(
+                (fd - exact).abs() <= bound,
+                "{kind:?} d{o:?}/d{}: exact {exact:e}, differences {fd:e} (bound {bound:e})",
+                input.name()
+            );
+        }
+    }
+    s
+}
+
+fn paper(kind: ModelKind, psi1_deg: f64, field_deg: f64) -> (Robot, Controls, ModelState) {
+    let robot = Robot::builtin("paper-rmcr").unwrap();
+    let model = Model::new(kind, &robot, &ModelOptions::default()).unwrap();
+    let controls = Controls::new(&robot).field_mt_deg(4.0, field_deg).psi_deg("MRM-1", psi1_deg).unwrap();
+    let (state, _) = crate::models::ramp_from_straight(&model, &controls).unwrap();
+    (robot, controls, state)
+}
+
+#[test]
+fn paper_robot_every_input_matches_re_solves() {
+    for kind in [ModelKind::Pcc, ModelKind::Rod] {
+        let (robot, controls, state) = paper(kind, -90.0, 60.0);
+        let s = check(kind, &robot, &controls, &state, 1e-5);
+        assert_eq!(s.inputs.len(), Input::all(&robot).len());
+        assert!(!s.conditioning.near_fold && s.conditioning.message.is_none());
+        assert!(s.conditioning.min_eigenvalue > 0.0 && s.conditioning.condition_number >= 1.0);
+        // turning the field turns the tip the same way
+        assert!(s.get(&Output::TipAngle, &Input::FieldDirection).unwrap() > 0.0);
+    }
+}
+
+#[test]
+fn attached_modules_contact_forces_match_re_solves() {
+    // the paper's Step-1: MRM-1 turned to −225° at 4 mT attaches to MRM-2
+    let robot = Robot::builtin("paper-rmcr").unwrap();
+    let model = Model::new(ModelKind::Rod, &robot, &ModelOptions::default()).unwrap();
+    let at = Controls::new(&robot).field_mt_deg(4.0, 90.0);
+    let (state, _) = crate::models::ramp_from_straight(&model, &at).unwrap();
+    let end = at.clone().psi_deg("MRM-1", -225.0).unwrap();
+    let (state, _) = model.follow(&state, &|s| at.clone().psi_deg("MRM-1", -225.0 * s).unwrap()).unwrap();
+    let s = check(ModelKind::Rod, &robot, &end, &state, 1e-4);
+    let forces: Vec<_> = s.outputs.iter().filter(|o| matches!(o, Output::ContactForce { .. })).collect();
+    assert!(!forces.is_empty(), "an active contact");
+    let r = s.outputs.iter().position(|o| matches!(o, Output::ContactForce { .. })).unwrap();
+    assert!(s.jacobian.row(r).iter().any(|v| v.abs() > 0.0));
+}
+
+#[test]
+fn bad_states_and_inputs_are_refused_with_reasons() {
+    let (robot, controls, state) = paper(ModelKind::Rod, -90.0, 60.0);
+    let model = Model::new(ModelKind::Rod, &robot, &ModelOptions::default()).unwrap();
+    let other = controls.clone().field_mt_deg(6.0, 10.0);
+    let e = Sensitivities::all(&model, &state, &other).unwrap_err().to_string();
+    assert!(e.contains("not an equilibrium at these controls"), "{e}");
+    let zero = controls.clone().field_mt_deg(0.0, 0.0);
+    let e = Sensitivities::of(&model, &model.straight(), &zero, &[Input::FieldDirection]).unwrap_err().to_string();
+    assert!(e.contains("non-zero field"), "{e}");
+    let pcc = Model::new(ModelKind::Pcc, &robot, &ModelOptions::default()).unwrap();
+    assert!(Sensitivities::all(&pcc, &state, &controls).is_err());
+    assert!(Input::parse(&robot, "psi:MRM-9").is_err());
+    assert!(Input::parse(&robot, "youngs_modulus:steel").unwrap_err().to_string().contains("steel"));
+    assert_eq!(Input::parse(&robot, "moment:MRM-1").unwrap(), Input::Moment { module: "MRM-1".into(), index: 1 });
+    let exact = ModelOptions::default().with_interaction_model(crate::models::InteractionModel::Exact);
+    let m = Model::new(ModelKind::Rod, &robot, &exact).unwrap();
+    assert!(Sensitivities::all(&m, &state, &controls).unwrap_err().to_string().contains("exact Hessian"));
+}
+
+#[test]
+fn the_fold_flag_follows_the_margin() {
+    let far = Conditioning::new(1.0, 10.0, 2.0);
+    assert!(!far.near_fold && far.message.is_none() && far.condition_number == 10.0);
+    let near = Conditioning::new(1e-6, 10.0, 2.0);
+    assert!(near.near_fold && near.message.as_deref().unwrap().contains("near a fold"));
+}
+
+#[test]
+fn approaching_a_fold_the_margin_vanishes_and_is_flagged() {
+    // every moment along the straight robot, the field against it: the straight robot is an
+    // equilibrium at every field, stable up to a critical field where it buckles
+    let robot = Robot::builtin("paper-rmcr").unwrap();
+    let n = robot.modules().count();
+    let a = robot.base.angle + std::f64::consts::PI;
+    let at = |t: f64| Controls::from_parts(nalgebra::Vector3::new(a.cos(), a.sin(), 0.0) * t, vec![0.0; n]);
+    for kind in [ModelKind::Pcc, ModelKind::Rod] {
+        let model = Model::new(kind, &robot, &ModelOptions::default()).unwrap();
+        let straight = model.straight();
+        let stable = |t: f64| Sensitivities::of(&model, &straight, &at(t), &[Input::FieldDirection]);
+        let (mut lo, mut hi) = (0.0, crate::magnetics::MAX_FIELD_T);
+        assert!(stable(hi).is_err(), "{kind:?}: the straight robot buckles below the largest field");
+        for _ in 0..60 {
+            let mid = 0.5 * (lo + hi);
+            if stable(mid).is_ok() { lo = mid } else { hi = mid }
+        }
+        let far = stable(0.5 * lo).unwrap();
+        let near = stable(lo * (1.0 - 1e-6)).unwrap();
+        assert!(!far.conditioning.near_fold, "{kind:?} {:?}", far.conditioning);
+        assert!(near.conditioning.near_fold, "{kind:?} {:?}", near.conditioning);
+        assert!(near.conditioning.fold_margin < 1e-3 * far.conditioning.fold_margin);
+        assert!(near.conditioning.message.as_deref().unwrap().contains("fold"));
+        assert!(stable(hi).unwrap_err().to_string().contains("stable equilibrium"));
+        // the tip follows the field direction ever more strongly
+        let (d_far, d_near) = (far.jacobian[(2, 0)].abs(), near.jacobian[(2, 0)].abs());
+        assert!(d_near > 1e3 * d_far, "{kind:?}: {d_near:e} vs {d_far:e}");
+    }
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 6, ..ProptestConfig::default() })]
+
+    #[test]
+    fn random_robots_match_re_solves(index in 0usize..1000, rod in any::<bool>()) {
+        let ranges = StressRanges { segments: (1, 3), modules: (1, 3), field_mt: (1.0, 8.0), ..StressRanges::default() };
+        let case = StressGenerator::case_in(0x5E45, index, &ranges);
+        let kind = if rod { ModelKind::Rod } else { ModelKind::Pcc };
+        let Ok(model) = Model::new(kind, &case.robot, &ModelOptions::default()) else { return Ok(()) };
+        let controls = Controls::new(&case.robot).field(case.controls().b);
+        let Ok((state, _)) = crate::models::ramp_from_straight(&model, &controls) else { return Ok(()) };
+        let report = model.report(&state, &controls).unwrap();
+        prop_assume!(report.converged && report.stable);
+        let s = Sensitivities::all(&model, &state, &controls).unwrap();
+        prop_assume!(s.conditioning.fold_margin > 1e-2);
+        check(kind, &case.robot, &controls, &state, 1e-3);
+    }
+}
