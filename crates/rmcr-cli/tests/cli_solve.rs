@@ -131,3 +131,28 @@ fn robots_lists_the_builtins() {
     let names: Vec<_> = v.as_array().unwrap().iter().map(|r| r["name"].as_str().unwrap().to_string()).collect();
     assert_eq!(names, ["paper-rmcr", "paper-mcr"]);
 }
+
+#[test]
+fn solve_sensitivities_json_has_units_in_its_keys() {
+    for model in ["pcc", "rod"] {
+        let o = rmcr(&["solve", "--model", model, "--psi", "MRM-1=-90", "--sensitivities", "--json"]);
+        assert!(o.status.success(), "{}", stderr(&o));
+        let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+        let s = &v["sensitivities"];
+        assert_eq!(s["conditioning"]["near_fold"], false);
+        assert!(s["conditioning"]["min_eigenvalue_n_mm_per_rad2"].as_f64().unwrap() > 0.0);
+        let inputs = s["inputs"].as_array().unwrap();
+        let names: Vec<&str> = inputs.iter().map(|i| i["input"].as_str().unwrap()).collect();
+        for n in ["field_magnitude", "field_direction", "psi", "youngs_modulus", "moment", "base_angle"] {
+            assert!(names.contains(&n), "{model}: input {n} in {names:?}");
+        }
+        let dir = inputs.iter().find(|i| i["input"] == "field_direction").unwrap();
+        let d = dir["tip_angle_deg_per_deg"].as_f64().unwrap();
+        assert!(d > 0.0 && d < 2.0, "{model}: {d}");
+        assert_eq!(dir["tip_position_mm_per_deg"].as_array().unwrap().len(), 2);
+        let mag = inputs.iter().find(|i| i["input"] == "field_magnitude").unwrap();
+        assert!(mag["tip_angle_deg_per_mT"].is_f64() && mag["modules"][0]["center_mm_per_mT"].is_array());
+    }
+    let o = rmcr(&["solve", "--field-mt", "0", "--sensitivities"]);
+    assert_clean_failure(&o, &["non-zero field"]);
+}

@@ -11,6 +11,7 @@ pub mod mechanism_report;
 pub mod mrm;
 pub mod reproduce;
 pub mod robots;
+pub mod sensitivities;
 pub mod serve;
 pub mod simulate;
 pub mod sma;

@@ -50,6 +50,11 @@ pub struct Args {
     /// Rod model: elements per millimetre of flexible segment.
     #[arg(long, value_name = "N", allow_negative_numbers = true)]
     pub elements_per_mm: Option<f64>,
+    /// Also the derivatives of the tip, the modules' poses and the contact forces with
+    /// respect to every control and parameter, with the Hessian's conditioning
+    /// (docs/json.md, "sensitivities"; docs/inverse.md).
+    #[arg(long)]
+    pub sensitivities: bool,
     /// Print the equilibrium as JSON (docs/json.md, "solve").
     #[arg(long)]
     pub json: bool,
@@ -121,7 +126,13 @@ pub fn run(args: Args) -> CliResult {
     }
     let options = ModelOptions::default().with_rod(rod_options(&args)?);
     let model = Model::new(args.model, &robot, &options)?;
-    let eq = rmcr::models::solve(&model, &controls)?;
+    let (state, events) = rmcr::models::ramp_from_straight(&model, &controls)?;
+    let mut eq = rmcr::models::PathModel::report(&model, &state, &controls)?;
+    eq.events = events;
+    let sensitivities = match args.sensitivities {
+        true => Some(rmcr::sensitivity::Sensitivities::all(&model, &state, &controls)?),
+        false => None,
+    };
     if let Some(path) = &args.svg {
         let title = format!("{} — {}", robot.name, psi_summary(&robot, &controls));
         let doc = svg(&Scene { robot: &robot, eq: &eq, field_mt: args.field_mt, field_deg: args.field_deg, title });
@@ -129,7 +140,16 @@ pub fn run(args: Args) -> CliResult {
         eprintln!("wrote {}", path.display());
     }
     if args.json {
-        return print_json(&eq);
+        return match &sensitivities {
+            Some(s) => {
+                let mut v = serde_json::to_value(&eq).map_err(|e| CliError::Other(format!("JSON output: {e}")))?;
+                if let serde_json::Value::Object(o) = &mut v {
+                    o.insert("sensitivities".into(), super::sensitivities::to_json(s, &eq));
+                }
+                print_json(&v)
+            }
+            None => print_json(&eq),
+        };
     }
     println!(
         "{} ({} model): {}, {}, {} iterations, residual {:.1e}",
@@ -169,6 +189,9 @@ pub fn run(args: Args) -> CliResult {
                 ev.kind, ev.at, ev.tip_before.angle_deg, ev.tip_after.angle_deg
             );
         }
+    }
+    if let Some(s) = &sensitivities {
+        super::sensitivities::print(s);
     }
     Ok(())
 }

@@ -117,7 +117,9 @@ impl Input {
             None => (text, None),
         };
         let module = |name: Option<&str>, reprogrammable: bool| -> Result<(String, usize)> {
-            let name = name.ok_or_else(|| Error::Invalid { message: format!("'{text}' needs a module name, e.g. {kind}:MRM-1") })?;
+            let name = name.ok_or_else(|| Error::Invalid {
+                message: format!("'{text}' needs a module name, e.g. {kind}:MRM-1"),
+            })?;
             let names: Vec<String> = robot.modules().map(|m| m.name.clone()).collect();
             let index = names.iter().position(|n| n == name).ok_or_else(|| Error::UnknownName {
                 what: "module",
@@ -155,6 +157,17 @@ impl Input {
                     .map(|s| s.to_string())
                     .collect(),
             }),
+        }
+    }
+
+    /// The unit the command line and JSON give this input in, as it appears in key names,
+    /// and its size in SI: `("mT", 1e-3)`, `("deg", π/180)`, `("kPa", 1e3)`, `("mAm2", 1e-3)`.
+    pub fn file_unit(&self) -> (&'static str, f64) {
+        match self {
+            Input::FieldMagnitude => ("mT", 1e-3),
+            Input::FieldDirection | Input::Psi { .. } | Input::BaseAngle => ("deg", 1f64.to_radians()),
+            Input::YoungsModulus { .. } => ("kPa", 1e3),
+            Input::Moment { .. } => ("mAm2", 1e-3),
         }
     }
 
@@ -208,6 +221,17 @@ pub enum Output {
     },
 }
 
+impl Output {
+    /// The file unit of this output (mm, deg, mN) and how many of it make one SI unit.
+    pub fn file_unit(&self) -> (&'static str, f64) {
+        match self {
+            Output::TipX | Output::TipY | Output::ModuleX(_) | Output::ModuleY(_) => ("mm", 1e3),
+            Output::TipAngle | Output::ModuleAxis(_) | Output::ModuleMoment(_) => ("deg", 1f64.to_degrees()),
+            Output::ContactForce { .. } => ("mN", 1e3),
+        }
+    }
+}
+
 /// How close the equilibrium is to losing stability.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Conditioning {
@@ -241,7 +265,14 @@ impl Conditioning {
                 fold_margin
             )
         });
-        Conditioning { min_eigenvalue: min, max_eigenvalue: max, condition_number: max / min, fold_margin, near_fold, message }
+        Conditioning {
+            min_eigenvalue: min,
+            max_eigenvalue: max,
+            condition_number: max / min,
+            fold_margin,
+            near_fold,
+            message,
+        }
     }
 }
 
@@ -284,6 +315,12 @@ impl Sensitivities {
             (Model::Rod(m), ModelState::Rod(s)) => driver::run(&mut m.linearise(s, controls)?, inputs),
             _ => Err(Error::Invalid { message: "the state belongs to another model than the one given".into() }),
         }
+    }
+
+    /// d(`output`)/d(`input`) in file units (mm, deg, mN per mT, deg, kPa, mA·m²), if both
+    /// are present.
+    pub fn get_in_file_units(&self, output: &Output, input: &Input) -> Option<f64> {
+        Some(self.get(output, input)? * output.file_unit().1 * input.file_unit().1)
     }
 
     /// d(`output`)/d(`input`) in SI, if both are present.

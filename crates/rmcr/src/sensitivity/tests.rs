@@ -54,10 +54,7 @@ fn step(robot: &Robot, controls: &Controls, input: &Input) -> f64 {
     match input {
         Input::FieldMagnitude => 1e-4 * controls.b.norm(),
         Input::YoungsModulus { material } => {
-            1e-4 * robot
-                .segments()
-                .find(|s| material_key(s) == *material)
-                .map_or(1.0, |s| s.material.youngs_modulus)
+            1e-4 * robot.segments().find(|s| material_key(s) == *material).map_or(1.0, |s| s.material.youngs_modulus)
         }
         Input::Moment { index, .. } => 1e-4 * robot.modules().nth(*index).unwrap().magnet.moment,
         _ => 1e-4,

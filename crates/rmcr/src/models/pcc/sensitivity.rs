@@ -59,7 +59,8 @@ impl PccModel {
         }
         if !factor_tridiagonal(&lin.diag, &lin.off, 0.0, &mut lin.pivots, &mut lin.ratios) {
             return Err(Error::Invalid {
-                message: "sensitivities need a stable equilibrium: the pcc state's Hessian is not positive definite".into(),
+                message: "sensitivities need a stable equilibrium: the pcc state's Hessian is not positive definite"
+                    .into(),
             });
         }
         Ok(lin)
@@ -84,7 +85,13 @@ impl PccLinear<'_> {
     }
 
     /// (g(+) − g(−)) / width into `out`.
-    fn difference(&self, plus: (&Chain, Vector2<f64>, &[f64]), minus: (&Chain, Vector2<f64>, &[f64]), width: f64, out: &mut [f64]) {
+    fn difference(
+        &self,
+        plus: (&Chain, Vector2<f64>, &[f64]),
+        minus: (&Chain, Vector2<f64>, &[f64]),
+        width: f64,
+        out: &mut [f64],
+    ) {
         let (mut gp, mut gm) = (Vec::new(), Vec::new());
         self.gradient(plus.0, plus.1, plus.2, &mut gp);
         self.gradient(minus.0, minus.1, minus.2, &mut gm);

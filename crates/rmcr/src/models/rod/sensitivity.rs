@@ -70,7 +70,8 @@ impl RodModel {
         let mut chol = ChainFactor::default();
         if ws.hess.cholesky(0.0, &mut chol).is_err() {
             return Err(Error::Invalid {
-                message: "sensitivities need a stable equilibrium: the rod state's Hessian is not positive definite".into(),
+                message: "sensitivities need a stable equilibrium: the rod state's Hessian is not positive definite"
+                    .into(),
             });
         }
         let mut contacts: Vec<(String, String, Vec<usize>)> = Vec::new();
@@ -117,7 +118,13 @@ impl RodLinear<'_> {
     }
 
     /// (g(plus) − g(minus)) / width into `out`, both at the unmoved model.
-    fn difference(&mut self, plus: (Vector2<f64>, &[f64]), minus: (Vector2<f64>, &[f64]), width: f64, out: &mut [f64]) -> Result<()> {
+    fn difference(
+        &mut self,
+        plus: (Vector2<f64>, &[f64]),
+        minus: (Vector2<f64>, &[f64]),
+        width: f64,
+        out: &mut [f64],
+    ) -> Result<()> {
         let mut gm = Vec::new();
         let lp = Loads { b: plus.0, psi: plus.1, factor: self.factor, extra: None };
         Self::gradient(self.model, &self.theta, &lp, &mut self.ws, &mut self.scratch)?;
@@ -159,7 +166,9 @@ impl RodLinear<'_> {
             let el = &layout.elements[e];
             let ElementKind::Flexible { ei, .. } = el.kind else { return None };
             match &model.robot.parts[el.part] {
-                Part::Segment(s) if material_key(s) == material => Some((0.5 * el.length / ei, s.material.youngs_modulus)),
+                Part::Segment(s) if material_key(s) == material => {
+                    Some((0.5 * el.length / ei, s.material.youngs_modulus))
+                }
                 _ => None,
             }
         };
@@ -194,7 +203,10 @@ impl RodLinear<'_> {
     /// Frames of unknowns `x` with the base angle moved by `db`.
     fn frames(&self, x: &[f64], db: f64) -> Frames {
         let layout = &self.model.layout;
-        let mut f = Frames { nodes: Vec::with_capacity(layout.elements.len() + 1), tangents: Vec::with_capacity(layout.elements.len()) };
+        let mut f = Frames {
+            nodes: Vec::with_capacity(layout.elements.len() + 1),
+            tangents: Vec::with_capacity(layout.elements.len()),
+        };
         let mut p = layout.base;
         f.nodes.push(p);
         for e in &layout.elements {
@@ -238,10 +250,20 @@ impl Linearisation for RodLinear<'_> {
             Input::YoungsModulus { material } => self.modulus_rate(material, out),
             Input::Moment { index, .. } => {
                 let modules = self.model.layout.modules.len();
-                let moment = self.model.layout.modules.get(*index).ok_or_else(|| crate::models::no_module(*index, modules))?.moment;
+                let moment = self
+                    .model
+                    .layout
+                    .modules
+                    .get(*index)
+                    .ok_or_else(|| crate::models::no_module(*index, modules))?
+                    .moment;
                 let h = if moment > 0.0 { 0.5 * moment } else { 1e-3 };
                 let k = *index;
-                self.moved_difference(&|m: &mut RodModel, s: f64| m.layout.modules[k].moment = moment + s * h, 2.0 * h, out)
+                self.moved_difference(
+                    &|m: &mut RodModel, s: f64| m.layout.modules[k].moment = moment + s * h,
+                    2.0 * h,
+                    out,
+                )
             }
             Input::BaseAngle => {
                 let layout = &self.model.layout;
@@ -381,7 +403,8 @@ impl Linearisation for RodLinear<'_> {
                     if !(g > 0.0 && g < model.barrier.reach) {
                         continue;
                     }
-                    let rates = [point_rate(qe, qo), point_rate(sb.element, sb.offset0), point_rate(sb.element, sb.offset1)];
+                    let rates =
+                        [point_rate(qe, qo), point_rate(sb.element, sb.offset0), point_rate(sb.element, sb.offset1)];
                     let dg: f64 = (0..3).map(|k| jet.g[2 * k] * rates[k].x + jet.g[2 * k + 1] * rates[k].y).sum();
                     df -= model.barrier.eval(g).2 * dg;
                 }
