@@ -19,6 +19,11 @@ use crate::sensitivity::{Input, Linearisation, Output, material_key};
 use crate::{Error, Result};
 use nalgebra::Vector2;
 
+/// Inverse-iteration steps of the smallest eigenvalue's estimate.
+const INVERSE_STEPS: usize = 12;
+/// Power-iteration steps of the largest eigenvalue's estimate.
+const POWER_STEPS: usize = 30;
+
 /// The rod model at one equilibrium.
 pub(crate) struct RodLinear<'a> {
     model: &'a RodModel,
@@ -291,21 +296,35 @@ impl Linearisation for RodLinear<'_> {
     }
 
     fn spectrum(&self) -> (f64, f64, f64) {
+        // estimates from the factor and products only (no eigensolver): the smallest by
+        // inverse iteration, the largest by power iteration, each its Rayleigh quotient
+        // after a fixed number of steps (an upper resp. lower bound of the eigenvalue)
         let h = &self.ws.hess;
-        let min = h.smallest_eigenpair().0;
-        // largest by power iteration (its Rayleigh quotient: a lower bound, converging fast
-        // as the stiffest joints dominate)
         let n = self.theta.len();
-        let mut x: Vec<f64> = (0..n).map(|i| 1.0 + (i % 3) as f64 * 0.1).collect();
-        let mut y = vec![0.0; n];
-        let mut max = 0.0;
-        for _ in 0..30 {
+        let start: Vec<f64> = (0..n).map(|i| 1.0 + 0.1 * (i % 3) as f64).collect();
+        let rayleigh = |x: &[f64], y: &mut Vec<f64>| {
+            h.mul_vec(x, y);
+            x.iter().zip(y.iter()).map(|(a, b)| a * b).sum::<f64>() / x.iter().map(|a| a * a).sum::<f64>()
+        };
+        let normalise = |x: &mut Vec<f64>| {
             let norm = x.iter().map(|v| v * v).sum::<f64>().sqrt();
             x.iter_mut().for_each(|v| *v /= norm);
+        };
+        let mut y = vec![0.0; n];
+        let mut x = start.clone();
+        for _ in 0..INVERSE_STEPS {
+            self.chol.solve_in_place(&mut x);
+            normalise(&mut x);
+        }
+        let min = rayleigh(&x, &mut y);
+        let mut x = start;
+        for _ in 0..POWER_STEPS {
+            normalise(&mut x);
             h.mul_vec(&x, &mut y);
-            max = x.iter().zip(&y).map(|(a, b)| a * b).sum::<f64>();
             std::mem::swap(&mut x, &mut y);
         }
+        normalise(&mut x);
+        let max = rayleigh(&x, &mut y);
         let loads = Loads { b: self.b, psi: &self.psi, factor: self.factor, extra: None };
         (min, max.max(min), self.model.moment_scale(&loads))
     }
