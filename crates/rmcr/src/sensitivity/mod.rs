@@ -18,10 +18,11 @@
 //! difference of two gradients over any step is the derivative to round-off; the rod's
 //! Young's moduli enter the joint stiffnesses analytically. The one exception is the rod's
 //! base angle when an element is clamped to it (a module at the base): a central difference
-//! of the analytic gradient over 10⁻⁶ rad, relative error below 10⁻¹⁰. The output
-//! derivatives dy/du are directional: a Richardson-extrapolated central difference of the
-//! explicit output functions along (dx/du, 1) (no solve), whose step keeps every active
-//! contact gap within 1 %, relative error ≲ 10⁻⁸.
+//! of the analytic gradient over 10⁻⁶ rad, relative error below 10⁻¹⁰. The derivatives of
+//! the tip and module poses are directional: a Richardson-extrapolated central difference of
+//! the explicit output functions along (dx/du, 1) (no solve), relative error ≲ 10⁻⁹; the
+//! contact forces are differentiated in closed form through the barrier and the exact
+//! point–segment distance gradients.
 //!
 //! Near a fold H becomes singular and the sensitivities grow without bound: [`Conditioning`]
 //! reports the smallest eigenvalue against the largest and against the robot's own
@@ -305,7 +306,7 @@ impl Sensitivities {
     /// asked of a zero field, and the rod's exact ring interaction (whose Hessian is the
     /// dipole one, not exact).
     pub fn of(model: &Model, state: &ModelState, controls: &Controls, inputs: &[Input]) -> Result<Sensitivities> {
-        if inputs.iter().any(|i| *i == Input::FieldDirection) && controls.magnitude() == 0.0 {
+        if inputs.contains(&Input::FieldDirection) && controls.magnitude() == 0.0 {
             return Err(Error::Invalid {
                 message: "the sensitivity to the field direction needs a non-zero field".into(),
             });
