@@ -85,6 +85,7 @@ fn tip_magnet_robot(length: f64, moment: f64) -> Robot {
                 psi: 0.0,
                 magnet: Magnet { moment, geometry: None },
                 reprogramming_axis: None,
+                psi_range: None,
             }),
         ],
         loads: vec![],
@@ -174,6 +175,7 @@ fn arb_robot() -> impl Strategy<Value = (Robot, Vec<f64>, f64, f64)> {
                     psi: psi_deg.to_radians(),
                     magnet: Magnet { moment: *moment, geometry: None },
                     reprogramming_axis: None,
+                    psi_range: None,
                 }));
                 psi.push(psi_deg.to_radians());
             }

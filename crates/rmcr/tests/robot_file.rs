@@ -168,3 +168,41 @@ fn magnet_strength_beyond_any_real_magnet() {
     );
     expect_error(&text, 15, "parts[2].magnet.remanence_t", "≤ 3 T");
 }
+
+/// GOOD with M reprogrammable and a psi range (lines 16–17), then `extra` (line 18 on).
+fn ranged(range: &str, extra: &str) -> String {
+    format!("{GOOD}reprogrammable = true\npsi_range_deg = {range}\n{extra}")
+}
+
+#[test]
+fn psi_range_parses_and_bounds_the_controls() {
+    let r = file::from_toml_str(&ranged("[-120.0, 10.0]", "moment_angle_deg = -30.0\n"), "good.toml").unwrap();
+    let m = r.modules().next().unwrap();
+    let [lo, hi] = m.psi_range.unwrap();
+    assert!((lo.to_degrees() + 120.0).abs() < 1e-12 && (hi.to_degrees() - 10.0).abs() < 1e-12);
+    let c = rmcr::models::Controls::new(&r);
+    assert!(c.clone().psi_deg("M", -100.0).is_ok());
+    let e = c.clone().psi_deg("M", -130.0).unwrap_err().to_string();
+    assert!(e.contains("psi_range_deg") && e.contains("-120"), "{e}");
+    assert_eq!(c.psi_range("M").unwrap(), Some([lo, hi]));
+    // no range: any psi within ten turns
+    let free =
+        file::from_toml_str(&GOOD.replace("moment_a_m2 = 0.02", "moment_a_m2 = 0.02\nreprogrammable = true"), "f.toml")
+            .unwrap();
+    assert!(rmcr::models::Controls::new(&free).psi_deg("M", -1000.0).is_ok());
+}
+
+#[test]
+fn bad_psi_ranges_are_located() {
+    expect_error(&ranged("[10.0, -120.0]", ""), 17, "psi_range_deg", "lo < hi");
+    expect_error(&ranged("[10.0]", ""), 17, "psi_range_deg", "");
+    expect_error(&ranged("[-4000.0, 0.0]", ""), 17, "psi_range_deg", "");
+    expect_error(&ranged("[-120.0, 10.0]", "moment_angle_deg = -150.0\n"), 18, "moment_angle_deg", "outside");
+    expect_error(&format!("{GOOD}psi_range_deg = [-120.0, 10.0]\n"), 16, "psi_range_deg", "reprogrammable");
+    expect_error(
+        &GOOD.replace("material = \"dragon-skin-30\"", "material = \"dragon-skin-30\"\npsi_range_deg = [0.0, 1.0]"),
+        9,
+        "psi_range_deg",
+        "not a key of a segment",
+    );
+}

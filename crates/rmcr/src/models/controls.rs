@@ -48,6 +48,8 @@ pub struct Controls {
 struct ModuleNames {
     names: Vec<String>,
     reprogrammable: Vec<bool>,
+    /// The psi range of each module, when its robot gives one (rad).
+    ranges: Vec<Option<[f64; 2]>>,
 }
 
 impl PartialEq for Controls {
@@ -63,6 +65,7 @@ impl Controls {
         let names = ModuleNames {
             names: robot.modules().map(|m| m.name.clone()).collect(),
             reprogrammable: robot.modules().map(|m| m.reprogrammable).collect(),
+            ranges: robot.modules().map(|m| m.psi_range).collect(),
         };
         Controls {
             b: Vector3::zeros(),
@@ -102,7 +105,8 @@ impl Controls {
 
     /// These controls with module `name`'s psi at `psi` rad. Fails for a module the robot
     /// does not have ([`Error::UnknownName`]), a module whose magnet is fixed
-    /// ([`Error::NotReprogrammable`]), a non-finite angle, or controls built without a robot.
+    /// ([`Error::NotReprogrammable`]), a non-finite angle, an angle outside the module's
+    /// psi range when the robot gives one, or controls built without a robot.
     pub fn psi(mut self, name: &str, psi: f64) -> Result<Self> {
         let i = self.reprogrammable_index(name)?;
         // as in robot files: an angle beyond ten turns has no meaning (and loses precision)
@@ -110,8 +114,27 @@ impl Controls {
         if !bound.contains(psi.to_degrees()) {
             return Err(Error::out_of_range(format!("psi of {name} (deg)"), psi.to_degrees(), bound.describe("psi")));
         }
+        if let Some([lo, hi]) = self.names()?.ranges[i]
+            && !(lo - 1e-12 <= psi && psi <= hi + 1e-12)
+        {
+            return Err(Error::out_of_range(
+                format!("psi of {name} (deg)"),
+                psi.to_degrees(),
+                format!(
+                    "the module's psi_range_deg [{}, {}]",
+                    crate::error::Readable((lo.to_degrees() * 1e9).round() / 1e9),
+                    crate::error::Readable((hi.to_degrees() * 1e9).round() / 1e9)
+                ),
+            ));
+        }
         self.psi[i] = psi;
         Ok(self)
+    }
+
+    /// The psi range [lo, hi] (rad) of module `name`, when its robot gives one.
+    pub fn psi_range(&self, name: &str) -> Result<Option<[f64; 2]>> {
+        let i = self.module_index(name)?;
+        Ok(self.names()?.ranges[i])
     }
 
     /// [`psi`](Self::psi) in degrees (|psi| ≤ 3600°).

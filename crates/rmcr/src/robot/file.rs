@@ -72,6 +72,7 @@ struct RawPart {
     mass_g: Option<Spanned<f64>>,
     reprogrammable: Option<Spanned<bool>>,
     moment_angle_deg: Option<Spanned<f64>>,
+    psi_range_deg: Option<Spanned<Vec<f64>>>,
     magnet: Option<Spanned<RawMagnet>>,
     moment_a_m2: Option<Spanned<f64>>,
     // 3D keys, read by `orientation.rs`
@@ -262,6 +263,7 @@ fn segment(src: &SourceText, p: &RawPart, prefix: &str, materials: &HashMap<Stri
             ("mass_g", sp(&p.mass_g)),
             ("reprogrammable", sp(&p.reprogrammable)),
             ("moment_angle_deg", sp(&p.moment_angle_deg)),
+            ("psi_range_deg", sp(&p.psi_range_deg)),
             ("magnet", sp(&p.magnet)),
             ("moment_a_m2", sp(&p.moment_a_m2)),
         ],
@@ -418,6 +420,33 @@ fn module(src: &SourceText, p: &RawPart, prefix: &str) -> Result<Module> {
         }
     };
     let reprogrammable = p.reprogrammable.as_ref().map(|r| *r.get_ref()).unwrap_or(false);
+    let psi_range = match &p.psi_range_deg {
+        None => None,
+        Some(v) => {
+            let k = key("psi_range_deg");
+            if !reprogrammable {
+                return Err(src.error(
+                    v.span(),
+                    k,
+                    "a psi range belongs to a reprogrammable module (reprogrammable = true)",
+                ));
+            }
+            let [lo, hi] = src.vector::<2>(v, &k, &crate::input::bounds::ANGLE_DEG)?;
+            if !(lo < hi) {
+                return Err(src.error(v.span(), k, format!("expected [lo, hi] with lo < hi, got [{lo}, {hi}]")));
+            }
+            let psi_deg = psi.to_degrees();
+            if !(lo <= psi_deg + 1e-9 && psi_deg <= hi + 1e-9) {
+                let span = p.moment_angle_deg.as_ref().map_or(v.span(), |m| m.span());
+                return Err(src.error(
+                    span,
+                    key("moment_angle_deg"),
+                    format!("psi {psi_deg}° lies outside the module's psi_range_deg [{lo}, {hi}]"),
+                ));
+            }
+            Some([lo.to_radians(), hi.to_radians()])
+        }
+    };
     Ok(Module {
         name: p.name.get_ref().clone(),
         length: length_mm * MM,
@@ -425,6 +454,7 @@ fn module(src: &SourceText, p: &RawPart, prefix: &str) -> Result<Module> {
         mass,
         reprogrammable,
         psi,
+        psi_range,
         magnet,
         reprogramming_axis: None,
     })

@@ -96,6 +96,9 @@ pub struct Module {
     pub reprogrammable: bool,
     /// Body-frame magnetisation angle psi in radians (0: along the robot toward the tip).
     pub psi: f64,
+    /// The psi range [lo, hi] (rad) the module's mechanism can deliver, when the robot file
+    /// gives it (`psi_range_deg`): controls refuse psi outside it. `None`: any psi.
+    pub psi_range: Option<[f64; 2]>,
     /// The magnet.
     pub magnet: Magnet,
     /// Body-frame axis (⟂ the module's axis, body x) that psi turns the magnet about in

@@ -209,6 +209,7 @@ impl StressGenerator {
                             geometry: None,
                         },
                         reprogramming_axis: None,
+                        psi_range: None,
                     })
                 } else {
                     si += 1;

@@ -131,6 +131,7 @@ pub(crate) fn cantilever(l_mm: f64, magnetization: Option<f64>, tip_moment: Opti
             psi: 0.0,
             magnet: Magnet { moment: m, geometry: None },
             reprogramming_axis: None,
+            psi_range: None,
         }));
     }
     Robot { name: "cantilever".into(), base: Base::default(), parts, loads: vec![] }

@@ -37,6 +37,7 @@ pub(super) fn tip_module(name: &str, moment: f64) -> Part {
         psi: 0.0,
         magnet: Magnet { moment, geometry: None },
         reprogramming_axis: None,
+        psi_range: None,
     })
 }
 
@@ -186,6 +187,7 @@ fn random_planar_robot(seed: &[f64]) -> (Robot, usize) {
             psi: 0.0,
             magnet: Magnet { moment: pick(3 * k + 4, 1e-3, 4e-3), geometry: None },
             reprogramming_axis: None,
+            psi_range: None,
         }));
     }
     parts.push(segment("tip", pick(20, 4.0, 12.0), 1.2, None));
@@ -358,6 +360,7 @@ fn a_planar_branch_unstable_out_of_the_plane_is_left_by_rod3d() {
             psi: 0.0,
             magnet: Magnet { moment: 1e-3 + 3e-3 * 0.9097869537269258, geometry: None },
             reprogramming_axis: None,
+            psi_range: None,
         }),
         segment("tip", 4.0, 1.2, None),
     ]);
