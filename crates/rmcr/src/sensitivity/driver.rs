@@ -34,6 +34,12 @@ pub(super) fn run<L: Linearisation>(lin: &mut L, inputs: &[Input]) -> Result<Sen
         if outputs.is_empty() {
             continue;
         }
+        if lin.all_rates_exact() {
+            let mut column = vec![0.0; outputs.len()];
+            lin.exact_rates(&v, input, &mut column);
+            jacobian.column_mut(j).copy_from_slice(&column);
+            continue;
+        }
         // Richardson: D = (4 D(h/2) − D(h)) / 3, D(h) the central difference over ±h
         let h = lin.output_step(&v, input);
         let mut central = |h: f64| -> Vec<f64> {

@@ -350,6 +350,11 @@ pub(crate) trait Linearisation {
     /// The reported quantities at unknowns `x` with `input` moved by `t` (only inputs that
     /// the outputs depend on directly: psi, base angle), into `out`.
     fn evaluate_outputs(&self, x: &[f64], input: &Input, t: f64, out: &mut Vec<f64>);
+    /// Whether [`exact_rates`](Self::exact_rates) gives every output (then no differences
+    /// are taken). Default: false.
+    fn all_rates_exact(&self) -> bool {
+        false
+    }
     /// Overwrites in `column` (d(output)/d(input) by differences) the outputs the model
     /// differentiates in closed form along (`v`, 1). Default: none.
     fn exact_rates(&self, v: &[f64], input: &Input, column: &mut [f64]) {

@@ -98,10 +98,25 @@ impl RodModel {
     /// Energy (J) at `theta` with what `level` asks for into `ws`; `None` when the state is
     /// infeasible (bodies interpenetrate).
     pub(crate) fn evaluate_at(&self, theta: &[f64], loads: &Loads, ws: &mut Workspace, level: Level) -> Option<f64> {
+        self.evaluate_terms(theta, loads, ws, level, self.options.contact)
+    }
+
+    /// [`evaluate_at`](Self::evaluate_at) with the contact barrier (and its feasibility
+    /// check) included or left out: the sensitivities differentiate the gradient in inputs
+    /// the barrier does not depend on, where it cancels.
+    pub(crate) fn evaluate_terms(
+        &self,
+        theta: &[f64],
+        loads: &Loads,
+        ws: &mut Workspace,
+        level: Level,
+        contact: bool,
+    ) -> Option<f64> {
+        let contact = contact && self.options.contact;
         let layout = &self.layout;
         layout.nodes(theta, &mut ws.nodes);
         ws.min_gap = f64::INFINITY;
-        if self.options.contact {
+        if contact {
             ws.min_gap = self.min_gap(&ws.nodes)?;
         }
         ws.level = level;
@@ -128,7 +143,7 @@ impl RodModel {
         if self.options.interaction {
             split.interaction = self.interaction(theta, loads, ws, derivatives);
         }
-        if self.options.contact {
+        if contact {
             split.contact = self.contact_energy(ws, derivatives);
         }
         if derivatives {

@@ -19,10 +19,9 @@ use crate::sensitivity::{Input, Linearisation, Output, material_key};
 use crate::{Error, Result};
 use nalgebra::Vector2;
 
-/// Inverse-iteration steps of the smallest eigenvalue's estimate.
-const INVERSE_STEPS: usize = 12;
-/// Power-iteration steps of the largest eigenvalue's estimate.
-const POWER_STEPS: usize = 30;
+/// Inverse-iteration steps of the smallest eigenvalue's estimate (the softest mode of a
+/// rod is well separated: the error falls by (λ₁/λ₂)² per step).
+const INVERSE_STEPS: usize = 8;
 
 /// The rod model at one equilibrium.
 pub(crate) struct RodLinear<'a> {
@@ -112,9 +111,18 @@ impl RodModel {
 impl RodLinear<'_> {
     /// ∇E at θ* with field `b`, psi `psi`, for `model` (the model or its moved copy), into
     /// `out`.
-    fn gradient(model: &RodModel, theta: &[f64], loads: &Loads, ws: &mut Workspace, out: &mut Vec<f64>) -> Result<()> {
+    /// The contact barrier is left out unless `contact`: it depends on the positions only,
+    /// and cancels from every difference at fixed θ* but the base angle's.
+    fn gradient(
+        model: &RodModel,
+        theta: &[f64],
+        loads: &Loads,
+        ws: &mut Workspace,
+        out: &mut Vec<f64>,
+        contact: bool,
+    ) -> Result<()> {
         // Level::Gradient leaves the workspace's Hessian (the one factored) as it was
-        if model.evaluate_at(theta, loads, ws, Level::Gradient).is_none() {
+        if model.evaluate_terms(theta, loads, ws, Level::Gradient, contact).is_none() {
             return Err(model.interpenetration("the rod state", theta));
         }
         out.clear();
@@ -132,9 +140,9 @@ impl RodLinear<'_> {
     ) -> Result<()> {
         let mut gm = Vec::new();
         let lp = Loads { b: plus.0, psi: plus.1, factor: self.factor, extra: None };
-        Self::gradient(self.model, &self.theta, &lp, &mut self.ws, &mut self.scratch)?;
+        Self::gradient(self.model, &self.theta, &lp, &mut self.ws, &mut self.scratch, false)?;
         let lm = Loads { b: minus.0, psi: minus.1, factor: self.factor, extra: None };
-        Self::gradient(self.model, &self.theta, &lm, &mut self.ws, &mut gm)?;
+        Self::gradient(self.model, &self.theta, &lm, &mut self.ws, &mut gm, false)?;
         for ((o, p), m) in out.iter_mut().zip(&self.scratch).zip(&gm) {
             *o = (p - m) / width;
         }
@@ -143,14 +151,20 @@ impl RodLinear<'_> {
 
     /// (g − g′)/width where `set(model, +1/−1)` moves the copy's layout and `set(model, 0)`
     /// restores it.
-    fn moved_difference(&mut self, set: &dyn Fn(&mut RodModel, f64), width: f64, out: &mut [f64]) -> Result<()> {
+    fn moved_difference(
+        &mut self,
+        set: &dyn Fn(&mut RodModel, f64),
+        width: f64,
+        contact: bool,
+        out: &mut [f64],
+    ) -> Result<()> {
         let moved = self.moved.get_or_insert_with(|| Box::new(self.model.clone()));
         let loads = Loads { b: self.b, psi: &self.psi, factor: self.factor, extra: None };
         let mut gm = Vec::new();
         set(moved, 1.0);
-        let plus = Self::gradient(moved, &self.theta, &loads, &mut self.ws, &mut self.scratch);
+        let plus = Self::gradient(moved, &self.theta, &loads, &mut self.ws, &mut self.scratch, contact);
         set(moved, -1.0);
-        let minus = Self::gradient(moved, &self.theta, &loads, &mut self.ws, &mut gm);
+        let minus = Self::gradient(moved, &self.theta, &loads, &mut self.ws, &mut gm, contact);
         set(moved, 0.0);
         plus?;
         minus?;
@@ -239,12 +253,25 @@ impl Linearisation for RodLinear<'_> {
                 if bn == 0.0 {
                     return Err(Error::Invalid { message: "field sensitivities need a non-zero field".into() });
                 }
+                // only −m·B of the uniform field depends on it: g_d −= |m|(cos φ b_y − sin φ b_x)
+                // for every magnet on unknown d, so ∂g_d/∂b = |m|(sin φ, −cos φ)
                 let (dir, factor) = match input {
                     Input::FieldMagnitude => (b / bn, 1.0),
                     _ => (Vector2::new(-b.y, b.x) / bn, bn),
                 };
-                let s = 0.5 * bn;
-                self.difference((b + dir * s, &psi), (b - dir * s, &psi), 2.0 * s / factor, out)
+                out.fill(0.0);
+                let layout = &self.model.layout;
+                for (i, el) in layout.elements.iter().enumerate() {
+                    let Some(d) = el.dof else { continue };
+                    let (moment, body_angle) = match el.kind {
+                        ElementKind::Module { module } => (layout.modules[module].moment, psi[module]),
+                        ElementKind::Flexible { magnetization: Some((ma, angle)), .. } => (ma * el.length, angle),
+                        _ => continue,
+                    };
+                    let (sn, cs) = (layout.angle(&self.theta, i) + body_angle).sin_cos();
+                    out[d] += factor * moment * (sn * dir.x - cs * dir.y);
+                }
+                Ok(())
             }
             Input::Psi { index, .. } => {
                 let (mut p, mut m) = (psi.clone(), psi.clone());
@@ -267,6 +294,7 @@ impl Linearisation for RodLinear<'_> {
                 self.moved_difference(
                     &|m: &mut RodModel, s: f64| m.layout.modules[k].moment = moment + s * h,
                     2.0 * h,
+                    false,
                     out,
                 )
             }
@@ -281,7 +309,12 @@ impl Linearisation for RodLinear<'_> {
                     Ok(())
                 } else {
                     let (beta, h) = (layout.base_angle, 1e-6);
-                    self.moved_difference(&|m: &mut RodModel, s: f64| m.layout.base_angle = beta + s * h, 2.0 * h, out)
+                    self.moved_difference(
+                        &|m: &mut RodModel, s: f64| m.layout.base_angle = beta + s * h,
+                        2.0 * h,
+                        true,
+                        out,
+                    )
                 }
             }
         }
@@ -296,12 +329,12 @@ impl Linearisation for RodLinear<'_> {
     }
 
     fn spectrum(&self) -> (f64, f64, f64) {
-        // estimates from the factor and products only (no eigensolver): the smallest by
-        // inverse iteration, the largest by power iteration, each its Rayleigh quotient
-        // after a fixed number of steps (an upper resp. lower bound of the eigenvalue)
+        // estimates from the factor only (no eigensolver): the smallest by inverse
+        // iteration, its Rayleigh quotient after a fixed number of steps (an upper bound),
+        // the largest by the largest diagonal entry (a lower bound)
         let h = &self.ws.hess;
         let n = self.theta.len();
-        let start: Vec<f64> = (0..n).map(|i| 1.0 + 0.1 * (i % 3) as f64).collect();
+        let mut x: Vec<f64> = (0..n).map(|i| 1.0 + 0.1 * (i % 3) as f64).collect();
         let rayleigh = |x: &[f64], y: &mut Vec<f64>| {
             h.mul_vec(x, y);
             x.iter().zip(y.iter()).map(|(a, b)| a * b).sum::<f64>() / x.iter().map(|a| a * a).sum::<f64>()
@@ -311,20 +344,14 @@ impl Linearisation for RodLinear<'_> {
             x.iter_mut().for_each(|v| *v /= norm);
         };
         let mut y = vec![0.0; n];
-        let mut x = start.clone();
         for _ in 0..INVERSE_STEPS {
             self.chol.solve_in_place(&mut x);
             normalise(&mut x);
         }
         let min = rayleigh(&x, &mut y);
-        let mut x = start;
-        for _ in 0..POWER_STEPS {
-            normalise(&mut x);
-            h.mul_vec(&x, &mut y);
-            std::mem::swap(&mut x, &mut y);
-        }
-        normalise(&mut x);
-        let max = rayleigh(&x, &mut y);
+        // λ_max ≥ max H_ii, and for this diagonally dominated stiffness matrix within a
+        // small factor of it
+        let max = h.max_abs_diagonal();
         let loads = Loads { b: self.b, psi: &self.psi, factor: self.factor, extra: None };
         (min, max.max(min), self.model.moment_scale(&loads))
     }
@@ -377,19 +404,20 @@ impl Linearisation for RodLinear<'_> {
         if travel > 0.0 { h.min(0.25 * self.min_active_gap / travel) } else { h }
     }
 
-    /// The contact forces F = Σ −b′(g_i) over the active point–segment primitives:
-    /// dF = Σ −b″(g_i) ∇g_i · dP, with the point velocities dP of the rod's kinematics
-    /// (node k moves by Σ_{i<k} l_i n_i dθ_i).
+    fn all_rates_exact(&self) -> bool {
+        true
+    }
+
+    /// Every output in closed form along (`v`, 1), from the rod's kinematics: node k moves
+    /// by Σ_{i<k} l_i n_i dθ_i, a point at offset a on element e by that plus a n_e dθ_e, an
+    /// angle by its unknown's rate. The contact forces F = Σ −b′(g_i) over the active
+    /// point–segment primitives: dF = Σ −b″(g_i) ∇g_i · dP.
     fn exact_rates(&self, v: &[f64], input: &Input, column: &mut [f64]) {
-        if self.contacts.is_empty() {
-            return;
-        }
         let model = self.model;
         let layout = &model.layout;
         let db = if *input == Input::BaseAngle { 1.0 } else { 0.0 };
         let f = self.frames(&self.theta, 0.0);
         let rate = |e: usize| layout.elements[e].dof.map_or(db, |d| v[d]);
-        // node velocities
         let mut node_rate = Vec::with_capacity(layout.elements.len() + 1);
         let mut acc = Vector2::zeros();
         node_rate.push(acc);
@@ -402,6 +430,20 @@ impl Linearisation for RodLinear<'_> {
             let t = f.tangents[e];
             node_rate[e] + Vector2::new(-t.y, t.x) * (offset * rate(e))
         };
+        let last = layout.elements.len() - 1;
+        column[0] = acc.x;
+        column[1] = acc.y;
+        // the tip angle's dead-moment correction is constant
+        column[2] = rate(last);
+        for (k, m) in layout.modules.iter().enumerate() {
+            let e = m.element;
+            let c = point_rate(e, 0.5 * layout.elements[e].length);
+            let dpsi = match input {
+                Input::Psi { index, .. } if *index == k => 1.0,
+                _ => 0.0,
+            };
+            column[3 + 4 * k..7 + 4 * k].copy_from_slice(&[c.x, c.y, rate(e), rate(e) + dpsi]);
+        }
         let first = column.len() - self.contacts.len();
         for (c, (_, _, pairs)) in self.contacts.iter().enumerate() {
             let mut df = 0.0;
