@@ -18,11 +18,11 @@
 //! difference of two gradients over any step is the derivative to round-off; the rod's
 //! Young's moduli enter the joint stiffnesses analytically. The one exception is the rod's
 //! base angle when an element is clamped to it (a module at the base): a central difference
-//! of the analytic gradient over 10⁻⁶ rad, relative error below 10⁻¹⁰. The derivatives of
-//! the tip and module poses are directional: a Richardson-extrapolated central difference of
-//! the explicit output functions along (dx/du, 1) (no solve), relative error ≲ 10⁻⁹; the
-//! contact forces are differentiated in closed form through the barrier and the exact
-//! point–segment distance gradients.
+//! of the analytic gradient over 10⁻⁶ rad, relative error below 10⁻¹⁰. The rod's output
+//! derivatives are in closed form from its kinematics (contact forces through the barrier
+//! and the exact point–segment distance gradients); the pcc model's are a
+//! Richardson-extrapolated central difference of the explicit output functions along
+//! (dx/du, 1) (no solve), relative error ≲ 10⁻⁹.
 //!
 //! Near a fold H becomes singular and the sensitivities grow without bound: [`Conditioning`]
 //! reports the smallest eigenvalue against the largest and against the robot's own
@@ -236,9 +236,10 @@ impl Output {
 /// How close the equilibrium is to losing stability.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Conditioning {
-    /// Smallest eigenvalue of the Hessian in the model's unknowns, N·m/rad².
+    /// Smallest eigenvalue of the Hessian in the model's unknowns, N·m/rad² (rod: an
+    /// inverse-iteration estimate, an upper bound).
     pub min_eigenvalue: f64,
-    /// Largest eigenvalue, N·m/rad².
+    /// Largest eigenvalue, N·m/rad² (rod: the largest diagonal entry, a lower bound).
     pub max_eigenvalue: f64,
     /// λ_max/λ_min: how much the linear solve can amplify relative errors.
     pub condition_number: f64,

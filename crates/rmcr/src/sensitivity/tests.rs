@@ -218,3 +218,33 @@ proptest! {
         check(kind, &case.robot, &controls, &state, 1e-3);
     }
 }
+
+#[test]
+fn rod_closed_form_rates_match_differences_of_its_outputs() {
+    // Step-1 state (attached): the closed-form output rates against central differences of
+    // the explicit output functions along the same direction
+    let robot = Robot::builtin("paper-rmcr").unwrap();
+    let model = Model::new(ModelKind::Rod, &robot, &ModelOptions::default()).unwrap();
+    let at = Controls::new(&robot).field_mt_deg(4.0, 90.0);
+    let (state, _) = crate::models::ramp_from_straight(&model, &at).unwrap();
+    let end = at.clone().psi_deg("MRM-1", -225.0).unwrap();
+    let (state, _) = model.follow(&state, &|s| at.clone().psi_deg("MRM-1", -225.0 * s).unwrap()).unwrap();
+    let (Model::Rod(rm), ModelState::Rod(rs)) = (&model, &state) else { unreachable!() };
+    let s = Sensitivities::all(&model, &state, &end).unwrap();
+    let lin = rm.linearise(rs, &end).unwrap();
+    for (j, input) in s.inputs.iter().enumerate() {
+        let v: Vec<f64> = s.state.column(j).iter().cloned().collect();
+        let direct = if matches!(input, Input::Psi { .. } | Input::BaseAngle) { 1.0 } else { 0.0 };
+        let h = 1e-5 / v.iter().fold(direct, |m: f64, x| m.max(x.abs()));
+        let (mut p, mut m) = (Vec::new(), Vec::new());
+        let xp: Vec<f64> = rs.theta.iter().zip(&v).map(|(a, b)| a + h * b).collect();
+        let xm: Vec<f64> = rs.theta.iter().zip(&v).map(|(a, b)| a - h * b).collect();
+        lin.evaluate_outputs(&xp, input, h, &mut p);
+        lin.evaluate_outputs(&xm, input, -h, &mut m);
+        for (r, o) in s.outputs.iter().enumerate() {
+            let fd = (p[r] - m[r]) / (2.0 * h);
+            let exact = s.jacobian[(r, j)];
+            assert!((fd - exact).abs() <= 1e-4 * exact.abs() + 1e-9, "d{o:?}/d{}: {exact:e} vs {fd:e}", input.name());
+        }
+    }
+}
