@@ -111,20 +111,62 @@ fn reproduce_writes_every_figure_and_the_summary_table() {
     assert!(md.contains("| quantity | paper | rmcr | note |"));
     assert!(md.contains("| RMCR tip angle range, sequence as run (deg), rod | −166 … 343 |"), "{md}");
     assert!(md.contains("| RMCR tip angle range, sequence as run (deg), pcc | −166 … 343 |"), "{md}");
-    for f in ["pcc/rmcr-filmstrip.svg", "mrm2-cw/rmcr-filmstrip.svg", "design_region.svg", "sma_sweep.svg"] {
+    for f in ["pcc/rmcr-filmstrip.svg", "as-written/rmcr-filmstrip.svg", "design_region.svg", "sma_sweep.svg"] {
         assert!(names.contains(&f.to_string()), "{f} missing from {names:?}");
     }
     assert!(md.contains("| reprogramming time, heat + cool (s), pcc / rod | ≈ 10 |"), "{md}");
     assert!(md.contains("| 193 |"), "{md}");
-    let rows: serde_json::Value =
+    // like with like first: the ranges with the base rotation open the table
+    let head = md.find("## Fig. 11, like with like").expect("headline group");
+    for later in ["## Figs. 3, 6–8", "## Fig. 9", "## Figs. 10–11", "## Beyond the paper", "## Readings of the paper"]
+    {
+        assert!(md.find(later).is_some_and(|i| i > head), "{later} after the headline in {md}");
+    }
+    let first_row = &md[head..].lines().find(|l| l.starts_with("| RMCR")).unwrap().to_string();
+    assert!(
+        first_row.starts_with("| RMCR tip angle range with the base rotation (deg), rod | −166 … 343 |"),
+        "{first_row}"
+    );
+    let summary: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
-    let rows = rows.as_array().unwrap();
+    let rows = summary["rows"].as_array().unwrap();
     assert!(rows.len() >= 12);
     for r in rows {
-        for k in ["quantity", "paper", "rmcr", "note"] {
+        for k in ["group", "quantity", "note"] {
             assert!(r[k].is_string(), "{r}");
         }
+        for k in ["paper", "rmcr"] {
+            // numbers are numbers, never formatted strings with a minus sign of either kind
+            if let Some(s) = r[k].as_str() {
+                assert!(!s.contains('−') && !s.starts_with('-'), "{k} of {r}");
+            }
+        }
     }
+    let headline = &rows[0];
+    assert_eq!(headline["paper"], serde_json::json!({ "min": -166, "max": 343 }), "{headline}");
+    assert!(headline["rmcr"]["min"].is_number() && headline["rmcr"]["max"].is_number(), "{headline}");
+    // the readings of the paper: Segment-2 13 / 26 mm × Step-2 as printed / toward MRM-1
+    let readings = summary["readings"].as_array().unwrap();
+    assert_eq!(readings.len(), 4);
+    let reading = |mm: f64, scenario: &str| {
+        readings
+            .iter()
+            .find(|r| r["segment_2_mm"] == mm && r["scenario"] == scenario)
+            .unwrap_or_else(|| panic!("{mm} {scenario}"))
+    };
+    let holds = |r: &serde_json::Value| {
+        r["findings"].as_array().unwrap().iter().map(|f| f["holds"] == true).collect::<Vec<_>>()
+    };
+    let rmcr = reading(26.0, "paper-sequence");
+    assert_eq!(rmcr["rmcr_default"], true);
+    assert_eq!(rmcr["model"], "rod");
+    assert_eq!(holds(rmcr), [true; 4], "{rmcr}");
+    let printed = reading(26.0, "paper-sequence-as-written");
+    assert_eq!(holds(printed), [false, false, false, true], "{printed}");
+    assert!(printed["findings"][0]["detail"].as_str().unwrap().contains("detach in Step-2"), "{printed}");
+    let short = reading(13.0, "paper-sequence");
+    assert!(short["findings"][0]["detail"].as_str().unwrap().contains("attach in Step-2"), "{short}");
+    assert!(md.contains("| 26 mm | toward MRM-1 (psi 0 → −45°) (rmcr: `paper-sequence`) | yes:"), "{md}");
     std::fs::remove_dir_all(&out).ok();
 }
 

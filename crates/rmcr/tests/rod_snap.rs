@@ -13,13 +13,14 @@ fn stiffer_segment_2(e_mpa: f64) -> rmcr::robot::Robot {
     from_toml_str(&format!("{head}name = \"Segment-2\"{tail}"), "eco02.toml").unwrap()
 }
 
-/// With Segment-2 at 0.2 MPa, Step-4 of the paper's sequence (MRM-1 psi −225° → 0) ends its
+/// With Segment-2 at 0.2 MPa, Step-4 of the paper's sequence with Step-2 as printed
+/// (`paper-sequence-as-written`, MRM-1 psi −225° → 0 after MRM-2 went to +45°) ends its
 /// branch at psi ≈ −119.4°: MRM-1 snaps onto MRM-2 and the two roll along each other into
 /// the new equilibrium. That descent used to crawl at nanometre gaps into Newton's iteration
 /// limit ("rod Newton did not converge after 200 iterations"), ending the simulation.
 #[test]
 fn snap_that_rolls_two_modules_into_contact_converges() {
-    let mut scenario = Scenario::builtin("paper-sequence").unwrap();
+    let mut scenario = Scenario::builtin("paper-sequence-as-written").unwrap();
     scenario.robot = stiffer_segment_2(0.2);
     let sim = simulate::run(&scenario, ModelKind::Rod).unwrap();
     assert!(sim.summary.all_converged_stable);

@@ -26,6 +26,25 @@ fn paper_sequence_has_the_papers_steps() {
     assert_eq!(mcr.steps.len(), 3);
 }
 
+/// A scenario file without `model` runs the rod model, like the built-ins and `rmcr solve`:
+/// its recorded model is rod, and a full turn of MRM-1 at 4 mT brings the modules into
+/// contact (which the pcc model, having no magnet–magnet interaction, cannot show).
+#[test]
+fn a_scenario_without_model_runs_the_rod_model() {
+    let s =
+        parse(&format!("{HEAD}[[steps]]\nname = \"turn\"\nreprogram = {{ module = \"MRM-1\", to_deg = -225.0 }}\n"))
+            .unwrap();
+    assert_eq!(s.model, ModelKind::Rod);
+    let sim = simulate::run(&s, s.model).unwrap();
+    assert_eq!(sim.summary.model, "rod");
+    assert!(sim.events.iter().any(|e| e.kind == EventKind::Attach), "{:?}", sim.events);
+    let with_pcc = parse(&format!(
+        "model = \"pcc\"\n{HEAD}[[steps]]\nname = \"turn\"\nreprogram = {{ module = \"MRM-1\", to_deg = -225.0 }}\n"
+    ))
+    .unwrap();
+    assert_eq!(with_pcc.model, ModelKind::Pcc);
+}
+
 #[test]
 fn unknown_key_is_located() {
     let (line, key, _) = input_error(&format!("{HEAD}resolutoin_deg = 1.0\n"));
@@ -129,7 +148,7 @@ fn paper_sequence_frames_follow_the_controls() {
     let end = |name: &str| &sim.frames[sim.steps.iter().find(|st| st.name == name).unwrap().last_frame];
     let psi = |f: &rmcr::scenario::SimFrame, m: &str| f.modules.iter().find(|x| x.name == m).unwrap().psi_deg;
     assert!((psi(end("Step-1"), "MRM-1") + 225.0).abs() < 1e-9);
-    assert!((psi(end("Step-2"), "MRM-2") - 45.0).abs() < 1e-9);
+    assert!((psi(end("Step-2"), "MRM-2") + 45.0).abs() < 1e-9);
     assert!((end("Step-3a").field_deg - 0.0).abs() < 1e-9);
     assert!((end("Step-3b").field_deg - 180.0).abs() < 1e-9);
     assert!((end("Step-3c").field_deg - 90.0).abs() < 1e-9);
@@ -328,14 +347,19 @@ fn sweep_grid_rejects_bad_values() {
     assert!(SweepGrid::new(4.0, 10.0, [-180.0, 180.0], 0.0).is_err());
 }
 
-/// Issue 4's test of the rod model on the paper's sequence. With the paper-sequence scenario's steps the rod
-/// model shows the curl and the return, and the modules attach in Step-1, but turning MRM-2
-/// counter-clockwise in Step-2 pulls it away from MRM-1 (docs/scenarios.md, "The paper's
-/// sequence under the rod model"). This pins exactly which findings are missed, so a change
+/// The paper's printed Step-2 (built-in `paper-sequence-as-written`, MRM-2 psi 0 → +45°)
+/// under the rod model: the curl and the return hold, and the modules attach in Step-1,
+/// but turning MRM-2 counter-clockwise in Step-2 pulls it away from MRM-1 (docs/scenarios.md,
+/// "Which reading rmcr takes"). This pins exactly which findings are missed, so a change
 /// in the physics shows up here.
 #[test]
-fn rod_on_paper_sequence_curls_attaches_and_returns_but_separates_in_step_2() {
-    let scenario = Scenario::builtin("paper-sequence").unwrap();
+fn rod_on_the_printed_step_2_curls_attaches_and_returns_but_separates_in_step_2() {
+    let scenario = Scenario::builtin("paper-sequence-as-written").unwrap();
+    let step2 = scenario.steps.iter().find(|s| s.name == "Step-2").unwrap();
+    match step2.action {
+        rmcr::scenario::Action::Reprogram { to, .. } => assert!((to.to_degrees() - 45.0).abs() < 1e-9),
+        ref other => panic!("{other:?}"),
+    }
     let sim = rmcr::scenario::simulate::run(&scenario, ModelKind::Rod).unwrap();
     assert!(sim.summary.all_converged_stable);
     let missing = checks::paper_sequence_findings(&sim);
@@ -348,12 +372,12 @@ fn rod_on_paper_sequence_curls_attaches_and_returns_but_separates_in_step_2() {
     assert!(gap > -1e-3, "{gap}");
 }
 
-/// With Step-2 turned clockwise (built-in `paper-sequence-mrm2-cw`) the rod
+/// With Step-2 turned toward MRM-1 (built-in `paper-sequence`, MRM-2 psi 0 → −45°) the rod
 /// model shows every finding of Fig. 9, in order: curl in Step-1, attached at the end of
 /// Step-2, no detach in Step-3, a detach in Step-4, final tip angle within 1° of the start.
 #[test]
-fn rod_on_the_mirrored_step_2_sequence_shows_every_finding_of_fig_9() {
-    let scenario = Scenario::builtin("paper-sequence-mrm2-cw").unwrap();
+fn rod_on_paper_sequence_shows_every_finding_of_fig_9() {
+    let scenario = Scenario::builtin("paper-sequence").unwrap();
     let sim = rmcr::scenario::simulate::run(&scenario, ModelKind::Rod).unwrap();
     let missing = checks::paper_sequence_findings(&sim);
     assert!(missing.is_empty(), "{missing:#?}");

@@ -63,12 +63,12 @@ impl PathModel for Brittle {
 #[test]
 fn a_failing_reprogram_step_names_the_step_the_module_and_the_angle() {
     let scenario = Scenario::builtin("paper-sequence").unwrap();
-    // MRM-2 (index 0) turns 0 → +45° in Step-2, in 1° increments: the 14th fails.
+    // MRM-2 (index 0) turns 0 → −45° in Step-2, in 1° increments: the 14th fails.
     let err = simulate::simulate(&Brittle::new(0, 13.0), &scenario).unwrap_err();
     let text = err.to_string();
     assert_eq!(
         text,
-        "scenario 'paper-sequence', step 'Step-2' (psi MRM-2 at 14.0°, from 13.0°): brittle Newton did not \
+        "scenario 'paper-sequence', step 'Step-2' (psi MRM-2 at -14.0°, from -13.0°): brittle Newton did not \
          converge after 200 iterations (residual 1.000e0): iteration limit reached"
     );
     match err {
@@ -77,7 +77,7 @@ fn a_failing_reprogram_step_names_the_step_the_module_and_the_angle() {
                 (scenario.as_str(), step.as_str(), control.as_str(), unit),
                 ("paper-sequence", "Step-2", "psi MRM-2", "deg")
             );
-            assert!((from - 13.0).abs() < 1e-9 && (to - 14.0).abs() < 1e-9, "{from} → {to}");
+            assert!((from + 13.0).abs() < 1e-9 && (to + 14.0).abs() < 1e-9, "{from} → {to}");
             assert!(matches!(*source, Error::NoConvergence { solver: "brittle Newton", .. }));
         }
         other => panic!("expected a step error, got {other:?}"),

@@ -37,17 +37,17 @@ pub fn run(args: Args) -> CliResult {
             "name": robot.name, "valid": true, "length_mm": robot.length() * 1e3, "parts": parts,
         }));
     }
-    println!("{}: valid, total length {:.2} mm, {} parts", robot.name, robot.length() * 1e3, robot.parts.len());
+    outln!("{}: valid, total length {:.2} mm, {} parts", robot.name, robot.length() * 1e3, robot.parts.len());
     for p in &robot.parts {
         match p {
-            Part::Segment(s) => println!(
+            Part::Segment(s) => outln!(
                 "  segment {:<12} {:6.2} mm  {:<16} EI = {:.4} N·mm²",
                 s.name,
                 s.length * 1e3,
                 s.material.name,
                 s.bending_stiffness() * 1e6
             ),
-            Part::Module(m) => println!(
+            Part::Module(m) => outln!(
                 "  module  {:<12} {:6.2} mm  |m| = {:.5} A·m²  ψ = {:.1}°{}",
                 m.name,
                 m.length * 1e3,
@@ -58,7 +58,7 @@ pub fn run(args: Args) -> CliResult {
         }
     }
     for l in &robot.loads {
-        println!(
+        outln!(
             "  load at {:?}: force ({:.3}, {:.3}) mN, moment {:.3} N·mm",
             l.at,
             l.force.x * 1e3,

@@ -73,15 +73,12 @@ pub fn run(args: Args) -> CliResult {
             "centre_b_mt": [b.x / MT, b.y / MT, b.z / MT],
         }));
     }
-    println!(
-        "{}: {} mT at {}° (elevation {}°) at the centre needs",
-        set.name, a.field_mt, a.field_deg, a.elevation_deg
-    );
+    outln!("{}: {} mT at {}° (elevation {}°) at the centre needs", set.name, a.field_mt, a.field_deg, a.elevation_deg);
     for k in 0..3 {
         let lim =
             if sys.max_current[k].is_finite() { format!("limit {} A", sys.max_current[k]) } else { "no limit".into() };
-        println!("  {:<7} {:+.4} A  ({lim})", PAIR_NAMES[k], currents[k]);
+        outln!("  {:<7} {:+.4} A  ({lim})", PAIR_NAMES[k], currents[k]);
     }
-    println!("centre field: ({:.4}, {:.4}, {:.4}) mT", b.x / MT, b.y / MT, b.z / MT);
+    outln!("centre field: ({:.4}, {:.4}, {:.4}) mT", b.x / MT, b.y / MT, b.z / MT);
     Ok(())
 }

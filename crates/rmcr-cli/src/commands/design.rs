@@ -73,7 +73,7 @@ pub fn run(args: Args) -> CliResult {
         });
     }
     let total: usize = region.slices.iter().map(|s| s.points.len()).sum();
-    println!(
+    outln!(
         "SWS design: {} wire, room {:.2} mm, lever arm {:.2} mm, rotation {:.0}°, preload {:.1} mN{}",
         cfg.material.name,
         cfg.available_length / MM,
@@ -82,20 +82,20 @@ pub fn run(args: Args) -> CliResult {
         cfg.preload * 1e3,
         cfg.sma_force.map(|f| format!(", SMAS force {:.1} mN", f * 1e3)).unwrap_or_default()
     );
-    println!("{} of {total} springs feasible", region.feasible_count);
+    outln!("{} of {total} springs feasible", region.feasible_count);
     match (&region.optimum, &region.closest) {
         (Some(o), _) => {
-            println!("optimum (softest feasible):");
+            outln!("optimum (softest feasible):");
             print_point(o);
         }
         (None, Some(c)) => {
-            println!("no feasible spring; the closest one:");
+            outln!("no feasible spring; the closest one:");
             print_point(c);
         }
         _ => {}
     }
     if let Some(c) = &checked {
-        println!("checked spring:");
+        outln!("checked spring:");
         print_point(c);
     }
     Ok(())
@@ -124,29 +124,37 @@ fn check(cfg: &DesignConfig, s: &str) -> Result<DesignPoint, CliError> {
 }
 
 fn print_point(p: &DesignPoint) {
-    println!(
+    outln!(
         "  d = {:.3} mm, D0 = {:.3} mm, N = {}, C = {:.2}: K = {:.3} mN/mm, free length {:.2} mm",
-        p.wire_diameter_mm, p.outer_diameter_mm, p.turns, p.index, p.stiffness_mn_per_mm, p.free_length_mm
+        p.wire_diameter_mm,
+        p.outer_diameter_mm,
+        p.turns,
+        p.index,
+        p.stiffness_mn_per_mm,
+        p.free_length_mm
     );
-    println!(
+    outln!(
         "  preload extension {:.2} mm, extension at full rotation {:.2} mm (allowable {:.2} mm), force there {:.1} mN",
-        p.preload_extension_mm, p.max_extension_mm, p.allowable_extension_mm, p.max_force_mn
+        p.preload_extension_mm,
+        p.max_extension_mm,
+        p.allowable_extension_mm,
+        p.max_force_mn
     );
     let status = |ok: bool| if ok { "ok  " } else { "FAIL" };
-    println!(
+    outln!(
         "  {} {}: margin {:+.3} mm",
         status(p.margin_a_mm >= 0.0),
         Constraint::FitsInModule.describe(),
         p.margin_a_mm
     );
-    println!(
+    outln!(
         "  {} {}: margin {:+.3} mm",
         status(p.margin_b_mm >= 0.0),
         Constraint::WithinAllowableExtension.describe(),
         p.margin_b_mm
     );
     if let Some(m) = p.margin_c_mn {
-        println!("  {} {}: margin {:+.2} mN", status(m >= 0.0), Constraint::SmaCanDrive.describe(), m);
+        outln!("  {} {}: margin {:+.2} mN", status(m >= 0.0), Constraint::SmaCanDrive.describe(), m);
     }
 }
 

@@ -97,6 +97,14 @@ pub fn load_sources(a: &SourceArgs) -> Result<SourceSet, CliError> {
     })?;
     if let Some(b) = a.field_mt {
         set.set_coil_field(&(direction(a.field_deg, a.elevation_deg) * b * MT))?;
+    } else if let Ok(sys) = set.coil_system()
+        && sys.currents().iter().all(|i| *i == 0.0)
+    {
+        eprintln!(
+            "warning: the coil system of '{}' carries no current (its currents start at zero), so it adds no \
+             field; set them with --field-mt B [--field-deg A] [--elevation-deg E] (or current_a in a sources file)",
+            set.name
+        );
     }
     Ok(set)
 }
@@ -155,10 +163,10 @@ fn points(a: PointArgs) -> CliResult {
     if a.json {
         return print_json(&out);
     }
-    println!("sources: {}", out.sources);
+    outln!("sources: {}", out.sources);
     for p in &out.points {
         let b = Vector3::from(p.b_mt);
-        println!(
+        outln!(
             "at ({:.3}, {:.3}, {:.3}) mm: B = ({:.6}, {:.6}, {:.6}) mT, |B| = {:.6} mT",
             p.at_mm[0],
             p.at_mm[1],
@@ -169,7 +177,7 @@ fn points(a: PointArgs) -> CliResult {
             b.norm()
         );
         for (row, name) in p.gradient_mt_per_mm.iter().zip(["dBx", "dBy", "dBz"]) {
-            println!("  {name}/d(x,y,z) = ({:+.6e}, {:+.6e}, {:+.6e}) mT/mm", row[0], row[1], row[2]);
+            outln!("  {name}/d(x,y,z) = ({:+.6e}, {:+.6e}, {:+.6e}) mT/mm", row[0], row[1], row[2]);
         }
     }
     Ok(())
@@ -228,7 +236,7 @@ fn map(a: MapArgs) -> CliResult {
     if a.json {
         return print_json(&summary);
     }
-    println!(
+    outln!(
         "{} over the {} plane (±{} mm): |B| {:.4}–{:.4} mT, largest deviation from the centre field {:.3} %",
         set.name,
         a.plane.name(),

@@ -62,14 +62,18 @@ pub fn run(args: Args) -> CliResult {
     if args.json {
         return print_json(&report);
     }
-    println!("{}  ({} points, {} vs {})", report.formula, report.n, data.y_name, data.x_name);
+    outln!("{}  ({} points, {} vs {})", report.formula, report.n, data.y_name, data.x_name);
     for p in &report.parameters {
-        println!(
+        outln!(
             "  {} = {:.6}  (95% CI {:.6} … {:.6}, se {:.3e})",
-            p.name, p.value, p.ci95_low, p.ci95_high, p.std_error
+            p.name,
+            p.value,
+            p.ci95_low,
+            p.ci95_high,
+            p.std_error
         );
     }
-    println!("  R² = {:.5}   RMSE = {:.5}   SSE = {:.5e}", report.r_squared, report.rmse, report.sse);
+    outln!("  R² = {:.5}   RMSE = {:.5}   SSE = {:.5e}", report.r_squared, report.rmse, report.sse);
     Ok(())
 }
 

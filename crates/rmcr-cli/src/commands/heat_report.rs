@@ -3,7 +3,7 @@
 //! and SMAS temperature against time, and the heat + cool time beside the paper's ≈ 10 s.
 
 use super::simulate::run_scenario;
-use super::{CliError, SummaryRow, write_file};
+use super::{Cell, CliError, SummaryRow, write_file};
 use crate::figures::chart::{self, Chart, Style};
 use rmcr::models::ModelKind;
 use rmcr::scenario::Simulation;
@@ -15,27 +15,29 @@ pub fn heat_cool(out: &Path) -> Result<Vec<SummaryRow>, CliError> {
     let (_, rod) = run_scenario("mrm1-heat-cool", Some(ModelKind::Rod))?;
     write_file(&out.join("heat-cool.svg"), &heat_svg(&[("pcc", &pcc), ("rod", &rod)]))?;
     let time =
-        |s: &Simulation| s.summary.reprogramming_time_s.map_or("did not return".to_string(), |t| format!("{t:.1}"));
+        |s: &Simulation| s.summary.reprogramming_time_s.map_or(Cell::from("did not return"), |t| Cell::Num(t, 1));
     let parts = |s: &Simulation| {
         let h = &s.heat[0];
         let f = |x: Option<f64>| x.map_or("—".to_string(), |t| format!("{t:.1}"));
         format!("{} + {}", f(h.rise_time_s), f(h.return_time_s))
     };
-    let peak = |s: &Simulation| format!("{:.0}", s.heat[0].psi_peak_deg);
+    let peak = |s: &Simulation| Cell::Num(s.heat[0].psi_peak_deg, 0);
     let note = "MRM-1 on paper-rmcr, 4 mT along +y, 130 mA for 8 s then 8 s off; rise = current on → 90 % of the turn, return = current off → within 10 %; the MRM model's defaults (docs/mechanism.md)";
     Ok(vec![
-        SummaryRow {
-            quantity: "reprogramming time, heat + cool (s), pcc / rod".into(),
-            paper: "≈ 10".into(),
-            rmcr: format!("{} / {}", time(&pcc), time(&rod)),
-            note: format!("{note}; rise + return: {} / {}", parts(&pcc), parts(&rod)),
-        },
-        SummaryRow {
-            quantity: "MRM-1 psi reached by heating on the robot (deg), pcc / rod".into(),
-            paper: "−225 (90° → −135°, Step-1)".into(),
-            rmcr: format!("{} / {}", peak(&pcc), peak(&rod)),
-            note: "the SMAS at 130 mA for 8 s against the SWS, friction and the magnetic torque; the paper's angle is not a heating result".into(),
-        },
+        super::reproduce::row(
+            super::reproduce::FIG_3_6_8,
+            "reprogramming time, heat + cool (s), pcc / rod",
+            "≈ 10",
+            Cell::pair(time(&pcc), time(&rod)),
+            &format!("{note}; rise + return: {} / {}", parts(&pcc), parts(&rod)),
+        ),
+        super::reproduce::row(
+            super::reproduce::FIG_3_6_8,
+            "MRM-1 psi reached by heating on the robot (deg), pcc / rod",
+            Cell::Num(-225.0, 0),
+            Cell::pair(peak(&pcc), peak(&rod)),
+            "the SMAS at 130 mA for 8 s against the SWS, friction and the magnetic torque; the paper's −225 (90° → −135°, Step-1) is a prescribed angle, not a heating result",
+        ),
     ])
 }
 

@@ -2,7 +2,7 @@
 //! stiffness fit on a synthetic data set (Fig. 8b), the SMAS response and sweep (Figs. 6–7)
 //! and one MRM reprogramming, each with its summary row.
 
-use super::{CliError, SummaryRow, write_file};
+use super::{Cell, CliError, SummaryRow, write_file};
 use crate::commands::{design, fit as fit_cmd, mrm as mrm_cmd, sma as sma_cmd};
 use crate::figures::chart::{Chart, Style};
 use rmcr::mechanism::design::{DesignConfig, scan};
@@ -16,8 +16,8 @@ use std::path::Path;
 /// Seed of the synthetic stiffness data (fixed, so the report is reproducible).
 const FIT_SEED: u64 = 20_240_601;
 
-fn row(quantity: &str, paper: &str, rmcr: String, note: &str) -> SummaryRow {
-    SummaryRow { quantity: quantity.into(), paper: paper.into(), rmcr, note: note.into() }
+fn row(quantity: &str, paper: impl Into<Cell>, rmcr: impl Into<Cell>, note: &str) -> SummaryRow {
+    super::reproduce::row(super::reproduce::FIG_3_6_8, quantity, paper, rmcr, note)
 }
 
 /// Writes the mechanism figures (SVG) and the synthetic data set into `out` and returns their
@@ -41,7 +41,7 @@ pub fn write_mechanism_figures(out: &Path) -> Result<Vec<SummaryRow>, CliError> 
             ),
             "rmcr's default 6 mm MRM geometry (assumed, docs/mechanism.md); constraints (a), (b) and SMAS force (c)",
         ),
-        None => row("SWS optimum", "Fig. 3", "no feasible spring".into(), "default MRM geometry"),
+        None => row("SWS optimum", "Fig. 3", "no feasible spring", "default MRM geometry"),
     });
 
     // Fig. 8b: y = a/x on a synthetic data set.
@@ -65,12 +65,12 @@ pub fn write_mechanism_figures(out: &Path) -> Result<Vec<SummaryRow>, CliError> 
         "fit of y = a/x to a synthetic data set generated around a = 48.54; checks the fitting, not the paper's data";
     rows.push(row(
         "stiffness fit a (mN)",
-        "48.54",
-        format!("{:.2} (95% CI {:.2}–{:.2})", a.value, a.ci95_low, a.ci95_high),
+        Cell::Num(48.54, 2),
+        Cell::Fields(vec![("value", Cell::Num(a.value, 2)), ("ci95", Cell::Range(a.ci95_low, a.ci95_high, 2))]),
         note,
     ));
-    rows.push(row("stiffness fit R²", "0.9937", format!("{:.4}", report.r_squared), note));
-    rows.push(row("stiffness fit RMSE (mN/mm)", "0.22", format!("{:.3}", report.rmse), note));
+    rows.push(row("stiffness fit R²", Cell::Num(0.9937, 4), Cell::Num(report.r_squared, 4), note));
+    rows.push(row("stiffness fit RMSE (mN/mm)", Cell::Num(0.22, 2), Cell::Num(report.rmse, 3), note));
 
     // Figs. 6c and 7: SMAS on the test rig.
     let p = SmaParams::paper_smas();

@@ -78,21 +78,23 @@ pub fn run(args: Args) -> CliResult {
     }
     let s = &run.summary;
     let opt = |v: Option<f64>| v.map(|v| format!("{v:.2} s")).unwrap_or_else(|| "—".into());
-    println!("MRM in {:.2} mT at {:.0}°, profile {}:", a.field_mt, a.field_deg, a.current_profile);
-    println!(
+    outln!("MRM in {:.2} mT at {:.0}°, profile {}:", a.field_mt, a.field_deg, a.current_profile);
+    outln!(
         "  largest housing angle {:.1}° (psi {:+.1}°), reached to 90 % in {}",
         s.max_angle_deg,
         sense * s.max_angle_deg,
         opt(s.time_to_90pct_s)
     );
-    println!(
+    outln!(
         "  back within 10 % of rest {} after the heating ends; final angle {:.1}°",
         opt(s.return_time_s),
         s.final_angle_deg
     );
-    println!(
+    outln!(
         "  {} slides (stick–slip) in {} steps; largest torque-balance residual {:.2e} N·m",
-        s.slips, s.steps, s.max_balance_residual_nm
+        s.slips,
+        s.steps,
+        s.max_balance_residual_nm
     );
     Ok(())
 }

@@ -28,7 +28,7 @@ pub fn run(args: Args) -> CliResult {
         return print_json(&rows);
     }
     for (name, row) in Robot::BUILTINS.iter().zip(&rows) {
-        println!(
+        outln!(
             "{name:<12} {:>5.1} mm, {} parts, modules {} ({})",
             row["length_mm"].as_f64().unwrap_or(0.0),
             row["parts"],

@@ -13,7 +13,7 @@ use std::path::{Path, PathBuf};
 /// Flags of `rmcr simulate`.
 #[derive(clap::Args)]
 pub struct Args {
-    /// Built-in scenario name (paper-sequence, paper-mcr-sequence, paper-sequence-mrm2-cw,
+    /// Built-in scenario name (paper-sequence, paper-sequence-as-written, paper-mcr-sequence,
     /// paper-sequence-heated, mrm1-heat-cool, paper-hcs-sequence) or scenario file (TOML).
     pub scenario: String,
     /// Equilibrium model (default: the scenario's `model`).
@@ -23,9 +23,77 @@ pub struct Args {
     /// (docs/json.md, "simulate").
     #[arg(long)]
     pub json: bool,
+    /// With --json (and in simulation.json): each frame also carries `centerline_mm`, its
+    /// centreline from base to tip as [x, y] points in mm.
+    #[arg(long)]
+    pub centerlines: bool,
+    /// Write frames.csv, events.csv and centerlines.csv here (docs/json.md, "CSV files").
+    #[arg(long, value_name = "DIR")]
+    pub csv: Option<PathBuf>,
     /// Write the figures (filmstrip, GIF, overlay, tip charts) and simulation.json here.
     #[arg(long, value_name = "DIR")]
     pub out: Option<PathBuf>,
+}
+
+/// The simulation as JSON; with `centerlines`, each frame gets its `centerline_mm`.
+pub fn simulation_json(sim: &Simulation, centerlines: bool) -> Result<serde_json::Value, CliError> {
+    let mut v = serde_json::to_value(sim).map_err(|e| CliError::Other(format!("JSON output: {e}")))?;
+    if centerlines && let Some(frames) = v.get_mut("frames").and_then(|f| f.as_array_mut()) {
+        for (f, frame) in frames.iter_mut().zip(&sim.frames) {
+            f["centerline_mm"] = serde_json::json!(frame.centerline_mm);
+        }
+    }
+    Ok(v)
+}
+
+/// Writes `frames.csv` (one row per frame: controls, tip, contact), `events.csv` and
+/// `centerlines.csv` (one row per centreline point of every frame) into `dir`.
+pub fn write_csv(dir: &Path, sim: &Simulation) -> Result<Vec<PathBuf>, CliError> {
+    let q = |s: &str| if s.contains([',', '"']) { format!("\"{}\"", s.replace('"', "\"\"")) } else { s.to_string() };
+    let mut frames = String::from("frame,step,t_s,field_mt,field_deg");
+    if let Some(f) = sim.frames.first() {
+        for m in &f.modules {
+            frames.push_str(&format!(",psi_{}_deg", q(&m.name)));
+        }
+    }
+    frames.push_str(",tip_x_mm,tip_y_mm,tip_angle_deg,in_contact,converged,stable\n");
+    for f in &sim.frames {
+        frames.push_str(&format!("{},{},{},{},{}", f.index, q(&f.step), f.t_s, f.field_mt, f.field_deg));
+        for m in &f.modules {
+            frames.push_str(&format!(",{}", m.psi_deg));
+        }
+        frames.push_str(&format!(
+            ",{},{},{},{},{},{}\n",
+            f.tip.position_mm[0], f.tip.position_mm[1], f.tip.angle_deg, f.in_contact, f.converged, f.stable
+        ));
+    }
+    let mut events = String::from("kind,step,control,value,unit,frame,tip_angle_before_deg,tip_angle_after_deg\n");
+    for e in &sim.events {
+        let kind = serde_json::to_value(e.kind).ok().and_then(|v| v.as_str().map(str::to_string)).unwrap_or_default();
+        events.push_str(&format!(
+            "{kind},{},{},{},{},{},{},{}\n",
+            q(&e.step),
+            q(&e.control),
+            e.value,
+            e.unit,
+            e.frame,
+            e.tip_before.angle_deg,
+            e.tip_after.angle_deg
+        ));
+    }
+    let mut lines = String::from("frame,point,x_mm,y_mm\n");
+    for f in &sim.frames {
+        for (i, p) in f.centerline_mm.iter().enumerate() {
+            lines.push_str(&format!("{},{i},{},{}\n", f.index, p[0], p[1]));
+        }
+    }
+    let mut files = Vec::new();
+    for (name, text) in [("frames.csv", frames), ("events.csv", events), ("centerlines.csv", lines)] {
+        let path = dir.join(name);
+        super::write_file(&path, &text)?;
+        files.push(path);
+    }
+    Ok(files)
 }
 
 /// The model of a `--model` flag, or the scenario's own.
@@ -33,8 +101,20 @@ pub fn model_kind(flag: Option<ModelKind>, scenario: &Scenario) -> ModelKind {
     flag.unwrap_or(scenario.model)
 }
 
+/// The old name of `paper-sequence` (MRM-2 turned toward MRM-1 in Step-2), kept as an alias.
+pub const DEPRECATED_MRM2_CW: &str = "paper-sequence-mrm2-cw";
+
 /// Loads a scenario named on the command line.
 pub fn load(name_or_path: &str) -> Result<Scenario, CliError> {
+    let name_or_path = if name_or_path == DEPRECATED_MRM2_CW && !Path::new(name_or_path).exists() {
+        eprintln!(
+            "note: '{DEPRECATED_MRM2_CW}' is deprecated: it is now 'paper-sequence' (MRM-2 turned toward MRM-1 \
+             in Step-2); the paper's printed Step-2 is 'paper-sequence-as-written'"
+        );
+        "paper-sequence"
+    } else {
+        name_or_path
+    };
     file::load(name_or_path).map_err(|e| match e {
         rmcr::Error::UnknownName { .. } => CliError::Flag(format!("SCENARIO {name_or_path}"), e.to_string()),
         e => CliError::Lib(e),
@@ -85,22 +165,31 @@ pub fn run(args: Args) -> CliResult {
     if let Some(out) = &args.out {
         super::args::out_dir("--out", out)?;
     }
+    if let Some(dir) = &args.csv {
+        super::args::out_dir("--csv", dir)?;
+    }
     let (scenario, sim) = run_scenario(&args.scenario, args.model)?;
     if let Some(out) = &args.out {
         let mut files = write_figures(out, "", &scenario, &sim)?;
         let json = out.join("simulation.json");
-        let text = serde_json::to_string_pretty(&sim).map_err(|e| CliError::Other(format!("JSON output: {e}")))?;
+        let text = serde_json::to_string_pretty(&simulation_json(&sim, args.centerlines)?)
+            .map_err(|e| CliError::Other(format!("JSON output: {e}")))?;
         super::write_file(&json, &text)?;
         files.push(json);
         for f in &files {
             eprintln!("wrote {}", f.display());
         }
     }
+    if let Some(dir) = &args.csv {
+        for f in write_csv(dir, &sim)? {
+            eprintln!("wrote {}", f.display());
+        }
+    }
     if args.json {
-        return print_json(&sim);
+        return print_json(&simulation_json(&sim, args.centerlines)?);
     }
     let s = &sim.summary;
-    println!(
+    outln!(
         "{} on {} ({} model): {} frames, {} events{}",
         s.scenario,
         s.robot,
@@ -109,17 +198,24 @@ pub fn run(args: Args) -> CliResult {
         s.events,
         if s.all_converged_stable { "" } else { " — some frames did NOT converge or are unstable" }
     );
-    println!(
+    outln!(
         "tip angle {:.1}° … {:.1}° (range {:.1}°), initial {:.1}°, final {:.1}°",
-        s.tip_angle_min_deg, s.tip_angle_max_deg, s.tip_angle_range_deg, s.initial_tip_angle_deg, s.final_tip_angle_deg
+        s.tip_angle_min_deg,
+        s.tip_angle_max_deg,
+        s.tip_angle_range_deg,
+        s.initial_tip_angle_deg,
+        s.final_tip_angle_deg
     );
-    println!(
+    outln!(
         "tip positions x {:.1} … {:.1} mm, y {:.1} … {:.1} mm",
-        s.tip_bbox.min_mm[0], s.tip_bbox.max_mm[0], s.tip_bbox.min_mm[1], s.tip_bbox.max_mm[1]
+        s.tip_bbox.min_mm[0],
+        s.tip_bbox.max_mm[0],
+        s.tip_bbox.min_mm[1],
+        s.tip_bbox.max_mm[1]
     );
     for st in &sim.steps {
         let f = &sim.frames[st.last_frame];
-        println!(
+        outln!(
             "  {:<8} {} {:.1} → {:.1} {}: tip ({:.1}, {:.1}) mm, {:.1}°{}",
             st.name,
             st.control,
@@ -133,11 +229,11 @@ pub fn run(args: Args) -> CliResult {
         );
     }
     for e in &sim.events {
-        println!("  event {:?} in {} at {} = {:.2} {}", e.kind, e.step, e.control, e.value, e.unit);
+        outln!("  event {:?} in {} at {} = {:.2} {}", e.kind, e.step, e.control, e.value, e.unit);
     }
     let secs = |t: Option<f64>| t.map_or("—".to_string(), |t| format!("{t:.2} s"));
     for h in &sim.heat {
-        println!(
+        outln!(
             "  heat {} {}: {:.0} mA {:.1} s + {:.1} s off from t = {:.2} s; psi {:.1} → peak {:.1} → {:.1}°, rise {}, return {}, peak {:.0} °C",
             h.step,
             h.module,
@@ -154,7 +250,7 @@ pub fn run(args: Args) -> CliResult {
         );
     }
     if !sim.heat.is_empty() {
-        println!(
+        outln!(
             "simulated time {:.2} s; reprogramming time (heat + cool) {}",
             s.duration_s,
             secs(s.reprogramming_time_s)

@@ -149,13 +149,17 @@ fn response(a: ResponseArgs) -> CliResult {
     if a.json {
         return print_json(&r);
     }
-    println!(
+    outln!(
         "SMAS at {:.0} mA, preload {:.1} mN ({} cycle(s) of {:.1} s on / {:.1} s):",
-        a.current_ma, a.preload_mn, a.cycles, a.on_s, a.cycle_s
+        a.current_ma,
+        a.preload_mn,
+        a.cycles,
+        a.on_s,
+        a.cycle_s
     );
-    println!("cycle  max force (mN)  heating (s)  cooling (s)  peak T (°C)  end force (mN)");
+    outln!("cycle  max force (mN)  heating (s)  cooling (s)  peak T (°C)  end force (mN)");
     for (i, c) in r.cycles.iter().enumerate() {
-        println!(
+        outln!(
             "{:>5}  {:>14.2}  {:>11}  {:>11}  {:>11.1}  {:>14.2}",
             i + 1,
             c.max_force_mn,
@@ -198,10 +202,10 @@ fn sweep(a: SweepArgs) -> CliResult {
     if a.json {
         return print_json(&rows);
     }
-    println!("current (mA)  preload (mN)  heating (s)  cooling (s)  total (s)  peak T (°C)  max force (mN)");
+    outln!("current (mA)  preload (mN)  heating (s)  cooling (s)  total (s)  peak T (°C)  max force (mN)");
     for r in &rows {
         let total = r.heating_time_s.zip(r.cooling_time_s).map(|(h, c)| h + c);
-        println!(
+        outln!(
             "{:>12.0}  {:>12.1}  {:>11}  {:>11}  {:>9}  {:>11.1}  {:>14.2}",
             r.current_ma,
             r.preload_mn,

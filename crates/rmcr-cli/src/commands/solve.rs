@@ -122,6 +122,7 @@ pub fn run(args: Args) -> CliResult {
     let options = ModelOptions::default().with_rod(rod_options(&args)?);
     let model = Model::new(args.model, &robot, &options)?;
     let eq = rmcr::models::solve(&model, &controls)?;
+    let path_tip = if args.json { None } else { along_a_path(&robot, args.model, &options, &controls, &eq)? };
     if let Some(path) = &args.svg {
         let title = format!("{} — {}", robot.name, psi_summary(&robot, &controls));
         let doc = svg(&Scene { robot: &robot, eq: &eq, field_mt: args.field_mt, field_deg: args.field_deg, title });
@@ -131,7 +132,7 @@ pub fn run(args: Args) -> CliResult {
     if args.json {
         return print_json(&eq);
     }
-    println!(
+    outln!(
         "{} ({} model): {}, {}, {} iterations, residual {:.1e}",
         robot.name,
         eq.model,
@@ -140,37 +141,82 @@ pub fn run(args: Args) -> CliResult {
         eq.iterations,
         eq.residual
     );
-    println!("tip: ({:.3}, {:.3}) mm, angle {:.3}°", eq.tip.position_mm[0], eq.tip.position_mm[1], eq.tip.angle_deg);
+    outln!("tip: ({:.3}, {:.3}) mm, angle {:.3}°", eq.tip.position_mm[0], eq.tip.position_mm[1], eq.tip.angle_deg);
+    if let Some(tip) = path_tip {
+        outln!(
+            "note: this solve ramps the field up from the straight robot with the psi already set; turning the psi \
+             from the file's values at the full field, as a scenario does, ends on another branch: tip ({:.3}, {:.3}) \
+             mm, angle {:.3}° (follow such a path with `rmcr simulate`; docs/conventions.md, paths and branches)",
+            tip.position_mm[0],
+            tip.position_mm[1],
+            tip.angle_deg
+        );
+    }
     for m in &eq.modules {
-        println!(
+        outln!(
             "  {:<10} centre ({:8.3}, {:8.3}) mm  axis {:8.3}°  moment {:8.3}°",
-            m.name, m.center_mm[0], m.center_mm[1], m.axis_angle_deg, m.moment_angle_deg
+            m.name,
+            m.center_mm[0],
+            m.center_mm[1],
+            m.axis_angle_deg,
+            m.moment_angle_deg
         );
     }
     for s in &eq.segments {
-        println!("  {:<10} curvature {:+.5} 1/mm", s.name, s.curvature_per_mm);
+        outln!("  {:<10} curvature {:+.5} 1/mm", s.name, s.curvature_per_mm);
     }
     if eq.model == "rod" {
         if let Some(l) = eq.min_eigenvalue {
-            println!("smallest Hessian eigenvalue {l:.4e} N·mm/rad²");
+            outln!("smallest Hessian eigenvalue {l:.4e} N·mm/rad²");
         }
         for c in &eq.contacts {
-            println!("  contact {} – {}: gap {:.2e} mm, normal force {:.3} mN", c.a, c.b, c.gap_mm, c.normal_force_mn);
+            outln!("  contact {} – {}: gap {:.2e} mm, normal force {:.3} mN", c.a, c.b, c.gap_mm, c.normal_force_mn);
         }
         if let Some(e) = &eq.energy_mj {
-            println!(
+            outln!(
                 "energy (mJ): elastic {:.4e}, field {:.4e}, interaction {:.4e}, gravity {:.4e}, loads {:.4e}, contact {:.4e}",
-                e.elastic, e.field, e.interaction, e.gravity, e.loads, e.contact
+                e.elastic,
+                e.field,
+                e.interaction,
+                e.gravity,
+                e.loads,
+                e.contact
             );
         }
         for ev in &eq.events {
-            println!(
+            outln!(
                 "  event {:?} at {:.4} of the load ramp: tip {:.2}° → {:.2}°",
-                ev.kind, ev.at, ev.tip_before.angle_deg, ev.tip_after.angle_deg
+                ev.kind,
+                ev.at,
+                ev.tip_before.angle_deg,
+                ev.tip_after.angle_deg
             );
         }
     }
     Ok(())
+}
+
+/// The tip reached by a path instead of the one ramp: the field ramped up with the file's
+/// psi, then each psi turned to its target (what a scenario's reprogram steps do). `None`
+/// when no psi changes or the path ends within 0.1 mm and 0.5° of `eq`'s tip.
+fn along_a_path(
+    robot: &Robot,
+    kind: ModelKind,
+    options: &ModelOptions,
+    controls: &Controls,
+    eq: &rmcr::models::Equilibrium,
+) -> Result<Option<rmcr::models::TipPose>, CliError> {
+    let start = Controls::new(robot).field(controls.b);
+    if start.psi == controls.psi {
+        return Ok(None);
+    }
+    let mut follower = rmcr::models::Follower::new(Model::new(kind, robot, options)?)?;
+    follower.ramp_to(&start)?;
+    let tip = follower.set(controls)?.equilibrium.tip;
+    let [dx, dy] = [tip.position_mm[0] - eq.tip.position_mm[0], tip.position_mm[1] - eq.tip.position_mm[1]];
+    let turn = (tip.angle_deg - eq.tip.angle_deg).rem_euclid(360.0);
+    let same = dx.hypot(dy) < 0.1 && turn.min(360.0 - turn) < 0.5;
+    Ok((!same).then_some(tip))
 }
 
 /// Rod options from the flags.

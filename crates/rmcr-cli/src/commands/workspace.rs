@@ -127,11 +127,24 @@ pub fn write_sweep_outputs(out: &Path, rmcr: &Sweep, mcr: &Sweep) -> Result<Vec<
         "workspace-sweep",
     )?;
     let json = out.join("workspace-sweep.json");
-    let text = serde_json::to_string(&serde_json::json!({ "rmcr": rmcr, "mcr": mcr }))
+    let text = serde_json::to_string(&serde_json::json!({ "rmcr": named_psi(rmcr)?, "mcr": named_psi(mcr)? }))
         .map_err(|e| CliError::Other(format!("JSON output: {e}")))?;
     write_file(&json, &text)?;
     files.push(json);
     Ok(files)
+}
+
+/// A sweep as JSON with each sample's psi named by its module: `"psi_deg": {"MRM-2": 0, "MRM-1": -90}`.
+pub fn named_psi(sweep: &Sweep) -> Result<serde_json::Value, CliError> {
+    let mut v = serde_json::to_value(sweep).map_err(|e| CliError::Other(format!("JSON output: {e}")))?;
+    if let Some(samples) = v.get_mut("samples").and_then(|s| s.as_array_mut()) {
+        for (s, p) in samples.iter_mut().zip(&sweep.samples) {
+            let named: serde_json::Map<String, serde_json::Value> =
+                sweep.modules.iter().cloned().zip(p.psi_deg.iter().map(|d| serde_json::json!(d))).collect();
+            s["psi_deg"] = serde_json::Value::Object(named);
+        }
+    }
+    Ok(v)
 }
 
 /// Grid points of one robot with `k` reprogrammable modules (as [`SweepGrid::points`] lays
@@ -233,26 +246,35 @@ pub fn run(args: Args) -> CliResult {
     }
     let c = &comparison;
     let (r, m) = (&c.rmcr, &c.mcr);
-    println!("sequence comparison ({} model):", c.model);
-    println!("  RMCR tip angle {:.1}° … {:.1}° (range {:.1}°)", r.min_deg, r.max_deg, r.range_deg);
-    println!("  MCR  tip angle {:.1}° … {:.1}° (range {:.1}°)", m.min_deg, m.max_deg, m.range_deg);
-    println!("  range increase {:+.0} % (paper: −166°…343° vs 0°…173°, +193 %)", c.increase_percent);
+    outln!("sequence comparison ({} model):", c.model);
+    outln!("  RMCR tip angle {:.1}° … {:.1}° (range {:.1}°)", r.min_deg, r.max_deg, r.range_deg);
+    outln!("  MCR  tip angle {:.1}° … {:.1}° (range {:.1}°)", m.min_deg, m.max_deg, m.range_deg);
+    outln!("  range increase {:+.0} % (paper: −166°…343° vs 0°…173°, +193 %)", c.increase_percent);
     let (rb, mb) = (&c.rmcr_with_base_rotation, &c.mcr_with_base_rotation);
-    println!(
+    outln!(
         "  with the base turned 180°: RMCR {:.1}° … {:.1}°, MCR {:.1}° … {:.1}°, increase {:+.0} %",
-        rb.min_deg, rb.max_deg, mb.min_deg, mb.max_deg, c.increase_with_base_rotation_percent
+        rb.min_deg,
+        rb.max_deg,
+        mb.min_deg,
+        mb.max_deg,
+        c.increase_with_base_rotation_percent
     );
-    println!(
+    outln!(
         "  tip box RMCR {:.1} × {:.1} mm, MCR {:.1} × {:.1} mm",
-        c.rmcr_tip_spread_mm[0], c.rmcr_tip_spread_mm[1], c.mcr_tip_spread_mm[0], c.mcr_tip_spread_mm[1]
+        c.rmcr_tip_spread_mm[0],
+        c.rmcr_tip_spread_mm[1],
+        c.mcr_tip_spread_mm[0],
+        c.mcr_tip_spread_mm[1]
     );
     if let Some(p) = &pair {
-        println!(
+        outln!(
             "sweep: field direction 0–360° × psi {}…{}° every {}°",
-            p.grid.psi_range_deg[0], p.grid.psi_range_deg[1], p.grid.step_deg
+            p.grid.psi_range_deg[0],
+            p.grid.psi_range_deg[1],
+            p.grid.step_deg
         );
         for (name, s) in [("RMCR", &p.rmcr), ("MCR", &p.mcr)] {
-            println!(
+            outln!(
                 "  {name:<4} {}/{} points, reachable area {:.0} mm² ({} mm cells), tip angle {:.0}°…{:.0}°, {:.0}% of directions",
                 s.reached,
                 s.points,

@@ -10,7 +10,7 @@ pub const ROBOT_NAMES: &[&str] = &["paper-rmcr", "paper-mcr"];
 pub const SCENARIO_NAMES: &[&str] = &[
     "paper-sequence",
     "paper-mcr-sequence",
-    "paper-sequence-mrm2-cw",
+    "paper-sequence-as-written",
     "paper-sequence-heated",
     "mrm1-heat-cool",
     "paper-hcs-sequence",
@@ -29,7 +29,7 @@ const ROBOTS: [(&str, &str); 2] = [
 const SCENARIOS: [(&str, &str); 6] = [
     ("paper-sequence", include_str!("../../../../examples/scenarios/paper-sequence.toml")),
     ("paper-mcr-sequence", include_str!("../../../../examples/scenarios/paper-mcr-sequence.toml")),
-    ("paper-sequence-mrm2-cw", include_str!("../../../../examples/scenarios/paper-sequence-mrm2-cw.toml")),
+    ("paper-sequence-as-written", include_str!("../../../../examples/scenarios/paper-sequence-as-written.toml")),
     ("paper-sequence-heated", include_str!("../../../../examples/scenarios/paper-sequence-heated.toml")),
     ("mrm1-heat-cool", include_str!("../../../../examples/scenarios/mrm1-heat-cool.toml")),
     ("paper-hcs-sequence", include_str!("../../../../examples/scenarios/paper-hcs-sequence.toml")),

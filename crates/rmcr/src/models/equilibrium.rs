@@ -64,13 +64,15 @@ pub struct Equilibrium {
     /// Polyline of the centreline from base to tip, mm.
     pub centerline_mm: Vec<[f64; 2]>,
     /// Active contacts (models with contact only).
-    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    /// (Always present in JSON, empty when there is none.)
+    #[serde(default)]
     pub contacts: Vec<Contact>,
     /// Energy split by term (models that compute it).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub energy_mj: Option<EnergySplit>,
     /// Events met on the path that produced this state.
-    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    /// (Always present in JSON, empty when there is none.)
+    #[serde(default)]
     pub events: Vec<Event>,
 }
 

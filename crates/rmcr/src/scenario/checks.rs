@@ -72,3 +72,82 @@ pub fn check_paper_sequence<M: PathModel>(model: &M) -> Result<Vec<String>> {
     let scenario = Scenario::builtin("paper-sequence")?;
     Ok(paper_sequence_findings(&simulate(model, &scenario)?))
 }
+
+/// One of Fig. 9's four contact findings, as a run shows it or not.
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct Finding {
+    /// The finding (`stick in Step-2`, …).
+    pub finding: &'static str,
+    /// Whether the run shows it.
+    pub holds: bool,
+    /// Where it happens, or what happens instead.
+    pub detail: String,
+}
+
+/// The names of [`fig9_findings`], in order.
+pub const FIG9_FINDINGS: [&str; 4] =
+    ["stick in Step-2", "together through Step-3", "apart in Step-4", "straight at the end"];
+
+/// `attach in Step-2 at psi MRM-2 = -12.0 deg`.
+fn locate(e: &super::SimEvent) -> String {
+    let kind = match e.kind {
+        EventKind::Snap => "snap",
+        EventKind::Attach => "attach",
+        EventKind::Detach => "detach",
+    };
+    format!("{kind} in {} at {} = {:.1} {}", e.step, e.control, e.value, e.unit)
+}
+
+/// Fig. 9's four findings after the curl (§IV-C): the modules stick in Step-2 (attached at
+/// the end of Step-2), stay together through Step-3 (no detach there), come apart in
+/// Step-4 (a detach there while attached) and the robot is straight at the end (final tip
+/// angle within [`RETURN_TOLERANCE_DEG`] of the initial), each with where it happens.
+pub fn fig9_findings(sim: &Simulation) -> [Finding; 4] {
+    let contact = |prefix: &str| {
+        sim.events.iter().filter(move |e| e.kind != EventKind::Snap && e.step.starts_with(prefix)).collect::<Vec<_>>()
+    };
+    let join = |es: &[&super::SimEvent]| es.iter().map(|e| locate(e)).collect::<Vec<_>>().join("; ");
+    let early: Vec<_> = contact("Step-1").into_iter().chain(contact("Step-2")).collect();
+    let stuck = early.last().is_some_and(|e| e.kind == EventKind::Attach);
+    let stick = Finding {
+        finding: FIG9_FINDINGS[0],
+        holds: stuck,
+        detail: if early.is_empty() { "no attach by the end of Step-2".into() } else { join(&early) },
+    };
+    let three = contact("Step-3");
+    let detach3: Vec<_> = three.iter().copied().filter(|e| e.kind == EventKind::Detach).collect();
+    let together = Finding {
+        finding: FIG9_FINDINGS[1],
+        holds: stuck && detach3.is_empty(),
+        detail: match (stuck, three.is_empty()) {
+            (_, false) => join(&three),
+            (true, true) => "attached throughout, no event".into(),
+            (false, true) => "apart throughout, no event".into(),
+        },
+    };
+    let four = contact("Step-4");
+    let attached_before_4 = {
+        let before: Vec<_> = early.iter().chain(three.iter()).collect();
+        before.last().is_some_and(|e| e.kind == EventKind::Attach)
+    };
+    let apart = Finding {
+        finding: FIG9_FINDINGS[2],
+        holds: attached_before_4 && four.first().is_some_and(|e| e.kind == EventKind::Detach),
+        detail: if four.is_empty() {
+            if attached_before_4 {
+                "still attached, no detach".into()
+            } else {
+                "nothing to separate: already apart".into()
+            }
+        } else {
+            join(&four)
+        },
+    };
+    let (initial, last) = (sim.frames[0].tip.angle_deg, sim.frames[sim.frames.len() - 1].tip.angle_deg);
+    let straight = Finding {
+        finding: FIG9_FINDINGS[3],
+        holds: (last - initial).abs() <= RETURN_TOLERANCE_DEG,
+        detail: format!("final tip angle {last:.1}° (initial {initial:.1}°)"),
+    };
+    [stick, together, apart, straight]
+}

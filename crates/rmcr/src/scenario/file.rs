@@ -70,8 +70,9 @@ pub fn from_toml_str(text: &str, file: &str, dir: Option<&Path>) -> Result<Scena
     })?;
     let robot = load_robot(&src, robot_key, dir)?;
 
+    // No `model` key: the rod model, as for the built-ins and `rmcr solve`.
     let model = match &raw.model {
-        None => ModelKind::Pcc,
+        None => ModelKind::Rod,
         Some(m) => ModelKind::from_name(m.get_ref()).map_err(|e| src.error(m.span(), "model", e.to_string()))?,
     };
     let drive = match (&raw.sources, &raw.sources_offset_mm, &raw.coils) {

@@ -188,7 +188,7 @@ pub struct Simulation {
     /// Steps and their frame ranges.
     pub steps: Vec<StepRecord>,
     /// One record per heat step: rise and return times, psi reached.
-    #[serde(skip_serializing_if = "Vec::is_empty")]
+    /// (Always present in JSON, empty without heat steps.)
     pub heat: Vec<HeatRecord>,
     /// Summary.
     pub summary: Summary,

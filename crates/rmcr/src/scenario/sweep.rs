@@ -124,6 +124,8 @@ pub struct Sweep {
     pub robot: String,
     /// Model name.
     pub model: String,
+    /// The module of each entry of a sample's `psi_deg`, base to tip.
+    pub modules: Vec<String>,
     /// The grid.
     pub grid: SweepGrid,
     /// Summary numbers.
@@ -169,7 +171,14 @@ pub fn sweep<M: PathModel + Sync>(
     let samples: Vec<SweepPoint> =
         if parallel { points.par_iter().map(solve).collect() } else { points.iter().map(solve).collect() };
     let stats = stats(&samples, grid.cell_mm, grid.step_deg);
-    Ok(Sweep { robot: robot.name.clone(), model: model.name().to_string(), grid: grid.clone(), stats, samples })
+    Ok(Sweep {
+        robot: robot.name.clone(),
+        model: model.name().to_string(),
+        modules: robot.modules().map(|m| m.name.clone()).collect(),
+        grid: grid.clone(),
+        stats,
+        samples,
+    })
 }
 
 /// A reached pose.

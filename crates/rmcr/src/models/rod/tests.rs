@@ -384,7 +384,8 @@ fn paper_narrative(psi2: f64) -> std::result::Result<(), String> {
     Ok(())
 }
 
-/// The paper's sequence exactly as the paper-sequence scenario states it (Step-2: MRM-2 psi 0 → +45°)
+/// The paper's sequence with Step-2 as its text prints it (built-in `paper-sequence-as-written`,
+/// MRM-2 psi 0 → +45°)
 /// does not give the paper's narrative with the default physics, and this test pins what
 /// the model does instead: the modules attach during Step-1 (snap at psi ≈ −218°) and
 /// separate during Step-2 (psi ≈ +26°). Step-1 curls the robot counter-clockwise and leaves
@@ -398,11 +399,11 @@ fn paper_sequence_as_specified_separates_in_step_2() {
     assert!(e.starts_with("detach in Step-2"), "{e}");
 }
 
-/// The same sequence with MRM-2 turned clockwise in Step-2 (psi 0 → −45°, the mirror image
-/// of the paper-sequence scenario's +45°): the paper's narrative holds — attach in Step-1, held through Steps
+/// The same sequence with MRM-2 turned toward MRM-1 in Step-2 (psi 0 → −45°, the built-in
+/// `paper-sequence`): the paper's narrative holds — attach in Step-1, held through Steps
 /// 2–3 (≈ 117 mN contact force), detach in Step-4, final tip within 1°. Kept as a
 /// regression test of the rod model's snap/attach/detach machinery along a long path;
-/// the sign question is reported in docs/rod-model.md.
+/// the reading is discussed in docs/scenarios.md.
 #[test]
 fn paper_sequence_with_mrm2_turned_clockwise() {
     paper_narrative(-45.0).unwrap();
