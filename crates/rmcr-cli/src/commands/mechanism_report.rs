@@ -35,10 +35,13 @@ pub fn write_mechanism_figures(out: &Path) -> Result<Vec<SummaryRow>, CliError> 
         Some(o) => row(
             "SWS optimum (softest feasible spring)",
             "rightmost part of the feasible region (Fig. 3, no values given)",
-            format!(
-                "d {:.3} mm, D0 {:.3} mm, N {}, K {:.2} mN/mm ({} feasible springs)",
-                o.wire_diameter_mm, o.outer_diameter_mm, o.turns, o.stiffness_mn_per_mm, region.feasible_count
-            ),
+            Cell::Fields(vec![
+                ("d_mm", Cell::Num(o.wire_diameter_mm, 3)),
+                ("D0_mm", Cell::Num(o.outer_diameter_mm, 3)),
+                ("N", Cell::Num(o.turns as f64, 0)),
+                ("K_mN_per_mm", Cell::Num(o.stiffness_mn_per_mm, 2)),
+                ("feasible_springs", Cell::Num(region.feasible_count as f64, 0)),
+            ]),
             "rmcr's default 6 mm MRM geometry (assumed, docs/mechanism.md); constraints (a), (b) and SMAS force (c)",
         ),
         None => row("SWS optimum", "Fig. 3", "no feasible spring", "default MRM geometry"),
@@ -82,7 +85,7 @@ pub fn write_mechanism_figures(out: &Path) -> Result<Vec<SummaryRow>, CliError> 
     rows.push(row(
         "SMAS force over 10 cycles (150 mA, 49 mN)",
         "unchanged (Fig. 6c)",
-        format!("{:.1} mN, spread {:.2} mN", forces[0], spread),
+        Cell::Fields(vec![("force_mN", Cell::Num(forces[0], 1)), ("spread_mN", Cell::Num(spread, 2))]),
         "model has no functional fatigue, so this checks that the detwinning resets each cycle",
     ));
     let currents = [0.110, 0.120, 0.130, 0.140, 0.150];
@@ -97,7 +100,7 @@ pub fn write_mechanism_figures(out: &Path) -> Result<Vec<SummaryRow>, CliError> 
     rows.push(row(
         "heating + cooling time (s)",
         "about 10 (Fig. 7)",
-        format!("mean {mean:.1}, range {lo:.1}–{hi:.1}"),
+        Cell::Fields(vec![("mean", Cell::Num(mean, 1)), ("range", Cell::Range(lo, hi, 1))]),
         calibrated,
     ));
     let peaks: Vec<f64> = sweep.iter().map(|r| r.peak_temperature_c).collect();
@@ -105,12 +108,17 @@ pub fn write_mechanism_figures(out: &Path) -> Result<Vec<SummaryRow>, CliError> 
     rows.push(row(
         "peak SMAS temperature (°C)",
         "about 80",
-        format!(
-            "{:.0} at 130 mA; {:.0}–{:.0} over the sweep",
-            at130.iter().sum::<f64>() / at130.len().max(1) as f64,
-            peaks.iter().cloned().fold(f64::INFINITY, f64::min),
-            peaks.iter().cloned().fold(f64::NEG_INFINITY, f64::max)
-        ),
+        Cell::Fields(vec![
+            ("at_130_mA", Cell::Num(at130.iter().sum::<f64>() / at130.len().max(1) as f64, 0)),
+            (
+                "over_the_sweep",
+                Cell::Range(
+                    peaks.iter().cloned().fold(f64::INFINITY, f64::min),
+                    peaks.iter().cloned().fold(f64::NEG_INFINITY, f64::max),
+                    0,
+                ),
+            ),
+        ]),
         calibrated,
     ));
     let h = |i: f64, f: f64| {

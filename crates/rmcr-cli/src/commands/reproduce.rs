@@ -207,16 +207,16 @@ pub fn sequence_as_written(out: &Path) -> Result<Vec<SummaryRow>, CliError> {
     let out = out.join("as-written");
     let (s, sim) = run_scenario("paper-sequence-as-written", None)?;
     write_figures(&out, "rmcr-", &s, &sim)?;
-    let missing = rmcr::scenario::checks::paper_sequence_findings(&sim);
+    let findings = rmcr::scenario::checks::fig9_findings(&sim);
     let shown =
-        if missing.is_empty() { "all five shown".to_string() } else { format!("missing: {}", missing.join("; ")) };
+        Cell::Fields(findings.iter().map(|f| (f.finding, Cell::from(if f.holds { "yes" } else { "no" }))).collect());
     Ok(vec![
         row(
             FIG_9,
             &format!("Fig. 9 findings with Step-2 as printed (MRM-2 psi 0 → +45°), {}", sim.summary.model),
-            "curl; stick in Step-2; together in Step-3; part in Step-4; straight again",
+            Cell::Fields(rmcr::scenario::checks::FIG9_FINDINGS.iter().map(|f| (*f, Cell::from("yes"))).collect()),
             shown,
-            "paper-sequence-as-written: MRM-2 90° → 135° as the paper's text gives it, which turns MRM-2 away from MRM-1 after the counter-clockwise curl (docs/scenarios.md)",
+            "paper-sequence-as-written: MRM-2 90° → 135° as the paper's text gives it, which turns MRM-2 away from MRM-1 after the counter-clockwise curl; where each event happens: the readings table (docs/scenarios.md)",
         ),
         row(
             FIG_9,
@@ -276,12 +276,8 @@ pub fn readings() -> Result<Vec<Reading>, CliError> {
             scenario.robot.set_param("Segment-2.length_mm", mm)?;
             let default_mm = rmcr::robot::Robot::builtin("paper-rmcr")?.param("Segment-2.length_mm")?;
             let sim = rmcr::scenario::simulate::run(&scenario, ModelKind::Rod)?;
-            let contact_events = sim
-                .events
-                .iter()
-                .filter(|e| e.kind != EventKind::Snap)
-                .map(|e| format!("{} in {} at {} = {:.1} {}", kind_name(e.kind), e.step, e.control, e.value, e.unit))
-                .collect();
+            let contact_events =
+                sim.events.iter().filter(|e| e.kind != EventKind::Snap).map(rmcr::scenario::checks::locate).collect();
             out.push(Reading {
                 segment_2_mm: mm,
                 step_2,
@@ -295,14 +291,6 @@ pub fn readings() -> Result<Vec<Reading>, CliError> {
         }
     }
     Ok(out)
-}
-
-fn kind_name(k: EventKind) -> &'static str {
-    match k {
-        EventKind::Snap => "snap",
-        EventKind::Attach => "attach",
-        EventKind::Detach => "detach",
-    }
 }
 
 /// The readings table in Markdown.

@@ -88,14 +88,17 @@ pub struct Finding {
 pub const FIG9_FINDINGS: [&str; 4] =
     ["stick in Step-2", "together through Step-3", "apart in Step-4", "straight at the end"];
 
-/// `attach in Step-2 at psi MRM-2 = -12.0 deg`.
-fn locate(e: &super::SimEvent) -> String {
+/// Where an event happens: `attach in Step-2 at psi MRM-2 = −12.0°`.
+pub fn locate(e: &super::SimEvent) -> String {
     let kind = match e.kind {
         EventKind::Snap => "snap",
         EventKind::Attach => "attach",
         EventKind::Detach => "detach",
     };
-    format!("{kind} in {} at {} = {:.1} {}", e.step, e.control, e.value, e.unit)
+    let value = format!("{:.1}", e.value);
+    let value = value.strip_prefix('-').map_or(value.clone(), |v| format!("−{v}"));
+    let unit = if e.unit == "deg" { "°".to_string() } else { format!(" {}", e.unit) };
+    format!("{kind} in {} at {} = {value}{unit}", e.step, e.control)
 }
 
 /// Fig. 9's four findings after the curl (§IV-C): the modules stick in Step-2 (attached at

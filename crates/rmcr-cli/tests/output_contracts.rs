@@ -1,0 +1,119 @@
+//! What a script reads from rmcr: the keys that are always there, the CSV files, the psi
+//! named by module, and the notes on stderr that keep a user from misreading a result.
+
+use std::path::PathBuf;
+use std::process::{Command, Output};
+
+fn rmcr(args: &[&str]) -> Output {
+    let o = Command::new(env!("CARGO_BIN_EXE_rmcr"))
+        .args(args)
+        .current_dir(concat!(env!("CARGO_MANIFEST_DIR"), "/../.."))
+        .output()
+        .expect("run rmcr");
+    assert!(o.status.success(), "rmcr {}: {}", args.join(" "), String::from_utf8_lossy(&o.stderr));
+    o
+}
+
+fn json(o: &Output) -> serde_json::Value {
+    serde_json::from_slice(&o.stdout).expect("JSON on stdout")
+}
+
+fn tmp(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("rmcr-contract-{name}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    d
+}
+
+#[test]
+fn solve_json_always_carries_contacts_and_events() {
+    for model in ["pcc", "rod"] {
+        let v = json(&rmcr(&["solve", "--model", model, "--psi", "MRM-1=-90", "--json"]));
+        assert!(v["contacts"].is_array() && v["events"].is_array(), "{model}: {v}");
+        assert_eq!(v["model"], model);
+    }
+}
+
+#[test]
+fn solve_says_when_a_path_ends_on_another_branch() {
+    let text = String::from_utf8(rmcr(&["solve", "--psi", "MRM-1=-225"]).stdout).unwrap();
+    assert!(text.contains("ramps the field up from the straight robot") && text.contains("rmcr simulate"), "{text}");
+    // the path's tip is the sequence's end of Step-1 (291°), not the one ramp's −25.6°
+    assert!(text.contains("angle 290.9") || text.contains("angle 291.0"), "{text}");
+    let plain = String::from_utf8(rmcr(&["solve", "--psi", "MRM-1=-30"]).stdout).unwrap();
+    assert!(!plain.contains("another branch"), "{plain}");
+}
+
+#[test]
+fn simulate_centerlines_and_csv() {
+    let v = json(&rmcr(&["simulate", "paper-mcr-sequence", "--json", "--centerlines"]));
+    let frames = v["frames"].as_array().unwrap();
+    for f in frames {
+        let line = f["centerline_mm"].as_array().unwrap();
+        assert!(line.len() > 10 && line[0].as_array().unwrap().len() == 2, "{}", f["index"]);
+    }
+    assert!(v["heat"].as_array().unwrap().is_empty() && v["events"].is_array());
+    let plain = json(&rmcr(&["simulate", "paper-mcr-sequence", "--json"]));
+    assert!(plain["frames"][0].get("centerline_mm").is_none());
+
+    let dir = tmp("csv");
+    rmcr(&["simulate", "paper-sequence", "--csv", dir.to_str().unwrap()]);
+    let frames = std::fs::read_to_string(dir.join("frames.csv")).unwrap();
+    let mut lines = frames.lines();
+    assert_eq!(
+        lines.next().unwrap(),
+        "frame,step,t_s,field_mt,field_deg,psi_MRM-2_deg,psi_MRM-1_deg,tip_x_mm,tip_y_mm,tip_angle_deg,in_contact,converged,stable"
+    );
+    assert_eq!(lines.count(), 901);
+    let events = std::fs::read_to_string(dir.join("events.csv")).unwrap();
+    assert!(events.lines().any(|l| l.starts_with("attach,Step-1,psi MRM-1,")), "{events}");
+    assert!(events.lines().any(|l| l.starts_with("detach,Step-4,psi MRM-1,")), "{events}");
+    let lines = std::fs::read_to_string(dir.join("centerlines.csv")).unwrap();
+    assert!(lines.starts_with("frame,point,x_mm,y_mm\n0,0,0,0\n"), "{}", &lines[..60]);
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+#[test]
+fn sweep_samples_name_each_psi_by_its_module() {
+    let dir = tmp("sweep");
+    rmcr(&["workspace", "--model", "pcc", "--grid-deg", "90", "--out", dir.to_str().unwrap()]);
+    let v: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("workspace-sweep.json")).unwrap()).unwrap();
+    assert_eq!(v["rmcr"]["modules"], serde_json::json!(["MRM-2", "MRM-1"]));
+    let s = &v["rmcr"]["samples"][1];
+    assert!(s["psi_deg"]["MRM-1"].is_number() && s["psi_deg"]["MRM-2"].is_number(), "{s}");
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+#[test]
+fn zero_coil_currents_are_said_on_stderr() {
+    let o = rmcr(&["field", "--sources", "paper-hcs", "--at", "0,0,0", "--json"]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(err.contains("carries no current") && err.contains("--field-mt"), "{err}");
+    let o = rmcr(&["field", "--sources", "paper-hcs", "--field-mt", "4", "--at", "0,0,0", "--json"]);
+    assert!(o.stderr.is_empty(), "{}", String::from_utf8_lossy(&o.stderr));
+    let b = json(&o)["points"][0]["b_mt"][1].as_f64().unwrap();
+    assert!((b - 4.0).abs() < 1e-6, "{b}");
+}
+
+#[test]
+fn the_old_name_of_paper_sequence_still_runs_with_a_note() {
+    let o = rmcr(&["simulate", "paper-sequence-mrm2-cw", "--json"]);
+    assert!(String::from_utf8_lossy(&o.stderr).contains("deprecated"));
+    assert_eq!(json(&o)["summary"]["scenario"], "paper-sequence");
+}
+
+#[test]
+fn a_scenario_file_without_model_runs_rod() {
+    let dir = tmp("nomodel");
+    std::fs::create_dir_all(&dir).unwrap();
+    let f = dir.join("turn.toml");
+    std::fs::write(
+        &f,
+        "robot = \"paper-rmcr\"\n[field]\nmagnitude_mt = 4.0\nangle_deg = 90.0\n[[steps]]\nname = \"turn\"\nreprogram = { module = \"MRM-1\", to_deg = -225.0 }\n",
+    )
+    .unwrap();
+    let v = json(&rmcr(&["simulate", f.to_str().unwrap(), "--json"]));
+    assert_eq!(v["summary"]["model"], "rod");
+    assert!(v["events"].as_array().unwrap().iter().any(|e| e["kind"] == "attach"));
+    std::fs::remove_dir_all(&dir).ok();
+}
