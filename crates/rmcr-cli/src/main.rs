@@ -68,7 +68,8 @@ fn main() -> ExitCode {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {
             eprintln!("error: {e}");
-            ExitCode::FAILURE
+            // a refused flag or argument exits 2, as clap's own refusals do
+            if matches!(e, commands::CliError::Flag(..)) { ExitCode::from(2) } else { ExitCode::FAILURE }
         }
     }
 }

@@ -117,3 +117,27 @@ fn a_scenario_file_without_model_runs_rod() {
     assert!(v["events"].as_array().unwrap().iter().any(|e| e["kind"] == "attach"));
     std::fs::remove_dir_all(&dir).ok();
 }
+
+#[test]
+fn refused_arguments_exit_2_and_failures_exit_1() {
+    let run = |args: &[&str]| {
+        Command::new(env!("CARGO_BIN_EXE_rmcr"))
+            .args(args)
+            .current_dir(concat!(env!("CARGO_MANIFEST_DIR"), "/../.."))
+            .output()
+            .unwrap()
+            .status
+            .code()
+    };
+    assert_eq!(run(&["solve", "--psi", "MRM-9=3"]), Some(2));
+    assert_eq!(run(&["solve", "--field-mt", "x"]), Some(2));
+    assert_eq!(run(&["simulate", "no-such-scenario"]), Some(2));
+    assert_eq!(run(&["check", "Cargo.toml"]), Some(1));
+}
+
+#[test]
+fn sma_sweep_takes_its_lists_comma_or_space_separated() {
+    let a = json(&rmcr(&["sma", "sweep", "--currents-ma", "120,130", "--preloads-mn", "49", "--json"]));
+    let b = json(&rmcr(&["sma", "sweep", "--currents-ma", "120", "130", "--preloads-mn", "49", "--json"]));
+    assert_eq!(a, b);
+}

@@ -74,7 +74,7 @@ pub fn run(args: Args) -> CliResult {
     }
     let total: usize = region.slices.iter().map(|s| s.points.len()).sum();
     outln!(
-        "SWS design: {} wire, room {:.2} mm, lever arm {:.2} mm, rotation {:.0}°, preload {:.1} mN{}",
+        "SWS design: {}, room {:.2} mm, lever arm {:.2} mm, rotation {:.0}°, preload {:.1} mN{}",
         cfg.material.name,
         cfg.available_length / MM,
         cfg.lever_arm / MM,

@@ -57,12 +57,12 @@ pub struct ResponseArgs {
 /// Flags of `rmcr sma sweep`.
 #[derive(clap::Args)]
 pub struct SweepArgs {
-    /// Currents, mA (comma-separated, each 0–2000, at most 100).
-    #[arg(long, value_delimiter = ',', default_values_t = vec![110.0, 120.0, 130.0, 140.0, 150.0],
+    /// Currents, mA (comma- or space-separated, each 0–2000, at most 100).
+    #[arg(long, value_delimiter = ',', num_args = 1.., default_values_t = vec![110.0, 120.0, 130.0, 140.0, 150.0],
           value_parser = bounds::current_ma, allow_negative_numbers = true)]
     pub currents_ma: Vec<f64>,
-    /// Preloads, mN (comma-separated, each 0 < F ≤ 10000, at most 100).
-    #[arg(long, value_delimiter = ',', default_values_t = vec![35.0, 42.0, 49.0, 56.0],
+    /// Preloads, mN (comma- or space-separated, each 0 < F ≤ 10000, at most 100).
+    #[arg(long, value_delimiter = ',', num_args = 1.., default_values_t = vec![35.0, 42.0, 49.0, 56.0],
           value_parser = bounds::force_mn, allow_negative_numbers = true)]
     pub preloads_mn: Vec<f64>,
     /// MRM parameter file (TOML, its [sma] table is used); default: the built-in SMAS.

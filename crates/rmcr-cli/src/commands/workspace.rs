@@ -98,7 +98,11 @@ pub fn write_comparison_figures(
     Ok(files)
 }
 
-/// Runs the sweep of both robots with a progress bar on stderr.
+/// Seconds between two progress lines when stderr is not a terminal.
+pub const PROGRESS_EVERY_S: f64 = 3.0;
+
+/// Runs the sweep of both robots with a progress bar on stderr (a terminal), or a line
+/// every [`PROGRESS_EVERY_S`] with the fraction done and the time left (anything else).
 pub fn sweeps(
     rmcr: &Scenario,
     mcr: &Scenario,
@@ -112,10 +116,32 @@ pub fn sweeps(
         indicatif::ProgressStyle::with_template("sweep {bar:40} {pos}/{len} grid points ({eta})")
             .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
     );
-    let tick = || bar.inc(1);
+    // Not a terminal (a log, CI, a pipe): the bar draws nothing, so a line every few seconds.
+    let lines = !std::io::IsTerminal::is_terminal(&std::io::stderr());
+    let done = std::sync::atomic::AtomicU64::new(0);
+    let start = std::time::Instant::now();
+    let last = std::sync::Mutex::new(start);
+    let tick = || {
+        bar.inc(1);
+        let n = done.fetch_add(1, std::sync::atomic::Ordering::Relaxed) + 1;
+        if lines && let Ok(mut at) = last.try_lock() {
+            if at.elapsed().as_secs_f64() >= PROGRESS_EVERY_S && n < total {
+                *at = std::time::Instant::now();
+                let t = start.elapsed().as_secs_f64();
+                let left = t * (total - n) as f64 / n as f64;
+                eprintln!(
+                    "sweep: {n}/{total} grid points ({:.0} %), {t:.0} s so far, about {left:.0} s left",
+                    100.0 * n as f64 / total as f64
+                );
+            }
+        }
+    };
     let a = sweep::run(&rmcr.robot, kinds.0, grid, parallel, &tick)?;
     let b = sweep::run(&mcr.robot, kinds.1, grid, parallel, &tick)?;
     bar.finish_and_clear();
+    if lines {
+        eprintln!("sweep: {total}/{total} grid points in {:.1} s", start.elapsed().as_secs_f64());
+    }
     Ok((a, b))
 }
 

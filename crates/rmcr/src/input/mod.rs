@@ -139,10 +139,19 @@ pub fn builtin_or_file_in(
             key.span(),
             key_name,
             format!(
-                "'{given}' is neither a built-in {} ({}) nor a file (looked for {})",
+                "'{given}' is neither a built-in {} ({}) nor a file (looked for {}, {})",
                 catalog.noun,
                 catalog.builtins.join(", "),
-                path.display()
+                path.display(),
+                match (dir, path.is_relative()) {
+                    (Some(d), _) if Path::new(given).is_relative() =>
+                        format!("relative to the file's folder {}", d.display()),
+                    (_, true) => std::env::current_dir().map_or(
+                        "relative to the working directory".to_string(),
+                        |w| format!("in the working directory {}", w.display())
+                    ),
+                    _ => "an absolute path".to_string(),
+                }
             ),
         ));
     }
