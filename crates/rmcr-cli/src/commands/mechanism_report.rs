@@ -38,7 +38,7 @@ pub fn write_mechanism_figures(out: &Path) -> Result<Vec<SummaryRow>, CliError> 
             Cell::Fields(vec![
                 ("d_mm", Cell::Num(o.wire_diameter_mm, 3)),
                 ("D0_mm", Cell::Num(o.outer_diameter_mm, 3)),
-                ("N", Cell::Num(o.turns as f64, 0)),
+                ("N", Cell::Num(o.turns, 0)),
                 ("K_mN_per_mm", Cell::Num(o.stiffness_mn_per_mm, 2)),
                 ("feasible_springs", Cell::Num(region.feasible_count as f64, 0)),
             ]),
@@ -211,9 +211,13 @@ mod tests {
         let data = fit::read_xy_csv(&csv, "synthetic", None, None, true).unwrap();
         assert_eq!(data.x.len(), 27);
         assert!(rows.len() >= 10);
-        assert!(rows.iter().all(|r| !r.rmcr.contains("NaN") && !r.quantity.is_empty()));
+        for r in &rows {
+            let shown = r.rmcr.to_string();
+            assert!(!shown.contains("NaN") && !shown.contains('—') && !r.quantity.is_empty(), "{r:?}");
+        }
         let a = rows.iter().find(|r| r.quantity.starts_with("stiffness fit a")).unwrap();
-        assert!(a.rmcr.starts_with("48.") || a.rmcr.starts_with("49.") || a.rmcr.starts_with("47."), "{}", a.rmcr);
+        let value = serde_json::to_value(&a.rmcr).unwrap()["value"].as_f64().unwrap();
+        assert!((47.0..50.0).contains(&value), "{}", a.rmcr);
         let _ = std::fs::remove_dir_all(dir);
     }
 }

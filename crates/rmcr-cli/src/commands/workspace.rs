@@ -124,16 +124,18 @@ pub fn sweeps(
     let tick = || {
         bar.inc(1);
         let n = done.fetch_add(1, std::sync::atomic::Ordering::Relaxed) + 1;
-        if lines && let Ok(mut at) = last.try_lock() {
-            if at.elapsed().as_secs_f64() >= PROGRESS_EVERY_S && n < total {
-                *at = std::time::Instant::now();
-                let t = start.elapsed().as_secs_f64();
-                let left = t * (total - n) as f64 / n as f64;
-                eprintln!(
-                    "sweep: {n}/{total} grid points ({:.0} %), {t:.0} s so far, about {left:.0} s left",
-                    100.0 * n as f64 / total as f64
-                );
-            }
+        if lines
+            && let Ok(mut at) = last.try_lock()
+            && at.elapsed().as_secs_f64() >= PROGRESS_EVERY_S
+            && n < total
+        {
+            *at = std::time::Instant::now();
+            let t = start.elapsed().as_secs_f64();
+            let left = t * (total - n) as f64 / n as f64;
+            eprintln!(
+                "sweep: {n}/{total} grid points ({:.0} %), {t:.0} s so far, about {left:.0} s left",
+                100.0 * n as f64 / total as f64
+            );
         }
     };
     let a = sweep::run(&rmcr.robot, kinds.0, grid, parallel, &tick)?;
