@@ -68,7 +68,7 @@ fn simulate_centerlines_and_csv() {
     assert!(events.lines().any(|l| l.starts_with("attach,Step-1,psi MRM-1,")), "{events}");
     assert!(events.lines().any(|l| l.starts_with("detach,Step-4,psi MRM-1,")), "{events}");
     let lines = std::fs::read_to_string(dir.join("centerlines.csv")).unwrap();
-    assert!(lines.starts_with("frame,point,x_mm,y_mm\n0,0,0,0\n"), "{}", &lines[..60]);
+    assert!(lines.starts_with("frame,point,x_mm,y_mm\n0,0,0.0,0.0\n"), "{}", &lines[..60]);
     std::fs::remove_dir_all(&dir).ok();
 }
 
@@ -140,4 +140,40 @@ fn sma_sweep_takes_its_lists_comma_or_space_separated() {
     let a = json(&rmcr(&["sma", "sweep", "--currents-ma", "120,130", "--preloads-mn", "49", "--json"]));
     let b = json(&rmcr(&["sma", "sweep", "--currents-ma", "120", "130", "--preloads-mn", "49", "--json"]));
     assert_eq!(a, b);
+}
+
+#[test]
+fn field_reads_points_from_csv_writes_csv_and_maps_carry_their_values() {
+    let dir = tmp("field");
+    std::fs::create_dir_all(&dir).unwrap();
+    let pts = dir.join("p.csv");
+    std::fs::write(&pts, "x,y,z\n0,0,0\n# a comment\n10,0,0\n").unwrap();
+    let out = dir.join("b.csv");
+    let v = json(&rmcr(&[
+        "field",
+        "--field-mt",
+        "4",
+        "--at",
+        "0,0,5",
+        "--points",
+        pts.to_str().unwrap(),
+        "--csv",
+        out.to_str().unwrap(),
+        "--json",
+    ]));
+    assert_eq!(v["points"].as_array().unwrap().len(), 3);
+    let csv = std::fs::read_to_string(&out).unwrap();
+    assert!(csv.starts_with("x_mm,y_mm,z_mm,bx_mt,by_mt,bz_mt,dbx_dx,"), "{csv}");
+    assert_eq!(csv.lines().count(), 4);
+    let by: f64 = csv.lines().nth(2).unwrap().split(',').nth(4).unwrap().parse().unwrap();
+    assert!((by - 4.0).abs() < 1e-9, "{csv}");
+    std::fs::write(&pts, "0,0\n").unwrap();
+    let o =
+        Command::new(env!("CARGO_BIN_EXE_rmcr")).args(["field", "--points", pts.to_str().unwrap()]).output().unwrap();
+    assert!(String::from_utf8_lossy(&o.stderr).contains("p.csv:1: expected three numbers"), "{o:?}");
+    let m = json(&rmcr(&["field", "map", "--field-mt", "4", "--resolution", "5", "--json"]));
+    let grid = m["b_mt_grid"].as_array().unwrap();
+    assert_eq!((grid.len(), grid[0].as_array().unwrap().len(), m["u_mm"].as_array().unwrap().len()), (5, 5, 5));
+    assert!((grid[2][2].as_f64().unwrap() - 4.0).abs() < 1e-9);
+    std::fs::remove_dir_all(&dir).ok();
 }

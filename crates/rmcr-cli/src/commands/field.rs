@@ -48,9 +48,48 @@ struct PointArgs {
     /// A point X,Y,Z in mm (repeatable).
     #[arg(long = "at", value_name = "X,Y,Z", allow_hyphen_values = true)]
     at: Vec<String>,
+    /// A CSV file of points, one `x,y,z` (mm) per line (a header line and `#` comments are skipped).
+    #[arg(long, value_name = "FILE.csv")]
+    points: Option<PathBuf>,
     /// Print JSON.
     #[arg(long)]
     json: bool,
+    /// Write the points' field and gradient to this CSV file (x_mm, y_mm, z_mm, bx_mt, …, dbz_dz).
+    #[arg(long, value_name = "FILE.csv")]
+    csv: Option<PathBuf>,
+}
+
+/// The points of a `--points` file: `x,y,z` per line; a first line that is not numbers is a
+/// header; blank lines and `#` comments are skipped. Errors name the file and the line.
+fn read_points(path: &std::path::Path) -> Result<Vec<Vector3<f64>>, CliError> {
+    let text = rmcr::input::read_text(path)?;
+    let mut out = Vec::new();
+    let mut first = true;
+    for (i, line) in text.lines().enumerate() {
+        let line = line.split('#').next().unwrap_or("").trim();
+        if line.is_empty() {
+            continue;
+        }
+        let header_allowed = std::mem::replace(&mut first, false);
+        let cells: Vec<&str> = line.split(',').map(str::trim).collect();
+        let numbers: Option<Vec<f64>> = cells.iter().map(|c| c.parse::<f64>().ok()).collect();
+        let at = |what: String| CliError::Other(format!("{}:{}: {what}", path.display(), i + 1));
+        match numbers {
+            None if header_allowed => continue, // a header
+            None => return Err(at(format!("expected three numbers x,y,z in mm, found '{line}'"))),
+            Some(xs) if xs.len() != 3 => return Err(at(format!("expected three numbers x,y,z, found {}", xs.len()))),
+            Some(xs) => {
+                for x in &xs {
+                    rmcr::input::bounds::POSITION_MM.check("coordinate", *x).map_err(at)?;
+                }
+                out.push(Vector3::new(xs[0], xs[1], xs[2]));
+            }
+        }
+    }
+    if out.is_empty() {
+        return Err(CliError::Other(format!("{}: no points (one x,y,z per line, mm)", path.display())));
+    }
+    Ok(out)
 }
 
 #[derive(clap::Args)]
@@ -142,10 +181,16 @@ pub fn run(args: Args) -> CliResult {
 }
 
 fn points(a: PointArgs) -> CliResult {
-    if a.at.is_empty() {
-        return Err(CliError::Flag("--at".into(), "give at least one point, e.g. --at 0,0,0 (mm)".into()));
+    if a.at.is_empty() && a.points.is_none() {
+        return Err(CliError::Flag(
+            "--at".into(),
+            "give at least one point, e.g. --at 0,0,0 (mm), or --points FILE.csv".into(),
+        ));
     }
-    let at = a.at.iter().map(|s| parse_point(s)).collect::<Result<Vec<_>, _>>()?;
+    let mut at = a.at.iter().map(|s| parse_point(s)).collect::<Result<Vec<_>, _>>()?;
+    if let Some(f) = &a.points {
+        at.extend(read_points(f)?);
+    }
     let set = load_sources(&a.src)?;
     let points: Vec<PointOut> = at
         .iter()
@@ -160,6 +205,20 @@ fn points(a: PointArgs) -> CliResult {
         })
         .collect();
     let out = FieldOut { sources: set.name.clone(), points };
+    if let Some(path) = &a.csv {
+        let mut csv = String::from(
+            "x_mm,y_mm,z_mm,bx_mt,by_mt,bz_mt,dbx_dx,dbx_dy,dbx_dz,dby_dx,dby_dy,dby_dz,dbz_dx,dbz_dy,dbz_dz\n",
+        );
+        for p in &out.points {
+            let g = p.gradient_mt_per_mm.iter().flatten().map(|v| format!("{v:?}")).collect::<Vec<_>>().join(",");
+            csv.push_str(&format!(
+                "{:?},{:?},{:?},{:?},{:?},{:?},{g}\n",
+                p.at_mm[0], p.at_mm[1], p.at_mm[2], p.b_mt[0], p.b_mt[1], p.b_mt[2]
+            ));
+        }
+        super::write_file(path, &csv)?;
+        eprintln!("wrote {}", path.display());
+    }
     if a.json {
         return print_json(&out);
     }
@@ -232,6 +291,10 @@ fn map(a: MapArgs) -> CliResult {
         "b_max_mt": data.b_max_mt(),
         "max_deviation_percent": data.max_deviation_percent(),
         "files": files,
+        "u_mm": data.u_mm,
+        "v_mm": data.v_mm,
+        "b_mt_grid": data.b_mt.chunks(data.u_mm.len()).collect::<Vec<_>>(),
+        "deviation_percent_grid": data.deviation_percent.chunks(data.u_mm.len()).collect::<Vec<_>>(),
     });
     if a.json {
         return print_json(&summary);

@@ -58,12 +58,12 @@ pub fn write_csv(dir: &Path, sim: &Simulation) -> Result<Vec<PathBuf>, CliError>
     }
     frames.push_str(",tip_x_mm,tip_y_mm,tip_angle_deg,in_contact,converged,stable\n");
     for f in &sim.frames {
-        frames.push_str(&format!("{},{},{},{},{}", f.index, q(&f.step), f.t_s, f.field_mt, f.field_deg));
+        frames.push_str(&format!("{},{},{:?},{:?},{:?}", f.index, q(&f.step), f.t_s, f.field_mt, f.field_deg));
         for m in &f.modules {
-            frames.push_str(&format!(",{}", m.psi_deg));
+            frames.push_str(&format!(",{:?}", m.psi_deg));
         }
         frames.push_str(&format!(
-            ",{},{},{},{},{},{}\n",
+            ",{:?},{:?},{:?},{},{},{}\n",
             f.tip.position_mm[0], f.tip.position_mm[1], f.tip.angle_deg, f.in_contact, f.converged, f.stable
         ));
     }
@@ -71,7 +71,7 @@ pub fn write_csv(dir: &Path, sim: &Simulation) -> Result<Vec<PathBuf>, CliError>
     for e in &sim.events {
         let kind = serde_json::to_value(e.kind).ok().and_then(|v| v.as_str().map(str::to_string)).unwrap_or_default();
         events.push_str(&format!(
-            "{kind},{},{},{},{},{},{},{}\n",
+            "{kind},{},{},{:?},{},{},{:?},{:?}\n",
             q(&e.step),
             q(&e.control),
             e.value,
@@ -84,7 +84,7 @@ pub fn write_csv(dir: &Path, sim: &Simulation) -> Result<Vec<PathBuf>, CliError>
     let mut lines = String::from("frame,point,x_mm,y_mm\n");
     for f in &sim.frames {
         for (i, p) in f.centerline_mm.iter().enumerate() {
-            lines.push_str(&format!("{},{i},{},{}\n", f.index, p[0], p[1]));
+            lines.push_str(&format!("{},{i},{:?},{:?}\n", f.index, p[0], p[1]));
         }
     }
     let mut files = Vec::new();
