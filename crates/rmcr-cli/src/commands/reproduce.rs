@@ -104,9 +104,9 @@ pub fn sequences_pcc(out: &Path) -> Result<Vec<SummaryRow>, CliError> {
 fn sequences_with(out: &Path, model: Option<ModelKind>) -> Result<Vec<SummaryRow>, CliError> {
     let (rs, rsim) = run_scenario("paper-sequence", model)?;
     let (ms, msim) = run_scenario("paper-mcr-sequence", model)?;
-    write_figures(out, "rmcr-", &rs, &rsim)?;
-    write_figures(out, "mcr-", &ms, &msim)?;
-    write_comparison_figures(out, (&rs, &rsim), (&ms, &msim))?;
+    write_figures(out, "rmcr-", &rs, &rsim, true)?;
+    write_figures(out, "mcr-", &ms, &msim, true)?;
+    write_comparison_figures(out, (&rs, &rsim), (&ms, &msim), true)?;
     let c = Comparison::new(&rsim, &msim, rs.robot.base.angle.to_degrees());
     let (r, m) = (&c.rmcr, &c.mcr);
     let (rb, mb) = (&c.rmcr_with_base_rotation, &c.mcr_with_base_rotation);
@@ -206,7 +206,7 @@ fn sequences_with(out: &Path, model: Option<ModelKind>) -> Result<Vec<SummaryRow
 pub fn sequence_as_written(out: &Path) -> Result<Vec<SummaryRow>, CliError> {
     let out = out.join("as-written");
     let (s, sim) = run_scenario("paper-sequence-as-written", None)?;
-    write_figures(&out, "rmcr-", &s, &sim)?;
+    write_figures(&out, "rmcr-", &s, &sim, true)?;
     let findings = rmcr::scenario::checks::fig9_findings(&sim);
     let shown =
         Cell::Fields(findings.iter().map(|f| (f.finding, Cell::from(if f.holds { "yes" } else { "no" }))).collect());

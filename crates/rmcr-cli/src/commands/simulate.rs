@@ -33,6 +33,10 @@ pub struct Args {
     /// Write the figures (filmstrip, GIF, overlay, tip charts) and simulation.json here.
     #[arg(long, value_name = "DIR")]
     pub out: Option<PathBuf>,
+    /// In the tip charts, also draw the workspace with the base turned 180° about its axis
+    /// (the paper's Fig. 11 includes it).
+    #[arg(long)]
+    pub mirror: bool,
 }
 
 /// The simulation as JSON; with `centerlines`, each frame gets its `centerline_mm`.
@@ -135,6 +139,7 @@ pub fn write_figures(
     prefix: &str,
     scenario: &Scenario,
     sim: &Simulation,
+    mirror: bool,
 ) -> Result<Vec<PathBuf>, CliError> {
     let title = format!("{} on {} ({} model)", scenario.name, scenario.robot.name, sim.summary.model);
     let mut files =
@@ -149,7 +154,7 @@ pub fn write_figures(
     )?);
     let series = || vec![Series { label: scenario.robot.name.clone(), sim }];
     files.extend(write_svg_png(
-        &TipAngleChart { series: series(), mirror_about_deg: Some(scenario.robot.base.angle.to_degrees()) },
+        &TipAngleChart { series: series(), mirror_about_deg: mirror.then(|| scenario.robot.base.angle.to_degrees()) },
         out,
         &format!("{prefix}tip-angle"),
     )?);
@@ -157,7 +162,11 @@ pub fn write_figures(
         [scenario.robot.base.position.x * 1e3, scenario.robot.base.position.y * 1e3],
         scenario.robot.base.angle.to_degrees(),
     );
-    files.extend(write_svg_png(&TipPositionChart { series: series(), base }, out, &format!("{prefix}tip-position"))?);
+    files.extend(write_svg_png(
+        &TipPositionChart { series: series(), base, mirror },
+        out,
+        &format!("{prefix}tip-position"),
+    )?);
     Ok(files)
 }
 
@@ -170,7 +179,7 @@ pub fn run(args: Args) -> CliResult {
     }
     let (scenario, sim) = run_scenario(&args.scenario, args.model)?;
     if let Some(out) = &args.out {
-        let mut files = write_figures(out, "", &scenario, &sim)?;
+        let mut files = write_figures(out, "", &scenario, &sim, args.mirror)?;
         let json = out.join("simulation.json");
         let text = serde_json::to_string_pretty(&simulation_json(&sim, args.centerlines)?)
             .map_err(|e| CliError::Other(format!("JSON output: {e}")))?;

@@ -52,6 +52,9 @@ pub struct Args {
     /// Write the figures and workspace.json here.
     #[arg(long, value_name = "DIR")]
     pub out: Option<PathBuf>,
+    /// In the tip charts, also draw the workspaces with the base turned 180° about its axis.
+    #[arg(long)]
+    pub mirror: bool,
 }
 
 /// Numbers of a sweep pair.
@@ -70,6 +73,7 @@ pub fn write_comparison_figures(
     out: &Path,
     rmcr: (&Scenario, &Simulation),
     mcr: (&Scenario, &Simulation),
+    mirror: bool,
 ) -> Result<Vec<PathBuf>, CliError> {
     let mut files = write_svg_png(
         &Overlay {
@@ -88,13 +92,13 @@ pub fn write_comparison_figures(
         ]
     };
     files.extend(write_svg_png(
-        &TipAngleChart { series: series(), mirror_about_deg: Some(rmcr.0.robot.base.angle.to_degrees()) },
+        &TipAngleChart { series: series(), mirror_about_deg: mirror.then(|| rmcr.0.robot.base.angle.to_degrees()) },
         out,
         "tip-angle",
     )?);
     let r = &rmcr.0.robot;
     let base = ([r.base.position.x * 1e3, r.base.position.y * 1e3], r.base.angle.to_degrees());
-    files.extend(write_svg_png(&TipPositionChart { series: series(), base }, out, "tip-position")?);
+    files.extend(write_svg_png(&TipPositionChart { series: series(), base, mirror }, out, "tip-position")?);
     Ok(files)
 }
 
@@ -247,7 +251,7 @@ pub fn run(args: Args) -> CliResult {
     let comparison = Comparison::new(&rsim, &msim, rs.robot.base.angle.to_degrees());
     let mut files = Vec::new();
     if let Some(out) = &args.out {
-        files.extend(write_comparison_figures(out, (&rs, &rsim), (&ms, &msim))?);
+        files.extend(write_comparison_figures(out, (&rs, &rsim), (&ms, &msim), args.mirror)?);
     }
     let pair = if let Some(grid) = grid {
         let kinds = (model_kind(args.model, &rs), model_kind(args.model, &ms));

@@ -147,13 +147,15 @@ pub fn aligned(reference: &Simulation, sim: &Simulation) -> Vec<(f64, f64)> {
     out
 }
 
-/// Tip positions along each sequence, and the same workspace after a 180° rotation of the
-/// base about its own axis, which mirrors the planar workspace across the base axis.
+/// Tip positions along each sequence, on equal axes; with `mirror`, also the same workspace
+/// after a 180° rotation of the base about its axis (dotted).
 pub struct TipPositionChart<'a> {
     /// Series (RMCR first).
     pub series: Vec<Series<'a>>,
     /// Base position, mm, and base angle, degrees (the mirror line).
     pub base: ([f64; 2], f64),
+    /// Draw the mirror image too (`--mirror`, and in `rmcr reproduce`).
+    pub mirror: bool,
 }
 
 /// `p` mirrored across the line through `base` at `angle_deg`.
@@ -165,9 +167,12 @@ pub fn mirror(p: [f64; 2], base: [f64; 2], angle_deg: f64) -> [f64; 2] {
     [base[0] + 2.0 * along * t0 - d[0], base[1] + 2.0 * along * t1 - d[1]]
 }
 
+/// Pixels of the legend band above the data (one line per series).
+const LEGEND_LINE_PX: f64 = 22.0;
+
 impl Figure for TipPositionChart<'_> {
     fn size(&self) -> (u32, u32) {
-        (760, 640)
+        (760, 680)
     }
 
     fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> DrawResult {
@@ -175,29 +180,61 @@ impl Figure for TipPositionChart<'_> {
         let mut b = [f64::INFINITY, f64::INFINITY, f64::NEG_INFINITY, f64::NEG_INFINITY];
         for s in &self.series {
             for f in &s.sim.frames {
-                for p in [f.tip.position_mm, mirror(f.tip.position_mm, base, angle)] {
-                    b = [b[0].min(p[0]), b[1].min(p[1]), b[2].max(p[0]), b[3].max(p[1])];
+                let p = f.tip.position_mm;
+                let both = [p, mirror(p, base, angle)];
+                for q in if self.mirror { &both[..] } else { &both[..1] } {
+                    b = [b[0].min(q[0]), b[1].min(q[1]), b[2].max(q[0]), b[3].max(q[1])];
                 }
             }
         }
-        let span = (b[2] - b[0]).max(b[3] - b[1]) * 0.55 + 2.0;
-        let (cx, cy) = (0.5 * (b[0] + b[2]), 0.5 * (b[1] + b[3]));
-        let mut chart = ChartBuilder::on(root)
-            .caption("Tip position along the sequence (dotted: base turned 180° about its axis)", ("sans-serif", 18))
-            .margin(12)
-            .x_label_area_size(40)
-            .y_label_area_size(50)
-            .build_cartesian_2d((cx - span)..(cx + span), (cy - span)..(cy + span))
+        b = [b[0].min(base[0]), b[1].min(base[1]), b[2].max(base[0]), b[3].max(base[1])];
+        let pad = 0.05 * (b[2] - b[0]).max(b[3] - b[1]).max(10.0);
+        let [x0, y0, x1, y1] = [b[0] - pad, b[1] - pad, b[2] + pad, b[3] + pad];
+        let models: Vec<&str> = self.series.iter().map(|s| s.sim.summary.model.as_str()).collect();
+        let caption = format!(
+            "Tip position along the sequence ({} model){}",
+            models.first().copied().unwrap_or("?"),
+            if self.mirror { "; dotted: base turned 180° about its axis" } else { "" }
+        );
+        // Equal axes: the plot area's pixels per mm are made the same along x and y by
+        // widening one range, after a first layout has measured the plot area; the legend
+        // gets a band of its own above the data.
+        let legend_px = LEGEND_LINE_PX * self.series.len() as f64 + 12.0;
+        let layout = |xr: std::ops::Range<f64>, yr: std::ops::Range<f64>| {
+            ChartBuilder::on(root)
+                .caption(&caption, ("sans-serif", 17))
+                .margin(14)
+                .x_label_area_size(42)
+                .y_label_area_size(52)
+                .build_cartesian_2d(xr, yr)
+        };
+        let (w, h) = layout(x0..x1, y0..y1).map_err(de)?.plotting_area().dim_in_pixel();
+        let h_data = (h as f64 - legend_px).max(10.0);
+        let s = (w as f64 / (x1 - x0)).min(h_data / (y1 - y0));
+        let (cx, cy) = (0.5 * (x0 + x1), 0.5 * (y0 + y1));
+        let (hw, hh) = (0.5 * w as f64 / s, 0.5 * h_data / s);
+        let top = cy + hh + legend_px / s;
+        root.fill(&WHITE).map_err(de)?;
+        let mut chart = layout((cx - hw)..(cx + hw), (cy - hh)..top).map_err(de)?;
+        chart
+            .configure_mesh()
+            .x_desc("x (mm)")
+            .y_desc("y (mm)")
+            .label_style(("sans-serif", 13))
+            .x_label_formatter(&|v| super::plot::tick(*v))
+            .y_label_formatter(&|v| super::plot::tick(*v))
+            .draw()
             .map_err(de)?;
-        chart.configure_mesh().x_desc("x (mm)").y_desc("y (mm)").label_style(("sans-serif", 13)).draw().map_err(de)?;
         let a = angle.to_radians();
-        let l = 2.0 * span;
+        let l = 0.25 * (hw + hh);
         chart
             .draw_series(std::iter::once(PathElement::new(
-                vec![(base[0] - l * a.cos(), base[1] - l * a.sin()), (base[0] + l * a.cos(), base[1] + l * a.sin())],
-                BLACK.stroke_width(2),
+                vec![(base[0] - l * a.cos(), base[1] - l * a.sin()), (base[0], base[1])],
+                BLACK.stroke_width(3),
             )))
-            .map_err(de)?;
+            .map_err(de)?
+            .label("base (the robot's clamped end)")
+            .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], BLACK.stroke_width(3)));
         for (i, s) in self.series.iter().enumerate() {
             let c = color(i);
             chart
@@ -207,24 +244,26 @@ impl Figure for TipPositionChart<'_> {
                 ))
                 .map_err(de)?
                 .label(format!(
-                    "{}: box {:.0} × {:.0} mm",
-                    s.label, s.sim.summary.tip_spread_mm[0], s.sim.summary.tip_spread_mm[1]
+                    "{} ({}): box {:.0} × {:.0} mm",
+                    s.label, s.sim.summary.model, s.sim.summary.tip_spread_mm[0], s.sim.summary.tip_spread_mm[1]
                 ))
                 .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], c.stroke_width(2)));
-            // the mirrored workspace, drawn as dots (a dashed look on every backend)
-            chart
-                .draw_series(s.sim.frames.iter().step_by(3).map(|f| {
-                    let p = mirror(f.tip.position_mm, base, angle);
-                    Circle::new((p[0], p[1]), 1, c.mix(0.6).filled())
-                }))
-                .map_err(de)?;
+            if self.mirror {
+                // the mirrored workspace, drawn as dots (a dashed look on every backend)
+                chart
+                    .draw_series(s.sim.frames.iter().step_by(3).map(|f| {
+                        let p = mirror(f.tip.position_mm, base, angle);
+                        Circle::new((p[0], p[1]), 1, c.mix(0.6).filled())
+                    }))
+                    .map_err(de)?;
+            }
         }
         chart
             .configure_series_labels()
             .background_style(WHITE.mix(0.9))
             .border_style(BLACK)
             .label_font(("sans-serif", 13))
-            .position(SeriesLabelPosition::LowerRight)
+            .position(SeriesLabelPosition::UpperMiddle)
             .draw()
             .map_err(de)?;
         Ok(())

@@ -194,3 +194,33 @@ pub fn arrow<DB: DrawingBackend>(
 pub fn label<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, at: (i32, i32), size: u32, s: &str) -> DrawResult {
     area.draw(&Text::new(s.to_string(), at, ("sans-serif", size).into_font().color(&BLACK))).map_err(de)
 }
+
+/// The scale-bar length for `px_per_mm`: the largest of 1, 2, 5, 10, 20, 50, 100 mm that
+/// is at most `max_px` long (at least 1 mm).
+pub fn scale_bar_mm(px_per_mm: f64, max_px: f64) -> f64 {
+    [100.0, 50.0, 20.0, 10.0, 5.0, 2.0, 1.0].into_iter().find(|l| l * px_per_mm <= max_px).unwrap_or(1.0)
+}
+
+/// A scale bar with its length in mm, its left end at `at` (pixels), at most `max_px` long.
+pub fn scale_bar<DB: DrawingBackend>(
+    area: &DrawingArea<DB, Shift>,
+    map: &WorldMap,
+    at: (i32, i32),
+    max_px: f64,
+) -> DrawResult {
+    let mm = scale_bar_mm(map.px_per_mm, max_px);
+    let len = (mm * map.px_per_mm).round() as i32;
+    let (x, y) = at;
+    let style = BLACK.stroke_width(2);
+    area.draw(&PathElement::new(vec![(x, y), (x + len, y)], style)).map_err(de)?;
+    for end in [x, x + len] {
+        area.draw(&PathElement::new(vec![(end, y - 4), (end, y + 4)], style)).map_err(de)?;
+    }
+    label(area, (x + len + 6, y - 7), 12, &format!("{mm:.0} mm"))
+}
+
+/// An axis tick label with the digits the value needs: `80`, `2.5`, `0.25`, and `−` for minus.
+pub fn tick(v: f64) -> String {
+    let digits = (0..4).find(|d| ((v * 10f64.powi(*d)).round() - v * 10f64.powi(*d)).abs() < 1e-6).unwrap_or(4);
+    crate::commands::signed(v, digits as usize)
+}

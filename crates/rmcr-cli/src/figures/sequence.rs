@@ -1,7 +1,9 @@
 //! Figures of a simulated sequence: the filmstrip (like the paper's Fig. 9), the animated
 //! GIF, and the workspace overlay (like Fig. 10).
 
-use super::plot::{DrawResult, Figure, LOOK, Look, Pose, WorldMap, arrow, de, draw_robot, label, register_font};
+use super::plot::{
+    DrawResult, Figure, LOOK, Look, Pose, WorldMap, arrow, de, draw_robot, label, register_font, scale_bar,
+};
 use crate::commands::CliError;
 use plotters::coord::Shift;
 use plotters::prelude::*;
@@ -34,6 +36,7 @@ pub fn bounds<'a>(robot: &Robot, frames: impl Iterator<Item = &'a SimFrame>) -> 
 /// Short description of what a frame's step does, e.g. "psi MRM-1 0 → -225 deg".
 fn step_caption(sim: &Simulation, step: &str) -> String {
     match sim.steps.iter().find(|s| s.name == step) {
+        Some(s) if s.unit == "deg" => format!("{}: {} {:.0}° → {:.0}°", s.name, s.control, s.from, s.to),
         Some(s) => format!("{}: {} {:.0} → {:.0} {}", s.name, s.control, s.from, s.to, s.unit),
         None => format!("{step}: field ramped up"),
     }
@@ -97,6 +100,7 @@ impl Figure for Filmstrip<'_> {
                 &format!("tip {:.0}°{}", f.tip.angle_deg, if f.in_contact { ", modules in contact" } else { "" }),
             )?;
             field_arrow(root, (origin.0 + PANEL.0 as i32 - 90, origin.1 + 60), f)?;
+            scale_bar(root, &map, (origin.0 + PANEL.0 as i32 - 100, origin.1 + 96), 50.0)?;
             draw_robot(root, &map, self.robot, &pose(f), &LOOK, true)?;
             for (line, e) in self.sim.events.iter().filter(|e| e.step == f.step).enumerate() {
                 let at = &self.sim.frames[e.frame];
@@ -115,7 +119,7 @@ impl Figure for Filmstrip<'_> {
                     root,
                     (origin.0 + 8, origin.1 + PANEL.1 as i32 - 22 - 16 * line as i32),
                     12,
-                    &format!("{kind} at {} = {:.1} {}", e.control, e.value, e.unit),
+                    &format!("{kind} at {} = {:.1} {}", e.control, e.value, e.unit).replace(" deg", "°"),
                 )?;
             }
         }
@@ -155,6 +159,7 @@ pub fn write_gif(robot: &Robot, sim: &Simulation, path: &Path, max_frames: usize
             let caption = format!("{}  · field {:.0}°  · tip {:.0}°", psi.join(", "), f.field_deg, f.tip.angle_deg);
             label(&root, (10, 30), 13, &caption).map_err(fail)?;
             field_arrow(&root, (w as i32 - 110, 80), f).map_err(fail)?;
+            scale_bar(&root, &map, (w as i32 - 120, 116), 60.0).map_err(fail)?;
             draw_robot(&root, &map, robot, &pose(f), &LOOK, true).map_err(fail)?;
             root.present().map_err(|e| fail(de(e)))?;
         }
@@ -190,6 +195,7 @@ impl Figure for Overlay<'_> {
             let origin = ((i as u32 * OVERLAY_PANEL.0) as i32, 0);
             let map = WorldMap::fit(world, (origin.0 + 10, 40), OVERLAY_PANEL.0 - 20, OVERLAY_PANEL.1 - 20);
             label(root, (origin.0 + 10, 8), 15, title)?;
+            scale_bar(root, &map, (origin.0 + OVERLAY_PANEL.0 as i32 - 110, 30), 60.0)?;
             let stride = (sim.frames.len() / 60).max(1);
             let ghost = RGBColor(0x7f, 0x8c, 0x8d).mix(0.35);
             for f in sim.frames.iter().step_by(stride) {
@@ -258,8 +264,8 @@ mod tests {
             fig.draw(&root).unwrap();
             root.present().unwrap();
         }
-        assert!(svg.contains("attach at psi MRM-2 = 25.0 deg"), "attach not labelled");
-        assert!(svg.contains("detach at psi MRM-1 = -120.0 deg"), "detach not labelled");
+        assert!(svg.contains("attach at psi MRM-2 = 25.0°"), "attach not labelled");
+        assert!(svg.contains("detach at psi MRM-1 = -120.0°"), "detach not labelled");
         // one ring per event, in the event's colour
         assert_eq!(svg.matches("<circle").count(), 2);
     }
