@@ -177,3 +177,35 @@ fn field_reads_points_from_csv_writes_csv_and_maps_carry_their_values() {
     assert!((grid[2][2].as_f64().unwrap() - 4.0).abs() < 1e-9);
     std::fs::remove_dir_all(&dir).ok();
 }
+
+#[test]
+fn workspace_compares_your_robot_with_its_own_magnets_fixed() {
+    let dir = tmp("own");
+    std::fs::create_dir_all(&dir).unwrap();
+    let robot = "name = \"mine\"\n[[parts]]\nkind = \"segment\"\nname = \"S\"\nlength_mm = 20.0\nouter_diameter_mm = 3.0\nmaterial = \"dragon-skin-30\"\n[[parts]]\nkind = \"module\"\nname = \"M\"\nlength_mm = 8.0\ndiameter_mm = 5.0\nreprogrammable = true\nmoment_a_m2 = 0.02\n";
+    std::fs::write(dir.join("mine.toml"), robot).unwrap();
+    let scen = "robot = \"mine.toml\"\n[field]\nmagnitude_mt = 4.0\n[[steps]]\nname = \"turn\"\nreprogram = { module = \"M\", to_deg = -120.0 }\n[[steps]]\nname = \"field\"\nfield = { to_deg = 0.0 }\n";
+    std::fs::write(dir.join("s.toml"), scen).unwrap();
+    let o = Command::new(env!("CARGO_BIN_EXE_rmcr"))
+        .args(["workspace", "--rmcr", "s.toml", "--grid-deg", "45", "--field-mt", "8"])
+        .current_dir(&dir)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let text = String::from_utf8_lossy(&o.stdout);
+    assert!(text.contains("(mine over s (magnets fixed))") && !text.contains("paper:"), "{text}");
+    let v = json(&rmcr(&[
+        "workspace",
+        "--rmcr",
+        dir.join("s.toml").to_str().unwrap(),
+        "--grid-deg",
+        "45",
+        "--field-mt",
+        "8",
+        "--json",
+    ]));
+    assert_eq!(v["sweep"]["grid"]["field_mt"], 8.0);
+    // the fixed robot has one grid point per field direction: 360 / 45
+    assert_eq!(v["sweep"]["mcr"]["points"], 8);
+    std::fs::remove_dir_all(&dir).ok();
+}

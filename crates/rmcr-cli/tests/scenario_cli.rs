@@ -89,6 +89,9 @@ fn reproduce_writes_every_figure_and_the_summary_table() {
     assert!(o.status.success(), "stderr: {}", String::from_utf8_lossy(&o.stderr));
     let stdout = String::from_utf8_lossy(&o.stdout);
     assert!(stdout.contains(out.to_str().unwrap()), "{stdout}");
+    // stderr is not a terminal here: the sweep reports its progress in lines
+    let stderr = String::from_utf8_lossy(&o.stderr);
+    assert!(stderr.contains("sweep: 13848/13848 grid points in"), "{stderr}");
     let names = parse_all(&out);
     for stem in [
         "rmcr-filmstrip",

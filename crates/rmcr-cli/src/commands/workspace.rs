@@ -1,7 +1,7 @@
 //! `rmcr workspace`: the RMCR-vs-MCR comparison of the paper (Figs. 10–11) from the two
 //! sequences, and a full sweep of the reachable tip poses over a grid of controls.
 
-use super::simulate::{load, model_kind, run_scenario};
+use super::simulate::{load, model_kind};
 use super::solve::model_parser;
 use super::{CliError, CliResult, args, print_json, write_file};
 use crate::figures::charts::{Series, SweepMaps, TipAngleChart, TipPositionChart};
@@ -22,9 +22,14 @@ pub struct Args {
     /// The reprogrammable robot's sequence (built-in name or file).
     #[arg(long, default_value = "paper-sequence")]
     pub rmcr: String,
-    /// The fixed-magnet robot's sequence.
-    #[arg(long, default_value = "paper-mcr-sequence")]
-    pub mcr: String,
+    /// The fixed-magnet robot's sequence (default: for the paper's robot `paper-mcr-sequence`,
+    /// for any other the `--rmcr` robot with its magnets fixed at their file psi, driven by
+    /// the scenario's field steps only).
+    #[arg(long)]
+    pub mcr: Option<String>,
+    /// Field magnitude of the sweep, mT (default: the `--rmcr` scenario's initial field).
+    #[arg(long, value_parser = args::field_mt, allow_negative_numbers = true)]
+    pub field_mt: Option<f64>,
     /// Equilibrium model (default: each scenario's `model`).
     #[arg(long, value_parser = model_parser())]
     pub model: Option<ModelKind>,
@@ -55,6 +60,42 @@ pub struct Args {
     /// In the tip charts, also draw the workspaces with the base turned 180° about its axis.
     #[arg(long)]
     pub mirror: bool,
+}
+
+/// `scenario` with every magnet fixed at its psi and without the steps that reprogram or
+/// heat a module: the same robot as an MCR, for the comparison.
+pub fn with_magnets_fixed(scenario: &Scenario) -> Result<Scenario, CliError> {
+    let mut s = scenario.clone();
+    for p in &mut s.robot.parts {
+        if let rmcr::robot::Part::Module(m) = p {
+            m.reprogrammable = false;
+        }
+    }
+    s.steps.retain(|st| {
+        !matches!(st.action, rmcr::scenario::Action::Reprogram { .. } | rmcr::scenario::Action::Heat { .. })
+    });
+    if s.steps.is_empty() {
+        return Err(CliError::Flag(
+            "--mcr".into(),
+            format!(
+                "scenario '{}' has no field steps, so its robot with fixed magnets would not move; give --mcr SCENARIO",
+                scenario.name
+            ),
+        ));
+    }
+    s.name = format!("{} (magnets fixed)", scenario.name);
+    Ok(s)
+}
+
+/// The comparison's two scenarios: `--rmcr`, and `--mcr` or its default.
+pub fn the_pair(a: &Args) -> Result<(Scenario, Scenario), CliError> {
+    let rs = load(&a.rmcr)?;
+    let ms = match &a.mcr {
+        Some(m) => load(m)?,
+        None if rs.robot.name == "paper-rmcr" => load("paper-mcr-sequence")?,
+        None => with_magnets_fixed(&rs)?,
+    };
+    Ok((rs, ms))
 }
 
 /// Numbers of a sweep pair.
@@ -238,16 +279,17 @@ pub fn run(args: Args) -> CliResult {
         args::out_dir("--out", out)?;
     }
     // The sweep's size is checked before the sequences run.
+    let (rs, ms) = the_pair(&args)?;
     let grid = match args.no_sweep {
         true => None,
         false => {
-            let (rs, ms) = (load(&args.rmcr)?, load(&args.mcr)?);
             let reprogrammable = |s: &Scenario| s.robot.modules().filter(|m| m.reprogrammable).count();
-            Some(grid_from(rs.field_magnitude * 1e3, &args, reprogrammable(&rs).max(reprogrammable(&ms)))?)
+            let field_mt = args.field_mt.unwrap_or(rs.field_magnitude * 1e3);
+            Some(grid_from(field_mt, &args, reprogrammable(&rs).max(reprogrammable(&ms)))?)
         }
     };
-    let (rs, rsim) = run_scenario(&args.rmcr, args.model)?;
-    let (ms, msim) = run_scenario(&args.mcr, args.model)?;
+    let rsim = rmcr::scenario::simulate::run(&rs, model_kind(args.model, &rs))?;
+    let msim = rmcr::scenario::simulate::run(&ms, model_kind(args.model, &ms))?;
     let comparison = Comparison::new(&rsim, &msim, rs.robot.base.angle.to_degrees());
     let mut files = Vec::new();
     if let Some(out) = &args.out {
@@ -281,7 +323,11 @@ pub fn run(args: Args) -> CliResult {
     outln!("sequence comparison ({} model):", c.model);
     outln!("  RMCR tip angle {:.1}° … {:.1}° (range {:.1}°)", r.min_deg, r.max_deg, r.range_deg);
     outln!("  MCR  tip angle {:.1}° … {:.1}° (range {:.1}°)", m.min_deg, m.max_deg, m.range_deg);
-    outln!("  range increase {:+.0} % (paper: −166°…343° vs 0°…173°, +193 %)", c.increase_percent);
+    if rs.robot.name == "paper-rmcr" && ms.robot.name == "paper-mcr" {
+        outln!("  range increase {:+.0} % (paper: −166°…343° vs 0°…173°, +193 %)", c.increase_percent);
+    } else {
+        outln!("  range increase {:+.0} % ({} over {})", c.increase_percent, rs.robot.name, ms.name);
+    }
     let (rb, mb) = (&c.rmcr_with_base_rotation, &c.mcr_with_base_rotation);
     outln!(
         "  with the base turned 180°: RMCR {:.1}° … {:.1}°, MCR {:.1}° … {:.1}°, increase {:+.0} %",
