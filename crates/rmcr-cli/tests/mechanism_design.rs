@@ -16,7 +16,9 @@ fn design_spring_default_json_and_svg() {
     assert!(v["feasible_count"].as_u64().unwrap() > 0);
     let o = &v["optimum"];
     assert!(o["margin_a_mm"].as_f64().unwrap() >= 0.0 && o["margin_b_mm"].as_f64().unwrap() >= 0.0);
-    assert!(std::fs::read_to_string(&svg).unwrap().contains("optimum"));
+    assert!(
+        std::fs::read_to_string(&svg).unwrap().contains("softest feasible spring, in the rightmost part of the region")
+    );
     let _ = std::fs::remove_dir_all(dir);
 }
 

@@ -212,7 +212,10 @@ pub fn region_chart(cfg: &DesignConfig, region: &DesignRegion) -> Chart {
     if let Some(o) = &region.optimum {
         c.notes.push((
             [(o.turns + 1.0) * o.wire_diameter_mm, o.outer_diameter_mm],
-            format!("optimum (softest; rightmost of its row): N = {}, K = {:.2} mN/mm", o.turns, o.stiffness_mn_per_mm),
+            format!(
+                "softest feasible spring, in the rightmost part of the region as the paper picks: N = {}, K = {:.2} mN/mm",
+                o.turns, o.stiffness_mn_per_mm
+            ),
         ));
     }
     c

@@ -208,6 +208,8 @@ mod tests {
         }
         let csv = std::fs::read_to_string(dir.join("sws_stiffness_synthetic.csv")).unwrap();
         assert!(csv.contains("SYNTHETIC"));
+        // `rmcr fit examples/data/sws_stiffness_synthetic.csv` fits the very data reproduce fits
+        assert_eq!(csv, include_str!("../../../../examples/data/sws_stiffness_synthetic.csv"));
         let data = fit::read_xy_csv(&csv, "synthetic", None, None, true).unwrap();
         assert_eq!(data.x.len(), 27);
         assert!(rows.len() >= 10);
