@@ -1,6 +1,6 @@
 //! `rmcr design spring`: the feasible region of the SWS and the optimum (paper §II-C, Fig. 3).
 
-use super::{CliError, CliResult, print_json, write_file};
+use super::{CliError, CliResult, print_json};
 use crate::figures::chart::{Chart, Style};
 use rmcr::mechanism::design::{self, Constraint, DesignConfig, DesignPoint, DesignRegion};
 use rmcr::units::MM;
@@ -61,7 +61,7 @@ pub fn run(args: Args) -> CliResult {
     let region = design::scan(&cfg)?;
     let checked = a.check.as_deref().map(|s| check(&cfg, s)).transpose()?;
     if let Some(path) = &a.svg {
-        write_file(path, &region_chart(&cfg, &region).svg(760.0, 500.0))?;
+        super::write_announced(path, &region_chart(&cfg, &region).svg(760.0, 500.0))?;
     }
     if a.json {
         return print_json(&Output {

@@ -1,6 +1,6 @@
 //! `rmcr fit`: least-squares stiffness fits (paper §IV-B, Fig. 8).
 
-use super::{CliError, CliResult, print_json, write_file};
+use super::{CliError, CliResult, print_json};
 use crate::figures::chart::{Chart, Style};
 use rmcr::mechanism::fit::{self, FitModel, FitReport, XyData};
 use std::path::PathBuf;
@@ -57,7 +57,7 @@ pub fn run(args: Args) -> CliResult {
     let data = fit::read_xy_csv(&text, &file, args.x.as_deref(), args.y.as_deref(), positive)?;
     let report = fit::fit(model, &data.x, &data.y).map_err(|e| CliError::Other(format!("{file}: {e}")))?;
     if let Some(path) = &args.svg {
-        write_file(path, &fit_chart(&data, &report, "Stiffness fit").svg(720.0, 460.0))?;
+        super::write_announced(path, &fit_chart(&data, &report, "Stiffness fit").svg(720.0, 460.0))?;
     }
     if args.json {
         return print_json(&report);

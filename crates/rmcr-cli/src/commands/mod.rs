@@ -93,6 +93,13 @@ pub fn write_file(path: &std::path::Path, contents: &str) -> CliResult {
     std::fs::write(path, contents).map_err(|e| CliError::Other(format!("{}: {e}", path.display())))
 }
 
+/// [`write_file`], then `wrote PATH` on stderr (the output file a command was asked for).
+pub fn write_announced(path: &std::path::Path, contents: &str) -> CliResult {
+    write_file(path, contents)?;
+    eprintln!("wrote {}", path.display());
+    Ok(())
+}
+
 /// One row of `rmcr reproduce`'s summary table: quantity | paper | rmcr | note, in a group
 /// (the figure it belongs to).
 #[derive(Debug, Clone, serde::Serialize)]

@@ -1,7 +1,7 @@
 //! `rmcr mrm simulate`: one MRM, clamped in a uniform field, driven by a heating profile
 //! (paper §II-B, Fig. 2).
 
-use super::{CliError, CliResult, args as bounds, print_json, write_file};
+use super::{CliError, CliResult, args as bounds, print_json};
 use crate::figures::chart::{self, Chart, Style};
 use rmcr::mechanism::mrm::{CurrentProfile, MrmParams, MrmRun, simulate_fixed_module};
 use rmcr::mechanism::params_file::mrm_params_from_path;
@@ -71,7 +71,7 @@ pub fn run(args: Args) -> CliResult {
     let sense = params.sense;
     let run = simulate_fixed_module(params, &profile, a.field_mt * 1e-3, a.field_deg, 90.0, 0.0, a.dt_s)?;
     if let Some(path) = &a.svg {
-        write_file(path, &run_svg(&run))?;
+        super::write_announced(path, &run_svg(&run))?;
     }
     if a.json {
         return print_json(&run);

@@ -144,7 +144,7 @@ fn response(a: ResponseArgs) -> CliResult {
     check_preload("--preload-mn", a.preload_mn, &params)?;
     let r = rig::run(&params, &proto)?;
     if let Some(path) = &a.svg {
-        write_file(path, &response_svg(&r))?;
+        super::write_announced(path, &response_svg(&r))?;
     }
     if a.json {
         return print_json(&r);
@@ -197,7 +197,7 @@ fn sweep(a: SweepArgs) -> CliResult {
     }
     let rows = rig::sweep(&params, &currents, &preloads)?;
     if let Some(path) = &a.svg {
-        write_file(path, &sweep_svg(&rows))?;
+        super::write_announced(path, &sweep_svg(&rows))?;
     }
     if a.json {
         return print_json(&rows);
