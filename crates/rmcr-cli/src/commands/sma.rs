@@ -1,6 +1,6 @@
 //! `rmcr sma`: the SMA spring on the paper's test rig (§IV-A, Figs. 6–7).
 
-use super::{CliError, CliResult, args as bounds, print_json, write_file};
+use super::{CliError, CliResult, args as bounds, print_json};
 use crate::figures::chart::{self, Chart, Style};
 use rmcr::error::Readable;
 use rmcr::mechanism::params_file::mrm_params_from_path;
