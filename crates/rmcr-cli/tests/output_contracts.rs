@@ -209,3 +209,15 @@ fn workspace_compares_your_robot_with_its_own_magnets_fixed() {
     assert_eq!(v["sweep"]["mcr"]["points"], 8);
     std::fs::remove_dir_all(&dir).ok();
 }
+
+#[test]
+fn an_error_in_a_part_names_the_part() {
+    let dir = tmp("partname");
+    std::fs::create_dir_all(&dir).unwrap();
+    let f = dir.join("r.toml");
+    std::fs::write(&f, "name = \"r\"\n[[parts]]\nkind = \"segment\"\nname = \"Segment-2\"\nlength_mm = -3\nouter_diameter_mm = 3\nmaterial = \"dragon-skin-30\"\n").unwrap();
+    let o = Command::new(env!("CARGO_BIN_EXE_rmcr")).args(["check", f.to_str().unwrap()]).output().unwrap();
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(err.contains("r.toml:5: parts[1].length_mm: -3") && err.contains("(part 'Segment-2')"), "{err}");
+    std::fs::remove_dir_all(&dir).ok();
+}

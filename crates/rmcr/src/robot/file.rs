@@ -159,8 +159,8 @@ pub fn from_toml_str(text: &str, file: &str) -> Result<Robot> {
             ));
         }
         let part = match p.kind.get_ref().as_str() {
-            "segment" => Part::Segment(segment(&src, p, &prefix, &materials)?),
-            "module" => Part::Module(module(&src, p, &prefix)?),
+            "segment" => Part::Segment(segment(&src, p, &prefix, &materials).map_err(|e| of_part(e, &pname))?),
+            "module" => Part::Module(module(&src, p, &prefix).map_err(|e| of_part(e, &pname))?),
             other => {
                 return Err(src.error(
                     p.kind.span(),
@@ -193,6 +193,16 @@ pub fn from_toml_str(text: &str, file: &str) -> Result<Robot> {
     let mut robot = Robot { name, base, parts, loads };
     super::orientation::apply(&src, &mut robot)?;
     Ok(robot)
+}
+
+/// An error inside part `name` says so by name (its key says `parts[N]`).
+fn of_part(e: crate::Error, name: &str) -> crate::Error {
+    match e {
+        crate::Error::Input { file, line, key, message } => {
+            crate::Error::Input { file, line, key, message: format!("{message} (part '{name}')") }
+        }
+        other => other,
+    }
 }
 
 fn dead_load(src: &SourceText, l: &RawLoad, prefix: &str, total_length: f64) -> Result<DeadLoad> {
