@@ -31,13 +31,35 @@ pub struct TipAngleChart<'a> {
     pub mirror_about_deg: Option<f64>,
 }
 
+/// (x, tip angle) of every frame of step `st` of `sim`, x the control the step drives (its
+/// value at each increment: the increments are equal), or the time for a heat step; with
+/// the x-axis label.
+pub fn against_control(sim: &Simulation, st: &rmcr::scenario::StepRecord) -> (String, Vec<(f64, f64)>) {
+    let frames = &sim.frames[st.first_frame..=st.last_frame];
+    let before = &sim.frames[st.first_frame.saturating_sub(1)];
+    if frames.iter().any(|f| f.heat.is_some()) {
+        let pts = std::iter::once(before).chain(frames).map(|f| (f.t_s, f.tip.angle_deg)).collect();
+        return ("time (s)".to_string(), pts);
+    }
+    let n = frames.len() as f64;
+    let mut pts = vec![(st.from, before.tip.angle_deg)];
+    pts.extend(
+        frames.iter().enumerate().map(|(k, f)| (st.from + (st.to - st.from) * (k + 1) as f64 / n, f.tip.angle_deg)),
+    );
+    let unit = if st.unit == "deg" { "°" } else { st.unit };
+    (format!("{} ({unit})", st.control), pts)
+}
+
+/// Width of one step's panel, pixels.
+const STEP_PANEL_PX: u32 = 190;
+
 impl Figure for TipAngleChart<'_> {
     fn size(&self) -> (u32, u32) {
-        (900, 500)
+        let steps = self.series.first().map_or(1, |s| s.sim.steps.len().max(1)) as u32;
+        (90 + STEP_PANEL_PX * steps, 520)
     }
 
     fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> DrawResult {
-        let n = self.series.iter().map(|s| s.sim.frames.len()).max().unwrap_or(1).max(2);
         let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
         for s in &self.series {
             let (a, b) = (s.sim.summary.tip_angle_min_deg, s.sim.summary.tip_angle_max_deg);
@@ -48,103 +70,101 @@ impl Figure for TipAngleChart<'_> {
                 hi = hi.max(2.0 * m - a);
             }
         }
-        let pad = 0.08 * (hi - lo).max(10.0);
-        let mut chart = ChartBuilder::on(root)
-            .caption(
-                if self.mirror_about_deg.is_some() {
-                    "Tip angle along the sequence (dotted: base turned 180° about its axis)"
-                } else {
-                    "Tip angle along the sequence"
-                },
-                ("sans-serif", 20),
-            )
-            .margin(12)
-            .x_label_area_size(40)
-            .y_label_area_size(60)
-            .build_cartesian_2d(0f64..(n - 1) as f64, (lo - pad)..(hi + pad))
-            .map_err(de)?;
-        chart
-            .configure_mesh()
-            .x_desc("frame of the first sequence (other sequences aligned by step name)")
-            .y_desc("tip angle (deg, unwrapped)")
-            .label_style(("sans-serif", 13))
-            .draw()
-            .map_err(de)?;
-        if let Some(first) = self.series.first() {
-            for st in &first.sim.steps {
-                let x = st.last_frame as f64;
-                chart
-                    .draw_series(std::iter::once(PathElement::new(
-                        vec![(x, lo - pad), (x, hi + pad)],
-                        RGBColor(0xbb, 0xbb, 0xbb).stroke_width(1),
-                    )))
-                    .map_err(de)?;
-                let mid = 0.5 * (st.first_frame + st.last_frame) as f64;
-                chart
-                    .draw_series(std::iter::once(Text::new(
-                        st.name.clone(),
-                        (mid - 0.02 * n as f64, hi + 0.6 * pad),
-                        ("sans-serif", 11),
-                    )))
-                    .map_err(de)?;
-            }
-        }
-        let first = self.series.first().map(|s| s.sim);
+        let pad = 0.06 * (hi - lo).max(10.0);
+        let model = self.series.first().map_or("?", |s| s.sim.summary.model.as_str());
+        let caption = format!(
+            "Tip angle against the control each step drives ({model} model){}",
+            if self.mirror_about_deg.is_some() { "; dotted: base turned 180° about its axis" } else { "" }
+        );
+        let root = root.titled(&caption, ("sans-serif", 17)).map_err(de)?;
+        let (legend, body) = root.split_vertically(26 * self.series.len() as u32 + 8);
         for (i, s) in self.series.iter().enumerate() {
             let c = color(i);
-            let points = match first {
-                Some(f) if i > 0 => aligned(f, s.sim),
-                _ => s.sim.frames.iter().map(|f| (f.index as f64, f.tip.angle_deg)).collect(),
+            let y = 10 + 26 * i as i32;
+            legend.draw(&PathElement::new(vec![(80, y + 7), (110, y + 7)], c.stroke_width(2))).map_err(de)?;
+            super::plot::label(
+                &legend,
+                (118, y),
+                13,
+                &format!(
+                    "{} ({}): {} … {}°",
+                    s.label,
+                    s.sim.summary.model,
+                    super::plot::tick(s.sim.summary.tip_angle_min_deg.round()),
+                    super::plot::tick(s.sim.summary.tip_angle_max_deg.round())
+                ),
+            )?;
+        }
+        let Some(first) = self.series.first() else { return Ok(()) };
+        let steps = &first.sim.steps;
+        let (axis, panels) = body.split_horizontally(90);
+        let cells = panels.split_evenly((1, steps.len().max(1)));
+        for (st, cell) in steps.iter().zip(&cells) {
+            let (xlabel, pts) = against_control(first.sim, st);
+            let (x0, x1) = (pts.first().map_or(0.0, |p| p.0), pts.last().map_or(1.0, |p| p.0));
+            let (xa, xb) = if x0 < x1 {
+                (x0, x1)
+            } else if x0 > x1 {
+                (x1, x0)
+            } else {
+                (x0 - 1.0, x0 + 1.0)
             };
-            if let Some(m) = self.mirror_about_deg {
+            let reversed = x0 > x1;
+            let mut chart = ChartBuilder::on(cell)
+                .caption(&st.name, ("sans-serif", 13))
+                .margin_right(8)
+                .x_label_area_size(44)
+                .y_label_area_size(0)
+                .build_cartesian_2d(if reversed { (-xb)..(-xa) } else { xa..xb }, (lo - pad)..(hi + pad))
+                .map_err(de)?;
+            let flip = move |x: f64| if reversed { -x } else { x };
+            chart
+                .configure_mesh()
+                .x_desc(xlabel)
+                .x_labels(4)
+                .y_labels(8)
+                .x_label_formatter(&|v| super::plot::tick(if reversed { -*v } else { *v }))
+                .y_label_formatter(&|_| String::new())
+                .label_style(("sans-serif", 11))
+                .draw()
+                .map_err(de)?;
+            for (i, s) in self.series.iter().enumerate() {
+                let c = color(i);
+                let Some(own) = s.sim.steps.iter().find(|o| o.name == st.name) else { continue };
+                let (_, pts) = against_control(s.sim, own);
+                if let Some(m) = self.mirror_about_deg {
+                    chart
+                        .draw_series(
+                            pts.iter()
+                                .step_by(3)
+                                .map(|(x, a)| Circle::new((flip(*x), 2.0 * m - a), 1, c.mix(0.6).filled())),
+                        )
+                        .map_err(de)?;
+                }
                 chart
-                    .draw_series(
-                        points.iter().step_by(4).map(|(x, a)| Circle::new((*x, 2.0 * m - a), 1, c.mix(0.6).filled())),
-                    )
+                    .draw_series(LineSeries::new(pts.iter().map(|(x, a)| (flip(*x), *a)), c.stroke_width(2)))
                     .map_err(de)?;
             }
-            chart
-                .draw_series(LineSeries::new(points, c.stroke_width(2)))
-                .map_err(de)?
-                .label(format!(
-                    "{}: {:.0}° … {:.0}°",
-                    s.label, s.sim.summary.tip_angle_min_deg, s.sim.summary.tip_angle_max_deg
-                ))
-                .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], c.stroke_width(2)));
         }
-        chart
-            .configure_series_labels()
-            .background_style(WHITE.mix(0.9))
-            .border_style(BLACK)
-            .label_font(("sans-serif", 13))
-            .position(SeriesLabelPosition::LowerRight)
+        // the shared tip-angle axis on the left
+        let mut y = ChartBuilder::on(&axis)
+            .caption(" ", ("sans-serif", 13))
+            .x_label_area_size(44)
+            .y_label_area_size(84)
+            .build_cartesian_2d(0f64..1.0, (lo - pad)..(hi + pad))
+            .map_err(de)?;
+        y.configure_mesh()
+            .disable_x_mesh()
+            .disable_y_mesh()
+            .x_labels(0)
+            .y_labels(8)
+            .y_desc("tip angle (°, unwrapped)")
+            .y_label_formatter(&|v| super::plot::tick(v.round()))
+            .label_style(("sans-serif", 11))
             .draw()
             .map_err(de)?;
         Ok(())
     }
-}
-
-/// `sim`'s tip angle placed on the frame axis of `reference`, step by step by name; through
-/// a step of `reference` that `sim` lacks (a reprogramming an MCR cannot do), `sim`'s
-/// controls do not change, so its tip angle is drawn constant.
-pub fn aligned(reference: &Simulation, sim: &Simulation) -> Vec<(f64, f64)> {
-    let mut cur = sim.frames[0].tip.angle_deg;
-    let mut out = vec![(0.0, cur)];
-    for st in &reference.steps {
-        let start = st.first_frame as f64 - 1.0;
-        let span = (st.last_frame + 1 - st.first_frame) as f64;
-        match sim.steps.iter().find(|o| o.name == st.name) {
-            Some(own) => {
-                let n = (own.last_frame + 1 - own.first_frame) as f64;
-                for (j, f) in sim.frames[own.first_frame..=own.last_frame].iter().enumerate() {
-                    out.push((start + (j + 1) as f64 * span / n, f.tip.angle_deg));
-                }
-                cur = sim.frames[own.last_frame].tip.angle_deg;
-            }
-            None => out.push((st.last_frame as f64, cur)),
-        }
-    }
-    out
 }
 
 /// Tip positions along each sequence, on equal axes; with `mirror`, also the same workspace
