@@ -196,6 +196,8 @@ fn panel<DB: DrawingBackend>(
         .y_desc(format!("{} (mm)", AXIS_NAMES[iv]))
         .label_style((FONT, 13))
         .axis_desc_style((FONT, 14))
+        .x_label_formatter(&|v| super::plot::tick(*v))
+        .y_label_formatter(&|v| super::plot::tick(*v))
         .draw()
         .map_err(err)?;
     chart
@@ -207,6 +209,8 @@ fn panel<DB: DrawingBackend>(
         }))
         .map_err(err)?;
     let top = if hi > lo { hi } else { lo + 1.0 };
+    // one number of digits for every tick of the bar, as its tick step needs
+    let digits = (-((top - lo) / 5.0).log10()).round().clamp(0.0, 6.0) as usize;
     let mut cb = ChartBuilder::on(&bar)
         .margin_top(45)
         .margin_bottom(52)
@@ -218,7 +222,7 @@ fn panel<DB: DrawingBackend>(
         .disable_mesh()
         .disable_x_axis()
         .y_labels(6)
-        .y_label_formatter(&|y| format!("{y:.4}"))
+        .y_label_formatter(&|y| crate::commands::signed(*y, digits))
         .label_style((FONT, 12))
         .draw()
         .map_err(err)?;
