@@ -221,3 +221,25 @@ fn an_error_in_a_part_names_the_part() {
     assert!(err.contains("r.toml:5: parts[1].length_mm: -3") && err.contains("(part 'Segment-2')"), "{err}");
     std::fs::remove_dir_all(&dir).ok();
 }
+
+#[test]
+fn a_magnet_field_map_shows_the_magnet_and_the_field_direction() {
+    let dir = tmp("magmap");
+    let svg = dir.join("m.svg");
+    rmcr(&[
+        "field",
+        "map",
+        "--sources",
+        "examples/sources/steering-magnet.toml",
+        "--half-width-mm",
+        "100",
+        "--svg",
+        svg.to_str().unwrap(),
+    ]);
+    let text = std::fs::read_to_string(&svg).unwrap();
+    assert!(text.contains("log10 |B / mT|") && !text.contains("B_centre"), "magnets get no deviation panel");
+    let coils = dir.join("c.svg");
+    rmcr(&["field", "map", "--field-mt", "4", "--svg", coils.to_str().unwrap()]);
+    assert!(std::fs::read_to_string(&coils).unwrap().contains("B_centre"));
+    std::fs::remove_dir_all(&dir).ok();
+}

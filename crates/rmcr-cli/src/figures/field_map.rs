@@ -54,6 +54,38 @@ pub struct MapData {
     pub b_mt: Vec<f64>,
     /// Deviation in per cent, same indexing.
     pub deviation_percent: Vec<f64>,
+    /// Whether the set has a coil system (the deviation from the centre field means
+    /// something only then); without one the second panel is log10 |B| with arrows.
+    pub has_coils: bool,
+    /// In-plane field direction on a coarse grid: (point, unit direction) in (u, v), mm.
+    pub arrows: Vec<([f64; 2], [f64; 2])>,
+    /// Outlines of the cylinder and ring magnets in the plane, (u, v) polygons in mm.
+    pub outlines: Vec<Vec<[f64; 2]>>,
+}
+
+/// The outline of a cylinder magnet cut by (or projected onto) the plane with axes
+/// `iu`, `iv`: its axial section, a rectangle, or a circle when its axis is along the normal.
+fn outline(m: &rmcr::magnetics::CylinderMagnet, iu: usize, iv: usize) -> Vec<[f64; 2]> {
+    let c = m.frame().origin / MM;
+    let axis = m.frame().rotation.column(2).into_owned();
+    let (r, h) = (m.outer_radius() / MM, m.height() / MM);
+    let a = [axis[iu], axis[iv]];
+    let len = a[0].hypot(a[1]);
+    if len < 1e-9 {
+        return (0..=48)
+            .map(|k| {
+                let t = k as f64 / 48.0 * std::f64::consts::TAU;
+                [c[iu] + r * t.cos(), c[iv] + r * t.sin()]
+            })
+            .collect();
+    }
+    let (ax, ay) = (a[0] / len, a[1] / len);
+    let (px, py) = (-ay, ax);
+    let hh = 0.5 * h * len;
+    [(1.0, 1.0), (1.0, -1.0), (-1.0, -1.0), (-1.0, 1.0), (1.0, 1.0)]
+        .iter()
+        .map(|(sa, sp)| [c[iu] + sa * hh * ax + sp * r * px, c[iv] + sa * hh * ay + sp * r * py])
+        .collect()
 }
 
 impl MapData {
@@ -79,7 +111,30 @@ impl MapData {
         let reference =
             if bc.norm() > 0.0 { bc.norm() } else { b.iter().map(|x| x.norm()).fold(0.0, f64::max).max(1e-300) };
         let deviation_percent = b.iter().map(|x| (x - bc).norm() / reference * 100.0).collect();
+        let step = (n / 16).max(1);
+        let mut arrows = Vec::new();
+        for j in (step / 2..n).step_by(step) {
+            for i in (step / 2..n).step_by(step) {
+                let f = b[j * n + i];
+                let (fu, fv) = (f[iu], f[iv]);
+                let l = fu.hypot(fv);
+                if l > 0.0 && l.is_finite() {
+                    arrows.push(([u_mm[i], v_mm[j]], [fu / l, fv / l]));
+                }
+            }
+        }
+        let outlines = set
+            .sources
+            .iter()
+            .filter_map(|s| match s {
+                rmcr::magnetics::Source::Cylinder(m) => Some(outline(m, iu, iv)),
+                _ => None,
+            })
+            .collect();
         MapData {
+            has_coils: set.coil_system().is_ok(),
+            arrows,
+            outlines,
             plane,
             centre_mm: [c.x, c.y, c.z],
             centre_b_mt: bc,
@@ -161,8 +216,17 @@ fn draw_on<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, data: &MapData, na
     let root = root.titled(&title, (FONT, 22)).map_err(err)?;
     let (w, _) = root.dim_in_pixel();
     let (left, right) = root.split_horizontally(w / 2);
-    panel(&left, data, &data.b_mt, "|B| (mT)")?;
-    panel(&right, data, &data.deviation_percent, "|B − B_centre| / |B_centre| (%)")?;
+    panel(&left, data, &data.b_mt, "|B| (mT)", false)?;
+    if data.has_coils {
+        panel(&right, data, &data.deviation_percent, "|B − B_centre| / |B_centre| (%)", false)?;
+    } else {
+        // magnets: the field falls by orders of magnitude, so log10 |B|, with the direction
+        // (four decades below the strongest field, so a point where the field cancels does
+        // not take the whole colour range)
+        let top = data.b_max_mt().max(1e-12).log10();
+        let log: Vec<f64> = data.b_mt.iter().map(|b| b.max(1e-12).log10().max(top - 4.0)).collect();
+        panel(&right, data, &log, "log10 |B / mT| (4 decades) and the in-plane field direction", true)?;
+    }
     Ok(())
 }
 
@@ -171,6 +235,7 @@ fn panel<DB: DrawingBackend>(
     data: &MapData,
     values: &[f64],
     caption: &str,
+    arrows: bool,
 ) -> Result<(), String> {
     let err = |e: DrawingAreaErrorKind<DB::ErrorType>| e.to_string();
     let (lo, hi) = values.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &x| (a.min(x), b.max(x)));
@@ -208,6 +273,24 @@ fn panel<DB: DrawingBackend>(
             Rectangle::new([(u - du / 2.0, v - dv / 2.0), (u + du / 2.0, v + dv / 2.0)], c.filled())
         }))
         .map_err(err)?;
+    let half = 0.45 * du * (n / 16).max(1) as f64;
+    if arrows {
+        for (p, d) in &data.arrows {
+            let tail = (p[0] - half * d[0], p[1] - half * d[1]);
+            let head = (p[0] + half * d[0], p[1] + half * d[1]);
+            let wing = |s: f64| (head.0 - 0.4 * half * (d[0] - s * d[1]), head.1 - 0.4 * half * (d[1] + s * d[0]));
+            chart
+                .draw_series(std::iter::once(PathElement::new(
+                    vec![tail, head, wing(0.6), head, wing(-0.6)],
+                    WHITE.stroke_width(1),
+                )))
+                .map_err(err)?;
+        }
+    }
+    for o in &data.outlines {
+        let pts: Vec<(f64, f64)> = o.iter().map(|p| (p[0], p[1])).collect();
+        chart.draw_series(std::iter::once(PathElement::new(pts, BLACK.stroke_width(2)))).map_err(err)?;
+    }
     let top = if hi > lo { hi } else { lo + 1.0 };
     // one number of digits for every tick of the bar, as its tick step needs
     let digits = (-((top - lo) / 5.0).log10()).round().clamp(0.0, 6.0) as usize;
