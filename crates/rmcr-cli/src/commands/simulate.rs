@@ -148,7 +148,7 @@ pub fn write_figures(
     write_gif(&scenario.robot, sim, &gif, 120)?;
     files.push(gif);
     files.extend(write_svg_png(
-        &Overlay { panels: vec![(scenario.name.clone(), &scenario.robot, sim)] },
+        &Overlay { panels: vec![(format!("{} ({} model)", scenario.name, sim.summary.model), &scenario.robot, sim)] },
         out,
         &format!("{prefix}overlay"),
     )?);

@@ -124,7 +124,7 @@ pub fn run(args: Args) -> CliResult {
     let eq = rmcr::models::solve(&model, &controls)?;
     let path_tip = if args.json { None } else { along_a_path(&robot, args.model, &options, &controls, &eq)? };
     if let Some(path) = &args.svg {
-        let title = format!("{} — {}", robot.name, psi_summary(&robot, &controls));
+        let title = format!("{} — {} ({} model)", robot.name, psi_summary(&robot, &controls), eq.model);
         let doc = svg(&Scene { robot: &robot, eq: &eq, field_mt: args.field_mt, field_deg: args.field_deg, title });
         write_file(path, &doc)?;
         eprintln!("wrote {}", path.display());

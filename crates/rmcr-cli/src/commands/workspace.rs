@@ -119,8 +119,8 @@ pub fn write_comparison_figures(
     let mut files = write_svg_png(
         &Overlay {
             panels: vec![
-                (format!("(a) RMCR — {}", rmcr.0.name), &rmcr.0.robot, rmcr.1),
-                (format!("(b) MCR — {}", mcr.0.name), &mcr.0.robot, mcr.1),
+                (format!("(a) RMCR — {} ({} model)", rmcr.0.name, rmcr.1.summary.model), &rmcr.0.robot, rmcr.1),
+                (format!("(b) MCR — {} ({} model)", mcr.0.name, mcr.1.summary.model), &mcr.0.robot, mcr.1),
             ],
         },
         out,

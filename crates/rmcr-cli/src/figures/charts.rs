@@ -316,7 +316,10 @@ impl Figure for SweepMaps<'_> {
         let span = (b[2] - b[0]).max(b[3] - b[1]) * 0.55 + 2.0;
         let (cx, cy) = (0.5 * (b[0] + b[2]), 0.5 * (b[1] + b[3]));
         let mut chart = ChartBuilder::on(&left)
-            .caption("Reachable tip positions", ("sans-serif", 18))
+            .caption(
+                format!("Reachable tip positions ({} model)", self.sweeps.first().map_or("?", |s| s.1.model.as_str())),
+                ("sans-serif", 18),
+            )
             .margin(12)
             .x_label_area_size(40)
             .y_label_area_size(50)
@@ -360,7 +363,10 @@ impl Figure for SweepMaps<'_> {
             .collect();
         let top = hist.iter().flatten().fold(0.01f64, |a, b| a.max(*b)) * 1.1;
         let mut chart = ChartBuilder::on(&right)
-            .caption("Tip directions reached", ("sans-serif", 18))
+            .caption(
+                format!("Tip directions reached ({} model)", self.sweeps.first().map_or("?", |s| s.1.model.as_str())),
+                ("sans-serif", 18),
+            )
             .margin(12)
             .x_label_area_size(40)
             .y_label_area_size(50)
