@@ -2,7 +2,7 @@
 //! stiffness fit on a synthetic data set (Fig. 8b), the SMAS response and sweep (Figs. 6–7)
 //! and one MRM reprogramming, each with its summary row.
 
-use super::{CliError, SummaryRow, write_file};
+use super::{Cell, CliError, SummaryRow, write_file};
 use crate::commands::{design, fit as fit_cmd, mrm as mrm_cmd, sma as sma_cmd};
 use crate::figures::chart::{Chart, Style};
 use rmcr::mechanism::design::{DesignConfig, scan};
@@ -16,8 +16,8 @@ use std::path::Path;
 /// Seed of the synthetic stiffness data (fixed, so the report is reproducible).
 const FIT_SEED: u64 = 20_240_601;
 
-fn row(quantity: &str, paper: &str, rmcr: String, note: &str) -> SummaryRow {
-    SummaryRow { quantity: quantity.into(), paper: paper.into(), rmcr, note: note.into() }
+fn row(quantity: &str, paper: impl Into<Cell>, rmcr: impl Into<Cell>, note: &str) -> SummaryRow {
+    super::reproduce::row(super::reproduce::FIG_3_6_8, quantity, paper, rmcr, note)
 }
 
 /// Writes the mechanism figures (SVG) and the synthetic data set into `out` and returns their
@@ -35,13 +35,16 @@ pub fn write_mechanism_figures(out: &Path) -> Result<Vec<SummaryRow>, CliError> 
         Some(o) => row(
             "SWS optimum (softest feasible spring)",
             "rightmost part of the feasible region (Fig. 3, no values given)",
-            format!(
-                "d {:.3} mm, D0 {:.3} mm, N {}, K {:.2} mN/mm ({} feasible springs)",
-                o.wire_diameter_mm, o.outer_diameter_mm, o.turns, o.stiffness_mn_per_mm, region.feasible_count
-            ),
+            Cell::Fields(vec![
+                ("d_mm", Cell::Num(o.wire_diameter_mm, 3)),
+                ("D0_mm", Cell::Num(o.outer_diameter_mm, 3)),
+                ("N", Cell::Num(o.turns, 0)),
+                ("K_mN_per_mm", Cell::Num(o.stiffness_mn_per_mm, 2)),
+                ("feasible_springs", Cell::Num(region.feasible_count as f64, 0)),
+            ]),
             "rmcr's default 6 mm MRM geometry (assumed, docs/mechanism.md); constraints (a), (b) and SMAS force (c)",
         ),
-        None => row("SWS optimum", "Fig. 3", "no feasible spring".into(), "default MRM geometry"),
+        None => row("SWS optimum", "Fig. 3", "no feasible spring", "default MRM geometry"),
     });
 
     // Fig. 8b: y = a/x on a synthetic data set.
@@ -65,12 +68,12 @@ pub fn write_mechanism_figures(out: &Path) -> Result<Vec<SummaryRow>, CliError> 
         "fit of y = a/x to a synthetic data set generated around a = 48.54; checks the fitting, not the paper's data";
     rows.push(row(
         "stiffness fit a (mN)",
-        "48.54",
-        format!("{:.2} (95% CI {:.2}–{:.2})", a.value, a.ci95_low, a.ci95_high),
+        Cell::Num(48.54, 2),
+        Cell::Fields(vec![("value", Cell::Num(a.value, 2)), ("ci95", Cell::Range(a.ci95_low, a.ci95_high, 2))]),
         note,
     ));
-    rows.push(row("stiffness fit R²", "0.9937", format!("{:.4}", report.r_squared), note));
-    rows.push(row("stiffness fit RMSE (mN/mm)", "0.22", format!("{:.3}", report.rmse), note));
+    rows.push(row("stiffness fit R²", Cell::Num(0.9937, 4), Cell::Num(report.r_squared, 4), note));
+    rows.push(row("stiffness fit RMSE (mN/mm)", Cell::Num(0.22, 2), Cell::Num(report.rmse, 3), note));
 
     // Figs. 6c and 7: SMAS on the test rig.
     let p = SmaParams::paper_smas();
@@ -82,7 +85,7 @@ pub fn write_mechanism_figures(out: &Path) -> Result<Vec<SummaryRow>, CliError> 
     rows.push(row(
         "SMAS force over 10 cycles (150 mA, 49 mN)",
         "unchanged (Fig. 6c)",
-        format!("{:.1} mN, spread {:.2} mN", forces[0], spread),
+        Cell::Fields(vec![("force_mN", Cell::Num(forces[0], 1)), ("spread_mN", Cell::Num(spread, 2))]),
         "model has no functional fatigue, so this checks that the detwinning resets each cycle",
     ));
     let currents = [0.110, 0.120, 0.130, 0.140, 0.150];
@@ -97,7 +100,7 @@ pub fn write_mechanism_figures(out: &Path) -> Result<Vec<SummaryRow>, CliError> 
     rows.push(row(
         "heating + cooling time (s)",
         "about 10 (Fig. 7)",
-        format!("mean {mean:.1}, range {lo:.1}–{hi:.1}"),
+        Cell::Fields(vec![("mean", Cell::Num(mean, 1)), ("range", Cell::Range(lo, hi, 1))]),
         calibrated,
     ));
     let peaks: Vec<f64> = sweep.iter().map(|r| r.peak_temperature_c).collect();
@@ -105,12 +108,17 @@ pub fn write_mechanism_figures(out: &Path) -> Result<Vec<SummaryRow>, CliError> 
     rows.push(row(
         "peak SMAS temperature (°C)",
         "about 80",
-        format!(
-            "{:.0} at 130 mA; {:.0}–{:.0} over the sweep",
-            at130.iter().sum::<f64>() / at130.len().max(1) as f64,
-            peaks.iter().cloned().fold(f64::INFINITY, f64::min),
-            peaks.iter().cloned().fold(f64::NEG_INFINITY, f64::max)
-        ),
+        Cell::Fields(vec![
+            ("at_130_mA", Cell::Num(at130.iter().sum::<f64>() / at130.len().max(1) as f64, 0)),
+            (
+                "over_the_sweep",
+                Cell::Range(
+                    peaks.iter().cloned().fold(f64::INFINITY, f64::min),
+                    peaks.iter().cloned().fold(f64::NEG_INFINITY, f64::max),
+                    0,
+                ),
+            ),
+        ]),
         calibrated,
     ));
     let h = |i: f64, f: f64| {
@@ -200,12 +208,18 @@ mod tests {
         }
         let csv = std::fs::read_to_string(dir.join("sws_stiffness_synthetic.csv")).unwrap();
         assert!(csv.contains("SYNTHETIC"));
+        // `rmcr fit examples/data/sws_stiffness_synthetic.csv` fits the very data reproduce fits
+        assert_eq!(csv, include_str!("../../../../examples/data/sws_stiffness_synthetic.csv"));
         let data = fit::read_xy_csv(&csv, "synthetic", None, None, true).unwrap();
         assert_eq!(data.x.len(), 27);
         assert!(rows.len() >= 10);
-        assert!(rows.iter().all(|r| !r.rmcr.contains("NaN") && !r.quantity.is_empty()));
+        for r in &rows {
+            let shown = r.rmcr.to_string();
+            assert!(!shown.contains("NaN") && !shown.contains('—') && !r.quantity.is_empty(), "{r:?}");
+        }
         let a = rows.iter().find(|r| r.quantity.starts_with("stiffness fit a")).unwrap();
-        assert!(a.rmcr.starts_with("48.") || a.rmcr.starts_with("49.") || a.rmcr.starts_with("47."), "{}", a.rmcr);
+        let value = serde_json::to_value(&a.rmcr).unwrap()["value"].as_f64().unwrap();
+        assert!((47.0..50.0).contains(&value), "{}", a.rmcr);
         let _ = std::fs::remove_dir_all(dir);
     }
 }

@@ -1,7 +1,7 @@
 //! `rmcr mrm simulate`: one MRM, clamped in a uniform field, driven by a heating profile
 //! (paper §II-B, Fig. 2).
 
-use super::{CliError, CliResult, args as bounds, print_json, write_file};
+use super::{CliError, CliResult, args as bounds, print_json};
 use crate::figures::chart::{self, Chart, Style};
 use rmcr::mechanism::mrm::{CurrentProfile, MrmParams, MrmRun, simulate_fixed_module};
 use rmcr::mechanism::params_file::mrm_params_from_path;
@@ -71,28 +71,30 @@ pub fn run(args: Args) -> CliResult {
     let sense = params.sense;
     let run = simulate_fixed_module(params, &profile, a.field_mt * 1e-3, a.field_deg, 90.0, 0.0, a.dt_s)?;
     if let Some(path) = &a.svg {
-        write_file(path, &run_svg(&run))?;
+        super::write_announced(path, &run_svg(&run))?;
     }
     if a.json {
         return print_json(&run);
     }
     let s = &run.summary;
     let opt = |v: Option<f64>| v.map(|v| format!("{v:.2} s")).unwrap_or_else(|| "—".into());
-    println!("MRM in {:.2} mT at {:.0}°, profile {}:", a.field_mt, a.field_deg, a.current_profile);
-    println!(
+    outln!("MRM in {:.2} mT at {:.0}°, profile {}:", a.field_mt, a.field_deg, a.current_profile);
+    outln!(
         "  largest housing angle {:.1}° (psi {:+.1}°), reached to 90 % in {}",
         s.max_angle_deg,
         sense * s.max_angle_deg,
         opt(s.time_to_90pct_s)
     );
-    println!(
+    outln!(
         "  back within 10 % of rest {} after the heating ends; final angle {:.1}°",
         opt(s.return_time_s),
         s.final_angle_deg
     );
-    println!(
+    outln!(
         "  {} slides (stick–slip) in {} steps; largest torque-balance residual {:.2e} N·m",
-        s.slips, s.steps, s.max_balance_residual_nm
+        s.slips,
+        s.steps,
+        s.max_balance_residual_nm
     );
     Ok(())
 }

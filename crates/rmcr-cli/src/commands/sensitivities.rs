@@ -75,11 +75,11 @@ fn column(s: &Sensitivities, eq: &Equilibrium, input: &Input) -> Value {
 
 /// The sensitivities as text: the tip's per input, then the conditioning.
 pub fn print(s: &Sensitivities) {
-    println!("sensitivities of the tip (file units):");
+    outln!("sensitivities of the tip (file units):");
     for input in &s.inputs {
         let (unit, _) = input.file_unit();
         let d = |o: &Output| s.get_in_file_units(o, input).unwrap_or(f64::NAN);
-        println!(
+        outln!(
             "  {:<30} tip angle {:+.4e} deg/{unit}   tip position ({:+.4e}, {:+.4e}) mm/{unit}",
             input.name(),
             d(&Output::TipAngle),
@@ -88,7 +88,7 @@ pub fn print(s: &Sensitivities) {
         );
     }
     let c = &s.conditioning;
-    println!(
+    outln!(
         "Hessian eigenvalues {:.3e} … {:.3e} N·mm/rad² (condition number {:.2e}), fold margin {:.2e}",
         c.min_eigenvalue * 1e3,
         c.max_eigenvalue * 1e3,
@@ -96,6 +96,6 @@ pub fn print(s: &Sensitivities) {
         c.fold_margin
     );
     if let Some(m) = &c.message {
-        println!("WARNING: {m}");
+        outln!("WARNING: {m}");
     }
 }

@@ -1,6 +1,6 @@
 //! `rmcr sma`: the SMA spring on the paper's test rig (§IV-A, Figs. 6–7).
 
-use super::{CliError, CliResult, args as bounds, print_json, write_file};
+use super::{CliError, CliResult, args as bounds, print_json};
 use crate::figures::chart::{self, Chart, Style};
 use rmcr::error::Readable;
 use rmcr::mechanism::params_file::mrm_params_from_path;
@@ -57,12 +57,12 @@ pub struct ResponseArgs {
 /// Flags of `rmcr sma sweep`.
 #[derive(clap::Args)]
 pub struct SweepArgs {
-    /// Currents, mA (comma-separated, each 0–2000, at most 100).
-    #[arg(long, value_delimiter = ',', default_values_t = vec![110.0, 120.0, 130.0, 140.0, 150.0],
+    /// Currents, mA (comma- or space-separated, each 0–2000, at most 100).
+    #[arg(long, value_delimiter = ',', num_args = 1.., default_values_t = vec![110.0, 120.0, 130.0, 140.0, 150.0],
           value_parser = bounds::current_ma, allow_negative_numbers = true)]
     pub currents_ma: Vec<f64>,
-    /// Preloads, mN (comma-separated, each 0 < F ≤ 10000, at most 100).
-    #[arg(long, value_delimiter = ',', default_values_t = vec![35.0, 42.0, 49.0, 56.0],
+    /// Preloads, mN (comma- or space-separated, each 0 < F ≤ 10000, at most 100).
+    #[arg(long, value_delimiter = ',', num_args = 1.., default_values_t = vec![35.0, 42.0, 49.0, 56.0],
           value_parser = bounds::force_mn, allow_negative_numbers = true)]
     pub preloads_mn: Vec<f64>,
     /// MRM parameter file (TOML, its [sma] table is used); default: the built-in SMAS.
@@ -144,18 +144,22 @@ fn response(a: ResponseArgs) -> CliResult {
     check_preload("--preload-mn", a.preload_mn, &params)?;
     let r = rig::run(&params, &proto)?;
     if let Some(path) = &a.svg {
-        write_file(path, &response_svg(&r))?;
+        super::write_announced(path, &response_svg(&r))?;
     }
     if a.json {
         return print_json(&r);
     }
-    println!(
+    outln!(
         "SMAS at {:.0} mA, preload {:.1} mN ({} cycle(s) of {:.1} s on / {:.1} s):",
-        a.current_ma, a.preload_mn, a.cycles, a.on_s, a.cycle_s
+        a.current_ma,
+        a.preload_mn,
+        a.cycles,
+        a.on_s,
+        a.cycle_s
     );
-    println!("cycle  max force (mN)  heating (s)  cooling (s)  peak T (°C)  end force (mN)");
+    outln!("cycle  max force (mN)  heating (s)  cooling (s)  peak T (°C)  end force (mN)");
     for (i, c) in r.cycles.iter().enumerate() {
-        println!(
+        outln!(
             "{:>5}  {:>14.2}  {:>11}  {:>11}  {:>11.1}  {:>14.2}",
             i + 1,
             c.max_force_mn,
@@ -193,15 +197,15 @@ fn sweep(a: SweepArgs) -> CliResult {
     }
     let rows = rig::sweep(&params, &currents, &preloads)?;
     if let Some(path) = &a.svg {
-        write_file(path, &sweep_svg(&rows))?;
+        super::write_announced(path, &sweep_svg(&rows))?;
     }
     if a.json {
         return print_json(&rows);
     }
-    println!("current (mA)  preload (mN)  heating (s)  cooling (s)  total (s)  peak T (°C)  max force (mN)");
+    outln!("current (mA)  preload (mN)  heating (s)  cooling (s)  total (s)  peak T (°C)  max force (mN)");
     for r in &rows {
         let total = r.heating_time_s.zip(r.cooling_time_s).map(|(h, c)| h + c);
-        println!(
+        outln!(
             "{:>12.0}  {:>12.1}  {:>11}  {:>11}  {:>9}  {:>11.1}  {:>14.2}",
             r.current_ma,
             r.preload_mn,

@@ -1,7 +1,7 @@
 //! `rmcr workspace`: the RMCR-vs-MCR comparison of the paper (Figs. 10–11) from the two
 //! sequences, and a full sweep of the reachable tip poses over a grid of controls.
 
-use super::simulate::{load, model_kind, run_scenario};
+use super::simulate::{load, model_kind};
 use super::solve::model_parser;
 use super::{CliError, CliResult, args, print_json, write_file};
 use crate::figures::charts::{Series, SweepMaps, TipAngleChart, TipPositionChart};
@@ -22,9 +22,14 @@ pub struct Args {
     /// The reprogrammable robot's sequence (built-in name or file).
     #[arg(long, default_value = "paper-sequence")]
     pub rmcr: String,
-    /// The fixed-magnet robot's sequence.
-    #[arg(long, default_value = "paper-mcr-sequence")]
-    pub mcr: String,
+    /// The fixed-magnet robot's sequence (default: for the paper's robot `paper-mcr-sequence`,
+    /// for any other the `--rmcr` robot with its magnets fixed at their file psi, driven by
+    /// the scenario's field steps only).
+    #[arg(long)]
+    pub mcr: Option<String>,
+    /// Field magnitude of the sweep, mT (default: the `--rmcr` scenario's initial field).
+    #[arg(long, value_parser = args::field_mt, allow_negative_numbers = true)]
+    pub field_mt: Option<f64>,
     /// Equilibrium model (default: each scenario's `model`).
     #[arg(long, value_parser = model_parser())]
     pub model: Option<ModelKind>,
@@ -52,6 +57,45 @@ pub struct Args {
     /// Write the figures and workspace.json here.
     #[arg(long, value_name = "DIR")]
     pub out: Option<PathBuf>,
+    /// In the tip charts, also draw the workspaces with the base turned 180° about its axis.
+    #[arg(long)]
+    pub mirror: bool,
+}
+
+/// `scenario` with every magnet fixed at its psi and without the steps that reprogram or
+/// heat a module: the same robot as an MCR, for the comparison.
+pub fn with_magnets_fixed(scenario: &Scenario) -> Result<Scenario, CliError> {
+    let mut s = scenario.clone();
+    for p in &mut s.robot.parts {
+        if let rmcr::robot::Part::Module(m) = p {
+            m.reprogrammable = false;
+        }
+    }
+    s.steps.retain(|st| {
+        !matches!(st.action, rmcr::scenario::Action::Reprogram { .. } | rmcr::scenario::Action::Heat { .. })
+    });
+    if s.steps.is_empty() {
+        return Err(CliError::Flag(
+            "--mcr".into(),
+            format!(
+                "scenario '{}' has no field steps, so its robot with fixed magnets would not move; give --mcr SCENARIO",
+                scenario.name
+            ),
+        ));
+    }
+    s.name = format!("{} (magnets fixed)", scenario.name);
+    Ok(s)
+}
+
+/// The comparison's two scenarios: `--rmcr`, and `--mcr` or its default.
+pub fn the_pair(a: &Args) -> Result<(Scenario, Scenario), CliError> {
+    let rs = load(&a.rmcr)?;
+    let ms = match &a.mcr {
+        Some(m) => load(m)?,
+        None if rs.robot.name == "paper-rmcr" => load("paper-mcr-sequence")?,
+        None => with_magnets_fixed(&rs)?,
+    };
+    Ok((rs, ms))
 }
 
 /// Numbers of a sweep pair.
@@ -70,12 +114,13 @@ pub fn write_comparison_figures(
     out: &Path,
     rmcr: (&Scenario, &Simulation),
     mcr: (&Scenario, &Simulation),
+    mirror: bool,
 ) -> Result<Vec<PathBuf>, CliError> {
     let mut files = write_svg_png(
         &Overlay {
             panels: vec![
-                (format!("(a) RMCR — {}", rmcr.0.name), &rmcr.0.robot, rmcr.1),
-                (format!("(b) MCR — {}", mcr.0.name), &mcr.0.robot, mcr.1),
+                (format!("(a) RMCR — {} ({} model)", rmcr.0.name, rmcr.1.summary.model), &rmcr.0.robot, rmcr.1),
+                (format!("(b) MCR — {} ({} model)", mcr.0.name, mcr.1.summary.model), &mcr.0.robot, mcr.1),
             ],
         },
         out,
@@ -88,17 +133,21 @@ pub fn write_comparison_figures(
         ]
     };
     files.extend(write_svg_png(
-        &TipAngleChart { series: series(), mirror_about_deg: Some(rmcr.0.robot.base.angle.to_degrees()) },
+        &TipAngleChart { series: series(), mirror_about_deg: mirror.then(|| rmcr.0.robot.base.angle.to_degrees()) },
         out,
         "tip-angle",
     )?);
     let r = &rmcr.0.robot;
     let base = ([r.base.position.x * 1e3, r.base.position.y * 1e3], r.base.angle.to_degrees());
-    files.extend(write_svg_png(&TipPositionChart { series: series(), base }, out, "tip-position")?);
+    files.extend(write_svg_png(&TipPositionChart { series: series(), base, mirror }, out, "tip-position")?);
     Ok(files)
 }
 
-/// Runs the sweep of both robots with a progress bar on stderr.
+/// Seconds between two progress lines when stderr is not a terminal.
+pub const PROGRESS_EVERY_S: f64 = 3.0;
+
+/// Runs the sweep of both robots with a progress bar on stderr (a terminal), or a line
+/// every [`PROGRESS_EVERY_S`] with the fraction done and the time left (anything else).
 pub fn sweeps(
     rmcr: &Scenario,
     mcr: &Scenario,
@@ -112,10 +161,34 @@ pub fn sweeps(
         indicatif::ProgressStyle::with_template("sweep {bar:40} {pos}/{len} grid points ({eta})")
             .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
     );
-    let tick = || bar.inc(1);
+    // Not a terminal (a log, CI, a pipe): the bar draws nothing, so a line every few seconds.
+    let lines = !std::io::IsTerminal::is_terminal(&std::io::stderr());
+    let done = std::sync::atomic::AtomicU64::new(0);
+    let start = std::time::Instant::now();
+    let last = std::sync::Mutex::new(start);
+    let tick = || {
+        bar.inc(1);
+        let n = done.fetch_add(1, std::sync::atomic::Ordering::Relaxed) + 1;
+        if lines
+            && let Ok(mut at) = last.try_lock()
+            && at.elapsed().as_secs_f64() >= PROGRESS_EVERY_S
+            && n < total
+        {
+            *at = std::time::Instant::now();
+            let t = start.elapsed().as_secs_f64();
+            let left = t * (total - n) as f64 / n as f64;
+            eprintln!(
+                "sweep: {n}/{total} grid points ({:.0} %), {t:.0} s so far, about {left:.0} s left",
+                100.0 * n as f64 / total as f64
+            );
+        }
+    };
     let a = sweep::run(&rmcr.robot, kinds.0, grid, parallel, &tick)?;
     let b = sweep::run(&mcr.robot, kinds.1, grid, parallel, &tick)?;
     bar.finish_and_clear();
+    if lines {
+        eprintln!("sweep: {total}/{total} grid points in {:.1} s", start.elapsed().as_secs_f64());
+    }
     Ok((a, b))
 }
 
@@ -127,11 +200,24 @@ pub fn write_sweep_outputs(out: &Path, rmcr: &Sweep, mcr: &Sweep) -> Result<Vec<
         "workspace-sweep",
     )?;
     let json = out.join("workspace-sweep.json");
-    let text = serde_json::to_string(&serde_json::json!({ "rmcr": rmcr, "mcr": mcr }))
+    let text = serde_json::to_string(&serde_json::json!({ "rmcr": named_psi(rmcr)?, "mcr": named_psi(mcr)? }))
         .map_err(|e| CliError::Other(format!("JSON output: {e}")))?;
     write_file(&json, &text)?;
     files.push(json);
     Ok(files)
+}
+
+/// A sweep as JSON with each sample's psi named by its module: `"psi_deg": {"MRM-2": 0, "MRM-1": -90}`.
+pub fn named_psi(sweep: &Sweep) -> Result<serde_json::Value, CliError> {
+    let mut v = serde_json::to_value(sweep).map_err(|e| CliError::Other(format!("JSON output: {e}")))?;
+    if let Some(samples) = v.get_mut("samples").and_then(|s| s.as_array_mut()) {
+        for (s, p) in samples.iter_mut().zip(&sweep.samples) {
+            let named: serde_json::Map<String, serde_json::Value> =
+                sweep.modules.iter().cloned().zip(p.psi_deg.iter().map(|d| serde_json::json!(d))).collect();
+            s["psi_deg"] = serde_json::Value::Object(named);
+        }
+    }
+    Ok(v)
 }
 
 /// Grid points of one robot with `k` reprogrammable modules (as [`SweepGrid::points`] lays
@@ -193,20 +279,21 @@ pub fn run(args: Args) -> CliResult {
         args::out_dir("--out", out)?;
     }
     // The sweep's size is checked before the sequences run.
+    let (rs, ms) = the_pair(&args)?;
     let grid = match args.no_sweep {
         true => None,
         false => {
-            let (rs, ms) = (load(&args.rmcr)?, load(&args.mcr)?);
             let reprogrammable = |s: &Scenario| s.robot.modules().filter(|m| m.reprogrammable).count();
-            Some(grid_from(rs.field_magnitude * 1e3, &args, reprogrammable(&rs).max(reprogrammable(&ms)))?)
+            let field_mt = args.field_mt.unwrap_or(rs.field_magnitude * 1e3);
+            Some(grid_from(field_mt, &args, reprogrammable(&rs).max(reprogrammable(&ms)))?)
         }
     };
-    let (rs, rsim) = run_scenario(&args.rmcr, args.model)?;
-    let (ms, msim) = run_scenario(&args.mcr, args.model)?;
+    let rsim = rmcr::scenario::simulate::run(&rs, model_kind(args.model, &rs))?;
+    let msim = rmcr::scenario::simulate::run(&ms, model_kind(args.model, &ms))?;
     let comparison = Comparison::new(&rsim, &msim, rs.robot.base.angle.to_degrees());
     let mut files = Vec::new();
     if let Some(out) = &args.out {
-        files.extend(write_comparison_figures(out, (&rs, &rsim), (&ms, &msim))?);
+        files.extend(write_comparison_figures(out, (&rs, &rsim), (&ms, &msim), args.mirror)?);
     }
     let pair = if let Some(grid) = grid {
         let kinds = (model_kind(args.model, &rs), model_kind(args.model, &ms));
@@ -233,26 +320,39 @@ pub fn run(args: Args) -> CliResult {
     }
     let c = &comparison;
     let (r, m) = (&c.rmcr, &c.mcr);
-    println!("sequence comparison ({} model):", c.model);
-    println!("  RMCR tip angle {:.1}° … {:.1}° (range {:.1}°)", r.min_deg, r.max_deg, r.range_deg);
-    println!("  MCR  tip angle {:.1}° … {:.1}° (range {:.1}°)", m.min_deg, m.max_deg, m.range_deg);
-    println!("  range increase {:+.0} % (paper: −166°…343° vs 0°…173°, +193 %)", c.increase_percent);
+    outln!("sequence comparison ({} model):", c.model);
+    outln!("  RMCR tip angle {:.1}° … {:.1}° (range {:.1}°)", r.min_deg, r.max_deg, r.range_deg);
+    outln!("  MCR  tip angle {:.1}° … {:.1}° (range {:.1}°)", m.min_deg, m.max_deg, m.range_deg);
+    if rs.robot.name == "paper-rmcr" && ms.robot.name == "paper-mcr" {
+        outln!("  range increase {:+.0} % (paper: −166°…343° vs 0°…173°, +193 %)", c.increase_percent);
+    } else {
+        outln!("  range increase {:+.0} % ({} over {})", c.increase_percent, rs.robot.name, ms.name);
+    }
     let (rb, mb) = (&c.rmcr_with_base_rotation, &c.mcr_with_base_rotation);
-    println!(
+    outln!(
         "  with the base turned 180°: RMCR {:.1}° … {:.1}°, MCR {:.1}° … {:.1}°, increase {:+.0} %",
-        rb.min_deg, rb.max_deg, mb.min_deg, mb.max_deg, c.increase_with_base_rotation_percent
+        rb.min_deg,
+        rb.max_deg,
+        mb.min_deg,
+        mb.max_deg,
+        c.increase_with_base_rotation_percent
     );
-    println!(
+    outln!(
         "  tip box RMCR {:.1} × {:.1} mm, MCR {:.1} × {:.1} mm",
-        c.rmcr_tip_spread_mm[0], c.rmcr_tip_spread_mm[1], c.mcr_tip_spread_mm[0], c.mcr_tip_spread_mm[1]
+        c.rmcr_tip_spread_mm[0],
+        c.rmcr_tip_spread_mm[1],
+        c.mcr_tip_spread_mm[0],
+        c.mcr_tip_spread_mm[1]
     );
     if let Some(p) = &pair {
-        println!(
+        outln!(
             "sweep: field direction 0–360° × psi {}…{}° every {}°",
-            p.grid.psi_range_deg[0], p.grid.psi_range_deg[1], p.grid.step_deg
+            p.grid.psi_range_deg[0],
+            p.grid.psi_range_deg[1],
+            p.grid.step_deg
         );
         for (name, s) in [("RMCR", &p.rmcr), ("MCR", &p.mcr)] {
-            println!(
+            outln!(
                 "  {name:<4} {}/{} points, reachable area {:.0} mm² ({} mm cells), tip angle {:.0}°…{:.0}°, {:.0}% of directions",
                 s.reached,
                 s.points,

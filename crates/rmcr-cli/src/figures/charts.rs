@@ -31,13 +31,35 @@ pub struct TipAngleChart<'a> {
     pub mirror_about_deg: Option<f64>,
 }
 
+/// (x, tip angle) of every frame of step `st` of `sim`, x the control the step drives (its
+/// value at each increment: the increments are equal), or the time for a heat step; with
+/// the x-axis label.
+pub fn against_control(sim: &Simulation, st: &rmcr::scenario::StepRecord) -> (String, Vec<(f64, f64)>) {
+    let frames = &sim.frames[st.first_frame..=st.last_frame];
+    let before = &sim.frames[st.first_frame.saturating_sub(1)];
+    if frames.iter().any(|f| f.heat.is_some()) {
+        let pts = std::iter::once(before).chain(frames).map(|f| (f.t_s, f.tip.angle_deg)).collect();
+        return ("time (s)".to_string(), pts);
+    }
+    let n = frames.len() as f64;
+    let mut pts = vec![(st.from, before.tip.angle_deg)];
+    pts.extend(
+        frames.iter().enumerate().map(|(k, f)| (st.from + (st.to - st.from) * (k + 1) as f64 / n, f.tip.angle_deg)),
+    );
+    let unit = if st.unit == "deg" { "°" } else { st.unit };
+    (format!("{} ({unit})", st.control), pts)
+}
+
+/// Width of one step's panel, pixels.
+const STEP_PANEL_PX: u32 = 190;
+
 impl Figure for TipAngleChart<'_> {
     fn size(&self) -> (u32, u32) {
-        (900, 500)
+        let steps = self.series.first().map_or(1, |s| s.sim.steps.len().max(1)) as u32;
+        (90 + STEP_PANEL_PX * steps, 520)
     }
 
     fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> DrawResult {
-        let n = self.series.iter().map(|s| s.sim.frames.len()).max().unwrap_or(1).max(2);
         let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
         for s in &self.series {
             let (a, b) = (s.sim.summary.tip_angle_min_deg, s.sim.summary.tip_angle_max_deg);
@@ -48,112 +70,112 @@ impl Figure for TipAngleChart<'_> {
                 hi = hi.max(2.0 * m - a);
             }
         }
-        let pad = 0.08 * (hi - lo).max(10.0);
-        let mut chart = ChartBuilder::on(root)
-            .caption(
-                if self.mirror_about_deg.is_some() {
-                    "Tip angle along the sequence (dotted: base turned 180° about its axis)"
-                } else {
-                    "Tip angle along the sequence"
-                },
-                ("sans-serif", 20),
-            )
-            .margin(12)
-            .x_label_area_size(40)
-            .y_label_area_size(60)
-            .build_cartesian_2d(0f64..(n - 1) as f64, (lo - pad)..(hi + pad))
-            .map_err(de)?;
-        chart
-            .configure_mesh()
-            .x_desc("frame of the first sequence (other sequences aligned by step name)")
-            .y_desc("tip angle (deg, unwrapped)")
-            .label_style(("sans-serif", 13))
-            .draw()
-            .map_err(de)?;
-        if let Some(first) = self.series.first() {
-            for st in &first.sim.steps {
-                let x = st.last_frame as f64;
-                chart
-                    .draw_series(std::iter::once(PathElement::new(
-                        vec![(x, lo - pad), (x, hi + pad)],
-                        RGBColor(0xbb, 0xbb, 0xbb).stroke_width(1),
-                    )))
-                    .map_err(de)?;
-                let mid = 0.5 * (st.first_frame + st.last_frame) as f64;
-                chart
-                    .draw_series(std::iter::once(Text::new(
-                        st.name.clone(),
-                        (mid - 0.02 * n as f64, hi + 0.6 * pad),
-                        ("sans-serif", 11),
-                    )))
-                    .map_err(de)?;
-            }
-        }
-        let first = self.series.first().map(|s| s.sim);
+        let pad = 0.06 * (hi - lo).max(10.0);
+        let model = self.series.first().map_or("?", |s| s.sim.summary.model.as_str());
+        let caption = format!(
+            "Tip angle against the control each step drives ({model} model){}",
+            if self.mirror_about_deg.is_some() { "; dotted: base turned 180° about its axis" } else { "" }
+        );
+        let root = root.titled(&caption, ("sans-serif", 17)).map_err(de)?;
+        let (legend, body) = root.split_vertically(26 * self.series.len() as u32 + 8);
         for (i, s) in self.series.iter().enumerate() {
             let c = color(i);
-            let points = match first {
-                Some(f) if i > 0 => aligned(f, s.sim),
-                _ => s.sim.frames.iter().map(|f| (f.index as f64, f.tip.angle_deg)).collect(),
+            let y = 10 + 26 * i as i32;
+            legend.draw(&PathElement::new(vec![(80, y + 7), (110, y + 7)], c.stroke_width(2))).map_err(de)?;
+            super::plot::label(
+                &legend,
+                (118, y),
+                13,
+                &format!(
+                    "{} ({}): {} … {}°",
+                    s.label,
+                    s.sim.summary.model,
+                    super::plot::tick(s.sim.summary.tip_angle_min_deg.round()),
+                    super::plot::tick(s.sim.summary.tip_angle_max_deg.round())
+                ),
+            )?;
+        }
+        let Some(first) = self.series.first() else { return Ok(()) };
+        let steps = &first.sim.steps;
+        let (axis, panels) = body.split_horizontally(90);
+        let cells = panels.split_evenly((1, steps.len().max(1)));
+        for (st, cell) in steps.iter().zip(&cells) {
+            let (xlabel, pts) = against_control(first.sim, st);
+            let (x0, x1) = (pts.first().map_or(0.0, |p| p.0), pts.last().map_or(1.0, |p| p.0));
+            let (xa, xb) = if x0 < x1 {
+                (x0, x1)
+            } else if x0 > x1 {
+                (x1, x0)
+            } else {
+                (x0 - 1.0, x0 + 1.0)
             };
-            if let Some(m) = self.mirror_about_deg {
+            let reversed = x0 > x1;
+            let mut chart = ChartBuilder::on(cell)
+                .caption(&st.name, ("sans-serif", 13))
+                .margin_right(8)
+                .x_label_area_size(44)
+                .y_label_area_size(0)
+                .build_cartesian_2d(if reversed { (-xb)..(-xa) } else { xa..xb }, (lo - pad)..(hi + pad))
+                .map_err(de)?;
+            let flip = move |x: f64| if reversed { -x } else { x };
+            chart
+                .configure_mesh()
+                .x_desc(xlabel)
+                .x_labels(4)
+                .y_labels(8)
+                .x_label_formatter(&|v| super::plot::tick(if reversed { -*v } else { *v }))
+                .y_label_formatter(&|_| String::new())
+                .label_style(("sans-serif", 11))
+                .draw()
+                .map_err(de)?;
+            for (i, s) in self.series.iter().enumerate() {
+                let c = color(i);
+                let Some(own) = s.sim.steps.iter().find(|o| o.name == st.name) else { continue };
+                let (_, pts) = against_control(s.sim, own);
+                if let Some(m) = self.mirror_about_deg {
+                    chart
+                        .draw_series(
+                            pts.iter()
+                                .step_by(3)
+                                .map(|(x, a)| Circle::new((flip(*x), 2.0 * m - a), 1, c.mix(0.6).filled())),
+                        )
+                        .map_err(de)?;
+                }
                 chart
-                    .draw_series(
-                        points.iter().step_by(4).map(|(x, a)| Circle::new((*x, 2.0 * m - a), 1, c.mix(0.6).filled())),
-                    )
+                    .draw_series(LineSeries::new(pts.iter().map(|(x, a)| (flip(*x), *a)), c.stroke_width(2)))
                     .map_err(de)?;
             }
-            chart
-                .draw_series(LineSeries::new(points, c.stroke_width(2)))
-                .map_err(de)?
-                .label(format!(
-                    "{}: {:.0}° … {:.0}°",
-                    s.label, s.sim.summary.tip_angle_min_deg, s.sim.summary.tip_angle_max_deg
-                ))
-                .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], c.stroke_width(2)));
         }
-        chart
-            .configure_series_labels()
-            .background_style(WHITE.mix(0.9))
-            .border_style(BLACK)
-            .label_font(("sans-serif", 13))
-            .position(SeriesLabelPosition::LowerRight)
+        // the shared tip-angle axis on the left
+        let mut y = ChartBuilder::on(&axis)
+            .caption(" ", ("sans-serif", 13))
+            .x_label_area_size(44)
+            .y_label_area_size(84)
+            .build_cartesian_2d(0f64..1.0, (lo - pad)..(hi + pad))
+            .map_err(de)?;
+        y.configure_mesh()
+            .disable_x_mesh()
+            .disable_y_mesh()
+            .x_labels(0)
+            .y_labels(8)
+            .y_desc("tip angle (°, unwrapped)")
+            .y_label_formatter(&|v| super::plot::tick(v.round()))
+            .label_style(("sans-serif", 11))
             .draw()
             .map_err(de)?;
         Ok(())
     }
 }
 
-/// `sim`'s tip angle placed on the frame axis of `reference`, step by step by name; through
-/// a step of `reference` that `sim` lacks (a reprogramming an MCR cannot do), `sim`'s
-/// controls do not change, so its tip angle is drawn constant.
-pub fn aligned(reference: &Simulation, sim: &Simulation) -> Vec<(f64, f64)> {
-    let mut cur = sim.frames[0].tip.angle_deg;
-    let mut out = vec![(0.0, cur)];
-    for st in &reference.steps {
-        let start = st.first_frame as f64 - 1.0;
-        let span = (st.last_frame + 1 - st.first_frame) as f64;
-        match sim.steps.iter().find(|o| o.name == st.name) {
-            Some(own) => {
-                let n = (own.last_frame + 1 - own.first_frame) as f64;
-                for (j, f) in sim.frames[own.first_frame..=own.last_frame].iter().enumerate() {
-                    out.push((start + (j + 1) as f64 * span / n, f.tip.angle_deg));
-                }
-                cur = sim.frames[own.last_frame].tip.angle_deg;
-            }
-            None => out.push((st.last_frame as f64, cur)),
-        }
-    }
-    out
-}
-
-/// Tip positions along each sequence, and the same workspace after a 180° rotation of the
-/// base about its own axis, which mirrors the planar workspace across the base axis.
+/// Tip positions along each sequence, on equal axes; with `mirror`, also the same workspace
+/// after a 180° rotation of the base about its axis (dotted).
 pub struct TipPositionChart<'a> {
     /// Series (RMCR first).
     pub series: Vec<Series<'a>>,
     /// Base position, mm, and base angle, degrees (the mirror line).
     pub base: ([f64; 2], f64),
+    /// Draw the mirror image too (`--mirror`, and in `rmcr reproduce`).
+    pub mirror: bool,
 }
 
 /// `p` mirrored across the line through `base` at `angle_deg`.
@@ -165,9 +187,12 @@ pub fn mirror(p: [f64; 2], base: [f64; 2], angle_deg: f64) -> [f64; 2] {
     [base[0] + 2.0 * along * t0 - d[0], base[1] + 2.0 * along * t1 - d[1]]
 }
 
+/// Pixels of the legend band above the data (one line per series).
+const LEGEND_LINE_PX: f64 = 22.0;
+
 impl Figure for TipPositionChart<'_> {
     fn size(&self) -> (u32, u32) {
-        (760, 640)
+        (760, 680)
     }
 
     fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> DrawResult {
@@ -175,29 +200,61 @@ impl Figure for TipPositionChart<'_> {
         let mut b = [f64::INFINITY, f64::INFINITY, f64::NEG_INFINITY, f64::NEG_INFINITY];
         for s in &self.series {
             for f in &s.sim.frames {
-                for p in [f.tip.position_mm, mirror(f.tip.position_mm, base, angle)] {
-                    b = [b[0].min(p[0]), b[1].min(p[1]), b[2].max(p[0]), b[3].max(p[1])];
+                let p = f.tip.position_mm;
+                let both = [p, mirror(p, base, angle)];
+                for q in if self.mirror { &both[..] } else { &both[..1] } {
+                    b = [b[0].min(q[0]), b[1].min(q[1]), b[2].max(q[0]), b[3].max(q[1])];
                 }
             }
         }
-        let span = (b[2] - b[0]).max(b[3] - b[1]) * 0.55 + 2.0;
-        let (cx, cy) = (0.5 * (b[0] + b[2]), 0.5 * (b[1] + b[3]));
-        let mut chart = ChartBuilder::on(root)
-            .caption("Tip position along the sequence (dotted: base turned 180° about its axis)", ("sans-serif", 18))
-            .margin(12)
-            .x_label_area_size(40)
-            .y_label_area_size(50)
-            .build_cartesian_2d((cx - span)..(cx + span), (cy - span)..(cy + span))
+        b = [b[0].min(base[0]), b[1].min(base[1]), b[2].max(base[0]), b[3].max(base[1])];
+        let pad = 0.05 * (b[2] - b[0]).max(b[3] - b[1]).max(10.0);
+        let [x0, y0, x1, y1] = [b[0] - pad, b[1] - pad, b[2] + pad, b[3] + pad];
+        let models: Vec<&str> = self.series.iter().map(|s| s.sim.summary.model.as_str()).collect();
+        let caption = format!(
+            "Tip position along the sequence ({} model){}",
+            models.first().copied().unwrap_or("?"),
+            if self.mirror { "; dotted: base turned 180° about its axis" } else { "" }
+        );
+        // Equal axes: the plot area's pixels per mm are made the same along x and y by
+        // widening one range, after a first layout has measured the plot area; the legend
+        // gets a band of its own above the data.
+        let legend_px = LEGEND_LINE_PX * self.series.len() as f64 + 12.0;
+        let layout = |xr: std::ops::Range<f64>, yr: std::ops::Range<f64>| {
+            ChartBuilder::on(root)
+                .caption(&caption, ("sans-serif", 17))
+                .margin(14)
+                .x_label_area_size(42)
+                .y_label_area_size(52)
+                .build_cartesian_2d(xr, yr)
+        };
+        let (w, h) = layout(x0..x1, y0..y1).map_err(de)?.plotting_area().dim_in_pixel();
+        let h_data = (h as f64 - legend_px).max(10.0);
+        let s = (w as f64 / (x1 - x0)).min(h_data / (y1 - y0));
+        let (cx, cy) = (0.5 * (x0 + x1), 0.5 * (y0 + y1));
+        let (hw, hh) = (0.5 * w as f64 / s, 0.5 * h_data / s);
+        let top = cy + hh + legend_px / s;
+        root.fill(&WHITE).map_err(de)?;
+        let mut chart = layout((cx - hw)..(cx + hw), (cy - hh)..top).map_err(de)?;
+        chart
+            .configure_mesh()
+            .x_desc("x (mm)")
+            .y_desc("y (mm)")
+            .label_style(("sans-serif", 13))
+            .x_label_formatter(&|v| super::plot::tick(*v))
+            .y_label_formatter(&|v| super::plot::tick(*v))
+            .draw()
             .map_err(de)?;
-        chart.configure_mesh().x_desc("x (mm)").y_desc("y (mm)").label_style(("sans-serif", 13)).draw().map_err(de)?;
         let a = angle.to_radians();
-        let l = 2.0 * span;
+        let l = 0.25 * (hw + hh);
         chart
             .draw_series(std::iter::once(PathElement::new(
-                vec![(base[0] - l * a.cos(), base[1] - l * a.sin()), (base[0] + l * a.cos(), base[1] + l * a.sin())],
-                BLACK.stroke_width(2),
+                vec![(base[0] - l * a.cos(), base[1] - l * a.sin()), (base[0], base[1])],
+                BLACK.stroke_width(3),
             )))
-            .map_err(de)?;
+            .map_err(de)?
+            .label("base (the robot's clamped end)")
+            .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], BLACK.stroke_width(3)));
         for (i, s) in self.series.iter().enumerate() {
             let c = color(i);
             chart
@@ -207,24 +264,26 @@ impl Figure for TipPositionChart<'_> {
                 ))
                 .map_err(de)?
                 .label(format!(
-                    "{}: box {:.0} × {:.0} mm",
-                    s.label, s.sim.summary.tip_spread_mm[0], s.sim.summary.tip_spread_mm[1]
+                    "{} ({}): box {:.0} × {:.0} mm",
+                    s.label, s.sim.summary.model, s.sim.summary.tip_spread_mm[0], s.sim.summary.tip_spread_mm[1]
                 ))
                 .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], c.stroke_width(2)));
-            // the mirrored workspace, drawn as dots (a dashed look on every backend)
-            chart
-                .draw_series(s.sim.frames.iter().step_by(3).map(|f| {
-                    let p = mirror(f.tip.position_mm, base, angle);
-                    Circle::new((p[0], p[1]), 1, c.mix(0.6).filled())
-                }))
-                .map_err(de)?;
+            if self.mirror {
+                // the mirrored workspace, drawn as dots (a dashed look on every backend)
+                chart
+                    .draw_series(s.sim.frames.iter().step_by(3).map(|f| {
+                        let p = mirror(f.tip.position_mm, base, angle);
+                        Circle::new((p[0], p[1]), 1, c.mix(0.6).filled())
+                    }))
+                    .map_err(de)?;
+            }
         }
         chart
             .configure_series_labels()
             .background_style(WHITE.mix(0.9))
             .border_style(BLACK)
             .label_font(("sans-serif", 13))
-            .position(SeriesLabelPosition::LowerRight)
+            .position(SeriesLabelPosition::UpperMiddle)
             .draw()
             .map_err(de)?;
         Ok(())
@@ -257,7 +316,10 @@ impl Figure for SweepMaps<'_> {
         let span = (b[2] - b[0]).max(b[3] - b[1]) * 0.55 + 2.0;
         let (cx, cy) = (0.5 * (b[0] + b[2]), 0.5 * (b[1] + b[3]));
         let mut chart = ChartBuilder::on(&left)
-            .caption("Reachable tip positions", ("sans-serif", 18))
+            .caption(
+                format!("Reachable tip positions ({} model)", self.sweeps.first().map_or("?", |s| s.1.model.as_str())),
+                ("sans-serif", 18),
+            )
             .margin(12)
             .x_label_area_size(40)
             .y_label_area_size(50)
@@ -301,7 +363,10 @@ impl Figure for SweepMaps<'_> {
             .collect();
         let top = hist.iter().flatten().fold(0.01f64, |a, b| a.max(*b)) * 1.1;
         let mut chart = ChartBuilder::on(&right)
-            .caption("Tip directions reached", ("sans-serif", 18))
+            .caption(
+                format!("Tip directions reached ({} model)", self.sweeps.first().map_or("?", |s| s.1.model.as_str())),
+                ("sans-serif", 18),
+            )
             .margin(12)
             .x_label_area_size(40)
             .y_label_area_size(50)
