@@ -69,7 +69,7 @@ fn solve_a_one_point_workspace_sweep_and_a_one_step_scenario_agree() {
         let samples = sweep["rmcr"]["samples"].as_array().expect("the sweep's samples");
         let point = samples
             .iter()
-            .find(|p| p["field_deg"] == 90.0 && p["psi_deg"] == serde_json::json!([-90.0, -90.0]))
+            .find(|p| p["field_deg"] == 90.0 && p["psi_deg"] == serde_json::json!({"MRM-1": -90.0, "MRM-2": -90.0}))
             .expect("the sweep point at 90°, psi −90°");
         assert_eq!(tip(&point["tip_mm"], &point["tip_angle_deg"]), solve_tip, "{model}: sweep point = solve");
 
