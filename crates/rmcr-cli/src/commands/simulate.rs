@@ -6,8 +6,9 @@ use super::{CliError, CliResult, print_json};
 use crate::figures::charts::{Series, TipAngleChart, TipPositionChart};
 use crate::figures::plot::write_svg_png;
 use crate::figures::sequence::{Filmstrip, Overlay, write_gif};
-use rmcr::models::ModelKind;
-use rmcr::scenario::{Scenario, Simulation, file, simulate};
+use rmcr::models::{FrameDetail, ModelKind, TipPose};
+use rmcr::scenario::output::{JsonOptions, SimulationJson, WriteError, write_json};
+use rmcr::scenario::{Scenario, Simulation, SimulationEnd, file, simulate};
 use std::path::{Path, PathBuf};
 
 /// Flags of `rmcr simulate`.
@@ -37,17 +38,6 @@ pub struct Args {
     /// (the paper's Fig. 11 includes it).
     #[arg(long)]
     pub mirror: bool,
-}
-
-/// The simulation as JSON; with `centerlines`, each frame gets its `centerline_mm`.
-pub fn simulation_json(sim: &Simulation, centerlines: bool) -> Result<serde_json::Value, CliError> {
-    let mut v = serde_json::to_value(sim).map_err(|e| CliError::Other(format!("JSON output: {e}")))?;
-    if centerlines && let Some(frames) = v.get_mut("frames").and_then(|f| f.as_array_mut()) {
-        for (f, frame) in frames.iter_mut().zip(&sim.frames) {
-            f["centerline_mm"] = serde_json::json!(frame.centerline_mm);
-        }
-    }
-    Ok(v)
 }
 
 /// Writes `frames.csv` (one row per frame: controls, tip, contact), `events.csv` and
@@ -177,14 +167,28 @@ pub fn run(args: Args) -> CliResult {
     if let Some(dir) = &args.csv {
         super::args::out_dir("--csv", dir)?;
     }
+    if args.out.is_none() && args.csv.is_none() {
+        // nothing draws the shapes: stream the frames (JSON) or keep what the text needs
+        let scenario = load(&args.scenario)?;
+        let model = simulate::model(&scenario, model_kind(args.model, &scenario))?;
+        if args.json {
+            return stream_json(&model, &scenario, args.centerlines);
+        }
+        let mut step_ends = Vec::new();
+        let end = simulate::stream(&model, &scenario, FrameDetail::LEAN, &mut |f| {
+            step_ends.push((f.tip, f.pairs.first().map(|p| p.gap_mm)));
+            Ok(())
+        })?;
+        return print_text(&end, &step_ends);
+    }
     let (scenario, sim) = run_scenario(&args.scenario, args.model)?;
+    let json = || SimulationJson { sim: &sim, centerlines: args.centerlines };
     if let Some(out) = &args.out {
         let mut files = write_figures(out, "", &scenario, &sim, args.mirror)?;
-        let json = out.join("simulation.json");
-        let text = serde_json::to_string_pretty(&simulation_json(&sim, args.centerlines)?)
-            .map_err(|e| CliError::Other(format!("JSON output: {e}")))?;
-        super::write_file(&json, &text)?;
-        files.push(json);
+        let path = out.join("simulation.json");
+        let text = serde_json::to_string_pretty(&json()).map_err(|e| CliError::Other(format!("JSON output: {e}")))?;
+        super::write_file(&path, &text)?;
+        files.push(path);
         for f in &files {
             eprintln!("wrote {}", f.display());
         }
@@ -195,8 +199,39 @@ pub fn run(args: Args) -> CliResult {
         }
     }
     if args.json {
-        return print_json(&simulation_json(&sim, args.centerlines)?);
+        return print_json(&json());
     }
+    let step_ends: Vec<_> = sim.frames.iter().map(|f| (f.tip, f.pairs.first().map(|p| p.gap_mm))).collect();
+    let end = SimulationEnd { events: sim.events, steps: sim.steps, heat: sim.heat, summary: sim.summary };
+    print_text(&end, &step_ends)
+}
+
+/// Follows the scenario and writes its JSON to stdout frame by frame (docs/json.md); a
+/// reader that stops early (`| head`) stops the run, and is not an error. When the run
+/// fails, what is still in the output buffer (the first 64 KiB) is dropped, so a failure
+/// early in the run prints no partial JSON.
+fn stream_json(model: &rmcr::models::Model, scenario: &Scenario, centerlines: bool) -> CliResult {
+    use std::io::Write;
+    let mut out = std::io::BufWriter::with_capacity(1 << 16, std::io::stdout().lock());
+    let written = match write_json(model, scenario, JsonOptions { centerlines, pretty: true }, &mut out) {
+        Ok(_) => writeln!(out).and_then(|()| out.flush()).map_err(WriteError::Output),
+        Err(e) => {
+            drop(out.into_parts());
+            Err(e)
+        }
+    };
+    match written {
+        Ok(_) => Ok(()),
+        Err(WriteError::Output(e)) if e.kind() == std::io::ErrorKind::BrokenPipe => Ok(()),
+        Err(WriteError::Output(e)) => Err(CliError::Other(format!("stdout: {e}"))),
+        Err(WriteError::Simulation(e)) => Err(CliError::Lib(e)),
+    }
+}
+
+/// The text summary: the run, its steps (with the tip and the first module gap of each
+/// step's last frame, from `frames`), events and heat records.
+fn print_text(end: &SimulationEnd, frames: &[(TipPose, Option<f64>)]) -> CliResult {
+    let sim = end;
     let s = &sim.summary;
     outln!(
         "{} on {} ({} model): {} frames, {} events{}",
@@ -223,7 +258,7 @@ pub fn run(args: Args) -> CliResult {
         s.tip_bbox.max_mm[1]
     );
     for st in &sim.steps {
-        let f = &sim.frames[st.last_frame];
+        let (tip, gap) = &frames[st.last_frame];
         outln!(
             "  {:<8} {} {:.1} → {:.1} {}: tip ({:.1}, {:.1}) mm, {:.1}°{}",
             st.name,
@@ -231,10 +266,10 @@ pub fn run(args: Args) -> CliResult {
             st.from,
             st.to,
             st.unit,
-            f.tip.position_mm[0],
-            f.tip.position_mm[1],
-            f.tip.angle_deg,
-            f.pairs.first().map(|p| format!(", module gap {:.2} mm", p.gap_mm)).unwrap_or_default()
+            tip.position_mm[0],
+            tip.position_mm[1],
+            tip.angle_deg,
+            gap.map(|g| format!(", module gap {g:.2} mm")).unwrap_or_default()
         );
     }
     for e in &sim.events {

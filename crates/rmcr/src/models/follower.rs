@@ -2,7 +2,7 @@
 //! program (a notebook, a viewer) keeps between user actions.
 
 use super::ramp::{Resolution, Setpoint, ramp_fraction, ramp_increments};
-use super::{Controls, Equilibrium, Event, Model, ModelState, PathModel, TipPose};
+use super::{Controls, Equilibrium, Event, FrameDetail, Model, ModelState, PathModel, TipPose};
 use crate::units::MT;
 use crate::{Error, Result};
 
@@ -267,7 +267,7 @@ impl Follower {
                 });
             }
             state = next;
-            let eq = self.model.frame_report(&state, &path(1.0)).map_err(at)?;
+            let eq = self.model.frame_report(&state, &path(1.0), FrameDetail::FULL).map_err(at)?;
             tips.push(eq.tip);
             equilibrium = Some(eq);
         }
@@ -349,7 +349,7 @@ impl Follower {
                 });
             }
             state = next;
-            let mut eq = self.model.frame_report(&state, &path(1.0)).map_err(at)?;
+            let mut eq = self.model.frame_report(&state, &path(1.0), FrameDetail::FULL).map_err(at)?;
             tip_angle += wrap_deg(eq.tip.angle_deg - tip_angle);
             eq.tip.angle_deg = tip_angle;
             tips.push(eq.tip);

@@ -37,6 +37,21 @@ pub use model::{Model, ModelOptions, ModelState};
 pub use ramp::{Resolution, Setpoint, ramp_fraction, ramp_from_straight, ramp_increments, ramp_with, solve};
 pub use rod::InteractionModel;
 
+/// What a frame report ([`PathModel::frame_report`]) computes beyond the tip, the module
+/// poses, the segments' curvatures and the contacts.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct FrameDetail {
+    /// The centreline (`centerline_mm`); without it the report's centreline is empty.
+    pub centerline: bool,
+}
+
+impl FrameDetail {
+    /// Everything a report carries.
+    pub const FULL: FrameDetail = FrameDetail { centerline: true };
+    /// No centreline: what a frame needs when nothing draws the shape.
+    pub const LEAN: FrameDetail = FrameDetail { centerline: false };
+}
+
 pub(crate) use controls::{PlanarPath, planar_field};
 
 use crate::magnetics::FieldSource;
@@ -88,9 +103,15 @@ pub trait PathModel {
     /// end, for a frame of a simulation. A model may take the residual and the stability
     /// from the solve that produced the state instead of analysing it afresh, and leave out
     /// `min_eigenvalue`; it must fall back to [`report`](Self::report) for any other
-    /// controls. Default: [`report`](Self::report).
-    fn frame_report(&self, state: &Self::State, controls: &Controls) -> Result<Equilibrium> {
-        self.report(state, controls)
+    /// controls. With `detail.centerline` false the centreline may be left out (empty), for
+    /// outputs that do not draw the shape. Default: [`report`](Self::report), its
+    /// centreline dropped when not asked for.
+    fn frame_report(&self, state: &Self::State, controls: &Controls, detail: FrameDetail) -> Result<Equilibrium> {
+        let mut eq = self.report(state, controls)?;
+        if !detail.centerline {
+            eq.centerline_mm = Vec::new();
+        }
+        Ok(eq)
     }
 
     /// Every module's magnet at `state` and `controls`, base to tip, in SI.

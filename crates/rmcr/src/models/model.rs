@@ -2,7 +2,7 @@
 
 use super::pcc::{PccModel, PccOptions, PccRoot};
 use super::rod::{InteractionModel, RodModel, RodOptions, RodState};
-use super::{Controls, Equilibrium, Event, MagnetPose, ModelKind, PathModel, SourcePath};
+use super::{Controls, Equilibrium, Event, FrameDetail, MagnetPose, ModelKind, PathModel, SourcePath};
 use crate::magnetics::FieldSource;
 use crate::robot::Robot;
 use crate::{Error, Result};
@@ -166,8 +166,8 @@ impl PathModel for Model {
         with_state!(self, state, |m, s| m.report(s, controls))
     }
 
-    fn frame_report(&self, state: &ModelState, controls: &Controls) -> Result<Equilibrium> {
-        with_state!(self, state, |m, s| m.frame_report(s, controls))
+    fn frame_report(&self, state: &ModelState, controls: &Controls, detail: FrameDetail) -> Result<Equilibrium> {
+        with_state!(self, state, |m, s| m.frame_report(s, controls, detail))
     }
 
     fn report_in(&self, state: &ModelState, controls: &Controls, source: &dyn FieldSource) -> Result<Equilibrium> {

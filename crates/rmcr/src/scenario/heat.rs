@@ -363,7 +363,7 @@ pub(super) fn run_step<M: PathModel>(
                 rec.record(&state, cur, &step.name)
                     .map_err(|e| e.in_step(rec.scenario, &step.name, &control, (v, v), "deg"))?;
                 let st = mrm.act.sma_state();
-                if let Some(f) = rec.frames.last_mut() {
+                if let Some(f) = rec.last_frame_mut() {
                     f.heat = Some(FrameHeat {
                         module: module.clone(),
                         current_ma: amps * 1e3,
@@ -461,7 +461,8 @@ mod tests {
         ];
         for (kind, interaction) in cases {
             let model = Model::new(kind, &robot, &ModelOptions::default().with_interaction_model(interaction)).unwrap();
-            let rec = Recorder::new(&model, &robot, None, "test");
+            let mut sink = |_| Ok(());
+            let rec = Recorder::new(&model, &robot, None, "test", crate::models::FrameDetail::LEAN, &mut sink);
             let at = ScenarioPoint { set: Setpoint::planar(4e-3, 1.2, vec![0.0, (-200f64).to_radians()]), drive: None };
             let (state, _) = ramp_from_straight(&model, &rec.controls(&at)).unwrap();
             for (index, sense) in [(0, -1.0), (1, 1.0)] {

@@ -5,7 +5,8 @@
 //!
 //! - [`file`] reads scenario files (TOML) with located errors;
 //! - [`simulate`] follows a scenario with any [`PathModel`](crate::models::PathModel) and
-//!   records frames, events and a summary;
+//!   records frames, events and a summary (or streams the frames to a sink);
+//! - [`output`] writes a simulation as JSON while it runs;
 //! - [`sweep`] maps the reachable tip poses over a grid of controls (beyond the paper);
 //! - [`design`] runs one scenario on many robot designs and reads metrics off each.
 
@@ -15,6 +16,7 @@ pub mod design;
 pub mod drive;
 pub mod file;
 pub mod heat;
+pub mod output;
 mod record;
 pub mod simulate;
 pub mod sweep;
@@ -23,7 +25,7 @@ pub mod sweep;
 mod one_ramp_tests;
 
 pub use heat::{FrameHeat, HeatRecord};
-pub use simulate::{PairState, SimEvent, SimFrame, Simulation, StepRecord, Summary, simulate};
+pub use simulate::{PairState, SimEvent, SimFrame, Simulation, SimulationEnd, StepRecord, Summary, simulate, stream};
 
 use crate::input::builtin;
 use crate::models::ModelKind;

@@ -7,7 +7,7 @@ use super::simulate::{FrameModule, PairState, ScenarioPoint, SimEvent, SimFrame}
 use crate::Result;
 use crate::geometry::segment_distance;
 use crate::magnetics::FieldSource;
-use crate::models::{Controls, Event, MagnetPose, PathModel, TipPose};
+use crate::models::{Controls, Event, FrameDetail, MagnetPose, PathModel, TipPose};
 use crate::robot::Robot;
 use crate::units::{MM, MT};
 use nalgebra::Vector2;
@@ -23,20 +23,108 @@ pub(super) struct Recorder<'a, M: PathModel> {
     drive: Option<&'a Drive>,
     /// Scenario name, for errors.
     pub(super) scenario: &'a str,
-    pub(super) frames: Vec<SimFrame>,
+    /// What the frames carry beyond the tip, poses, pairs and contacts.
+    detail: FrameDetail,
+    /// Where finished frames go, in order.
+    sink: &'a mut dyn FnMut(SimFrame) -> Result<()>,
+    /// The last frame recorded: held back until the next one (or the end), so a heat step
+    /// can still add its mechanism state to it.
+    last: Option<SimFrame>,
+    /// Frames recorded so far.
+    count: usize,
+    /// The summary's statistics over the frames recorded so far.
+    pub(super) stats: FrameStats,
     events: Vec<SimEvent>,
     /// Simulated time, s.
     pub(super) t: f64,
 }
 
-impl<'a, M: PathModel> Recorder<'a, M> {
-    pub(super) fn new(model: &'a M, robot: &'a Robot, drive: Option<&'a Drive>, scenario: &'a str) -> Self {
-        Recorder { model, robot, drive, scenario, frames: Vec::new(), events: Vec::new(), t: 0.0 }
+/// What the summary needs of every frame, accumulated as the frames pass.
+#[derive(Debug, Clone)]
+pub(super) struct FrameStats {
+    /// Smallest and largest unwrapped tip angle, degrees.
+    pub(super) angle: [f64; 2],
+    /// Tip angle of frame 0 and of the last frame, degrees.
+    pub(super) first_last: [f64; 2],
+    /// Lower and upper corner of the tip positions, mm.
+    pub(super) lo: [f64; 2],
+    pub(super) hi: [f64; 2],
+    /// Smallest module–module surface gap, mm.
+    pub(super) min_gap: Option<f64>,
+    /// Every frame converged and was stable.
+    pub(super) all_converged_stable: bool,
+}
+
+impl FrameStats {
+    fn new() -> Self {
+        FrameStats {
+            angle: [f64::INFINITY, f64::NEG_INFINITY],
+            first_last: [f64::NAN; 2],
+            lo: [f64::INFINITY; 2],
+            hi: [f64::NEG_INFINITY; 2],
+            min_gap: None,
+            all_converged_stable: true,
+        }
     }
 
-    /// Frames, events and the simulated time.
-    pub(super) fn finish(self) -> (Vec<SimFrame>, Vec<SimEvent>, f64) {
-        (self.frames, self.events, self.t)
+    fn add(&mut self, f: &SimFrame, first: bool) {
+        let a = f.tip.angle_deg;
+        self.angle = [self.angle[0].min(a), self.angle[1].max(a)];
+        if first {
+            self.first_last[0] = a;
+        }
+        self.first_last[1] = a;
+        for i in 0..2 {
+            self.lo[i] = self.lo[i].min(f.tip.position_mm[i]);
+            self.hi[i] = self.hi[i].max(f.tip.position_mm[i]);
+        }
+        for p in &f.pairs {
+            self.min_gap = Some(self.min_gap.map_or(p.gap_mm, |g: f64| g.min(p.gap_mm)));
+        }
+        self.all_converged_stable &= f.converged && f.stable;
+    }
+}
+
+impl<'a, M: PathModel> Recorder<'a, M> {
+    pub(super) fn new(
+        model: &'a M,
+        robot: &'a Robot,
+        drive: Option<&'a Drive>,
+        scenario: &'a str,
+        detail: FrameDetail,
+        sink: &'a mut dyn FnMut(SimFrame) -> Result<()>,
+    ) -> Self {
+        Recorder {
+            model,
+            robot,
+            drive,
+            scenario,
+            detail,
+            sink,
+            last: None,
+            count: 0,
+            stats: FrameStats::new(),
+            events: Vec::new(),
+            t: 0.0,
+        }
+    }
+
+    /// Hands the last frame to the sink; then the events and the simulated time.
+    pub(super) fn finish(mut self) -> Result<(Vec<SimEvent>, f64)> {
+        if let Some(f) = self.last.take() {
+            (self.sink)(f)?;
+        }
+        Ok((self.events, self.t))
+    }
+
+    /// Number of frames recorded so far (the index of the next one).
+    pub(super) fn frame_count(&self) -> usize {
+        self.count
+    }
+
+    /// The last frame recorded, while it is still held back.
+    pub(super) fn last_frame_mut(&mut self) -> Option<&mut SimFrame> {
+        self.last.as_mut()
     }
 
     /// The scenario's sources when they are not uniform (then the model follows through them).
@@ -96,7 +184,7 @@ impl<'a, M: PathModel> Recorder<'a, M> {
         unit: &'static str,
         value: &dyn Fn(f64) -> f64,
     ) {
-        let frame = self.frames.len();
+        let frame = self.count;
         for e in events {
             self.events.push(SimEvent {
                 kind: e.kind,
@@ -157,11 +245,17 @@ impl<'a, M: PathModel> Recorder<'a, M> {
 
     /// Records the state `next` at the point `b` as a frame, at the present time.
     pub(super) fn record(&mut self, next: &M::State, b: &ScenarioPoint, step: &str) -> Result<()> {
-        let frame = self.frames.len();
+        let index = self.count;
         let controls = self.controls(b);
         let eq = match (self.nonuniform(), &b.drive) {
-            (Some(d), Some(ds)) => self.model.report_in(next, &controls, d.source(ds).as_ref())?,
-            _ => self.model.frame_report(next, &controls)?,
+            (Some(d), Some(ds)) => {
+                let mut eq = self.model.report_in(next, &controls, d.source(ds).as_ref())?;
+                if !self.detail.centerline {
+                    eq.centerline_mm = Vec::new();
+                }
+                eq
+            }
+            _ => self.model.frame_report(next, &controls, self.detail)?,
         };
         let magnets = self.model.magnets(next, &controls)?;
         let (field_t, field_angle) = match (self.drive, &b.drive) {
@@ -179,7 +273,7 @@ impl<'a, M: PathModel> Recorder<'a, M> {
             },
             _ => (b.set.magnitude, b.set.angle),
         };
-        let prev_angle = self.frames.last().map(|f| f.tip.angle_deg);
+        let prev_angle = self.last.as_ref().map(|f| f.tip.angle_deg);
         let angle = match prev_angle {
             Some(p) => p + wrap_deg(eq.tip.angle_deg - p),
             None => eq.tip.angle_deg,
@@ -199,8 +293,8 @@ impl<'a, M: PathModel> Recorder<'a, M> {
         let module_names: Vec<&str> = self.robot.modules().map(|m| m.name.as_str()).collect();
         let in_contact =
             eq.contacts.iter().any(|c| module_names.contains(&c.a.as_str()) && module_names.contains(&c.b.as_str()));
-        self.frames.push(SimFrame {
-            index: frame,
+        let frame = SimFrame {
+            index,
             step: step.to_string(),
             t_s: self.t,
             field_mt: field_t / MT,
@@ -215,7 +309,12 @@ impl<'a, M: PathModel> Recorder<'a, M> {
             heat: None,
             centerline_mm: eq.centerline_mm,
             drive: self.drive.zip(b.drive.as_ref()).map(|(d, ds)| d.frame(ds)),
-        });
+        };
+        self.stats.add(&frame, self.count == 0);
+        self.count += 1;
+        if let Some(done) = self.last.replace(frame) {
+            (self.sink)(done)?;
+        }
         Ok(())
     }
 }

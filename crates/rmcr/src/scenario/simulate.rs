@@ -6,12 +6,12 @@
 
 use super::drive::{Drive, DriveState, FrameDrive};
 use super::heat::{self, FrameHeat, HeatRecord, Mrms};
-use super::record::Recorder;
+use super::record::{FrameStats, Recorder};
 use super::{Action, Scenario};
 use crate::Result;
 use crate::models::{
-    Contact, Controls, EventKind, Model, ModelKind, ModelOptions, PathModel, Resolution, Setpoint, TipPose,
-    ramp_fraction, ramp_increments,
+    Contact, Controls, EventKind, FrameDetail, Model, ModelKind, ModelOptions, PathModel, Resolution, Setpoint,
+    TipPose, ramp_fraction, ramp_increments,
 };
 use crate::units::{MM, MT};
 use serde::Serialize;
@@ -194,6 +194,20 @@ pub struct Simulation {
     pub summary: Summary,
 }
 
+/// What a simulation produces besides its frames: what [`stream`] returns once the last
+/// frame has gone to its sink.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct SimulationEnd {
+    /// Events, in order.
+    pub events: Vec<SimEvent>,
+    /// Steps and their frame ranges.
+    pub steps: Vec<StepRecord>,
+    /// One record per heat step.
+    pub heat: Vec<HeatRecord>,
+    /// Summary.
+    pub summary: Summary,
+}
+
 impl Simulation {
     /// The last frame of every step, after frame 0 (the shapes of a filmstrip).
     pub fn step_ends(&self) -> impl Iterator<Item = &SimFrame> {
@@ -201,10 +215,16 @@ impl Simulation {
     }
 }
 
-/// Runs `scenario` with the model `kind` and the scenario's interaction model.
+/// Runs `scenario` with the model `kind` and the scenario's interaction model; every frame
+/// with its centreline.
 pub fn run(scenario: &Scenario, kind: ModelKind) -> Result<Simulation> {
+    simulate(&model(scenario, kind)?, scenario)
+}
+
+/// The model `kind` for `scenario`'s robot, with the scenario's interaction model.
+pub fn model(scenario: &Scenario, kind: ModelKind) -> Result<Model> {
     let options = ModelOptions::default().with_interaction_model(scenario.interaction);
-    simulate(&Model::new(kind, &scenario.robot, &options)?, scenario)
+    Model::new(kind, &scenario.robot, &options)
 }
 
 /// A point of a scenario: the model's controls as a [`Setpoint`] (field magnitude,
@@ -243,7 +263,28 @@ impl ScenarioPoint {
 /// ramping with the load factor. Each step is cut into n equal increments
 /// ([`Setpoint::increments`]; for sources, also their own increments), each followed by
 /// [`PathModel::follow`] from the previous state.
+///
+/// Every frame carries its centreline; [`stream`] leaves it out when nothing draws it.
 pub fn simulate<M: PathModel>(model: &M, scenario: &Scenario) -> Result<Simulation> {
+    let mut frames = Vec::new();
+    let end = stream(model, scenario, FrameDetail::FULL, &mut |f| {
+        frames.push(f);
+        Ok(())
+    })?;
+    Ok(Simulation { frames, events: end.events, steps: end.steps, heat: end.heat, summary: end.summary })
+}
+
+/// [`simulate`], handing each frame to `sink` as soon as it is final instead of keeping it:
+/// memory stays flat however many frames a run makes, and a writer can emit frame 0 before
+/// the last is solved. A frame is final when the next one is recorded (a heat step adds its
+/// mechanism state to the frame it has just recorded), the last one when the run ends. An
+/// error of the sink stops the run and is returned.
+pub fn stream<M: PathModel>(
+    model: &M,
+    scenario: &Scenario,
+    detail: FrameDetail,
+    sink: &mut dyn FnMut(SimFrame) -> Result<()>,
+) -> Result<SimulationEnd> {
     let robot = &scenario.robot;
     let res = Resolution::new(scenario.resolution, scenario.resolution_magnitude)?;
     let psi = Controls::new(robot).psi;
@@ -252,7 +293,7 @@ pub fn simulate<M: PathModel>(model: &M, scenario: &Scenario) -> Result<Simulati
         drive: scenario.drive.as_ref().map(Drive::initial),
     };
     let drive = scenario.drive.as_ref();
-    let mut rec = Recorder::new(model, robot, drive, &scenario.name);
+    let mut rec = Recorder::new(model, robot, drive, &scenario.name, detail, sink);
 
     // Frame 0: the ramp from straight; only its end is a frame.
     let c0 = rec.controls(&start);
@@ -281,7 +322,7 @@ pub fn simulate<M: PathModel>(model: &M, scenario: &Scenario) -> Result<Simulati
     let (mut mrms, mut heat_records) = (Mrms::default(), Vec::new());
     for step in &scenario.steps {
         if let Action::Heat { .. } = &step.action {
-            let first_frame = rec.frames.len();
+            let first_frame = rec.frame_count();
             let (next, record) = heat::run_step(&mut rec, state, &mut cur, &mut mrms, scenario, step)
                 .map_err(|e| e.in_step(&scenario.name, &step.name, "time", (rec.t, rec.t), "s"))?;
             state = next;
@@ -292,7 +333,7 @@ pub fn simulate<M: PathModel>(model: &M, scenario: &Scenario) -> Result<Simulati
                 to: record.psi_end_deg,
                 unit: "deg",
                 first_frame,
-                last_frame: rec.frames.len() - 1,
+                last_frame: rec.frame_count() - 1,
             });
             heat_records.push(record);
             continue;
@@ -331,7 +372,7 @@ pub fn simulate<M: PathModel>(model: &M, scenario: &Scenario) -> Result<Simulati
             }
         };
         let n = cur.set.increments(&to.set, &res).max(n.min(1e9) as usize);
-        let first_frame = rec.frames.len();
+        let first_frame = rec.frame_count();
         let mut a = cur.clone();
         for k in 1..=n {
             let b = cur.lerp(&to, k as f64 / n as f64);
@@ -352,51 +393,40 @@ pub fn simulate<M: PathModel>(model: &M, scenario: &Scenario) -> Result<Simulati
             to: to_v,
             unit,
             first_frame,
-            last_frame: rec.frames.len() - 1,
+            last_frame: rec.frame_count() - 1,
         });
         cur = to;
     }
 
-    let (frames, events, t) = rec.finish();
-    let mut summary = summarize(scenario, model.name(), &frames, events.len());
+    let (frames, stats) = (rec.frame_count(), rec.stats.clone());
+    let (events, t) = rec.finish()?;
+    let mut summary = summarize(scenario, model.name(), frames, &stats, events.len());
     summary.reprogramming_time_s = heat::reprogramming_time(&heat_records);
     summary.duration_s = t;
-    Ok(Simulation { frames, events, steps, heat: heat_records, summary })
+    Ok(SimulationEnd { events, steps, heat: heat_records, summary })
 }
 
 fn no_sources(step: &str) -> crate::Error {
     crate::Error::Invalid { message: format!("step '{step}' drives sources, but the scenario has none") }
 }
 
-fn summarize(scenario: &Scenario, model: &str, frames: &[SimFrame], events: usize) -> Summary {
-    let angles = frames.iter().map(|f| f.tip.angle_deg);
-    let min = angles.clone().fold(f64::INFINITY, f64::min);
-    let max = angles.fold(f64::NEG_INFINITY, f64::max);
-    let mut lo = [f64::INFINITY; 2];
-    let mut hi = [f64::NEG_INFINITY; 2];
-    for f in frames {
-        for i in 0..2 {
-            lo[i] = lo[i].min(f.tip.position_mm[i]);
-            hi[i] = hi[i].max(f.tip.position_mm[i]);
-        }
-    }
-    let gaps = frames.iter().flat_map(|f| f.pairs.iter().map(|p| p.gap_mm));
-    let min_gap = gaps.fold(None, |acc: Option<f64>, g| Some(acc.map_or(g, |a| a.min(g))));
+fn summarize(scenario: &Scenario, model: &str, frames: usize, stats: &FrameStats, events: usize) -> Summary {
+    let (lo, hi) = (stats.lo, stats.hi);
     Summary {
         scenario: scenario.name.clone(),
         robot: scenario.robot.name.clone(),
         model: model.to_string(),
-        frames: frames.len(),
+        frames,
         events,
-        tip_angle_min_deg: min,
-        tip_angle_max_deg: max,
-        tip_angle_range_deg: max - min,
-        initial_tip_angle_deg: frames[0].tip.angle_deg,
-        final_tip_angle_deg: frames[frames.len() - 1].tip.angle_deg,
+        tip_angle_min_deg: stats.angle[0],
+        tip_angle_max_deg: stats.angle[1],
+        tip_angle_range_deg: stats.angle[1] - stats.angle[0],
+        initial_tip_angle_deg: stats.first_last[0],
+        final_tip_angle_deg: stats.first_last[1],
         tip_bbox: BoxMm { min_mm: lo, max_mm: hi },
         tip_spread_mm: [hi[0] - lo[0], hi[1] - lo[1]],
-        min_module_gap_mm: min_gap,
-        all_converged_stable: frames.iter().all(|f| f.converged && f.stable),
+        min_module_gap_mm: stats.min_gap,
+        all_converged_stable: stats.all_converged_stable,
         reprogramming_time_s: None,
         duration_s: 0.0,
     }

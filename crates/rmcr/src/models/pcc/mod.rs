@@ -29,7 +29,7 @@ mod tests;
 
 pub use path::{Jump, PathResult};
 
-use super::{Controls, Equilibrium, ModuleState, SegmentState, TipPose};
+use super::{Controls, Equilibrium, FrameDetail, ModuleState, SegmentState, TipPose};
 use crate::magnetics::{UniformField, planar_torque};
 use crate::numerics::scalar::{ScalarProblem, ScalarSolver};
 use crate::robot::{Part, Robot};
@@ -331,11 +331,18 @@ impl PccModel {
 
     /// [`equilibrium`](Self::equilibrium) under the loads `l` (dead moments scaled).
     pub(crate) fn equilibrium_load(&self, root: &PccRoot, l: &Load) -> Equilibrium {
+        self.report_load(root, l, FrameDetail::FULL, true)
+    }
+
+    /// The report under the loads `l`, with the centreline when `detail` asks for it and
+    /// the smallest eigenvalue of the arcs' Hessian when `eigenvalue` (a frame takes its
+    /// stability from the root, which the path's own analysis set).
+    pub(crate) fn report_load(&self, root: &PccRoot, l: &Load, detail: FrameDetail, eigenvalue: bool) -> Equilibrium {
         let (psi, l) = (l.psi, *l);
         let (moments, angles) = self.chain.moments_and_angles(root.base_moment, &l);
         let spacing = self.options.centerline_spacing_mm * MM;
         let mut p = self.chain.base_position;
-        let mut centerline = vec![to_mm(&p)];
+        let mut centerline = if detail.centerline { vec![to_mm(&p)] } else { Vec::new() };
         let mut modules = Vec::new();
         // per part: (Σ κ L, Σ L) of its arcs
         let mut bent = vec![(0.0, 0.0); self.robot.parts.len()];
@@ -345,10 +352,12 @@ impl PccModel {
             match *link {
                 Link::Arc { ei, length, part } => {
                     let kappa = m_in / ei;
-                    let n = ((length / spacing).ceil() as usize).max(2);
-                    for k in 1..=n {
-                        let sl = length * k as f64 / n as f64;
-                        centerline.push(to_mm(&(p + arc_chord(theta0, kappa, sl))));
+                    if detail.centerline {
+                        let n = ((length / spacing).ceil() as usize).max(2);
+                        for k in 1..=n {
+                            let sl = length * k as f64 / n as f64;
+                            centerline.push(to_mm(&(p + arc_chord(theta0, kappa, sl))));
+                        }
                     }
                     p += arc_chord(theta0, kappa, length);
                     theta = theta0 + kappa * length;
@@ -365,7 +374,9 @@ impl PccModel {
                     });
                     p += t * length;
                     theta = theta0;
-                    centerline.push(to_mm(&p));
+                    if detail.centerline {
+                        centerline.push(to_mm(&p));
+                    }
                 }
                 Link::Torque { .. } => {}
             }
@@ -381,14 +392,15 @@ impl PccModel {
                 Part::Module(_) => None,
             })
             .collect();
-        let h = self.chain.arc_hessian(root.base_moment, &l);
+        let min_eigenvalue = eigenvalue
+            .then(|| energy::min_eigenvalue(&self.chain.arc_hessian(root.base_moment, &l), self.chain.n_arcs) / 1e-3);
         Equilibrium {
             model: "pcc".into(),
             converged: root.converged,
             stable: root.stable,
             iterations: root.iterations,
             residual: root.residual,
-            min_eigenvalue: Some(energy::min_eigenvalue(&h, self.chain.n_arcs) / 1e-3),
+            min_eigenvalue,
             tip: TipPose { position_mm: to_mm(&p), angle_deg: theta.to_degrees() },
             modules,
             segments,

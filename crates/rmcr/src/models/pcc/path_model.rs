@@ -4,7 +4,9 @@
 use super::chain::{Link, Load, arc_chord};
 use super::{PathResult, PccModel, PccRoot};
 use crate::Result;
-use crate::models::{Controls, Equilibrium, Event, EventKind, MagnetPose, PathModel, PlanarPath, no_module};
+use crate::models::{
+    Controls, Equilibrium, Event, EventKind, FrameDetail, MagnetPose, PathModel, PlanarPath, no_module,
+};
 use crate::robot::Robot;
 use nalgebra::{Vector2, Vector3};
 
@@ -81,6 +83,12 @@ impl PathModel for PccModel {
 
     fn report(&self, state: &PccRoot, controls: &Controls) -> Result<Equilibrium> {
         Ok(self.equilibrium_load(state, &self.load(controls)?))
+    }
+
+    /// The report without the Hessian's eigenvalue (the root's stability is the path's) and
+    /// with the centreline only when asked for.
+    fn frame_report(&self, state: &PccRoot, controls: &Controls, detail: FrameDetail) -> Result<Equilibrium> {
+        Ok(self.report_load(state, &self.load(controls)?, detail, false))
     }
 
     fn magnets(&self, state: &PccRoot, controls: &Controls) -> Result<Vec<MagnetPose>> {

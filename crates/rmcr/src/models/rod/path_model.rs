@@ -4,7 +4,7 @@
 use super::{PlanarControls, RodModel, RodOptions, RodState};
 use crate::Result;
 use crate::magnetics::{FieldSource, UniformField};
-use crate::models::{Controls, Equilibrium, Event, MagnetPose, PathModel, PlanarPath, SourcePath};
+use crate::models::{Controls, Equilibrium, Event, FrameDetail, MagnetPose, PathModel, PlanarPath, SourcePath};
 use crate::robot::Robot;
 use nalgebra::Vector3;
 
@@ -49,12 +49,16 @@ impl PathModel for RodModel {
         self.equilibrium_in(state, controls, Some(source))
     }
 
-    fn frame_report(&self, state: &RodState, controls: &Controls) -> Result<Equilibrium> {
+    fn frame_report(&self, state: &RodState, controls: &Controls, detail: FrameDetail) -> Result<Equilibrium> {
         let (here, factor) = self.planar(controls)?;
-        match &state.solved_at {
-            Some((c, f)) if *c == here && *f == factor => self.light_equilibrium(state, controls),
-            _ => self.equilibrium(state, controls),
+        let mut eq = match &state.solved_at {
+            Some((c, f)) if *c == here && *f == factor => self.light_equilibrium(state, controls)?,
+            _ => self.equilibrium(state, controls)?,
+        };
+        if !detail.centerline {
+            eq.centerline_mm = Vec::new();
         }
+        Ok(eq)
     }
 
     fn magnets(&self, state: &RodState, controls: &Controls) -> Result<Vec<MagnetPose>> {
