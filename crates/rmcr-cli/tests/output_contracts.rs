@@ -243,3 +243,38 @@ fn a_magnet_field_map_shows_the_magnet_and_the_field_direction() {
     assert!(std::fs::read_to_string(&coils).unwrap().contains("B_centre"));
     std::fs::remove_dir_all(&dir).ok();
 }
+
+/// `simulate --json` streams its frames; what it prints is, byte for byte, the
+/// `simulation.json` that `--out` writes from the run in memory (with and without
+/// centrelines, for both models), and a run that fails before its output leaves the first
+/// buffer prints no partial JSON.
+#[test]
+fn streamed_simulate_json_is_the_simulation_json_of_out() {
+    for model in ["pcc", "rod"] {
+        for centerlines in [false, true] {
+            let dir = tmp(&format!("stream-{model}-{centerlines}"));
+            let dir_s = dir.to_str().unwrap();
+            let mut args = vec!["simulate", "paper-sequence", "--model", model];
+            if centerlines {
+                args.push("--centerlines");
+            }
+            let streamed = rmcr(&[args.as_slice(), &["--json"]].concat()).stdout;
+            rmcr(&[args.as_slice(), &["--out", dir_s]].concat());
+            let file = std::fs::read(dir.join("simulation.json")).unwrap();
+            assert!(streamed.strip_suffix(b"\n") == Some(file.as_slice()), "{model}, centerlines {centerlines}");
+            let v: serde_json::Value = serde_json::from_slice(&file).unwrap();
+            let frames = v["frames"].as_array().unwrap();
+            assert_eq!(frames.len(), 901);
+            assert_eq!(frames[0]["centerline_mm"].is_array(), centerlines, "{model}");
+            let _ = std::fs::remove_dir_all(&dir);
+        }
+    }
+    let o = Command::new(env!("CARGO_BIN_EXE_rmcr"))
+        .args(["simulate", "paper-hcs-sequence", "--model", "pcc", "--json"])
+        .current_dir(concat!(env!("CARGO_MANIFEST_DIR"), "/../.."))
+        .output()
+        .unwrap();
+    assert_eq!(o.status.code(), Some(1));
+    assert!(o.stdout.is_empty(), "{}", String::from_utf8_lossy(&o.stdout));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("uniform fields only"));
+}
