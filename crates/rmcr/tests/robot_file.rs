@@ -99,7 +99,30 @@ fn youngs_modulus_not_positive() {
 
 #[test]
 fn unknown_material_lists_valid_ones() {
-    expect_error(&GOOD.replace("dragon-skin-30", "dragon-skin-31"), 8, "material", "dragon-skin-30, ecoflex-00-30");
+    expect_error(
+        &GOOD.replace("dragon-skin-30", "dragon-skin-31"),
+        8,
+        "material",
+        "dragon-skin-10, dragon-skin-20, dragon-skin-30, ecoflex-00-10, ecoflex-00-20, ecoflex-00-30, ecoflex-00-50, sylgard-184",
+    );
+}
+
+/// Every built-in silicone can be named in a file, and the segment gets its modulus.
+#[test]
+fn every_builtin_material_reads_from_a_file() {
+    for (name, e_mpa) in [
+        ("dragon-skin-10", 0.26),
+        ("dragon-skin-20", 0.58),
+        ("ecoflex-00-10", 0.095),
+        ("ecoflex-00-20", 0.095),
+        ("ecoflex-00-50", 0.14),
+        ("sylgard-184", 2.0),
+    ] {
+        let robot = file::from_toml_str(&GOOD.replace("dragon-skin-30", name), "t.toml").unwrap();
+        let seg = robot.segments().next().unwrap();
+        assert_eq!(seg.material.name, name);
+        assert!((seg.material.youngs_modulus - e_mpa * 1e6).abs() < 1e-6, "{name}");
+    }
 }
 
 #[test]
