@@ -26,6 +26,7 @@ const COMMANDS: &[&str] = &[
     "solve --psi MRM-1=-90",
     "solve --model pcc --psi MRM-1=-90 --json",
     "robots",
+    "robots --json",
     "check examples/robots/paper-rmcr.toml",
     "check examples/robots/paper-rmcr.toml --json",
     "design spring",
@@ -40,18 +41,44 @@ const COMMANDS: &[&str] = &[
     "fit examples/data/sws_stiffness_synthetic.csv --model inverse --json",
     "simulate paper-sequence",
     "simulate paper-mcr-sequence --json",
+    "simulate paper-sequence --json --centerlines",
     "workspace --no-sweep",
     "workspace --no-sweep --json",
+    "workspace --grid-deg 90",
+    "workspace --grid-deg 90 --json",
     "field --sources paper-hcs --field-mt 4 --at 0,0,0 --at 10,0,0",
     "field --sources paper-hcs --field-mt 4 --at 0,0,0 --json",
+    "field map --field-mt 4 --resolution 9 --json",
     "coils currents --field-mt 4 --field-deg 90",
     "coils currents --field-mt 4 --field-deg 90 --json",
     "--help",
+    "--version",
+];
+
+/// The commands that write figures, with their text and JSON output (each into its own
+/// temporary folder, so nothing lands in the repository).
+const WRITERS: &[&str] = &[
+    "solve --psi MRM-1=-90 --svg {dir}/robot.svg",
+    "design spring --svg {dir}/design.svg",
+    "field map --field-mt 4 --resolution 9 --svg {dir}/map.svg --png {dir}/map.png",
+    "simulate paper-sequence --out {dir}/sim",
+    "reproduce --sweep-grid-deg 90 --out {dir}/reproduce",
+    "reproduce --sweep-grid-deg 90 --out {dir}/reproduce-json --json",
 ];
 
 #[test]
 fn no_command_panics_on_a_closed_reader() {
     for c in COMMANDS {
         with_closed_reader(&c.split_whitespace().collect::<Vec<_>>());
+    }
+}
+
+#[test]
+fn no_command_that_writes_files_panics_on_a_closed_reader() {
+    for (i, c) in WRITERS.iter().enumerate() {
+        let dir = std::env::temp_dir().join(format!("rmcr-closed-pipe-{}-{i}", std::process::id()));
+        let c = c.replace("{dir}", &dir.display().to_string());
+        with_closed_reader(&c.split_whitespace().collect::<Vec<_>>());
+        let _ = std::fs::remove_dir_all(&dir);
     }
 }

@@ -4,6 +4,7 @@
 //! beyond its limit before anything is allocated; output folders.
 
 use super::CliError;
+use crate::figures::size::{CSS_DPI, FigureSize, Length};
 use rmcr::error::Readable;
 use rmcr::input::bounds::{self, Bound};
 use std::path::Path;
@@ -54,6 +55,39 @@ pub const GRID_DEG: Bound = Bound::closed(0.01, 90.0, "°");
 /// Half width of a field map, mm.
 pub const HALF_WIDTH_MM: Bound = Bound::above(0.0, 1e5, "mm");
 
+/// The size of the figures a command writes (flattened into every such command).
+#[derive(clap::Args, Debug, Clone, Default)]
+pub struct FigureArgs {
+    /// Figure width: CSS pixels (96 per inch) or with a unit, e.g. 89mm, 3.5in, 252pt; the
+    /// figure keeps its layout and aspect ratio and is scaled to it (default: its natural size)
+    #[arg(long, value_name = "LENGTH", value_parser = figure_length)]
+    pub width: Option<Length>,
+    /// Figure height, likewise; with --width too, the figure is fitted inside both and centred
+    #[arg(long, value_name = "LENGTH", value_parser = figure_length)]
+    pub height: Option<Length>,
+    /// Pixels per inch of PNG and GIF figures (96: one pixel per CSS pixel; SVG stays vector)
+    #[arg(long, default_value_t = CSS_DPI, value_parser = dpi)]
+    pub dpi: f64,
+}
+
+impl FigureArgs {
+    /// The size asked for.
+    pub fn size(&self) -> FigureSize {
+        FigureSize { width: self.width, height: self.height, dpi: self.dpi }
+    }
+}
+
+fn figure_length(s: &str) -> Result<Length, String> {
+    Length::parse(s)
+}
+
+/// Pixels per inch of a PNG or GIF.
+pub const DPI: Bound = Bound::closed(10.0, 2400.0, "");
+
+fn dpi(s: &str) -> Result<f64, String> {
+    bounded(s, &DPI, "dpi")
+}
+
 /// Refuses `--out PATH` when PATH is an existing file (before any work is done).
 pub fn out_dir(flag: &str, path: &Path) -> Result<(), CliError> {
     if path.exists() && !path.is_dir() {
@@ -96,5 +130,7 @@ mod tests {
         assert!(grid_deg("-15").unwrap_err().contains("0.01 ≤ grid step ≤ 90°"));
         assert!(field_mt("nan").unwrap_err().contains("not a finite number"));
         assert_eq!(force_mn("x").unwrap_err(), "'x' is not a number");
+        assert!(dpi("5").unwrap_err().contains("10 ≤ dpi ≤ 2400"));
+        assert_eq!(dpi("300"), Ok(300.0));
     }
 }

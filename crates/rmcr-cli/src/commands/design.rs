@@ -39,6 +39,8 @@ pub struct SpringArgs {
     /// Draw the design region (optimum's wire diameter) to this SVG file.
     #[arg(long, value_name = "FILE")]
     pub svg: Option<PathBuf>,
+    #[command(flatten)]
+    pub figure: super::args::FigureArgs,
 }
 
 #[derive(serde::Serialize)]
@@ -61,7 +63,7 @@ pub fn run(args: Args) -> CliResult {
     let region = design::scan(&cfg)?;
     let checked = a.check.as_deref().map(|s| check(&cfg, s)).transpose()?;
     if let Some(path) = &a.svg {
-        super::write_announced(path, &region_chart(&cfg, &region).svg(760.0, 500.0))?;
+        super::write_svg_announced(path, &region_chart(&cfg, &region).svg(760.0, 500.0), &a.figure.size())?;
     }
     if a.json {
         return print_json(&Output {

@@ -3,6 +3,7 @@
 
 use super::{CliError, CliResult, args as bounds, print_json};
 use crate::figures::field_map::{self, MapData, Plane};
+use crate::figures::plot::{write_png, write_svg};
 use nalgebra::Vector3;
 use rmcr::magnetics::{FieldSource, SourceSet};
 use rmcr::units::{MM, MT};
@@ -117,6 +118,8 @@ struct MapArgs {
     /// Print a JSON summary.
     #[arg(long)]
     json: bool,
+    #[command(flatten)]
+    figure: super::args::FigureArgs,
 }
 
 /// Most field samples (grid points × sources) of one `field map`.
@@ -273,8 +276,12 @@ fn map(a: MapArgs) -> CliResult {
     let mut files = Vec::new();
     for (path, png) in [(&a.svg, false), (&a.png, true)] {
         if let Some(path) = path {
-            field_map::draw(&data, &set.name, path, png)
-                .map_err(|e| CliError::Other(format!("{}: {e}", path.display())))?;
+            let fig = field_map::FieldMap { data: &data, name: &set.name };
+            if png {
+                write_png(&fig, path, &a.figure.size())?;
+            } else {
+                write_svg(&fig, path, &a.figure.size())?;
+            }
             eprintln!("wrote {}", path.display());
             files.push(path.display().to_string());
         }

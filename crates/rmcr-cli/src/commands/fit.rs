@@ -46,6 +46,8 @@ pub struct Args {
     /// Plot the data and the fitted curve to this SVG file.
     #[arg(long, value_name = "FILE")]
     pub svg: Option<PathBuf>,
+    #[command(flatten)]
+    pub figure: super::args::FigureArgs,
 }
 
 /// Runs `rmcr fit`.
@@ -57,7 +59,11 @@ pub fn run(args: Args) -> CliResult {
     let data = fit::read_xy_csv(&text, &file, args.x.as_deref(), args.y.as_deref(), positive)?;
     let report = fit::fit(model, &data.x, &data.y).map_err(|e| CliError::Other(format!("{file}: {e}")))?;
     if let Some(path) = &args.svg {
-        super::write_announced(path, &fit_chart(&data, &report, "Stiffness fit").svg(720.0, 460.0))?;
+        super::write_svg_announced(
+            path,
+            &fit_chart(&data, &report, "Stiffness fit").svg(720.0, 460.0),
+            &args.figure.size(),
+        )?;
     }
     if args.json {
         return print_json(&report);

@@ -3,17 +3,18 @@
 //! and SMAS temperature against time, and the heat + cool time beside the paper's ≈ 10 s.
 
 use super::simulate::run_scenario;
-use super::{Cell, CliError, SummaryRow, write_file};
+use super::{Cell, CliError, SummaryRow};
 use crate::figures::chart::{self, Chart, Style};
+use crate::figures::size::FigureSize;
 use rmcr::models::ModelKind;
 use rmcr::scenario::Simulation;
 use std::path::Path;
 
 /// Runs `mrm1-heat-cool` with pcc and rod, writes `heat-cool.svg` and returns the rows.
-pub fn heat_cool(out: &Path) -> Result<Vec<SummaryRow>, CliError> {
+pub fn heat_cool(out: &Path, size: &FigureSize) -> Result<Vec<SummaryRow>, CliError> {
     let (_, pcc) = run_scenario("mrm1-heat-cool", Some(ModelKind::Pcc))?;
     let (_, rod) = run_scenario("mrm1-heat-cool", Some(ModelKind::Rod))?;
-    write_file(&out.join("heat-cool.svg"), &heat_svg(&[("pcc", &pcc), ("rod", &rod)]))?;
+    super::write_svg_doc(&out.join("heat-cool.svg"), &heat_svg(&[("pcc", &pcc), ("rod", &rod)]), size)?;
     let time =
         |s: &Simulation| s.summary.reprogramming_time_s.map_or(Cell::from("did not return"), |t| Cell::Num(t, 1));
     let parts = |s: &Simulation| {

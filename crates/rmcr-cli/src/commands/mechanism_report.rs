@@ -2,9 +2,10 @@
 //! stiffness fit on a synthetic data set (Fig. 8b), the SMAS response and sweep (Figs. 6–7)
 //! and one MRM reprogramming, each with its summary row.
 
-use super::{Cell, CliError, SummaryRow, write_file};
+use super::{Cell, CliError, SummaryRow, write_file, write_svg_doc};
 use crate::commands::{design, fit as fit_cmd, mrm as mrm_cmd, sma as sma_cmd};
 use crate::figures::chart::{Chart, Style};
+use crate::figures::size::FigureSize;
 use rmcr::mechanism::design::{DesignConfig, scan};
 use rmcr::mechanism::fit::{self, FitModel, XyData};
 use rmcr::mechanism::mrm::{CurrentProfile, MrmParams, simulate_fixed_module};
@@ -24,13 +25,13 @@ fn row(quantity: &str, paper: impl Into<Cell>, rmcr: impl Into<Cell>, note: &str
 /// summary rows. Files: `design_region.svg`, `sws_stiffness_synthetic.csv`,
 /// `stiffness_fit_synthetic.svg`, `sma_response_10_cycles.svg`, `sma_sweep.svg`,
 /// `sma_max_force.svg`, `mrm_reprogramming.svg`.
-pub fn write_mechanism_figures(out: &Path) -> Result<Vec<SummaryRow>, CliError> {
+pub fn write_mechanism_figures(out: &Path, size: &FigureSize) -> Result<Vec<SummaryRow>, CliError> {
     let mut rows = vec![];
 
     // Fig. 3: design region of the SWS.
     let cfg = DesignConfig::paper_6mm();
     let region = scan(&cfg)?;
-    write_file(&out.join("design_region.svg"), &design::region_chart(&cfg, &region).svg(760.0, 500.0))?;
+    write_svg_doc(&out.join("design_region.svg"), &design::region_chart(&cfg, &region).svg(760.0, 500.0), size)?;
     rows.push(match &region.optimum {
         Some(o) => row(
             "SWS optimum (softest feasible spring)",
@@ -62,7 +63,7 @@ pub fn write_mechanism_figures(out: &Path) -> Result<Vec<SummaryRow>, CliError> 
     let report = fit::fit(FitModel::Inverse, &x, &y)?;
     let data = XyData { x_name: "spring length (mm)".into(), y_name: "stiffness (mN/mm)".into(), x, y };
     let chart = fit_cmd::fit_chart(&data, &report, "SWS stiffness fit on SYNTHETIC data (cf. Fig. 8b)");
-    write_file(&out.join("stiffness_fit_synthetic.svg"), &chart.svg(720.0, 460.0))?;
+    write_svg_doc(&out.join("stiffness_fit_synthetic.svg"), &chart.svg(720.0, 460.0), size)?;
     let a = &report.parameters[0];
     let note =
         "fit of y = a/x to a synthetic data set generated around a = 48.54; checks the fitting, not the paper's data";
@@ -78,7 +79,7 @@ pub fn write_mechanism_figures(out: &Path) -> Result<Vec<SummaryRow>, CliError> 
     // Figs. 6c and 7: SMAS on the test rig.
     let p = SmaParams::paper_smas();
     let cycles = rig::run(&p, &RigProtocol { cycles: 10, ..RigProtocol::new(0.150, 0.049) })?;
-    write_file(&out.join("sma_response_10_cycles.svg"), &sma_cmd::response_svg(&cycles))?;
+    write_svg_doc(&out.join("sma_response_10_cycles.svg"), &sma_cmd::response_svg(&cycles), size)?;
     let forces: Vec<f64> = cycles.cycles.iter().map(|c| c.max_force_mn).collect();
     let spread =
         forces.iter().cloned().fold(f64::NEG_INFINITY, f64::max) - forces.iter().cloned().fold(f64::INFINITY, f64::min);
@@ -91,7 +92,7 @@ pub fn write_mechanism_figures(out: &Path) -> Result<Vec<SummaryRow>, CliError> 
     let currents = [0.110, 0.120, 0.130, 0.140, 0.150];
     let preloads = [0.035, 0.042, 0.049, 0.056];
     let sweep = rig::sweep(&p, &currents, &preloads)?;
-    write_file(&out.join("sma_sweep.svg"), &sma_cmd::sweep_svg(&sweep))?;
+    write_svg_doc(&out.join("sma_sweep.svg"), &sma_cmd::sweep_svg(&sweep), size)?;
     let totals: Vec<f64> =
         sweep.iter().filter_map(|r| r.heating_time_s.zip(r.cooling_time_s).map(|(h, c)| h + c)).collect();
     let (lo, hi) = totals.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), t| (l.min(*t), h.max(*t)));
@@ -158,7 +159,7 @@ pub fn write_mechanism_figures(out: &Path) -> Result<Vec<SummaryRow>, CliError> 
     let mut fc = Chart::new("Largest SMAS force at 150 mA (cf. Fig. 6b)", "preload (mN)", "largest force (mN)");
     fc.add("model", f150.clone(), "#1f77b4", Style::Line);
     fc.add("", f150.clone(), "#1f77b4", Style::Markers);
-    write_file(&out.join("sma_max_force.svg"), &fc.svg(640.0, 420.0))?;
+    write_svg_doc(&out.join("sma_max_force.svg"), &fc.svg(640.0, 420.0), size)?;
     rows.push(row(
         "largest SMAS force vs preload (150 mA)",
         "grows with preload (Fig. 6b)",
@@ -169,7 +170,7 @@ pub fn write_mechanism_figures(out: &Path) -> Result<Vec<SummaryRow>, CliError> 
     // One reprogramming of a clamped MRM at 4 mT.
     let profile = CurrentProfile::parse_spec("130:8,0:12")?;
     let run = simulate_fixed_module(MrmParams::paper_mrm(), &profile, 4e-3, 90.0, 90.0, 0.0, 5e-3)?;
-    write_file(&out.join("mrm_reprogramming.svg"), &mrm_cmd::run_svg(&run))?;
+    write_svg_doc(&out.join("mrm_reprogramming.svg"), &mrm_cmd::run_svg(&run), size)?;
     let s = &run.summary;
     let t = s.time_to_90pct_s.zip(s.return_time_s).map(|(a, b)| format!("{a:.1} s to turn + {b:.1} s to return"));
     rows.push(row(
@@ -193,7 +194,7 @@ mod tests {
     #[test]
     fn writes_valid_figures_and_rows() {
         let dir = std::env::temp_dir().join(format!("rmcr-mech-report-{}", std::process::id()));
-        let rows = write_mechanism_figures(&dir).unwrap();
+        let rows = write_mechanism_figures(&dir, &FigureSize::default()).unwrap();
         for f in [
             "design_region.svg",
             "stiffness_fit_synthetic.svg",

@@ -101,6 +101,16 @@ pub fn write_announced(path: &std::path::Path, contents: &str) -> CliResult {
     Ok(())
 }
 
+/// Writes an SVG drawn directly at `size` ([`crate::figures::size::resize_svg`]).
+pub fn write_svg_doc(path: &std::path::Path, doc: &str, size: &crate::figures::size::FigureSize) -> CliResult {
+    write_file(path, &crate::figures::size::resize_svg(doc, size))
+}
+
+/// [`write_svg_doc`], then `wrote PATH` on stderr.
+pub fn write_svg_announced(path: &std::path::Path, doc: &str, size: &crate::figures::size::FigureSize) -> CliResult {
+    write_announced(path, &crate::figures::size::resize_svg(doc, size))
+}
+
 /// One row of `rmcr reproduce`'s summary table: quantity | paper | rmcr | note, in a group
 /// (the figure it belongs to).
 #[derive(Debug, Clone, serde::Serialize)]

@@ -47,6 +47,8 @@ pub struct SimulateArgs {
     /// Plot angle, forces and temperature against time to this SVG file.
     #[arg(long, value_name = "FILE")]
     pub svg: Option<PathBuf>,
+    #[command(flatten)]
+    pub figure: super::args::FigureArgs,
 }
 
 /// Runs `rmcr mrm`.
@@ -71,7 +73,7 @@ pub fn run(args: Args) -> CliResult {
     let sense = params.sense;
     let run = simulate_fixed_module(params, &profile, a.field_mt * 1e-3, a.field_deg, 90.0, 0.0, a.dt_s)?;
     if let Some(path) = &a.svg {
-        super::write_announced(path, &run_svg(&run))?;
+        super::write_svg_announced(path, &run_svg(&run), &a.figure.size())?;
     }
     if a.json {
         return print_json(&run);

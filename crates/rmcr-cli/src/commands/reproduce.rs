@@ -9,6 +9,7 @@
 use super::simulate::{run_scenario, write_figures};
 use super::workspace::{sweeps, write_comparison_figures, write_sweep_outputs};
 use super::{Cell, CliError, CliResult, SummaryRow, print_json, write_file};
+use crate::figures::size::FigureSize;
 use rmcr::models::{EventKind, ModelKind};
 use rmcr::scenario::Simulation;
 use rmcr::scenario::compare::Comparison;
@@ -30,10 +31,12 @@ pub struct Args {
     /// Print `{"rows": [...], "readings": [...]}` as JSON (docs/json.md, "reproduce").
     #[arg(long)]
     pub json: bool,
+    #[command(flatten)]
+    pub figure: super::args::FigureArgs,
 }
 
 /// An experiment: writes its figures under the folder, returns its summary rows.
-pub type Experiment = fn(&Path) -> Result<Vec<SummaryRow>, CliError>;
+pub type Experiment = fn(&Path, &FigureSize) -> Result<Vec<SummaryRow>, CliError>;
 
 /// The experiments, in the order of the summary table.
 pub const EXPERIMENTS: &[(&str, Experiment)] = &[
@@ -92,21 +95,21 @@ fn count(sim: &Simulation, kind: EventKind, step_prefix: &str) -> usize {
 
 /// Fig. 9 sequence on the RMCR, and the Figs. 10–11 comparison with the MCR, under the
 /// scenarios' own model (`rod`).
-pub fn sequences(out: &Path) -> Result<Vec<SummaryRow>, CliError> {
-    sequences_with(out, None)
+pub fn sequences(out: &Path, size: &FigureSize) -> Result<Vec<SummaryRow>, CliError> {
+    sequences_with(out, None, size)
 }
 
 /// The same under the paper's PCC model, into `out/pcc/`.
-pub fn sequences_pcc(out: &Path) -> Result<Vec<SummaryRow>, CliError> {
-    sequences_with(&out.join("pcc"), Some(ModelKind::Pcc))
+pub fn sequences_pcc(out: &Path, size: &FigureSize) -> Result<Vec<SummaryRow>, CliError> {
+    sequences_with(&out.join("pcc"), Some(ModelKind::Pcc), size)
 }
 
-fn sequences_with(out: &Path, model: Option<ModelKind>) -> Result<Vec<SummaryRow>, CliError> {
+fn sequences_with(out: &Path, model: Option<ModelKind>, size: &FigureSize) -> Result<Vec<SummaryRow>, CliError> {
     let (rs, rsim) = run_scenario("paper-sequence", model)?;
     let (ms, msim) = run_scenario("paper-mcr-sequence", model)?;
-    write_figures(out, "rmcr-", &rs, &rsim, true)?;
-    write_figures(out, "mcr-", &ms, &msim, true)?;
-    write_comparison_figures(out, (&rs, &rsim), (&ms, &msim), true)?;
+    write_figures(out, "rmcr-", &rs, &rsim, true, size)?;
+    write_figures(out, "mcr-", &ms, &msim, true, size)?;
+    write_comparison_figures(out, (&rs, &rsim), (&ms, &msim), true, size)?;
     let c = Comparison::new(&rsim, &msim, rs.robot.base.angle.to_degrees());
     let (r, m) = (&c.rmcr, &c.mcr);
     let (rb, mb) = (&c.rmcr_with_base_rotation, &c.mcr_with_base_rotation);
@@ -203,10 +206,10 @@ fn sequences_with(out: &Path, model: Option<ModelKind>) -> Result<Vec<SummaryRow
 
 /// Fig. 9 with Step-2 as the paper prints it (`paper-sequence-as-written`, MRM-2 psi
 /// 0 → +45°), into `out/as-written/`.
-pub fn sequence_as_written(out: &Path) -> Result<Vec<SummaryRow>, CliError> {
+pub fn sequence_as_written(out: &Path, size: &FigureSize) -> Result<Vec<SummaryRow>, CliError> {
     let out = out.join("as-written");
     let (s, sim) = run_scenario("paper-sequence-as-written", None)?;
-    write_figures(&out, "rmcr-", &s, &sim, true)?;
+    write_figures(&out, "rmcr-", &s, &sim, true, size)?;
     let findings = rmcr::scenario::checks::fig9_findings(&sim);
     let shown =
         Cell::Fields(findings.iter().map(|f| (f.finding, Cell::from(if f.holds { "yes" } else { "no" }))).collect());
@@ -323,13 +326,18 @@ pub fn readings_markdown(readings: &[Reading]) -> String {
 }
 
 /// The full sweep (field direction × both psi, `grid_deg` apart), RMCR vs MCR, under `kind`.
-pub fn workspace_sweep(out: &Path, kind: ModelKind, grid_deg: f64) -> Result<Vec<SummaryRow>, CliError> {
+pub fn workspace_sweep(
+    out: &Path,
+    kind: ModelKind,
+    grid_deg: f64,
+    size: &FigureSize,
+) -> Result<Vec<SummaryRow>, CliError> {
     let rs = super::simulate::load("paper-sequence")?;
     let ms = super::simulate::load("paper-mcr-sequence")?;
     let grid = SweepGrid::new(rs.field_magnitude * 1e3, grid_deg, [-180.0, 180.0], 1.0)
         .map_err(|e| CliError::Flag(format!("--sweep-grid-deg {grid_deg}"), e.to_string()))?;
     let (a, b) = sweeps(&rs, &ms, (kind, kind), &grid, true)?;
-    write_sweep_outputs(out, &a, &b)?;
+    write_sweep_outputs(out, &a, &b, size)?;
     let note = format!(
         "{} model, {} mT; field direction 0–360° × every psi −180…180°, {}° grid; each point ramped up from the straight robot",
         a.model, grid.field_mt, grid.step_deg
@@ -392,17 +400,18 @@ pub fn markdown(rows: &[SummaryRow]) -> String {
 pub fn run(args: Args) -> CliResult {
     let out = &args.out;
     super::args::out_dir("--out", out)?;
+    let size = args.figure.size();
     let mut rows = Vec::new();
     for (name, experiment) in EXPERIMENTS {
         eprintln!("running {name} …");
-        rows.extend(experiment(out)?);
+        rows.extend(experiment(out, &size)?);
     }
     eprintln!(
         "running workspace sweep (beyond the paper), {} model, {}° grid …",
         args.sweep_model.name(),
         args.sweep_grid_deg
     );
-    rows.extend(workspace_sweep(out, args.sweep_model, args.sweep_grid_deg)?);
+    rows.extend(workspace_sweep(out, args.sweep_model, args.sweep_grid_deg, &size)?);
     eprintln!(
         "running the readings of the paper (Segment-2 13 / 26 mm × Step-2 as printed / toward MRM-1), rod model …"
     );

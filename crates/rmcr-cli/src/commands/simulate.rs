@@ -6,6 +6,7 @@ use super::{CliError, CliResult, print_json};
 use crate::figures::charts::{Series, TipAngleChart, TipPositionChart};
 use crate::figures::plot::write_svg_png;
 use crate::figures::sequence::{Filmstrip, Overlay, write_gif};
+use crate::figures::size::FigureSize;
 use rmcr::models::ModelKind;
 use rmcr::scenario::{Scenario, Simulation, file, simulate};
 use std::path::{Path, PathBuf};
@@ -37,6 +38,8 @@ pub struct Args {
     /// (the paper's Fig. 11 includes it).
     #[arg(long)]
     pub mirror: bool,
+    #[command(flatten)]
+    pub figure: super::args::FigureArgs,
 }
 
 /// The simulation as JSON; with `centerlines`, each frame gets its `centerline_mm`.
@@ -140,23 +143,33 @@ pub fn write_figures(
     scenario: &Scenario,
     sim: &Simulation,
     mirror: bool,
+    size: &FigureSize,
 ) -> Result<Vec<PathBuf>, CliError> {
     let title = format!("{} on {} ({} model)", scenario.name, scenario.robot.name, sim.summary.model);
-    let mut files =
-        write_svg_png(&Filmstrip { robot: &scenario.robot, sim, title }, out, &format!("{prefix}filmstrip"))?;
+    let sources = scenario.drive.as_ref().map(|d| &d.sources);
+    let mut files = write_svg_png(
+        &Filmstrip { robot: &scenario.robot, sim, title, sources },
+        out,
+        &format!("{prefix}filmstrip"),
+        size,
+    )?;
     let gif = out.join(format!("{prefix}sequence.gif"));
-    write_gif(&scenario.robot, sim, &gif, 120)?;
+    write_gif(&scenario.robot, sim, sources, &gif, 120, size)?;
     files.push(gif);
     files.extend(write_svg_png(
-        &Overlay { panels: vec![(format!("{} ({} model)", scenario.name, sim.summary.model), &scenario.robot, sim)] },
+        &Overlay {
+            panels: vec![(format!("{} ({} model)", scenario.name, sim.summary.model), &scenario.robot, sim, sources)],
+        },
         out,
         &format!("{prefix}overlay"),
+        size,
     )?);
     let series = || vec![Series { label: scenario.robot.name.clone(), sim }];
     files.extend(write_svg_png(
         &TipAngleChart { series: series(), mirror_about_deg: mirror.then(|| scenario.robot.base.angle.to_degrees()) },
         out,
         &format!("{prefix}tip-angle"),
+        size,
     )?);
     let base = (
         [scenario.robot.base.position.x * 1e3, scenario.robot.base.position.y * 1e3],
@@ -166,6 +179,7 @@ pub fn write_figures(
         &TipPositionChart { series: series(), base, mirror },
         out,
         &format!("{prefix}tip-position"),
+        size,
     )?);
     Ok(files)
 }
@@ -179,7 +193,7 @@ pub fn run(args: Args) -> CliResult {
     }
     let (scenario, sim) = run_scenario(&args.scenario, args.model)?;
     if let Some(out) = &args.out {
-        let mut files = write_figures(out, "", &scenario, &sim, args.mirror)?;
+        let mut files = write_figures(out, "", &scenario, &sim, args.mirror, &args.figure.size())?;
         let json = out.join("simulation.json");
         let text = serde_json::to_string_pretty(&simulation_json(&sim, args.centerlines)?)
             .map_err(|e| CliError::Other(format!("JSON output: {e}")))?;

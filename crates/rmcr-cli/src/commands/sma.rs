@@ -52,6 +52,8 @@ pub struct ResponseArgs {
     /// Plot temperature, force and martensite fraction against time to this SVG file.
     #[arg(long, value_name = "FILE")]
     pub svg: Option<PathBuf>,
+    #[command(flatten)]
+    pub figure: super::args::FigureArgs,
 }
 
 /// Flags of `rmcr sma sweep`.
@@ -74,6 +76,8 @@ pub struct SweepArgs {
     /// Plot heating and cooling times against current, one line per preload, to this SVG file.
     #[arg(long, value_name = "FILE")]
     pub svg: Option<PathBuf>,
+    #[command(flatten)]
+    pub figure: super::args::FigureArgs,
 }
 
 /// Runs `rmcr sma`.
@@ -144,7 +148,7 @@ fn response(a: ResponseArgs) -> CliResult {
     check_preload("--preload-mn", a.preload_mn, &params)?;
     let r = rig::run(&params, &proto)?;
     if let Some(path) = &a.svg {
-        super::write_announced(path, &response_svg(&r))?;
+        super::write_svg_announced(path, &response_svg(&r), &a.figure.size())?;
     }
     if a.json {
         return print_json(&r);
@@ -197,7 +201,7 @@ fn sweep(a: SweepArgs) -> CliResult {
     }
     let rows = rig::sweep(&params, &currents, &preloads)?;
     if let Some(path) = &a.svg {
-        super::write_announced(path, &sweep_svg(&rows))?;
+        super::write_svg_announced(path, &sweep_svg(&rows), &a.figure.size())?;
     }
     if a.json {
         return print_json(&rows);

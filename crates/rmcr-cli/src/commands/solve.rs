@@ -1,6 +1,6 @@
 //! `rmcr solve`: one equilibrium, reached by ramping the field from the straight robot.
 
-use super::{CliError, CliResult, print_json, write_file};
+use super::{CliError, CliResult, print_json};
 use crate::figures::robot::{Scene, svg};
 use clap::builder::{PossibleValuesParser, TypedValueParser};
 use rmcr::models::rod::{self, RodOptions};
@@ -61,6 +61,8 @@ pub struct Args {
     /// Draw the equilibrium to this SVG file.
     #[arg(long, value_name = "FILE")]
     pub svg: Option<PathBuf>,
+    #[command(flatten)]
+    pub figure: super::args::FigureArgs,
 }
 
 /// Loads the robot named by `--robot`.
@@ -137,8 +139,7 @@ pub fn run(args: Args) -> CliResult {
     if let Some(path) = &args.svg {
         let title = format!("{} — {} ({} model)", robot.name, psi_summary(&robot, &controls), eq.model);
         let doc = svg(&Scene { robot: &robot, eq: &eq, field_mt: args.field_mt, field_deg: args.field_deg, title });
-        write_file(path, &doc)?;
-        eprintln!("wrote {}", path.display());
+        super::write_svg_announced(path, &doc, &args.figure.size())?;
     }
     if args.json {
         return match &sensitivities {

@@ -7,6 +7,7 @@ use super::{CliError, CliResult, args, print_json, write_file};
 use crate::figures::charts::{Series, SweepMaps, TipAngleChart, TipPositionChart};
 use crate::figures::plot::write_svg_png;
 use crate::figures::sequence::Overlay;
+use crate::figures::size::FigureSize;
 use rmcr::error::Readable;
 use rmcr::input::bounds::MAX_SWEEP_POINTS;
 use rmcr::models::ModelKind;
@@ -60,6 +61,8 @@ pub struct Args {
     /// In the tip charts, also draw the workspaces with the base turned 180° about its axis.
     #[arg(long)]
     pub mirror: bool,
+    #[command(flatten)]
+    pub figure: super::args::FigureArgs,
 }
 
 /// `scenario` with every magnet fixed at its psi and without the steps that reprogram or
@@ -115,16 +118,28 @@ pub fn write_comparison_figures(
     rmcr: (&Scenario, &Simulation),
     mcr: (&Scenario, &Simulation),
     mirror: bool,
+    size: &FigureSize,
 ) -> Result<Vec<PathBuf>, CliError> {
     let mut files = write_svg_png(
         &Overlay {
             panels: vec![
-                (format!("(a) RMCR — {} ({} model)", rmcr.0.name, rmcr.1.summary.model), &rmcr.0.robot, rmcr.1),
-                (format!("(b) MCR — {} ({} model)", mcr.0.name, mcr.1.summary.model), &mcr.0.robot, mcr.1),
+                (
+                    format!("(a) RMCR — {} ({} model)", rmcr.0.name, rmcr.1.summary.model),
+                    &rmcr.0.robot,
+                    rmcr.1,
+                    rmcr.0.drive.as_ref().map(|d| &d.sources),
+                ),
+                (
+                    format!("(b) MCR — {} ({} model)", mcr.0.name, mcr.1.summary.model),
+                    &mcr.0.robot,
+                    mcr.1,
+                    mcr.0.drive.as_ref().map(|d| &d.sources),
+                ),
             ],
         },
         out,
         "workspace-overlay",
+        size,
     )?;
     let series = || {
         vec![
@@ -136,10 +151,11 @@ pub fn write_comparison_figures(
         &TipAngleChart { series: series(), mirror_about_deg: mirror.then(|| rmcr.0.robot.base.angle.to_degrees()) },
         out,
         "tip-angle",
+        size,
     )?);
     let r = &rmcr.0.robot;
     let base = ([r.base.position.x * 1e3, r.base.position.y * 1e3], r.base.angle.to_degrees());
-    files.extend(write_svg_png(&TipPositionChart { series: series(), base, mirror }, out, "tip-position")?);
+    files.extend(write_svg_png(&TipPositionChart { series: series(), base, mirror }, out, "tip-position", size)?);
     Ok(files)
 }
 
@@ -193,11 +209,12 @@ pub fn sweeps(
 }
 
 /// Writes the sweep maps and the samples.
-pub fn write_sweep_outputs(out: &Path, rmcr: &Sweep, mcr: &Sweep) -> Result<Vec<PathBuf>, CliError> {
+pub fn write_sweep_outputs(out: &Path, rmcr: &Sweep, mcr: &Sweep, size: &FigureSize) -> Result<Vec<PathBuf>, CliError> {
     let mut files = write_svg_png(
         &SweepMaps { sweeps: vec![("RMCR".to_string(), rmcr), ("MCR".to_string(), mcr)] },
         out,
         "workspace-sweep",
+        size,
     )?;
     let json = out.join("workspace-sweep.json");
     let text = serde_json::to_string(&serde_json::json!({ "rmcr": named_psi(rmcr)?, "mcr": named_psi(mcr)? }))
@@ -293,13 +310,13 @@ pub fn run(args: Args) -> CliResult {
     let comparison = Comparison::new(&rsim, &msim, rs.robot.base.angle.to_degrees());
     let mut files = Vec::new();
     if let Some(out) = &args.out {
-        files.extend(write_comparison_figures(out, (&rs, &rsim), (&ms, &msim), args.mirror)?);
+        files.extend(write_comparison_figures(out, (&rs, &rsim), (&ms, &msim), args.mirror, &args.figure.size())?);
     }
     let pair = if let Some(grid) = grid {
         let kinds = (model_kind(args.model, &rs), model_kind(args.model, &ms));
         let (a, b) = sweeps(&rs, &ms, kinds, &grid, !args.serial)?;
         if let Some(out) = &args.out {
-            files.extend(write_sweep_outputs(out, &a, &b)?);
+            files.extend(write_sweep_outputs(out, &a, &b, &args.figure.size())?);
         }
         Some(SweepPair { grid, rmcr: a.stats, mcr: b.stats })
     } else {

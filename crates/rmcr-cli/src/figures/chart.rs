@@ -79,7 +79,7 @@ impl Chart {
         let (pw, ph) = (w - ml - mr, h - mt - mb);
         let px = |p: [f64; 2]| (ml + (p[0] - xr[0]) / (xr[1] - xr[0]) * pw, mt + (yr[1] - p[1]) / (yr[1] - yr[0]) * ph);
         let mut b = String::new();
-        let font = r#"font-family="DejaVu Sans, Helvetica, Arial, sans-serif""#;
+        let font = format!(r#"font-family="{}""#, super::style::FONT_FAMILY);
         let _ = writeln!(
             b,
             r#"<defs><clipPath id="plot"><rect x="{ml}" y="{mt}" width="{pw}" height="{ph}"/></clipPath></defs>"#

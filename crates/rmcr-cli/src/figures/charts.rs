@@ -2,13 +2,11 @@
 //! the maps of a workspace sweep.
 
 use super::plot::{DrawResult, Figure, de};
+use super::style::{self, Scale};
 use plotters::coord::Shift;
 use plotters::prelude::*;
 use rmcr::scenario::Simulation;
 use rmcr::scenario::sweep::Sweep;
-
-const RMCR_COLOR: RGBColor = RGBColor(0x1f, 0x4e, 0x9a);
-const MCR_COLOR: RGBColor = RGBColor(0xc0, 0x39, 0x2b);
 
 /// One labelled series.
 pub struct Series<'a> {
@@ -19,7 +17,19 @@ pub struct Series<'a> {
 }
 
 fn color(i: usize) -> RGBColor {
-    if i == 0 { RMCR_COLOR } else { MCR_COLOR }
+    style::series(i)
+}
+
+/// Ranges of x and y on equal axes: the box `b` ([x0, y0, x1, y1]) widened along one axis
+/// so that a plot area of `w` × `h` pixels has as many pixels per unit along both, with
+/// `top_px` pixels of that area kept free above the data (for a legend).
+pub fn equal_axes(b: [f64; 4], w: u32, h: u32, top_px: f64) -> (std::ops::Range<f64>, std::ops::Range<f64>) {
+    let [x0, y0, x1, y1] = b;
+    let h_data = (h as f64 - top_px).max(10.0);
+    let k = (w as f64 / (x1 - x0).max(1e-9)).min(h_data / (y1 - y0).max(1e-9));
+    let (cx, cy) = (0.5 * (x0 + x1), 0.5 * (y0 + y1));
+    let (hw, hh) = (0.5 * w as f64 / k, 0.5 * h_data / k);
+    ((cx - hw)..(cx + hw), (cy - hh)..(cy + hh + top_px / k))
 }
 
 /// Tip angle along each sequence, with the step boundaries of the first.
@@ -59,7 +69,7 @@ impl Figure for TipAngleChart<'_> {
         (90 + STEP_PANEL_PX * steps, 520)
     }
 
-    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> DrawResult {
+    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>, s: Scale) -> DrawResult {
         let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
         for s in &self.series {
             let (a, b) = (s.sim.summary.tip_angle_min_deg, s.sim.summary.tip_angle_max_deg);
@@ -76,28 +86,34 @@ impl Figure for TipAngleChart<'_> {
             "Tip angle against the control each step drives ({model} model){}",
             if self.mirror_about_deg.is_some() { "; dotted: base turned 180° about its axis" } else { "" }
         );
-        let root = root.titled(&caption, ("sans-serif", 17)).map_err(de)?;
-        let (legend, body) = root.split_vertically(26 * self.series.len() as u32 + 8);
-        for (i, s) in self.series.iter().enumerate() {
+        let root = root.titled(&caption, ("sans-serif", s.font(style::TITLE))).map_err(de)?;
+        let (legend, body) = root.split_vertically(s.size(26.0 * self.series.len() as f64 + 8.0));
+        for (i, se) in self.series.iter().enumerate() {
             let c = color(i);
-            let y = 10 + 26 * i as i32;
-            legend.draw(&PathElement::new(vec![(80, y + 7), (110, y + 7)], c.stroke_width(2))).map_err(de)?;
+            let y = 10.0 + 26.0 * i as f64;
+            legend
+                .draw(&PathElement::new(
+                    vec![s.at(80.0, y + 7.0), s.at(110.0, y + 7.0)],
+                    c.stroke_width(s.size(style::LINE)),
+                ))
+                .map_err(de)?;
             super::plot::label(
                 &legend,
-                (118, y),
-                13,
+                (118.0, y),
+                style::LABEL,
                 &format!(
                     "{} ({}): {} … {}°",
-                    s.label,
-                    s.sim.summary.model,
-                    super::plot::tick(s.sim.summary.tip_angle_min_deg.round()),
-                    super::plot::tick(s.sim.summary.tip_angle_max_deg.round())
+                    se.label,
+                    se.sim.summary.model,
+                    super::plot::tick(se.sim.summary.tip_angle_min_deg.round()),
+                    super::plot::tick(se.sim.summary.tip_angle_max_deg.round())
                 ),
+                s,
             )?;
         }
         let Some(first) = self.series.first() else { return Ok(()) };
         let steps = &first.sim.steps;
-        let (axis, panels) = body.split_horizontally(90);
+        let (axis, panels) = body.split_horizontally(s.size(90.0));
         let cells = panels.split_evenly((1, steps.len().max(1)));
         for (st, cell) in steps.iter().zip(&cells) {
             let (xlabel, pts) = against_control(first.sim, st);
@@ -111,9 +127,9 @@ impl Figure for TipAngleChart<'_> {
             };
             let reversed = x0 > x1;
             let mut chart = ChartBuilder::on(cell)
-                .caption(&st.name, ("sans-serif", 13))
-                .margin_right(8)
-                .x_label_area_size(44)
+                .caption(&st.name, ("sans-serif", s.font(style::LABEL)))
+                .margin_right(s.size(8.0))
+                .x_label_area_size(s.size(44.0))
                 .y_label_area_size(0)
                 .build_cartesian_2d(if reversed { (-xb)..(-xa) } else { xa..xb }, (lo - pad)..(hi + pad))
                 .map_err(de)?;
@@ -125,32 +141,39 @@ impl Figure for TipAngleChart<'_> {
                 .y_labels(8)
                 .x_label_formatter(&|v| super::plot::tick(if reversed { -*v } else { *v }))
                 .y_label_formatter(&|_| String::new())
-                .label_style(("sans-serif", 11))
+                .label_style(("sans-serif", s.font(11.0)))
+                .axis_desc_style(("sans-serif", s.font(style::TICK)))
+                .bold_line_style(RGBColor(0xe5, 0xe5, 0xe5).stroke_width(s.size(1.0)))
+                .light_line_style(WHITE.mix(0.0))
+                .axis_style(BLACK.stroke_width(s.size(1.0)))
                 .draw()
                 .map_err(de)?;
-            for (i, s) in self.series.iter().enumerate() {
+            for (i, se) in self.series.iter().enumerate() {
                 let c = color(i);
-                let Some(own) = s.sim.steps.iter().find(|o| o.name == st.name) else { continue };
-                let (_, pts) = against_control(s.sim, own);
+                let Some(own) = se.sim.steps.iter().find(|o| o.name == st.name) else { continue };
+                let (_, pts) = against_control(se.sim, own);
                 if let Some(m) = self.mirror_about_deg {
                     chart
                         .draw_series(
                             pts.iter()
                                 .step_by(3)
-                                .map(|(x, a)| Circle::new((flip(*x), 2.0 * m - a), 1, c.mix(0.6).filled())),
+                                .map(|(x, a)| Circle::new((flip(*x), 2.0 * m - a), s.size(1.0), c.mix(0.6).filled())),
                         )
                         .map_err(de)?;
                 }
                 chart
-                    .draw_series(LineSeries::new(pts.iter().map(|(x, a)| (flip(*x), *a)), c.stroke_width(2)))
+                    .draw_series(LineSeries::new(
+                        pts.iter().map(|(x, a)| (flip(*x), *a)),
+                        c.stroke_width(s.size(style::LINE)),
+                    ))
                     .map_err(de)?;
             }
         }
         // the shared tip-angle axis on the left
         let mut y = ChartBuilder::on(&axis)
-            .caption(" ", ("sans-serif", 13))
-            .x_label_area_size(44)
-            .y_label_area_size(84)
+            .caption(" ", ("sans-serif", s.font(style::LABEL)))
+            .x_label_area_size(s.size(44.0))
+            .y_label_area_size(s.size(84.0))
             .build_cartesian_2d(0f64..1.0, (lo - pad)..(hi + pad))
             .map_err(de)?;
         y.configure_mesh()
@@ -160,7 +183,9 @@ impl Figure for TipAngleChart<'_> {
             .y_labels(8)
             .y_desc("tip angle (°, unwrapped)")
             .y_label_formatter(&|v| super::plot::tick(v.round()))
-            .label_style(("sans-serif", 11))
+            .label_style(("sans-serif", s.font(11.0)))
+            .axis_desc_style(("sans-serif", s.font(style::TICK)))
+            .axis_style(BLACK.stroke_width(s.size(1.0)))
             .draw()
             .map_err(de)?;
         Ok(())
@@ -195,11 +220,11 @@ impl Figure for TipPositionChart<'_> {
         (760, 680)
     }
 
-    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> DrawResult {
+    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>, s: Scale) -> DrawResult {
         let (base, angle) = self.base;
         let mut b = [f64::INFINITY, f64::INFINITY, f64::NEG_INFINITY, f64::NEG_INFINITY];
-        for s in &self.series {
-            for f in &s.sim.frames {
+        for se in &self.series {
+            for f in &se.sim.frames {
                 let p = f.tip.position_mm;
                 let both = [p, mirror(p, base, angle)];
                 for q in if self.mirror { &both[..] } else { &both[..1] } {
@@ -210,7 +235,7 @@ impl Figure for TipPositionChart<'_> {
         b = [b[0].min(base[0]), b[1].min(base[1]), b[2].max(base[0]), b[3].max(base[1])];
         let pad = 0.05 * (b[2] - b[0]).max(b[3] - b[1]).max(10.0);
         let [x0, y0, x1, y1] = [b[0] - pad, b[1] - pad, b[2] + pad, b[3] + pad];
-        let models: Vec<&str> = self.series.iter().map(|s| s.sim.summary.model.as_str()).collect();
+        let models: Vec<&str> = self.series.iter().map(|se| se.sim.summary.model.as_str()).collect();
         let caption = format!(
             "Tip position along the sequence ({} model){}",
             models.first().copied().unwrap_or("?"),
@@ -219,73 +244,58 @@ impl Figure for TipPositionChart<'_> {
         // Equal axes: the plot area's pixels per mm are made the same along x and y by
         // widening one range, after a first layout has measured the plot area; the legend
         // gets a band of its own above the data.
-        let legend_px = LEGEND_LINE_PX * self.series.len() as f64 + 12.0;
+        let legend_px = s.0 * (LEGEND_LINE_PX * (self.series.len() + 1) as f64 + 12.0);
         let layout = |xr: std::ops::Range<f64>, yr: std::ops::Range<f64>| {
             ChartBuilder::on(root)
-                .caption(&caption, ("sans-serif", 17))
-                .margin(14)
-                .x_label_area_size(42)
-                .y_label_area_size(52)
+                .caption(&caption, ("sans-serif", s.font(style::TITLE)))
+                .margin(s.size(14.0))
+                .x_label_area_size(s.size(42.0))
+                .y_label_area_size(s.size(52.0))
                 .build_cartesian_2d(xr, yr)
         };
         let (w, h) = layout(x0..x1, y0..y1).map_err(de)?.plotting_area().dim_in_pixel();
-        let h_data = (h as f64 - legend_px).max(10.0);
-        let s = (w as f64 / (x1 - x0)).min(h_data / (y1 - y0));
-        let (cx, cy) = (0.5 * (x0 + x1), 0.5 * (y0 + y1));
-        let (hw, hh) = (0.5 * w as f64 / s, 0.5 * h_data / s);
-        let top = cy + hh + legend_px / s;
+        let (xr, yr) = equal_axes([x0, y0, x1, y1], w, h, legend_px);
+        let (hw, hh) = (0.5 * (xr.end - xr.start), 0.5 * (yr.end - yr.start));
         root.fill(&WHITE).map_err(de)?;
-        let mut chart = layout((cx - hw)..(cx + hw), (cy - hh)..top).map_err(de)?;
-        chart
-            .configure_mesh()
-            .x_desc("x (mm)")
-            .y_desc("y (mm)")
-            .label_style(("sans-serif", 13))
-            .x_label_formatter(&|v| super::plot::tick(*v))
-            .y_label_formatter(&|v| super::plot::tick(*v))
-            .draw()
-            .map_err(de)?;
+        let mut chart = layout(xr, yr).map_err(de)?;
+        mesh(&mut chart, "x (mm)", "y (mm)", s)?;
         let a = angle.to_radians();
         let l = 0.25 * (hw + hh);
+        let base_line = BLACK.stroke_width(s.size(3.0));
+        let key = move |(x, y): (i32, i32), c: ShapeStyle| PathElement::new(vec![(x, y), (x + s.px(20.0), y)], c);
         chart
             .draw_series(std::iter::once(PathElement::new(
                 vec![(base[0] - l * a.cos(), base[1] - l * a.sin()), (base[0], base[1])],
-                BLACK.stroke_width(3),
+                base_line,
             )))
             .map_err(de)?
             .label("base (the robot's clamped end)")
-            .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], BLACK.stroke_width(3)));
-        for (i, s) in self.series.iter().enumerate() {
+            .legend(move |p| key(p, base_line));
+        for (i, se) in self.series.iter().enumerate() {
             let c = color(i);
+            let line = c.stroke_width(s.size(style::LINE));
             chart
                 .draw_series(LineSeries::new(
-                    s.sim.frames.iter().map(|f| (f.tip.position_mm[0], f.tip.position_mm[1])),
-                    c.stroke_width(2),
+                    se.sim.frames.iter().map(|f| (f.tip.position_mm[0], f.tip.position_mm[1])),
+                    line,
                 ))
                 .map_err(de)?
                 .label(format!(
                     "{} ({}): box {:.0} × {:.0} mm",
-                    s.label, s.sim.summary.model, s.sim.summary.tip_spread_mm[0], s.sim.summary.tip_spread_mm[1]
+                    se.label, se.sim.summary.model, se.sim.summary.tip_spread_mm[0], se.sim.summary.tip_spread_mm[1]
                 ))
-                .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], c.stroke_width(2)));
+                .legend(move |p| key(p, line));
             if self.mirror {
                 // the mirrored workspace, drawn as dots (a dashed look on every backend)
                 chart
-                    .draw_series(s.sim.frames.iter().step_by(3).map(|f| {
+                    .draw_series(se.sim.frames.iter().step_by(3).map(|f| {
                         let p = mirror(f.tip.position_mm, base, angle);
-                        Circle::new((p[0], p[1]), 1, c.mix(0.6).filled())
+                        Circle::new((p[0], p[1]), s.size(1.0), c.mix(0.6).filled())
                     }))
                     .map_err(de)?;
             }
         }
-        chart
-            .configure_series_labels()
-            .background_style(WHITE.mix(0.9))
-            .border_style(BLACK)
-            .label_font(("sans-serif", 13))
-            .position(SeriesLabelPosition::UpperMiddle)
-            .draw()
-            .map_err(de)?;
+        legend(&mut chart, SeriesLabelPosition::UpperMiddle, s)?;
         Ok(())
     }
 }
@@ -301,11 +311,11 @@ impl Figure for SweepMaps<'_> {
         (1200, 560)
     }
 
-    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> DrawResult {
-        let (left, right) = root.split_horizontally(620);
+    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>, s: Scale) -> DrawResult {
+        let (left, right) = root.split_horizontally(s.size(620.0));
         let mut b = [f64::INFINITY, f64::INFINITY, f64::NEG_INFINITY, f64::NEG_INFINITY];
-        for (_, s) in &self.sweeps {
-            let t = s.stats.tip_bbox_mm;
+        for (_, sw) in &self.sweeps {
+            let t = sw.stats.tip_bbox_mm;
             if t.iter().all(|x| x.is_finite()) {
                 b = [b[0].min(t[0]), b[1].min(t[1]), b[2].max(t[2]), b[3].max(t[3])];
             }
@@ -313,73 +323,63 @@ impl Figure for SweepMaps<'_> {
         if !b.iter().all(|x| x.is_finite()) {
             b = [-1.0, -1.0, 1.0, 1.0];
         }
-        let span = (b[2] - b[0]).max(b[3] - b[1]) * 0.55 + 2.0;
-        let (cx, cy) = (0.5 * (b[0] + b[2]), 0.5 * (b[1] + b[3]));
-        let mut chart = ChartBuilder::on(&left)
-            .caption(
-                format!("Reachable tip positions ({} model)", self.sweeps.first().map_or("?", |s| s.1.model.as_str())),
-                ("sans-serif", 18),
-            )
-            .margin(12)
-            .x_label_area_size(40)
-            .y_label_area_size(50)
-            .build_cartesian_2d((cx - span)..(cx + span), (cy - span)..(cy + span))
-            .map_err(de)?;
-        chart.configure_mesh().x_desc("x (mm)").y_desc("y (mm)").label_style(("sans-serif", 13)).draw().map_err(de)?;
-        for (i, (name, s)) in self.sweeps.iter().enumerate() {
+        let pad = 0.05 * (b[2] - b[0]).max(b[3] - b[1]) + 2.0;
+        let b = [b[0] - pad, b[1] - pad, b[2] + pad, b[3] + pad];
+        let model = self.sweeps.first().map_or("?", |sw| sw.1.model.as_str());
+        let legend_px = s.0 * (LEGEND_LINE_PX * self.sweeps.len() as f64 + 12.0);
+        let caption = format!("Reachable tip positions ({model} model)");
+        let layout = |xr: std::ops::Range<f64>, yr: std::ops::Range<f64>| {
+            ChartBuilder::on(&left)
+                .caption(&caption, ("sans-serif", s.font(style::TITLE)))
+                .margin(s.size(12.0))
+                .x_label_area_size(s.size(40.0))
+                .y_label_area_size(s.size(50.0))
+                .build_cartesian_2d(xr, yr)
+        };
+        let (w, h) = layout(b[0]..b[2], b[1]..b[3]).map_err(de)?.plotting_area().dim_in_pixel();
+        let (xr, yr) = equal_axes(b, w, h, legend_px);
+        let mut chart = layout(xr, yr).map_err(de)?;
+        mesh(&mut chart, "x (mm)", "y (mm)", s)?;
+        for (i, (name, sw)) in self.sweeps.iter().enumerate() {
             let c = color(i);
             chart
                 .draw_series(
-                    s.samples
+                    sw.samples
                         .iter()
                         .filter(|p| p.ok)
                         .filter_map(|p| p.tip_mm)
-                        .map(|t| Circle::new((t[0], t[1]), 2, c.mix(0.5).filled())),
+                        .map(|t| Circle::new((t[0], t[1]), s.size(2.0), c.mix(0.5).filled())),
                 )
                 .map_err(de)?
-                .label(format!("{name}: {:.0} mm² ({} points)", s.stats.reachable_area_mm2, s.stats.reached))
-                .legend(move |(x, y)| Circle::new((x + 10, y), 4, c.filled()));
+                .label(format!("{name}: {:.0} mm² ({} points)", sw.stats.reachable_area_mm2, sw.stats.reached))
+                .legend(move |(x, y)| Circle::new((x + s.px(10.0), y), s.size(4.0), c.filled()));
         }
-        chart
-            .configure_series_labels()
-            .background_style(WHITE.mix(0.9))
-            .border_style(BLACK)
-            .label_font(("sans-serif", 13))
-            .draw()
-            .map_err(de)?;
+        legend(&mut chart, SeriesLabelPosition::UpperMiddle, s)?;
 
         // tip direction histogram, 10° bins of the wrapped angle, fraction of each sweep's points
         let hist: Vec<Vec<f64>> = self
             .sweeps
             .iter()
-            .map(|(_, s)| {
+            .map(|(_, sw)| {
                 let mut h = vec![0.0; 36];
-                let pts: Vec<f64> = s.samples.iter().filter(|p| p.ok).filter_map(|p| p.tip_angle_deg).collect();
+                let pts: Vec<f64> = sw.samples.iter().filter(|p| p.ok).filter_map(|p| p.tip_angle_deg).collect();
                 for a in &pts {
                     h[((a.rem_euclid(360.0) / 10.0) as usize).min(35)] += 1.0 / pts.len().max(1) as f64;
                 }
                 h
             })
             .collect();
+        // the bars fill the lower part; the legend has the band above them
         let top = hist.iter().flatten().fold(0.01f64, |a, b| a.max(*b)) * 1.1;
         let mut chart = ChartBuilder::on(&right)
-            .caption(
-                format!("Tip directions reached ({} model)", self.sweeps.first().map_or("?", |s| s.1.model.as_str())),
-                ("sans-serif", 18),
-            )
-            .margin(12)
-            .x_label_area_size(40)
-            .y_label_area_size(50)
-            .build_cartesian_2d(0f64..360f64, 0f64..top)
+            .caption(format!("Tip directions reached ({model} model)"), ("sans-serif", s.font(style::TITLE)))
+            .margin(s.size(12.0))
+            .x_label_area_size(s.size(40.0))
+            .y_label_area_size(s.size(50.0))
+            .build_cartesian_2d(0f64..360f64, 0f64..top * (1.0 + 0.12 * self.sweeps.len() as f64))
             .map_err(de)?;
-        chart
-            .configure_mesh()
-            .x_desc("tip direction (deg, wrapped to 0–360)")
-            .y_desc("fraction of points")
-            .label_style(("sans-serif", 13))
-            .draw()
-            .map_err(de)?;
-        for (i, ((name, s), h)) in self.sweeps.iter().zip(&hist).enumerate() {
+        mesh(&mut chart, "tip direction (°, wrapped to 0–360)", "fraction of points", s)?;
+        for (i, ((name, sw), h)) in self.sweeps.iter().zip(&hist).enumerate() {
             let c = color(i);
             let w = 10.0 / self.sweeps.len() as f64;
             chart
@@ -388,16 +388,47 @@ impl Figure for SweepMaps<'_> {
                     Rectangle::new([(x0, 0.0), (x0 + w, *v)], c.mix(0.7).filled())
                 }))
                 .map_err(de)?
-                .label(format!("{name}: {:.0}% of directions", 100.0 * s.stats.direction_coverage))
-                .legend(move |(x, y)| Rectangle::new([(x, y - 4), (x + 12, y + 4)], c.filled()));
+                .label(format!("{name}: {:.0}% of directions", 100.0 * sw.stats.direction_coverage))
+                .legend(move |(x, y)| {
+                    Rectangle::new([(x, y - s.px(4.0)), (x + s.px(12.0), y + s.px(4.0))], c.filled())
+                });
         }
-        chart
-            .configure_series_labels()
-            .background_style(WHITE.mix(0.9))
-            .border_style(BLACK)
-            .label_font(("sans-serif", 13))
-            .draw()
-            .map_err(de)?;
+        legend(&mut chart, SeriesLabelPosition::UpperMiddle, s)?;
         Ok(())
     }
+}
+
+type Chart2d<'a, DB> =
+    ChartContext<'a, DB, Cartesian2d<plotters::coord::types::RangedCoordf64, plotters::coord::types::RangedCoordf64>>;
+
+/// The axes, tick labels and grid of every chart, in the shared style.
+fn mesh<'a, DB: DrawingBackend + 'a>(chart: &mut Chart2d<'a, DB>, x: &str, y: &str, s: Scale) -> DrawResult {
+    chart
+        .configure_mesh()
+        .x_desc(x)
+        .y_desc(y)
+        .label_style(("sans-serif", s.font(style::TICK)))
+        .axis_desc_style(("sans-serif", s.font(style::LABEL)))
+        .x_label_formatter(&|v| super::plot::tick(*v))
+        .y_label_formatter(&|v| super::plot::tick(*v))
+        .bold_line_style(RGBColor(0xe5, 0xe5, 0xe5).stroke_width(s.size(1.0)))
+        .light_line_style(WHITE.mix(0.0))
+        .axis_style(BLACK.stroke_width(s.size(1.0)))
+        .set_all_tick_mark_size(s.size(5.0))
+        .draw()
+        .map_err(de)
+}
+
+/// The legend, in the band kept free above the data.
+fn legend<'a, DB: DrawingBackend + 'a>(chart: &mut Chart2d<'a, DB>, at: SeriesLabelPosition, s: Scale) -> DrawResult {
+    chart
+        .configure_series_labels()
+        .background_style(WHITE.mix(0.9))
+        .border_style(BLACK.stroke_width(s.size(1.0)))
+        .label_font(("sans-serif", s.font(style::LABEL)))
+        .legend_area_size(s.size(30.0))
+        .margin(s.size(5.0))
+        .position(at)
+        .draw()
+        .map_err(de)
 }

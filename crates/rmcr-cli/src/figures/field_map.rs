@@ -1,12 +1,13 @@
 //! `rmcr field map`: |B| and the deviation from the centre field over a plane, drawn with
 //! plotters (SVG or PNG; the DejaVu Sans font is embedded, no system fonts needed).
 
+use super::plot::{DrawResult, Figure, de};
+use super::style::{self, Scale};
 use nalgebra::Vector3;
 use plotters::coord::Shift;
 use plotters::prelude::*;
 use rmcr::magnetics::{FieldSource, SourceSet};
 use rmcr::units::{MM, MT};
-use std::path::Path;
 
 /// The plane of a map.
 #[derive(Clone, Copy, Debug, clap::ValueEnum)]
@@ -65,7 +66,7 @@ pub struct MapData {
 
 /// The outline of a cylinder magnet cut by (or projected onto) the plane with axes
 /// `iu`, `iv`: its axial section, a rectangle, or a circle when its axis is along the normal.
-fn outline(m: &rmcr::magnetics::CylinderMagnet, iu: usize, iv: usize) -> Vec<[f64; 2]> {
+pub fn outline(m: &rmcr::magnetics::CylinderMagnet, iu: usize, iv: usize) -> Vec<[f64; 2]> {
     let c = m.frame().origin / MM;
     let axis = m.frame().rotation.column(2).into_owned();
     let (r, h) = (m.outer_radius() / MM, m.height() / MM);
@@ -159,17 +160,6 @@ impl MapData {
     }
 }
 
-const FONT: &str = "rmcr-dejavu-sans";
-static FONT_INIT: std::sync::Once = std::sync::Once::new();
-
-fn font_ready() -> Result<(), String> {
-    FONT_INIT.call_once(|| {
-        // A failure leaves the font unregistered; drawing text then reports it below.
-        let _ = plotters::style::register_font(FONT, FontStyle::Normal, dejavu::sans::regular());
-    });
-    Ok(())
-}
-
 /// Viridis-like colour for t in [0, 1].
 fn colour(t: f64) -> RGBColor {
     const STOPS: [(f64, [f64; 3]); 5] = [
@@ -190,44 +180,46 @@ fn colour(t: f64) -> RGBColor {
 
 const AXIS_NAMES: [&str; 3] = ["x", "y", "z"];
 
-/// Draws the two panels to `path` (PNG when `png`, else SVG).
-pub fn draw(data: &MapData, name: &str, path: &Path, png: bool) -> Result<(), String> {
-    font_ready()?;
-    if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
-        std::fs::create_dir_all(dir).map_err(|e| e.to_string())?;
-    }
-    let size = (1200, 560);
-    if png {
-        let root = BitMapBackend::new(path, size).into_drawing_area();
-        draw_on(&root, data, name)?;
-        root.present().map_err(|e| e.to_string())
-    } else {
-        let root = SVGBackend::new(path, size).into_drawing_area();
-        draw_on(&root, data, name)?;
-        root.present().map_err(|e| e.to_string())
-    }
+/// The two panels of a field map, with the set's name.
+pub struct FieldMap<'a> {
+    /// The sampled plane.
+    pub data: &'a MapData,
+    /// The source set's name.
+    pub name: &'a str,
 }
 
-fn draw_on<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, data: &MapData, name: &str) -> Result<(), String> {
-    let err = |e: DrawingAreaErrorKind<DB::ErrorType>| e.to_string();
-    root.fill(&WHITE).map_err(err)?;
-    let bc = data.centre_b_mt;
-    let title = format!("{name}: {} plane, centre field ({:.3}, {:.3}, {:.3}) mT", data.plane.name(), bc.x, bc.y, bc.z);
-    let root = root.titled(&title, (FONT, 22)).map_err(err)?;
-    let (w, _) = root.dim_in_pixel();
-    let (left, right) = root.split_horizontally(w / 2);
-    panel(&left, data, &data.b_mt, "|B| (mT)", false)?;
-    if data.has_coils {
-        panel(&right, data, &data.deviation_percent, "|B − B_centre| / |B_centre| (%)", false)?;
-    } else {
-        // magnets: the field falls by orders of magnitude, so log10 |B|, with the direction
-        // (four decades below the strongest field, so a point where the field cancels does
-        // not take the whole colour range)
-        let top = data.b_max_mt().max(1e-12).log10();
-        let log: Vec<f64> = data.b_mt.iter().map(|b| b.max(1e-12).log10().max(top - 4.0)).collect();
-        panel(&right, data, &log, "log10 |B / mT| (4 decades) and the in-plane field direction", true)?;
+impl Figure for FieldMap<'_> {
+    fn size(&self) -> (u32, u32) {
+        (1200, 600)
     }
-    Ok(())
+
+    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>, s: Scale) -> DrawResult {
+        let data = self.data;
+        let bc = data.centre_b_mt;
+        let title = format!(
+            "{}: {} plane, centre field ({:.3}, {:.3}, {:.3}) mT",
+            self.name,
+            data.plane.name(),
+            bc.x,
+            bc.y,
+            bc.z
+        );
+        let root = root.titled(&title, ("sans-serif", s.font(20.0))).map_err(de)?;
+        let (w, _) = root.dim_in_pixel();
+        let (left, right) = root.split_horizontally(w / 2);
+        panel(&left, data, &data.b_mt, "|B| (mT)", false, s)?;
+        if data.has_coils {
+            panel(&right, data, &data.deviation_percent, "|B − B_centre| / |B_centre| (%)", false, s)?;
+        } else {
+            // magnets: the field falls by orders of magnitude, so log10 |B|, with the direction
+            // (four decades below the strongest field, so a point where the field cancels does
+            // not take the whole colour range)
+            let top = data.b_max_mt().max(1e-12).log10();
+            let log: Vec<f64> = data.b_mt.iter().map(|b| b.max(1e-12).log10().max(top - 4.0)).collect();
+            panel(&right, data, &log, "log10 |B / mT| (4 decades) and the in-plane field direction", true, s)?;
+        }
+        Ok(())
+    }
 }
 
 fn panel<DB: DrawingBackend>(
@@ -236,31 +228,46 @@ fn panel<DB: DrawingBackend>(
     values: &[f64],
     caption: &str,
     arrows: bool,
-) -> Result<(), String> {
-    let err = |e: DrawingAreaErrorKind<DB::ErrorType>| e.to_string();
+    s: Scale,
+) -> DrawResult {
+    let err = de;
     let (lo, hi) = values.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &x| (a.min(x), b.max(x)));
     let span = if hi > lo { hi - lo } else { 1.0 };
     let (w, _) = area.dim_in_pixel();
-    let (main, bar) = area.split_horizontally(w.saturating_sub(100));
+    let (main, bar) = area.split_horizontally(w.saturating_sub(s.size(100.0)));
     let [iu, iv, _] = data.plane.axes();
     let n = data.u_mm.len();
     let (u0, u1) = (data.u_mm[0], data.u_mm[n - 1]);
     let (v0, v1) = (data.v_mm[0], data.v_mm[n - 1]);
     let (du, dv) = ((u1 - u0) / (n - 1) as f64, (v1 - v0) / (n - 1) as f64);
-    let mut chart = ChartBuilder::on(&main)
-        .caption(caption, (FONT, 17))
-        .margin(12)
-        .x_label_area_size(40)
-        .y_label_area_size(50)
-        .build_cartesian_2d(u0 - du / 2.0..u1 + du / 2.0, v0 - dv / 2.0..v1 + dv / 2.0)
-        .map_err(err)?;
+    // equal axes: the square grid is drawn square, centred in the panel
+    let layout = |area: &DrawingArea<DB, Shift>| {
+        ChartBuilder::on(area)
+            .caption(caption, ("sans-serif", s.font(style::LABEL + 2.0)))
+            .margin(s.size(12.0))
+            .x_label_area_size(s.size(40.0))
+            .y_label_area_size(s.size(50.0))
+            .build_cartesian_2d(u0 - du / 2.0..u1 + du / 2.0, v0 - dv / 2.0..v1 + dv / 2.0)
+    };
+    let (pw, ph) = layout(&main).map_err(err)?.plotting_area().dim_in_pixel();
+    let (mw, mh) = main.dim_in_pixel();
+    let aspect = (u1 - u0 + du) / (v1 - v0 + dv);
+    let (cut_w, cut_h) = if pw as f64 > ph as f64 * aspect {
+        ((pw as f64 - ph as f64 * aspect).round() as u32, 0)
+    } else {
+        (0, (ph as f64 - pw as f64 / aspect).round() as u32)
+    };
+    let main = main.shrink((cut_w / 2, cut_h / 2), (mw - cut_w, mh - cut_h));
+    let mut chart = layout(&main).map_err(err)?;
     chart
         .configure_mesh()
         .disable_mesh()
         .x_desc(format!("{} (mm)", AXIS_NAMES[iu]))
         .y_desc(format!("{} (mm)", AXIS_NAMES[iv]))
-        .label_style((FONT, 13))
-        .axis_desc_style((FONT, 14))
+        .label_style(("sans-serif", s.font(style::TICK)))
+        .axis_desc_style(("sans-serif", s.font(style::LABEL)))
+        .axis_style(BLACK.stroke_width(s.size(1.0)))
+        .set_all_tick_mark_size(s.size(5.0))
         .x_label_formatter(&|v| super::plot::tick(*v))
         .y_label_formatter(&|v| super::plot::tick(*v))
         .draw()
@@ -282,23 +289,23 @@ fn panel<DB: DrawingBackend>(
             chart
                 .draw_series(std::iter::once(PathElement::new(
                     vec![tail, head, wing(0.6), head, wing(-0.6)],
-                    WHITE.stroke_width(1),
+                    WHITE.stroke_width(s.size(1.0)),
                 )))
                 .map_err(err)?;
         }
     }
     for o in &data.outlines {
         let pts: Vec<(f64, f64)> = o.iter().map(|p| (p[0], p[1])).collect();
-        chart.draw_series(std::iter::once(PathElement::new(pts, BLACK.stroke_width(2)))).map_err(err)?;
+        chart.draw_series(std::iter::once(PathElement::new(pts, BLACK.stroke_width(s.size(2.0))))).map_err(err)?;
     }
     let top = if hi > lo { hi } else { lo + 1.0 };
     // one number of digits for every tick of the bar, as its tick step needs
     let digits = (-((top - lo) / 5.0).log10()).round().clamp(0.0, 6.0) as usize;
     let mut cb = ChartBuilder::on(&bar)
-        .margin_top(45)
-        .margin_bottom(52)
-        .margin_left(4)
-        .set_label_area_size(LabelAreaPosition::Right, 70)
+        .margin_top(s.size(45.0))
+        .margin_bottom(s.size(52.0))
+        .margin_left(s.size(4.0))
+        .set_label_area_size(LabelAreaPosition::Right, s.size(70.0))
         .build_cartesian_2d(0.0..1.0, lo..top)
         .map_err(err)?;
     cb.configure_mesh()
@@ -306,7 +313,9 @@ fn panel<DB: DrawingBackend>(
         .disable_x_axis()
         .y_labels(6)
         .y_label_formatter(&|y| crate::commands::signed(*y, digits))
-        .label_style((FONT, 12))
+        .label_style(("sans-serif", s.font(style::TICK)))
+        .axis_style(BLACK.stroke_width(s.size(1.0)))
+        .set_all_tick_mark_size(s.size(5.0))
         .draw()
         .map_err(err)?;
     let steps = 100;

@@ -10,4 +10,7 @@ pub mod robot;
 #[allow(dead_code)]
 pub mod rod3d;
 pub mod sequence;
+pub mod size;
+pub mod sources;
+pub mod style;
 pub mod svg;

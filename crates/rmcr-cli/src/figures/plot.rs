@@ -2,6 +2,8 @@
 //! SVG and PNG, a world-millimetre → pixel map, and the robot drawn with plotters
 //! primitives (so the same code makes SVG, PNG and GIF frames).
 
+use super::size::{CSS_DPI, FigureSize, Fitted, SVG_SUPERSAMPLE, finish_svg};
+use super::style::{self, Scale};
 use crate::commands::CliError;
 use plotters::coord::Shift;
 use plotters::prelude::*;
@@ -30,31 +32,73 @@ pub fn de<E: std::fmt::Debug>(e: E) -> String {
 
 /// A figure that can be drawn on any plotters backend.
 pub trait Figure {
-    /// Pixel size.
+    /// Natural size, figure units (CSS pixels at scale 1).
     fn size(&self) -> (u32, u32);
-    /// Draws on `root`.
-    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> DrawResult;
+    /// Draws on `root`, an area of `size()` figure units at `s` backend pixels each.
+    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>, s: Scale) -> DrawResult;
+}
+
+/// Draws `fig` fitted on a page of `page_px` backend pixels at `k` backend pixels per CSS
+/// pixel.
+fn draw_fitted<DB: DrawingBackend>(
+    root: DrawingArea<DB, Shift>,
+    fig: &impl Figure,
+    fitted: &Fitted,
+    k: f64,
+) -> DrawResult {
+    root.fill(&WHITE).map_err(de)?;
+    let (w0, h0) = fig.size();
+    let s = Scale(fitted.scale * k);
+    let area = root.clone().shrink(
+        ((fitted.offset.0 * k).round() as i32, (fitted.offset.1 * k).round() as i32),
+        (s.size(w0 as f64), s.size(h0 as f64)),
+    );
+    fig.draw(&area, s)?;
+    root.present().map_err(de)
+}
+
+/// The SVG of `fig` at `size`: drawn [`SVG_SUPERSAMPLE`] times finer than its CSS pixels,
+/// so every coordinate falls on 1/8 pixel, then scaled back by its viewBox.
+pub fn svg_string(fig: &impl Figure, size: &FigureSize) -> Result<String, String> {
+    register_font();
+    let fitted = size.fit(dims(fig));
+    let k = SVG_SUPERSAMPLE;
+    let page = ((fitted.page.0 * k).round() as u32, (fitted.page.1 * k).round() as u32);
+    let mut doc = String::new();
+    draw_fitted(SVGBackend::with_string(&mut doc, page).into_drawing_area(), fig, &fitted, k)?;
+    Ok(finish_svg(&doc, &fitted, Some(fitted.scale * k)))
+}
+
+fn dims(fig: &impl Figure) -> (f64, f64) {
+    let (w, h) = fig.size();
+    (w as f64, h as f64)
+}
+
+/// Writes `fig` as an SVG file at `size`.
+pub fn write_svg(fig: &impl Figure, path: &Path, size: &FigureSize) -> Result<(), CliError> {
+    let doc = svg_string(fig, size).map_err(|e| CliError::Other(format!("{}: {e}", path.display())))?;
+    crate::commands::write_file(path, &doc)
+}
+
+/// Writes `fig` as a PNG file at `size` (`size.dpi` pixels per inch).
+pub fn write_png(fig: &impl Figure, path: &Path, size: &FigureSize) -> Result<(), CliError> {
+    register_font();
+    let fail = |e: String| CliError::Other(format!("{}: {e}", path.display()));
+    if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
+        std::fs::create_dir_all(dir).map_err(|e| CliError::Other(format!("{}: {e}", dir.display())))?;
+    }
+    let fitted = size.fit(dims(fig));
+    let page = size.raster_px(&fitted).map_err(CliError::Other)?;
+    draw_fitted(BitMapBackend::new(path, page).into_drawing_area(), fig, &fitted, size.dpi / CSS_DPI).map_err(fail)
 }
 
 /// Writes `fig` as `dir/stem.svg` and `dir/stem.png`; returns both paths.
-pub fn write_svg_png(fig: &impl Figure, dir: &Path, stem: &str) -> Result<Vec<PathBuf>, CliError> {
-    register_font();
+pub fn write_svg_png(fig: &impl Figure, dir: &Path, stem: &str, size: &FigureSize) -> Result<Vec<PathBuf>, CliError> {
     std::fs::create_dir_all(dir).map_err(|e| CliError::Other(format!("{}: {e}", dir.display())))?;
     let svg = dir.join(format!("{stem}.svg"));
     let png = dir.join(format!("{stem}.png"));
-    let fail = |p: &Path, e: String| CliError::Other(format!("{}: {e}", p.display()));
-    {
-        let root = SVGBackend::new(&svg, fig.size()).into_drawing_area();
-        root.fill(&WHITE).map_err(|e| fail(&svg, de(e)))?;
-        fig.draw(&root).map_err(|e| fail(&svg, e))?;
-        root.present().map_err(|e| fail(&svg, de(e)))?;
-    }
-    {
-        let root = BitMapBackend::new(&png, fig.size()).into_drawing_area();
-        root.fill(&WHITE).map_err(|e| fail(&png, de(e)))?;
-        fig.draw(&root).map_err(|e| fail(&png, e))?;
-        root.present().map_err(|e| fail(&png, de(e)))?;
-    }
+    write_svg(fig, &svg, size)?;
+    write_png(fig, &png, size)?;
     Ok(vec![svg, png])
 }
 
@@ -109,12 +153,7 @@ pub struct Look {
 }
 
 /// The default look.
-pub const LOOK: Look = Look {
-    rod: RGBColor(0xe3, 0x9b, 0x5a),
-    body: RGBColor(0x9f, 0xb7, 0xd9),
-    arrow: RGBColor(0xc0, 0x39, 0x2b),
-    alpha: 1.0,
-};
+pub const LOOK: Look = Look { rod: style::ROD, body: style::BODY, arrow: style::MOMENT, alpha: 1.0 };
 
 /// Draws the robot: the rod at its diameter, module capsules to scale, moment arrows.
 pub fn draw_robot<DB: DrawingBackend>(
@@ -124,6 +163,7 @@ pub fn draw_robot<DB: DrawingBackend>(
     pose: &Pose,
     look: &Look,
     arrows: bool,
+    s: Scale,
 ) -> DrawResult {
     let rod_d = robot.segments().map(|s| s.outer_diameter / MM).fold(0.5, f64::max);
     let w = ((rod_d * map.px_per_mm).round() as u32).max(1);
@@ -135,10 +175,10 @@ pub fn draw_robot<DB: DrawingBackend>(
         area.draw(&Polygon::new(px.clone(), look.body.mix(look.alpha).filled())).map_err(de)?;
         let mut outline = px;
         outline.push(outline[0]);
-        area.draw(&PathElement::new(outline, RGBColor(0x2d, 0x4d, 0x7a).mix(look.alpha).stroke_width(1)))
+        area.draw(&PathElement::new(outline, style::BODY_EDGE.mix(look.alpha).stroke_width(s.size(1.0))))
             .map_err(de)?;
         if arrows {
-            arrow(area, map, *c, *moment, 0.6 * m.length / MM, &look.arrow, 2)?;
+            arrow(area, map, *c, *moment, 0.6 * m.length / MM, &look.arrow, 2.0, s)?;
         }
     }
     Ok(())
@@ -162,7 +202,8 @@ fn capsule(c: [f64; 2], axis_deg: f64, length: f64, diameter: f64) -> Vec<[f64; 
     out
 }
 
-/// An arrow from `from` (mm) along `angle_deg`, `length` mm long.
+/// An arrow from `from` (mm) along `angle_deg`, `length` mm long, `width` figure units wide.
+#[allow(clippy::too_many_arguments)]
 pub fn arrow<DB: DrawingBackend>(
     area: &DrawingArea<DB, Shift>,
     map: &WorldMap,
@@ -170,29 +211,42 @@ pub fn arrow<DB: DrawingBackend>(
     angle_deg: f64,
     length: f64,
     color: &RGBColor,
-    width: u32,
+    width: f64,
+    s: Scale,
 ) -> DrawResult {
     let a = angle_deg.to_radians();
     let to = [from[0] + length * a.cos(), from[1] + length * a.sin()];
     let (p0, p1) = (map.px(from), map.px(to));
     let (dx, dy) = ((p1.0 - p0.0) as f64, (p1.1 - p0.1) as f64);
     let n = (dx * dx + dy * dy).sqrt().max(1e-9);
-    let head = (0.35 * n).clamp(4.0, 12.0);
+    let head = (0.35 * n).clamp(4.0 * s.0, 12.0 * s.0);
     let (ux, uy) = (dx / n, dy / n);
     let base = (p1.0 as f64 - ux * head, p1.1 as f64 - uy * head);
     let (qx, qy) = (-uy * head * 0.45, ux * head * 0.45);
-    area.draw(&PathElement::new(vec![p0, (base.0 as i32, base.1 as i32)], color.stroke_width(width))).map_err(de)?;
+    let r = |x: f64| x.round() as i32;
+    area.draw(&PathElement::new(vec![p0, (r(base.0), r(base.1))], color.stroke_width(s.size(width)))).map_err(de)?;
     area.draw(&Polygon::new(
-        vec![p1, ((base.0 + qx) as i32, (base.1 + qy) as i32), ((base.0 - qx) as i32, (base.1 - qy) as i32)],
+        vec![p1, (r(base.0 + qx), r(base.1 + qy)), (r(base.0 - qx), r(base.1 - qy))],
         color.filled(),
     ))
     .map_err(de)?;
     Ok(())
 }
 
-/// Text at a pixel position.
-pub fn label<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, at: (i32, i32), size: u32, s: &str) -> DrawResult {
-    area.draw(&Text::new(s.to_string(), at, ("sans-serif", size).into_font().color(&BLACK))).map_err(de)
+/// Text with its top-left corner at `at` (figure units), `size` figure units high.
+pub fn label<DB: DrawingBackend>(
+    area: &DrawingArea<DB, Shift>,
+    at: (f64, f64),
+    size: f64,
+    text: &str,
+    s: Scale,
+) -> DrawResult {
+    area.draw(&Text::new(
+        text.to_string(),
+        s.at(at.0, at.1),
+        ("sans-serif", s.font(size)).into_font().color(&style::INK),
+    ))
+    .map_err(de)
 }
 
 /// The scale-bar length for `px_per_mm`: the largest of 1, 2, 5, 10, 20, 50, 100 mm that
@@ -201,22 +255,24 @@ pub fn scale_bar_mm(px_per_mm: f64, max_px: f64) -> f64 {
     [100.0, 50.0, 20.0, 10.0, 5.0, 2.0, 1.0].into_iter().find(|l| l * px_per_mm <= max_px).unwrap_or(1.0)
 }
 
-/// A scale bar with its length in mm, its left end at `at` (pixels), at most `max_px` long.
+/// A scale bar with its length in mm, its left end at `at` (figure units), at most `max`
+/// figure units long.
 pub fn scale_bar<DB: DrawingBackend>(
     area: &DrawingArea<DB, Shift>,
     map: &WorldMap,
-    at: (i32, i32),
-    max_px: f64,
+    at: (f64, f64),
+    max: f64,
+    s: Scale,
 ) -> DrawResult {
-    let mm = scale_bar_mm(map.px_per_mm, max_px);
+    let mm = scale_bar_mm(map.px_per_mm, max * s.0);
     let len = (mm * map.px_per_mm).round() as i32;
-    let (x, y) = at;
-    let style = BLACK.stroke_width(2);
-    area.draw(&PathElement::new(vec![(x, y), (x + len, y)], style)).map_err(de)?;
+    let (x, y) = s.at(at.0, at.1);
+    let line = style::INK.stroke_width(s.size(2.0));
+    area.draw(&PathElement::new(vec![(x, y), (x + len, y)], line)).map_err(de)?;
     for end in [x, x + len] {
-        area.draw(&PathElement::new(vec![(end, y - 4), (end, y + 4)], style)).map_err(de)?;
+        area.draw(&PathElement::new(vec![(end, y - s.px(4.0)), (end, y + s.px(4.0))], line)).map_err(de)?;
     }
-    label(area, (x + len + 6, y - 7), 12, &format!("{mm:.0} mm"))
+    label(area, (at.0 + len as f64 / s.0 + 6.0, at.1 - 7.0), style::TICK, &format!("{mm:.0} mm"), s)
 }
 
 /// An axis tick label with the digits the value needs: `80`, `2.5`, `0.25`, and `−` for minus.

@@ -1,6 +1,7 @@
 //! The robot as rmcr draws it: the rod at its true diameter, module bodies to scale,
 //! each magnet's moment as an arrow, the field arrow, labels and a scale bar.
 
+use super::style::{self, hex};
 use super::svg::{Bounds, Canvas};
 use rmcr::models::Equilibrium;
 use rmcr::robot::{Part, Robot};
@@ -43,21 +44,28 @@ pub fn svg(scene: &Scene) -> String {
     let (bx, by) = (ba.cos(), ba.sin());
     c.polyline(&[[base[0] - 5.0 * by, base[1] + 5.0 * bx], [base[0] + 5.0 * by, base[1] - 5.0 * bx]], 1.2, "#555", 1.0);
     // rod
-    c.polyline(&eq.centerline_mm, rod_d, "#e39b5a", 0.9);
-    c.polyline(&eq.centerline_mm, 0.15, "#7a4a1e", 1.0);
+    c.polyline(&eq.centerline_mm, rod_d, &hex(style::ROD), 0.9);
+    c.polyline(&eq.centerline_mm, 0.15, &hex(style::ROD_LINE), 1.0);
     // modules
     let mut mi = 0;
     for part in &scene.robot.parts {
         if let Part::Module(m) = part {
             let st = &eq.modules[mi];
             mi += 1;
-            c.capsule(st.center_mm, st.axis_angle_deg, m.length / MM, m.diameter / MM, "#9fb7d9", "#2d4d7a");
-            c.arrow(st.center_mm, st.moment_angle_deg, ARROW_MM, "#c0392b", 2.5);
+            c.capsule(
+                st.center_mm,
+                st.axis_angle_deg,
+                m.length / MM,
+                m.diameter / MM,
+                &hex(style::BODY),
+                &hex(style::BODY_EDGE),
+            );
+            c.arrow(st.center_mm, st.moment_angle_deg, ARROW_MM, &hex(style::MOMENT), 2.5);
             // label beside the body, on its left-hand side
             let n = (st.axis_angle_deg + 90.0).to_radians();
             let off = m.diameter / MM * 0.5 + 3.0;
             let at = [st.center_mm[0] + off * n.cos(), st.center_mm[1] + off * n.sin()];
-            c.text(at, 0.0, 4.0, 13.0, "middle", &st.name);
+            c.text(at, 0.0, 4.0, style::LABEL, "middle", &st.name);
         }
     }
     c.dot(eq.tip.position_mm, 3.0, "#222");
@@ -66,21 +74,21 @@ pub fn svg(scene: &Scene) -> String {
     let fa = [b.min[0] + 8.0, b.max[1] - 8.0];
     let fdir = scene.field_deg.to_radians();
     let from = [fa[0] - 4.0 * fdir.cos(), fa[1] - 4.0 * fdir.sin()];
-    c.arrow(from, scene.field_deg, 8.0, "#1f6f3f", 3.0);
+    c.arrow(from, scene.field_deg, 8.0, &hex(style::FIELD), 3.0);
     c.text(
         [fa[0] + 7.0, fa[1]],
         0.0,
         5.0,
-        14.0,
+        style::LABEL,
         "start",
         &format!("B = {:.2} mT at {:.0}°", scene.field_mt, scene.field_deg),
     );
     // scale bar, bottom left
     let sb = [b.min[0] + 3.0, b.min[1] + 5.0];
     c.polyline(&[sb, [sb[0] + 10.0, sb[1]]], 0.6, "#222", 1.0);
-    c.text([sb[0] + 5.0, sb[1]], 0.0, -6.0, 12.0, "middle", "10 mm");
+    c.text([sb[0] + 5.0, sb[1]], 0.0, -6.0, style::TICK, "middle", "10 mm");
     // title
-    c.text([b.min[0] + 3.0, b.max[1] - 1.0], 0.0, 14.0, 15.0, "start", &scene.title);
+    c.text([b.min[0] + 3.0, b.max[1] - 1.0], 0.0, 14.0, style::TITLE, "start", &scene.title);
     c.text(
         [b.max[0] - 3.0, b.min[1] + 5.0],
         0.0,

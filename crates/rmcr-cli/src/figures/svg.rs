@@ -103,9 +103,10 @@ impl Canvas {
         let (x, y) = self.px(at);
         let _ = writeln!(
             self.body,
-            r##"<text x="{:.2}" y="{:.2}" font-family="DejaVu Sans, Helvetica, Arial, sans-serif" font-size="{size_px}" text-anchor="{anchor}" fill="#222">{}</text>"##,
+            r##"<text x="{:.2}" y="{:.2}" font-family="{}" font-size="{size_px}" text-anchor="{anchor}" fill="#222">{}</text>"##,
             x + dx_px,
             y + dy_px,
+            super::style::FONT_FAMILY,
             escape(s)
         );
     }
