@@ -86,6 +86,7 @@ impl Figure for TipAngleChart<'_> {
             "Tip angle against the control each step drives ({model} model){}",
             if self.mirror_about_deg.is_some() { "; dotted: base turned 180° about its axis" } else { "" }
         );
+        let root = root.margin(s.size(6.0), 0, 0, 0);
         let root = root.titled(&caption, ("sans-serif", s.font(style::TITLE))).map_err(de)?;
         let (legend, body) = root.split_vertically(s.size(26.0 * self.series.len() as f64 + 8.0));
         for (i, se) in self.series.iter().enumerate() {
@@ -245,19 +246,9 @@ impl Figure for TipPositionChart<'_> {
         // widening one range, after a first layout has measured the plot area; the legend
         // gets a band of its own above the data.
         let legend_px = s.0 * (LEGEND_LINE_PX * (self.series.len() + 1) as f64 + 12.0);
-        let layout = |xr: std::ops::Range<f64>, yr: std::ops::Range<f64>| {
-            ChartBuilder::on(root)
-                .caption(&caption, ("sans-serif", s.font(style::TITLE)))
-                .margin(s.size(14.0))
-                .x_label_area_size(s.size(42.0))
-                .y_label_area_size(s.size(52.0))
-                .build_cartesian_2d(xr, yr)
-        };
-        let (w, h) = layout(x0..x1, y0..y1).map_err(de)?.plotting_area().dim_in_pixel();
-        let (xr, yr) = equal_axes([x0, y0, x1, y1], w, h, legend_px);
+        let mut chart = equal_xy_chart(root, &caption, s, [x0, y0, x1, y1], legend_px)?;
+        let (xr, yr) = (chart.x_range(), chart.y_range());
         let (hw, hh) = (0.5 * (xr.end - xr.start), 0.5 * (yr.end - yr.start));
-        root.fill(&WHITE).map_err(de)?;
-        let mut chart = layout(xr, yr).map_err(de)?;
         mesh(&mut chart, "x (mm)", "y (mm)", s)?;
         let a = angle.to_radians();
         let l = 0.25 * (hw + hh);
@@ -328,17 +319,7 @@ impl Figure for SweepMaps<'_> {
         let model = self.sweeps.first().map_or("?", |sw| sw.1.model.as_str());
         let legend_px = s.0 * (LEGEND_LINE_PX * self.sweeps.len() as f64 + 12.0);
         let caption = format!("Reachable tip positions ({model} model)");
-        let layout = |xr: std::ops::Range<f64>, yr: std::ops::Range<f64>| {
-            ChartBuilder::on(&left)
-                .caption(&caption, ("sans-serif", s.font(style::TITLE)))
-                .margin(s.size(12.0))
-                .x_label_area_size(s.size(40.0))
-                .y_label_area_size(s.size(50.0))
-                .build_cartesian_2d(xr, yr)
-        };
-        let (w, h) = layout(b[0]..b[2], b[1]..b[3]).map_err(de)?.plotting_area().dim_in_pixel();
-        let (xr, yr) = equal_axes(b, w, h, legend_px);
-        let mut chart = layout(xr, yr).map_err(de)?;
+        let mut chart = equal_xy_chart(&left, &caption, s, b, legend_px)?;
         mesh(&mut chart, "x (mm)", "y (mm)", s)?;
         for (i, (name, sw)) in self.sweeps.iter().enumerate() {
             let c = color(i);
@@ -396,6 +377,42 @@ impl Figure for SweepMaps<'_> {
         legend(&mut chart, SeriesLabelPosition::UpperMiddle, s)?;
         Ok(())
     }
+}
+
+/// An x–y chart of positions with its title, in the shared style.
+fn xy_chart<'a, DB: DrawingBackend + 'a>(
+    area: &'a DrawingArea<DB, Shift>,
+    caption: &str,
+    s: Scale,
+    xr: std::ops::Range<f64>,
+    yr: std::ops::Range<f64>,
+) -> Result<Chart2d<'a, DB>, String> {
+    ChartBuilder::on(area)
+        .caption(caption, ("sans-serif", s.font(style::TITLE)))
+        .margin(s.size(14.0))
+        .x_label_area_size(s.size(42.0))
+        .y_label_area_size(s.size(52.0))
+        .build_cartesian_2d(xr, yr)
+        .map_err(de)
+}
+
+/// [`xy_chart`] on equal axes holding the box `b` with `top_px` free above the data: the
+/// plot area is measured on a scratch drawing of the same size first (nothing is drawn
+/// twice).
+fn equal_xy_chart<'a, DB: DrawingBackend + 'a>(
+    area: &'a DrawingArea<DB, Shift>,
+    caption: &str,
+    s: Scale,
+    b: [f64; 4],
+    top_px: f64,
+) -> Result<Chart2d<'a, DB>, String> {
+    let mut scratch = String::new();
+    let (w, h) = {
+        let probe = SVGBackend::with_string(&mut scratch, area.dim_in_pixel()).into_drawing_area();
+        xy_chart(&probe, caption, s, b[0]..b[2], b[1]..b[3])?.plotting_area().dim_in_pixel()
+    };
+    let (xr, yr) = equal_axes(b, w, h, top_px);
+    xy_chart(area, caption, s, xr, yr)
 }
 
 type Chart2d<'a, DB> =

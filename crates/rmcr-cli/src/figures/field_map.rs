@@ -5,6 +5,7 @@ use super::plot::{DrawResult, Figure, de};
 use super::style::{self, Scale};
 use nalgebra::Vector3;
 use plotters::coord::Shift;
+use plotters::coord::types::RangedCoordf64;
 use plotters::prelude::*;
 use rmcr::magnetics::{FieldSource, SourceSet};
 use rmcr::units::{MM, MT};
@@ -180,6 +181,12 @@ fn colour(t: f64) -> RGBColor {
 
 const AXIS_NAMES: [&str; 3] = ["x", "y", "z"];
 
+/// Decimal digits of the colour bar's tick labels over `lo..hi`: enough for a tick step of
+/// about a sixth of the span (so no two ticks print alike), the same for every tick.
+pub fn bar_digits(lo: f64, hi: f64) -> usize {
+    (-((hi - lo) / 6.0).log10()).ceil().clamp(0.0, 6.0) as usize
+}
+
 /// The two panels of a field map, with the set's name.
 pub struct FieldMap<'a> {
     /// The sampled plane.
@@ -240,17 +247,30 @@ fn panel<DB: DrawingBackend>(
     let (u0, u1) = (data.u_mm[0], data.u_mm[n - 1]);
     let (v0, v1) = (data.v_mm[0], data.v_mm[n - 1]);
     let (du, dv) = ((u1 - u0) / (n - 1) as f64, (v1 - v0) / (n - 1) as f64);
-    // equal axes: the square grid is drawn square, centred in the panel
-    let layout = |area: &DrawingArea<DB, Shift>| {
+    // equal axes: the square grid is drawn square, centred in the panel (its plot area is
+    // measured on a scratch drawing of the same size first, so nothing is drawn twice)
+    fn layout<'a, B: DrawingBackend + 'a>(
+        area: &'a DrawingArea<B, Shift>,
+        caption: &str,
+        s: Scale,
+        ur: std::ops::Range<f64>,
+        vr: std::ops::Range<f64>,
+    ) -> Result<ChartContext<'a, B, Cartesian2d<RangedCoordf64, RangedCoordf64>>, String> {
         ChartBuilder::on(area)
             .caption(caption, ("sans-serif", s.font(style::LABEL + 2.0)))
             .margin(s.size(12.0))
             .x_label_area_size(s.size(40.0))
             .y_label_area_size(s.size(50.0))
-            .build_cartesian_2d(u0 - du / 2.0..u1 + du / 2.0, v0 - dv / 2.0..v1 + dv / 2.0)
-    };
-    let (pw, ph) = layout(&main).map_err(err)?.plotting_area().dim_in_pixel();
+            .build_cartesian_2d(ur, vr)
+            .map_err(de)
+    }
+    let (ur, vr) = (u0 - du / 2.0..u1 + du / 2.0, v0 - dv / 2.0..v1 + dv / 2.0);
     let (mw, mh) = main.dim_in_pixel();
+    let mut scratch = String::new();
+    let (pw, ph) = {
+        let probe = SVGBackend::with_string(&mut scratch, (mw, mh)).into_drawing_area();
+        layout(&probe, caption, s, ur.clone(), vr.clone())?.plotting_area().dim_in_pixel()
+    };
     let aspect = (u1 - u0 + du) / (v1 - v0 + dv);
     let (cut_w, cut_h) = if pw as f64 > ph as f64 * aspect {
         ((pw as f64 - ph as f64 * aspect).round() as u32, 0)
@@ -258,7 +278,7 @@ fn panel<DB: DrawingBackend>(
         (0, (ph as f64 - pw as f64 / aspect).round() as u32)
     };
     let main = main.shrink((cut_w / 2, cut_h / 2), (mw - cut_w, mh - cut_h));
-    let mut chart = layout(&main).map_err(err)?;
+    let mut chart = layout(&main, caption, s, ur, vr)?;
     chart
         .configure_mesh()
         .disable_mesh()
@@ -277,7 +297,8 @@ fn panel<DB: DrawingBackend>(
             let (i, j) = (k % n, k / n);
             let (u, v) = (data.u_mm[i], data.v_mm[j]);
             let c = colour((values[k] - lo) / span);
-            Rectangle::new([(u - du / 2.0, v - dv / 2.0), (u + du / 2.0, v + dv / 2.0)], c.filled())
+            // a little wider than the cell, so that no seam of background shows between cells
+            Rectangle::new([(u - 0.56 * du, v - 0.56 * dv), (u + 0.56 * du, v + 0.56 * dv)], c.filled())
         }))
         .map_err(err)?;
     let half = 0.45 * du * (n / 16).max(1) as f64;
@@ -300,7 +321,7 @@ fn panel<DB: DrawingBackend>(
     }
     let top = if hi > lo { hi } else { lo + 1.0 };
     // one number of digits for every tick of the bar, as its tick step needs
-    let digits = (-((top - lo) / 5.0).log10()).round().clamp(0.0, 6.0) as usize;
+    let digits = bar_digits(lo, top);
     let mut cb = ChartBuilder::on(&bar)
         .margin_top(s.size(45.0))
         .margin_bottom(s.size(52.0))
@@ -321,7 +342,7 @@ fn panel<DB: DrawingBackend>(
     let steps = 100;
     cb.draw_series((0..steps).map(|s| {
         let y0 = lo + (top - lo) * s as f64 / steps as f64;
-        let y1 = lo + (top - lo) * (s + 1) as f64 / steps as f64;
+        let y1 = lo + (top - lo) * (s as f64 + 1.1).min(steps as f64) / steps as f64;
         Rectangle::new([(0.0, y0), (1.0, y1)], colour(s as f64 / (steps - 1) as f64).filled())
     }))
     .map_err(err)?;
