@@ -449,3 +449,23 @@ fn legend<'a, DB: DrawingBackend + 'a>(chart: &mut Chart2d<'a, DB>, at: SeriesLa
         .draw()
         .map_err(de)
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Equal axes: as many pixels per mm along x as along y, the box held, the free band on
+    /// top.
+    #[test]
+    fn equal_axes_give_one_scale_and_hold_the_box() {
+        let b = [-50.0, -10.0, 50.0, 80.0];
+        for (w, h, top) in [(600, 500, 40.0), (300, 900, 0.0), (1000, 200, 20.0)] {
+            let (xr, yr) = equal_axes(b, w, h, top);
+            let kx = w as f64 / (xr.end - xr.start);
+            let ky = h as f64 / (yr.end - yr.start);
+            assert!((kx / ky - 1.0).abs() < 1e-12, "{w}×{h}: {kx} vs {ky}");
+            assert!(xr.start <= b[0] + 1e-9 && xr.end >= b[2] - 1e-9);
+            assert!(yr.start <= b[1] + 1e-9 && yr.end - top / ky >= b[3] - 1e-9);
+        }
+    }
+}

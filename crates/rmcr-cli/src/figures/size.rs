@@ -74,8 +74,13 @@ impl Length {
     /// Parses `800`, `800px`, `89mm`, `8.9cm`, `3.5in`, `252pt`.
     pub fn parse(s: &str) -> Result<Length, String> {
         let t = s.trim();
-        let split = t.find(|c: char| c.is_ascii_alphabetic()).unwrap_or(t.len());
+        // the unit is the trailing run of letters (so `1e3` is a number, `1e3mm` too)
+        let split = t.trim_end_matches(|c: char| c.is_ascii_alphabetic()).len();
         let (num, unit) = t.split_at(split);
+        let not_a_length = || format!("'{s}' is not a length (e.g. 800, 89mm, 3.5in)");
+        if num.trim().is_empty() {
+            return Err(not_a_length());
+        }
         let unit = match unit.trim() {
             "" | "px" => Unit::Px,
             "mm" => Unit::Mm,
@@ -84,7 +89,7 @@ impl Length {
             "pt" => Unit::Pt,
             u => return Err(format!("'{s}': unknown unit '{u}'; use px (or none), mm, cm, in or pt")),
         };
-        let value: f64 = num.trim().parse().map_err(|_| format!("'{s}' is not a length (e.g. 800, 89mm, 3.5in)"))?;
+        let value: f64 = num.trim().parse().map_err(|_| not_a_length())?;
         let l = Length { value, unit };
         let px = l.css_px();
         if !(px >= LENGTH_CSS_PX.0 && px <= LENGTH_CSS_PX.1) {
@@ -265,7 +270,8 @@ mod tests {
         assert!(Length::parse("89furlong").unwrap_err().contains("unknown unit 'furlong'"));
         assert!(Length::parse("wide").unwrap_err().contains("not a length"));
         assert!(Length::parse("-5mm").unwrap_err().contains("out of range"));
-        assert!(Length::parse("nan").unwrap_err().contains("not a length") || Length::parse("nan").is_err());
+        assert!(Length::parse("nan").unwrap_err().contains("not a length"));
+        assert_eq!(Length::parse("1e3").unwrap().css_px(), 1000.0);
         assert!(Length::parse("1e9").unwrap_err().contains("out of range"));
     }
 
