@@ -21,7 +21,8 @@ pub struct Args {
 
 #[derive(clap::Subcommand)]
 enum FieldCommand {
-    /// Plot |B| and the deviation from the centre field over a plane (SVG or PNG).
+    /// Plot |B| over a plane with the deviation from the centre field (coils) or log10 |B|
+    /// and the field direction (magnets), on equal axes (SVG or PNG).
     Map(MapArgs),
 }
 

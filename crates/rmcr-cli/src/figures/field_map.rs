@@ -1,4 +1,5 @@
-//! `rmcr field map`: |B| and the deviation from the centre field over a plane, drawn with
+//! `rmcr field map`: |B| over a plane with the deviation from the centre field (coils) or
+//! log10 |B| and the field direction (magnets), on equal axes, drawn with
 //! plotters (SVG or PNG; the DejaVu Sans font is embedded, no system fonts needed).
 
 use super::plot::{DrawResult, Figure, de};
