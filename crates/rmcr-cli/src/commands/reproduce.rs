@@ -122,7 +122,7 @@ fn sequences_with(out: &Path, model: Option<ModelKind>, size: &FigureSize) -> Re
     let attach = count(&rsim, EventKind::Attach, "Step-1") + count(&rsim, EventKind::Attach, "Step-2");
     let final_angle = rsim.summary.final_tip_angle_deg;
     let tag = |q: &str| format!("{q}, {}", c.model);
-    let mirror = "joined with the mirror image (base turned 180° about its axis, a ↦ 180° − a); the paper's −166…343 is symmetric about ≈ 90°, as such a union is";
+    let mirror = "joined with the mirror image (base turned 180° about its axis, a ↦ 180° − a)";
     let range = |lo: f64, hi: f64| Cell::Range(lo, hi, 0);
     Ok(vec![
         row(
@@ -130,14 +130,16 @@ fn sequences_with(out: &Path, model: Option<ModelKind>, size: &FigureSize) -> Re
             &tag("RMCR tip angle range with the base rotation (deg)"),
             range(-166.0, 343.0),
             range(rb.min_deg, rb.max_deg),
-            &format!("{model}; paper-sequence {mirror}"),
+            &format!(
+                "{model}; paper-sequence {mirror}; the paper's −166…343 is symmetric about ≈ 90°, as such a union is"
+            ),
         ),
         row(
             HEADLINE,
             &tag("MCR tip angle range with the base rotation (deg)"),
             range(0.0, 173.0),
             range(mb.min_deg, mb.max_deg),
-            &format!("{model}; paper-mcr-sequence {mirror}"),
+            &format!("{model}; paper-mcr-sequence {mirror}; the paper's 0…173 is symmetric about ≈ 90° too"),
         ),
         row(
             HEADLINE,
