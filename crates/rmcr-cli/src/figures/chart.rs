@@ -75,8 +75,14 @@ impl Chart {
             }
         }
         let xr = self.x_range.unwrap_or_else(|| pad([lo[0], hi[0]]));
-        let yr = self.y_range.unwrap_or_else(|| pad([lo[1], hi[1]]));
         let (pw, ph) = (w - ml - mr, h - mt - mb);
+        // the legend gets a band of its own above the data (unless the y range is fixed)
+        let entries = self.series.iter().filter(|s| !s.label.is_empty()).count() as f64;
+        let band = if entries > 0.0 { 16.0 * entries + 8.0 } else { 0.0 };
+        let yr = self.y_range.unwrap_or_else(|| {
+            let r = pad([lo[1], hi[1]]);
+            [r[0], r[1] + (r[1] - r[0]) * band / (ph - band).max(1.0)]
+        });
         let px = |p: [f64; 2]| (ml + (p[0] - xr[0]) / (xr[1] - xr[0]) * pw, mt + (yr[1] - p[1]) / (yr[1] - yr[0]) * ph);
         let mut b = String::new();
         let font = format!(r#"font-family="{}""#, super::style::FONT_FAMILY);
@@ -141,12 +147,22 @@ impl Chart {
         }
         for (p, text) in &self.notes {
             let (x, y) = px(*p);
+            // to the right of the point, wrapped at words to stay inside the figure
+            let tx = x + 8.0;
+            let lines = wrap(text, ((w - tx - 8.0) / 6.8).max(12.0) as usize);
+            let mut spans = String::new();
+            for (i, line) in lines.iter().enumerate() {
+                let _ = write!(
+                    spans,
+                    r#"<tspan x="{tx:.2}" dy="{}">{}</tspan>"#,
+                    if i == 0 { 0.0 } else { 14.0 },
+                    escape(line)
+                );
+            }
             let _ = writeln!(
                 b,
-                r##"<circle cx="{x:.2}" cy="{y:.2}" r="5" fill="none" stroke="#000" stroke-width="2"/><text x="{:.2}" y="{:.2}" {font} font-size="12">{}</text>"##,
-                x + 8.0,
-                y - 8.0,
-                escape(text)
+                r##"<circle cx="{x:.2}" cy="{y:.2}" r="5" fill="none" stroke="#000" stroke-width="2"/><text x="{tx:.2}" y="{:.2}" {font} font-size="12">{spans}</text>"##,
+                y - 8.0 - 14.0 * (lines.len() as f64 - 1.0),
             );
         }
         let mut ly = mt + 16.0;
@@ -208,6 +224,22 @@ pub fn row(charts: &[Chart], w: f64, h: f64) -> String {
     )
 }
 
+/// `text` in lines of at most `width` characters, broken at spaces (a longer word keeps its
+/// own line).
+fn wrap(text: &str, width: usize) -> Vec<String> {
+    let mut lines: Vec<String> = vec![];
+    for word in text.split(' ') {
+        match lines.last_mut() {
+            Some(l) if l.chars().count() + 1 + word.chars().count() <= width => {
+                l.push(' ');
+                l.push_str(word);
+            }
+            _ => lines.push(word.to_string()),
+        }
+    }
+    lines
+}
+
 fn pad(r: [f64; 2]) -> [f64; 2] {
     if !r[0].is_finite() || !r[1].is_finite() {
         return [0.0, 1.0];
@@ -238,4 +270,40 @@ fn fmt_tick(t: f64) -> String {
     let s = format!("{t:.4}");
     let s = s.trim_end_matches('0').trim_end_matches('.');
     if s == "-0" { "0".into() } else { s.to_string() }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn notes_wrap_at_words_and_legends_sit_above_the_data() {
+        assert_eq!(wrap("softest feasible spring, N = 20", 18), vec!["softest feasible", "spring, N = 20"]);
+        assert_eq!(wrap("short", 18), vec!["short"]);
+        let mut c = Chart::new("t", "x", "y");
+        c.add("one", vec![[0.0, 0.0], [1.0, 1.0]], "#000", Style::Line);
+        c.add("two", vec![[0.0, 1.0], [1.0, 0.0]], "#f00", Style::Line);
+        let svg = c.svg(400.0, 300.0);
+        roxmltree::Document::parse(&svg).unwrap();
+        // the highest data point (y = 1) lies below the last legend line
+        let doc = roxmltree::Document::parse(&svg).unwrap();
+        let legend_y = doc
+            .descendants()
+            .filter(|n| n.has_tag_name("text") && n.text() == Some("two"))
+            .map(|n| n.attribute("y").unwrap().parse::<f64>().unwrap())
+            .next()
+            .unwrap();
+        let top_data = doc
+            .descendants()
+            .filter(|n| n.has_tag_name("polyline"))
+            .flat_map(|n| {
+                n.attribute("points")
+                    .unwrap()
+                    .split(' ')
+                    .map(|p| p.split(',').nth(1).unwrap().parse::<f64>().unwrap())
+                    .collect::<Vec<_>>()
+            })
+            .fold(f64::INFINITY, f64::min);
+        assert!(top_data > legend_y + 4.0, "data at {top_data}, legend at {legend_y}");
+    }
 }
