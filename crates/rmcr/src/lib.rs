@@ -35,6 +35,7 @@
 pub mod error;
 pub mod geometry;
 pub mod input;
+pub mod inverse;
 pub mod magnetics;
 pub mod mechanism;
 pub mod models;

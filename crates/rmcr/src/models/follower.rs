@@ -203,6 +203,12 @@ impl Follower {
         Ok(eq)
     }
 
+    /// The model's state at the present equilibrium (the input of
+    /// [`Sensitivities::of`](crate::sensitivity::Sensitivities::of)).
+    pub fn model_state(&self) -> &ModelState {
+        &self.at.state
+    }
+
     /// Number of moves since the last ramp (0 right after [`ramp_to`](Self::ramp_to)).
     pub fn moves(&self) -> usize {
         self.at.moves

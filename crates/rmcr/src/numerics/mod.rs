@@ -15,6 +15,8 @@
 //!   the factorisation and products (stability reports, the softest mode of a fold).
 //! - [`bordered`]: solves of a factored matrix bordered by one row and column (the
 //!   systems of sensitivities and arc-length continuation).
+//! - [`least_squares`]: the damped Gauss–Newton (Levenberg–Marquardt) step of inverse
+//!   kinematics and calibration.
 //! - [`scalar`]: safeguarded root finding for one scalar equation f(x) = 0 (damped Newton,
 //!   Newton safeguarded by bisection in a bracket, a bracketing scan): the pcc shooting.
 //!
@@ -23,6 +25,7 @@
 pub mod bordered;
 pub mod dense;
 pub mod eigen;
+pub mod least_squares;
 pub mod newton;
 mod problem;
 pub mod scalar;
