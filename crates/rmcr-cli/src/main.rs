@@ -21,6 +21,8 @@ struct Cli {
 enum Command {
     /// One equilibrium, reached by ramping the field up from the straight robot.
     Solve(commands::solve::Args),
+    /// Inverse kinematics: controls that put the tip at a target, along a checked path.
+    Ik(commands::ik::Args),
     /// List the built-in robots.
     Robots(commands::robots::Args),
     /// Validate a robot file and summarise it.
@@ -51,6 +53,7 @@ fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
         Command::Solve(a) => commands::solve::run(a),
+        Command::Ik(a) => commands::ik::run(a),
         Command::Robots(a) => commands::robots::run(a),
         Command::Check(a) => commands::check::run(a),
         Command::Design(a) => commands::design::run(a),

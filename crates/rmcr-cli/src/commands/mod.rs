@@ -19,6 +19,7 @@ pub mod design;
 pub mod field;
 pub mod fit;
 pub mod heat_report;
+pub mod ik;
 pub mod mechanism_report;
 pub mod mrm;
 pub mod reproduce;

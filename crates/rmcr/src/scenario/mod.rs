@@ -8,12 +8,15 @@
 //!   records frames, events and a summary;
 //! - [`sweep`] maps the reachable tip poses over a grid of controls (beyond the paper);
 //! - [`design`] runs one scenario on many robot designs and reads metrics off each.
+//! - [`follow`] stands a [`Follower`](crate::models::Follower) at a scenario's end (the start of
+//!   an inverse problem).
 
 pub mod checks;
 pub mod compare;
 pub mod design;
 pub mod drive;
 pub mod file;
+pub mod follow;
 pub mod heat;
 mod record;
 pub mod simulate;
