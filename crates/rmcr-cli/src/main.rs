@@ -23,6 +23,8 @@ enum Command {
     Solve(commands::solve::Args),
     /// Inverse kinematics: controls that put the tip at a target, along a checked path.
     Ik(commands::ik::Args),
+    /// Fit moduli, magnet moments and the base angle to measurements along one path.
+    Calibrate(commands::calibrate::Args),
     /// List the built-in robots.
     Robots(commands::robots::Args),
     /// Validate a robot file and summarise it.
@@ -54,6 +56,7 @@ fn main() -> ExitCode {
     let result = match cli.command {
         Command::Solve(a) => commands::solve::run(a),
         Command::Ik(a) => commands::ik::run(a),
+        Command::Calibrate(a) => commands::calibrate::run(a),
         Command::Robots(a) => commands::robots::run(a),
         Command::Check(a) => commands::check::run(a),
         Command::Design(a) => commands::design::run(a),

@@ -32,6 +32,7 @@
 //! ```
 #![warn(missing_docs)]
 
+pub mod calibration;
 pub mod error;
 pub mod geometry;
 pub mod input;

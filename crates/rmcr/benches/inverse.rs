@@ -1,0 +1,56 @@
+//! Inverse kinematics for a tip angle on paper-rmcr from straight (4 mT, psi as in the file):
+//! the field direction that puts the tip at 120°, with the default 4 starts (every start
+//! ramped from straight, iterated, each distinct solution's path followed again) and with
+//! one start; pcc and rod. Calibration of three parameters (two moduli, a moment) on the
+//! 50 rows of examples/data/calibration-paper-rmcr.csv with the rod model, from the robot
+//! file's values.
+
+use criterion::{Criterion, criterion_group, criterion_main};
+use rmcr::calibration::{CalibrationData, CalibrationOptions, calibrate};
+use rmcr::inverse::{IkOptions, IkStart, Target, solve};
+use rmcr::models::{Controls, Model, ModelKind, ModelOptions, Resolution};
+use rmcr::robot::Robot;
+use rmcr::sensitivity::Input;
+use std::hint::black_box;
+
+fn bench(c: &mut Criterion) {
+    let robot = Robot::builtin("paper-rmcr").expect("built-in robot");
+    let guess = Controls::new(&robot).field_mt_deg(4.0, 90.0);
+    let target = Target::new(120.0, None).expect("target");
+    for kind in [ModelKind::Pcc, ModelKind::Rod] {
+        let model = Model::new(kind, &robot, &ModelOptions::default()).expect("model");
+        let start = IkStart::straight(model, Resolution::default(), &guess).expect("start");
+        for starts in [4, 1] {
+            let options = IkOptions { starts, ..IkOptions::default() };
+            c.bench_function(&format!("ik {} tip angle 120 field-deg {starts} starts", kind.name()), |b| {
+                b.iter(|| {
+                    let r = solve(black_box(&start), &[Input::FieldDirection], &target, &options).expect("ik");
+                    assert!(!r.solutions.is_empty());
+                    r
+                })
+            });
+        }
+    }
+    let data = CalibrationData::from_csv(
+        include_str!("../../../examples/data/calibration-paper-rmcr.csv"),
+        "calibration-paper-rmcr.csv",
+        &robot,
+    )
+    .expect("example data");
+    let fit: Vec<Input> = ["youngs_modulus:ecoflex-00-30", "youngs_modulus:dragon-skin-30", "moment:MRM-1"]
+        .iter()
+        .map(|n| Input::parse(&robot, n).expect("parameter"))
+        .collect();
+    let mut group = c.benchmark_group("calibrate");
+    group.sample_size(10);
+    group.bench_function("calibrate rod 3 parameters 50 rows", |b| {
+        b.iter(|| {
+            calibrate(ModelKind::Rod, &ModelOptions::default(), &robot, black_box(&data), &fit, &CalibrationOptions::default())
+                .expect("calibration")
+        })
+    });
+    group.finish();
+}
+
+criterion_group!(benches, bench);
+criterion_main!(benches);
