@@ -185,7 +185,7 @@ fn bad_data_name_line_and_column() {
     assert!(e.contains("column 2 (field_deg)") && e.contains("empty cell"), "{e}");
     let e = read("field_mt,field_deg,tip_angle_deg\n4,90\n");
     assert!(e.contains("d.csv:2") && e.contains("2 cells"), "{e}");
-    let e = read("field_mt,field_deg,tip_angle_deg\n90,90,90\n");
+    let e = read("field_mt,field_deg,tip_angle_deg\n-1,90,90\n");
     assert!(e.contains("column 1 (field_mt)") && e.contains("outside"), "{e}");
     let e = read("field_mt,field_deg,speed\n4,90,1\n");
     assert!(e.contains("column 3 (speed)") && e.contains("unknown column"), "{e}");
