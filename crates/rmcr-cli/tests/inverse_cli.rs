@@ -50,11 +50,15 @@ fn ik_round_trips_through_solve() {
 
 #[test]
 fn ik_reports_an_unreachable_target_with_its_bound() {
-    let o = rmcr(&["ik", "--model", "pcc", "--target-tip-deg", "-80", "--free", "field-mt", "--field-deg", "0", "--json"]);
+    let o =
+        rmcr(&["ik", "--model", "pcc", "--target-tip-deg", "-80", "--free", "field-mt", "--field-deg", "0", "--json"]);
     let v = json(&o);
     assert_eq!(v["reached"], false);
     let stop = &v["closest"]["stop"];
-    assert_eq!((stop["kind"].as_str(), stop["control"].as_str(), stop["side"].as_str()), (Some("bound"), Some("field-mt"), Some("upper")));
+    assert_eq!(
+        (stop["kind"].as_str(), stop["control"].as_str(), stop["side"].as_str()),
+        (Some("bound"), Some("field-mt"), Some("upper"))
+    );
     let text = rmcr(&["ik", "--model", "pcc", "--target-tip-deg", "-80", "--free", "field-mt", "--field-deg", "0"]);
     let out = String::from_utf8_lossy(&text.stdout);
     assert!(out.contains("unreachable") && out.contains("upper bound of field-mt"), "{out}");
@@ -62,11 +66,26 @@ fn ik_reports_an_unreachable_target_with_its_bound() {
 
 #[test]
 fn ik_refuses_bad_input() {
-    assert_clean_failure(&rmcr(&["ik", "--target-tip-deg", "100", "--target-tip-mm", "1"]), &["--target-tip-mm", "two numbers"]);
-    assert_clean_failure(&rmcr(&["ik", "--target-tip-deg", "100", "--free", "youngs_modulus:ecoflex-00-30"]), &["--free", "unknown free control"]);
+    assert_clean_failure(
+        &rmcr(&["ik", "--target-tip-deg", "100", "--target-tip-mm", "1"]),
+        &["--target-tip-mm", "two numbers"],
+    );
+    assert_clean_failure(
+        &rmcr(&["ik", "--target-tip-deg", "100", "--free", "youngs_modulus:ecoflex-00-30"]),
+        &["--free", "unknown free control"],
+    );
     assert_clean_failure(&rmcr(&["ik", "--target-tip-deg", "100", "--free", "psi:MRM-9"]), &["--free", "MRM-9"]);
-    assert_clean_failure(&rmcr(&["ik", "--target-tip-deg", "100", "--free", "field-mt", "--field-range-mt", "9,1"]), &["field range"]);
-    assert_clean_failure(&rmcr(&["ik", "--target-tip-deg", "100", "--from", "paper-sequence-heated"]), &["reprogram and field steps only"]);
-    assert_clean_failure(&rmcr(&["ik", "--target-tip-deg", "100", "--from", "paper-sequence", "--psi", "MRM-1=-10"]), &["--psi applies to --from straight only"]);
+    assert_clean_failure(
+        &rmcr(&["ik", "--target-tip-deg", "100", "--free", "field-mt", "--field-range-mt", "9,1"]),
+        &["field range"],
+    );
+    assert_clean_failure(
+        &rmcr(&["ik", "--target-tip-deg", "100", "--from", "paper-sequence-heated"]),
+        &["reprogram and field steps only"],
+    );
+    assert_clean_failure(
+        &rmcr(&["ik", "--target-tip-deg", "100", "--from", "paper-sequence", "--psi", "MRM-1=-10"]),
+        &["--psi applies to --from straight only"],
+    );
     assert_clean_failure(&rmcr(&["ik", "--target-tip-deg", "nan"]), &["--target-tip-deg"]);
 }

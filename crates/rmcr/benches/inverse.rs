@@ -45,8 +45,15 @@ fn bench(c: &mut Criterion) {
     group.sample_size(10);
     group.bench_function("calibrate rod 3 parameters 50 rows", |b| {
         b.iter(|| {
-            calibrate(ModelKind::Rod, &ModelOptions::default(), &robot, black_box(&data), &fit, &CalibrationOptions::default())
-                .expect("calibration")
+            calibrate(
+                ModelKind::Rod,
+                &ModelOptions::default(),
+                &robot,
+                black_box(&data),
+                &fit,
+                &CalibrationOptions::default(),
+            )
+            .expect("calibration")
         })
     });
     group.finish();

@@ -99,8 +99,7 @@ pub fn to_json(robot: &Robot, kind: ModelKind, r: &CalibrationResult) -> Value {
             })
         })
         .collect();
-    let correlation: Vec<Vec<Value>> =
-        r.correlation.iter().map(|row| row.iter().map(|c| opt(*c)).collect()).collect();
+    let correlation: Vec<Vec<Value>> = r.correlation.iter().map(|row| row.iter().map(|c| opt(*c)).collect()).collect();
     let columns: Vec<Value> = r.measured.iter().map(|m| json!({ "column": m.column, "unit": m.unit().0 })).collect();
     let rows: Vec<Value> = r
         .rows
@@ -116,11 +115,8 @@ pub fn to_json(robot: &Robot, kind: ModelKind, r: &CalibrationResult) -> Value {
             json!({ "line": line, "cells": cells })
         })
         .collect();
-    let unidentifiable: Vec<Value> = r
-        .unidentifiable
-        .iter()
-        .map(|u| json!({ "parameters": u.parameters, "direction": u.direction }))
-        .collect();
+    let unidentifiable: Vec<Value> =
+        r.unidentifiable.iter().map(|u| json!({ "parameters": u.parameters, "direction": u.direction })).collect();
     json!({
         "robot": robot.name,
         "model": kind.name(),

@@ -127,7 +127,9 @@ pub fn run(args: Args) -> CliResult {
             if let Some((_, flag)) = given.iter().find(|(g, _)| *g) {
                 return Err(CliError::Flag(
                     format!("--from {name}"),
-                    format!("{flag} applies to --from straight only: the scenario gives the robot and the start controls"),
+                    format!(
+                        "{flag} applies to --from straight only: the scenario gives the robot and the start controls"
+                    ),
                 ));
             }
             let scenario = super::simulate::load(name)?;
@@ -160,7 +162,9 @@ fn stop_json(stop: &Stop) -> Value {
         Stop::Bound { control, side, value, unit } => {
             json!({ "kind": "bound", "control": control, "side": side, "value": value, "unit": unit })
         }
-        Stop::Fold { fold_margin, snapped } => json!({ "kind": "fold", "fold_margin": fold_margin, "snapped": snapped }),
+        Stop::Fold { fold_margin, snapped } => {
+            json!({ "kind": "fold", "fold_margin": fold_margin, "snapped": snapped })
+        }
         Stop::LocalMinimum => json!({ "kind": "local_minimum" }),
         Stop::IterationLimit => json!({ "kind": "iteration_limit" }),
         Stop::Failed(_) => json!({ "kind": "failed" }),

@@ -73,7 +73,11 @@ impl CalibrationData {
             .map(|(i, l)| (i + 1, l.trim()))
             .filter(|(_, l)| !l.is_empty() && !l.starts_with('#'));
         let (hline, header) = lines.next().ok_or_else(|| {
-            err(None, String::new(), "no header line: expected e.g. 'field_mt,field_deg,psi_deg:MRM-1,tip_angle_deg'".into())
+            err(
+                None,
+                String::new(),
+                "no header line: expected e.g. 'field_mt,field_deg,psi_deg:MRM-1,tip_angle_deg'".into(),
+            )
         })?;
         let names: Vec<String> = header.split(',').map(|s| s.trim().to_string()).collect();
         let modules: Vec<String> = robot.modules().map(|m| m.name.clone()).collect();
@@ -130,7 +134,9 @@ impl CalibrationData {
             measured.push(Measured { column: name.clone(), output });
             measured_at.push(c);
         }
-        let missing = |what: &str| err(Some(hline), String::new(), format!("missing column '{what}' (a control every row needs)"));
+        let missing = |what: &str| {
+            err(Some(hline), String::new(), format!("missing column '{what}' (a control every row needs)"))
+        };
         let field_mt = field_mt.ok_or_else(|| missing("field_mt"))?;
         let field_deg = field_deg.ok_or_else(|| missing("field_deg"))?;
         if measured.is_empty() {
@@ -161,7 +167,8 @@ impl CalibrationData {
                         false => Err(err(Some(line), key, "empty cell: a control needs a value in every row".into())),
                     };
                 }
-                let v: f64 = text.parse().map_err(|_| err(Some(line), key.clone(), format!("'{text}' is not a number")))?;
+                let v: f64 =
+                    text.parse().map_err(|_| err(Some(line), key.clone(), format!("'{text}' is not a number")))?;
                 if !v.is_finite() {
                     return Err(err(Some(line), key, format!("'{text}' is not finite")));
                 }
@@ -182,7 +189,11 @@ impl CalibrationData {
             }
             let values = measured_at.iter().map(|c| cell(*c, true)).collect::<Result<Vec<_>>>()?;
             if values.iter().all(Option::is_none) {
-                return Err(err(Some(line), String::new(), "the row measures nothing (every measurement cell is empty)".into()));
+                return Err(err(
+                    Some(line),
+                    String::new(),
+                    "the row measures nothing (every measurement cell is empty)".into(),
+                ));
             }
             rows.push(Row { line, setpoint: Setpoint::planar(b * MT, a.to_radians(), psi), values });
         }

@@ -157,7 +157,13 @@ pub fn with_parameters(robot: &Robot, inputs: &[Input], values: &[f64]) -> Resul
                 }
             }
             Input::Moment { index, .. } => {
-                let i = r.parts.iter().enumerate().filter(|(_, p)| matches!(p, Part::Module(_))).nth(*index).map(|(i, _)| i);
+                let i = r
+                    .parts
+                    .iter()
+                    .enumerate()
+                    .filter(|(_, p)| matches!(p, Part::Module(_)))
+                    .nth(*index)
+                    .map(|(i, _)| i);
                 if let Some(Part::Module(m)) = i.map(|i| &mut r.parts[i]) {
                     m.magnet.moment = *v;
                 }
@@ -325,7 +331,8 @@ pub fn calibrate(
             };
             let trial: Vec<f64> = z.iter().zip(d.iter()).map(|(z, d)| z + d).collect();
             // moduli and moments stay positive (and within a factor of 20 of the file's)
-            let positive = inputs.iter().zip(&trial).all(|(i, t)| matches!(i, Input::BaseAngle) || (0.05..=20.0).contains(t));
+            let positive =
+                inputs.iter().zip(&trial).all(|(i, t)| matches!(i, Input::BaseAngle) || (0.05..=20.0).contains(t));
             let next = match positive {
                 true => {
                     evaluations += 1;
@@ -403,7 +410,11 @@ fn statistics(
             let mut d: Vec<f64> = (0..n).map(|c| if norms[c] > 0.0 { v[c] / norms[c] } else { v[c] }).collect();
             let len = d.iter().map(|x| x * x).sum::<f64>().sqrt();
             d.iter_mut().for_each(|x| *x /= len);
-            let sign = if d.iter().copied().fold(0.0, |a: f64, x| if x.abs() > a.abs() { x } else { a }) < 0.0 { -1.0 } else { 1.0 };
+            let sign = if d.iter().copied().fold(0.0, |a: f64, x| if x.abs() > a.abs() { x } else { a }) < 0.0 {
+                -1.0
+            } else {
+                1.0
+            };
             d.iter_mut().for_each(|x| *x *= sign);
             let parameters = (0..n).filter(|c| v[*c].abs() > 0.1).map(|c| p.inputs[c].name()).collect();
             Unidentifiable { parameters, direction: d }

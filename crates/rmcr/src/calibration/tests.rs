@@ -19,7 +19,11 @@ fn example_template(robot: &Robot) -> CalibrationData {
     let mut push = |mt: f64, deg: f64, psi1: f64| {
         let mut psi = psi0.clone();
         psi[1] = psi1.to_radians();
-        rows.push(Row { line: 0, setpoint: Setpoint::planar(mt * MT, deg.to_radians(), psi), values: vec![Some(0.0); 5] });
+        rows.push(Row {
+            line: 0,
+            setpoint: Setpoint::planar(mt * MT, deg.to_radians(), psi),
+            values: vec![Some(0.0); 5],
+        });
     };
     for k in 0..17 {
         push(4.0, 90.0 - 5.0 * k as f64, 0.0);
@@ -48,8 +52,7 @@ fn example_template(robot: &Robot) -> CalibrationData {
 /// The parameters of the example and their true values: the file's times (1.15, 0.9, 1.1).
 fn example_truth(robot: &Robot) -> (Vec<Input>, Vec<f64>) {
     let inputs = inputs(robot, &["youngs_modulus:ecoflex-00-30", "youngs_modulus:dragon-skin-30", "moment:MRM-1"]);
-    let truth =
-        inputs.iter().zip([1.15, 0.9, 1.1]).map(|(i, f)| parameter_value(robot, i).unwrap() * f).collect();
+    let truth = inputs.iter().zip([1.15, 0.9, 1.1]).map(|(i, f)| parameter_value(robot, i).unwrap() * f).collect();
     (inputs, truth)
 }
 
@@ -63,8 +66,9 @@ fn example_text() -> String {
     let robot = robot();
     let (inputs, truth) = example_truth(&robot);
     let noise = Noise { deg: 0.05, mm: 0.02, seed: 13 };
-    let data = synthesize(ModelKind::Rod, &ModelOptions::default(), &robot, &example_template(&robot), &inputs, &truth, noise)
-        .unwrap();
+    let data =
+        synthesize(ModelKind::Rod, &ModelOptions::default(), &robot, &example_template(&robot), &inputs, &truth, noise)
+            .unwrap();
     format!("{EXAMPLE_HEADER}{}", data.to_csv())
 }
 
@@ -115,8 +119,9 @@ fn synthetic_parameters_are_recovered_inside_their_intervals() {
         Noise { deg: 0.0, mm: 0.0, seed: 1 },
     )
     .unwrap();
-    let r = calibrate(ModelKind::Rod, &ModelOptions::default(), &robot, &exact, &inputs, &CalibrationOptions::default())
-        .unwrap();
+    let r =
+        calibrate(ModelKind::Rod, &ModelOptions::default(), &robot, &exact, &inputs, &CalibrationOptions::default())
+            .unwrap();
     for (e, t) in r.parameters.iter().zip(&truth) {
         let t = t / e.input.file_unit().1;
         assert!((e.value.unwrap() - t).abs() < 1e-5 * t, "{}: {} vs {t}", e.input.name(), e.value.unwrap());
@@ -131,13 +136,8 @@ fn synthetic_parameters_are_recovered_inside_their_intervals() {
 fn parameters_the_data_cannot_separate_are_named() {
     let robot = robot();
     let template = example_template(&robot);
-    let names = [
-        "youngs_modulus:ecoflex-00-30",
-        "youngs_modulus:dragon-skin-30",
-        "moment:MRM-1",
-        "moment:MRM-2",
-        "base-deg",
-    ];
+    let names =
+        ["youngs_modulus:ecoflex-00-30", "youngs_modulus:dragon-skin-30", "moment:MRM-1", "moment:MRM-2", "base-deg"];
     let inputs = inputs(&robot, &names);
     let truth: Vec<f64> = inputs
         .iter()
@@ -198,9 +198,16 @@ fn bad_data_name_line_and_column() {
     // a fit of a control, twice the same, too few values
     let data = CalibrationData::from_csv("field_mt,field_deg,tip_angle_deg\n4,90,90\n4,80,85\n", "d", &robot).unwrap();
     let fit = |names: &[&str]| {
-        calibrate(ModelKind::Pcc, &ModelOptions::default(), &robot, &data, &inputs(&robot, names), &CalibrationOptions::default())
-            .unwrap_err()
-            .to_string()
+        calibrate(
+            ModelKind::Pcc,
+            &ModelOptions::default(),
+            &robot,
+            &data,
+            &inputs(&robot, names),
+            &CalibrationOptions::default(),
+        )
+        .unwrap_err()
+        .to_string()
     };
     assert!(fit(&["field-deg"]).contains("a control, not a parameter"));
     assert!(fit(&["moment:MRM-1", "moment:MRM-1"]).contains("fitted twice"));

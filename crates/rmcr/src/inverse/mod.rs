@@ -234,7 +234,9 @@ impl Stop {
                 format!("stopped by the {side} bound of {control} ({value} {unit})")
             }
             Stop::Fold { fold_margin, snapped: true } => {
-                format!("stopped by a fold: steps toward the target snap off the branch (fold margin {fold_margin:.1e})")
+                format!(
+                    "stopped by a fold: steps toward the target snap off the branch (fold margin {fold_margin:.1e})"
+                )
             }
             Stop::Fold { fold_margin, snapped: false } => {
                 format!("stopped by a fold: the equilibrium is near losing stability (fold margin {fold_margin:.1e})")
@@ -380,7 +382,9 @@ fn bounds(start: &IkStart, free: &[Input], options: &IkOptions) -> Vec<Bound> {
 
 fn check_free(free: &[Input]) -> Result<()> {
     if free.is_empty() {
-        return Err(Error::Invalid { message: "no free control: free at least one of field-mt, field-deg, psi:MODULE".into() });
+        return Err(Error::Invalid {
+            message: "no free control: free at least one of field-mt, field-deg, psi:MODULE".into(),
+        });
     }
     for (i, input) in free.iter().enumerate() {
         if !matches!(input, Input::FieldMagnitude | Input::FieldDirection | Input::Psi { .. }) {
@@ -563,7 +567,8 @@ fn attempt(k: usize, start: &IkStart, free: &[Input], bounds: &[Bound], target: 
                 m.max(d.abs() / cap)
             });
             d /= ratio;
-            let trial: Vec<f64> = z.iter().zip(d.iter()).zip(bounds).map(|((z, d), b)| (z + d).clamp(b.lo, b.hi)).collect();
+            let trial: Vec<f64> =
+                z.iter().zip(d.iter()).zip(bounds).map(|((z, d), b)| (z + d).clamp(b.lo, b.hi)).collect();
             if trial.iter().zip(&z).all(|(a, b)| (a - b).abs() < 1e-9) {
                 break;
             }

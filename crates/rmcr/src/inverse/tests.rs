@@ -154,7 +154,8 @@ fn bad_input_is_refused_with_what_is_wrong() {
     assert!(e.contains("freed twice"), "{e}");
     assert!(Target::new(f64::NAN, None).is_err());
     assert!(Target::new(1.0, Some([0.0, f64::INFINITY])).is_err());
-    let e = msg(solve(&start, &free(&robot, &["field-mt"]), &t, &IkOptions { field_range_mt: [5.0, 2.0], ..o.clone() }));
+    let e =
+        msg(solve(&start, &free(&robot, &["field-mt"]), &t, &IkOptions { field_range_mt: [5.0, 2.0], ..o.clone() }));
     assert!(e.contains("field range"), "{e}");
     assert!(solve(&start, &free(&robot, &["field-mt"]), &t, &IkOptions { starts: 0, ..o.clone() }).is_err());
     let bz = Controls::new(&robot).field(nalgebra::Vector3::new(0.0, 1e-3, 1e-3));
