@@ -497,7 +497,7 @@ fn check(start: &IkStart, a: &Attempt, target: &Target, options: &IkOptions) -> 
     let direct = vec![a.setpoint.clone()];
     for (path, kind) in [(direct, PathKind::Direct), (a.waypoints.clone(), PathKind::Waypoints)] {
         let Ok((f, events)) = start.follow(&path) else { continue };
-        let tip = f.equilibrium().tip.clone();
+        let tip = f.equilibrium().tip;
         // the re-followed end agrees with the iteration's to the solver's tolerance
         if met(target, &tip, options, 1.0 + 1e-3) {
             let (deg, mm) = target.errors(&tip);
@@ -556,6 +556,7 @@ fn attempt(k: usize, start: &IkStart, free: &[Input], bounds: &[Bound], target: 
         };
         let cost = r.norm_squared();
         let mut accepted = false;
+        let mut lost = None;
         while lambda <= 1e8 {
             let Some(mut d) = damped_step(&j, &r, lambda) else {
                 lambda *= 10.0;
@@ -578,26 +579,29 @@ fn attempt(k: usize, start: &IkStart, free: &[Input], bounds: &[Bound], target: 
             }
             let saved = f.state();
             evaluations += 1;
-            match f.follow_to(&next, &mut |_| {}) {
-                Ok(step) => {
-                    let r_new = target.residual(&f.equilibrium().tip);
-                    let snap = step.events.iter().any(|e| e.event.kind == crate::models::EventKind::Snap);
-                    if r_new.norm_squared() < cost {
-                        z = trial;
-                        sp = next;
-                        waypoints.push(sp.clone());
-                        r = r_new;
-                        lambda = (lambda / 3.0).max(1e-9);
-                        accepted = true;
-                        break;
-                    }
-                    snapped |= snap;
+            // a trial the model cannot follow is rejected like one that does not help
+            if let Ok(step) = f.follow_to(&next, &mut |_| {}) {
+                let r_new = target.residual(&f.equilibrium().tip);
+                let snap = step.events.iter().any(|e| e.event.kind == crate::models::EventKind::Snap);
+                if r_new.norm_squared() < cost {
+                    z = trial;
+                    sp = next;
+                    waypoints.push(sp.clone());
+                    r = r_new;
+                    lambda = (lambda / 3.0).max(1e-9);
+                    accepted = true;
+                    break;
                 }
-                // a trial the model cannot follow is rejected like one that does not help
-                Err(_) => {}
+                snapped |= snap;
             }
-            f.restore(saved).expect("a position of this follower");
+            if let Err(e) = f.restore(saved) {
+                lost = Some(e.to_string());
+                break;
+            }
             lambda *= 4.0;
+        }
+        if let Some(why) = lost {
+            break Stop::Failed(why);
         }
         if accepted {
             iterations += 1;
@@ -623,7 +627,7 @@ fn attempt(k: usize, start: &IkStart, free: &[Input], bounds: &[Bound], target: 
             None => Stop::LocalMinimum,
         };
     };
-    let tip = f.equilibrium().tip.clone();
+    let tip = f.equilibrium().tip;
     let (error_deg, error_mm) = target.errors(&tip);
     Attempt { start: k, values: z, setpoint: sp, tip, error_deg, error_mm, iterations, evaluations, waypoints, stop }
 }

@@ -20,7 +20,7 @@ fn refollow(m: &Model, path: &[Setpoint]) -> TipPose {
     for w in &path[1..] {
         f.follow_to(w, &mut |_| {}).unwrap();
     }
-    f.equilibrium().tip.clone()
+    f.equilibrium().tip
 }
 
 /// Pick controls, solve, take the tip as the target: the inverse finds controls whose
