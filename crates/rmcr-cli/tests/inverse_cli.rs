@@ -89,3 +89,52 @@ fn ik_refuses_bad_input() {
     );
     assert_clean_failure(&rmcr(&["ik", "--target-tip-deg", "nan"]), &["--target-tip-deg"]);
 }
+
+fn example() -> String {
+    concat!(env!("CARGO_MANIFEST_DIR"), "/../../examples/data/calibration-paper-rmcr.csv").to_string()
+}
+
+/// The shipped example: the three parameters it was made with come back inside their
+/// intervals (ecoflex ×1.15, dragon-skin ×0.9, MRM-1's moment ×1.1 of the file), with a
+/// residual figure.
+#[test]
+fn calibrate_recovers_the_example() {
+    let svg = std::env::temp_dir().join(format!("rmcr-calibrate-{}.svg", std::process::id()));
+    let fit = "youngs_modulus:ecoflex-00-30,youngs_modulus:dragon-skin-30,moment:MRM-1";
+    let v = json(&rmcr(&["calibrate", "--data", &example(), "--fit", fit, "--json", "--svg", svg.to_str().unwrap()]));
+    assert_eq!((v["rank"].as_u64(), v["rows"].as_array().unwrap().len()), (Some(3), 50));
+    for (p, factor) in v["parameters"].as_array().unwrap().iter().zip([1.15, 0.9, 1.1]) {
+        let truth = p["initial"].as_f64().unwrap() * factor;
+        let (lo, hi) = (p["ci95_low"].as_f64().unwrap(), p["ci95_high"].as_f64().unwrap());
+        assert!(lo <= truth && truth <= hi, "{p}");
+        assert_eq!(p["identifiable"], true);
+    }
+    assert!(v["correlation"][0][0].as_f64().unwrap() > 0.999);
+    let doc = std::fs::read_to_string(&svg).unwrap();
+    assert!(doc.contains("<svg") && doc.contains("residuals"));
+    let _ = std::fs::remove_file(&svg);
+}
+
+#[test]
+fn calibrate_names_unidentifiable_parameters_and_refuses_bad_input() {
+    let fit = "youngs_modulus:ecoflex-00-30,youngs_modulus:dragon-skin-30,moment:MRM-1,moment:MRM-2";
+    let v = json(&rmcr(&["calibrate", "--model", "pcc", "--data", &example(), "--fit", fit, "--json"]));
+    let group = &v["unidentifiable"][0]["parameters"];
+    assert_eq!(group.as_array().unwrap().len(), 4, "{v}");
+    assert!(v["parameters"].as_array().unwrap().iter().all(|p| p["value"].is_null() && p["identifiable"] == false));
+    assert_clean_failure(
+        &rmcr(&["calibrate", "--data", &example(), "--fit", "field-deg"]),
+        &["--fit", "unknown parameter"],
+    );
+    assert_clean_failure(
+        &rmcr(&["calibrate", "--data", "/nonexistent.csv", "--fit", "moment:MRM-1"]),
+        &["/nonexistent.csv"],
+    );
+    let bad = std::env::temp_dir().join(format!("rmcr-bad-{}.csv", std::process::id()));
+    std::fs::write(&bad, "field_mt,field_deg,tip_angle_deg\n4,90,90\n4,80,x\n").unwrap();
+    assert_clean_failure(
+        &rmcr(&["calibrate", "--data", bad.to_str().unwrap(), "--fit", "moment:MRM-1"]),
+        &[":3: column 3 (tip_angle_deg)", "'x' is not a number"],
+    );
+    let _ = std::fs::remove_file(&bad);
+}

@@ -1,6 +1,7 @@
 //! Every file of `examples/` parses with its loader. The built-ins are these files
 //! compiled in (`rmcr::input::builtin`), so a built-in and its example file are one text.
 
+use rmcr::calibration::CalibrationData;
 use rmcr::input::builtin;
 use rmcr::magnetics::SourceSet;
 use rmcr::mechanism::mrm::CurrentProfile;
@@ -42,6 +43,13 @@ fn every_example_file_parses() {
         }
     }
     for p in examples("data") {
+        let name = p.file_name().unwrap().to_string_lossy().to_string();
+        if let Some(robot) = name.strip_prefix("calibration-").and_then(|n| n.strip_suffix(".csv")) {
+            let robot = Robot::builtin(robot).unwrap_or_else(|e| panic!("{name}: {e}"));
+            let d = CalibrationData::from_csv(&text(&p), &name, &robot).unwrap_or_else(|e| panic!("{e}"));
+            assert!(d.rows.len() > 2);
+            continue;
+        }
         let d = fit::read_xy_csv(&text(&p), "data.csv", None, None, true).unwrap_or_else(|e| panic!("{e}"));
         assert!(d.x.len() > 2);
     }
