@@ -542,7 +542,7 @@ fn attempt(k: usize, start: &IkStart, free: &[Input], bounds: &[Bound], target: 
     let mut r = target.residual(&f.equilibrium().tip);
     let mut lambda = 1e-3;
     let (mut iterations, mut evaluations) = (0, 1);
-    let mut snapped = false;
+    let mut snapped;
     let stop = loop {
         if met(target, &f.equilibrium().tip, o, 1.0) {
             break Stop::Reached;
@@ -557,6 +557,8 @@ fn attempt(k: usize, start: &IkStart, free: &[Input], bounds: &[Bound], target: 
         let cost = r.norm_squared();
         let mut accepted = false;
         let mut lost = None;
+        // whether a trial of this step snapped (a fold between here and the target)
+        snapped = false;
         while lambda <= 1e8 {
             let Some(mut d) = damped_step(&j, &r, lambda) else {
                 lambda *= 10.0;

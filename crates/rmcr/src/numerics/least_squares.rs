@@ -14,8 +14,9 @@
 use nalgebra::{DMatrix, DVector};
 
 /// The damped step for Jacobian `j` (residuals × unknowns), residuals `r` and damping
-/// `lambda` ≥ 0; `None` when the damped normal matrix is not positive definite (only when
-/// `lambda` is 0 and J is rank deficient, or the entries are not finite).
+/// `lambda` ≥ 0; `None` when the damped normal matrix cannot be factorised or the step is
+/// not finite (entries not finite; with `lambda` = 0 a rank-deficient J may also give a huge
+/// step instead, so callers damp).
 pub fn damped_step(j: &DMatrix<f64>, r: &DVector<f64>, lambda: f64) -> Option<DVector<f64>> {
     let jtj = j.transpose() * j;
     let scale = jtj.diagonal().iter().fold(0.0f64, |m, v| m.max(*v));
@@ -48,7 +49,12 @@ mod tests {
         let g = j.transpose() * &r;
         assert!(damped.dot(&g) < 0.0, "a descent direction");
         let singular = DMatrix::from_row_slice(2, 2, &[1.0, 1.0, 1.0, 1.0]);
-        assert!(damped_step(&singular, &DVector::from_vec(vec![1.0, 1.0]), 0.0).is_none());
-        assert!(damped_step(&singular, &DVector::from_vec(vec![1.0, 1.0]), 1e-3).is_some());
+        // a rank-deficient J with damping: the step of (JᵀJ + λ diag JᵀJ) δ = −Jᵀr, here
+        // δ₁ = δ₂ = −1/(2 + λ) (to the ε of the scaling)
+        let d = damped_step(&singular, &DVector::from_vec(vec![1.0, 1.0]), 1e-3).unwrap();
+        for v in d.iter() {
+            assert!((v + 1.0 / 2.001).abs() < 1e-9, "{d}");
+        }
+        assert!(damped_step(&j, &DVector::from_vec(vec![f64::NAN, 0.0, 0.0]), 1.0).is_none());
     }
 }
