@@ -32,9 +32,11 @@
 //! ```
 #![warn(missing_docs)]
 
+pub mod calibration;
 pub mod error;
 pub mod geometry;
 pub mod input;
+pub mod inverse;
 pub mod magnetics;
 pub mod mechanism;
 pub mod models;

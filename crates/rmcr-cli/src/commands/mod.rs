@@ -13,12 +13,14 @@ macro_rules! out {
 }
 
 pub mod args;
+pub mod calibrate;
 pub mod check;
 pub mod coils;
 pub mod design;
 pub mod field;
 pub mod fit;
 pub mod heat_report;
+pub mod ik;
 pub mod mechanism_report;
 pub mod mrm;
 pub mod reproduce;

@@ -9,12 +9,15 @@
 //! - [`output`] writes a simulation as JSON while it runs;
 //! - [`sweep`] maps the reachable tip poses over a grid of controls (beyond the paper);
 //! - [`design`] runs one scenario on many robot designs and reads metrics off each.
+//! - [`follow`] stands a [`Follower`](crate::models::Follower) at a scenario's end (the start of
+//!   an inverse problem).
 
 pub mod checks;
 pub mod compare;
 pub mod design;
 pub mod drive;
 pub mod file;
+pub mod follow;
 pub mod heat;
 pub mod output;
 mod record;
