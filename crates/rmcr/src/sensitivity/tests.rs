@@ -72,7 +72,17 @@ fn check(kind: ModelKind, robot: &Robot, controls: &Controls, state: &ModelState
         let solve = |t: f64| {
             let (r, c) = moved(robot, controls, input, t);
             let m = Model::new(kind, &r, &options).unwrap();
-            let (st, events) = m.follow(state, &|_| c.clone()).unwrap();
+            // A control is followed from its value to the moved one, as the robot would. A
+            // parameter makes another robot: the rod's state (its shape) is warm-started;
+            // a pcc state is only its base moment, from which a changed robot's shape is
+            // re-shot far off on long soft chains, so it is re-solved as it was made (every
+            // pcc state checked here is a ramp from straight).
+            let control = matches!(input, Input::FieldMagnitude | Input::FieldDirection | Input::Psi { .. });
+            let path = |s: f64| if control { moved(robot, controls, input, t * s).1 } else { c.clone() };
+            let (st, events) = match (control, kind) {
+                (false, ModelKind::Pcc) => crate::models::ramp_from_straight(&m, &c).unwrap(),
+                _ => m.follow(state, &path).unwrap(),
+            };
             assert!(events.is_empty(), "{}: events on a step of {t}: {events:?}", input.name());
             values(&m.report(&st, &c).unwrap(), &s.outputs)
         };
@@ -93,6 +103,9 @@ fn check(kind: ModelKind, robot: &Robot, controls: &Controls, state: &ModelState
             // a floor for entries that vanish: 10⁻⁶ of a unit sensitivity (robot length or a
             // radian or a millinewton per nominal input)
             let typical = [robot.length(), 1.0, 1e-3][unit(o)];
+            // a contact force is known only to the solver's tolerance times the barrier's
+            // stiffness, so its differences carry that noise over 2h: 1 % for them
+            let tol = if unit(o) == 2 { tol.max(1e-2) } else { tol };
             let bound = tol * scale[unit(o)] + 1e-6 * typical / (h * 1e4);
             assert!(
                 (fd - exact).abs() <= bound,
@@ -247,4 +260,61 @@ fn rod_closed_form_rates_match_differences_of_its_outputs() {
             assert!((fd - exact).abs() <= 1e-4 * exact.abs() + 1e-9, "d{o:?}/d{}: {exact:e} vs {fd:e}", input.name());
         }
     }
+}
+
+/// Case 426 of the random robots (4 parts, tip near −245°, far from any fold): a pcc
+/// re-solve after a 1e-4 relative change of the field once reported a snap to another
+/// root at s = 0 (the node angles shot from the old base moment under the new field were
+/// far off, and the descent from them fell into another basin); the follower now moves
+/// the root in M_0 first, and the sensitivities match the re-solves.
+#[test]
+fn pcc_re_solve_after_a_small_change_stays_on_its_root() {
+    let ranges = StressRanges { segments: (1, 3), modules: (1, 3), field_mt: (1.0, 8.0), ..StressRanges::default() };
+    let case = StressGenerator::case_in(0x5E45, 426, &ranges);
+    let model = Model::new(ModelKind::Pcc, &case.robot, &ModelOptions::default()).unwrap();
+    let controls = Controls::new(&case.robot).field(case.controls().b);
+    let (state, _) = crate::models::ramp_from_straight(&model, &controls).unwrap();
+    let report = model.report(&state, &controls).unwrap();
+    assert!(report.converged && report.stable);
+    let s = Sensitivities::all(&model, &state, &controls).unwrap();
+    assert!(s.conditioning.fold_margin > 0.1, "{:?}", s.conditioning);
+    check(ModelKind::Pcc, &case.robot, &controls, &state, 1e-3);
+}
+
+/// The random-robot property over all 1,000 indices of its generator and both models (the
+/// CI property test draws 6): `cargo test -p rmcr --release --lib
+/// every_random_robot_matches_re_solves -- --ignored --nocapture`.
+#[test]
+#[ignore]
+fn every_random_robot_matches_re_solves() {
+    let ranges = StressRanges { segments: (1, 3), modules: (1, 3), field_mt: (1.0, 8.0), ..StressRanges::default() };
+    let mut bad = Vec::new();
+    for index in 0..1000 {
+        for rod in [false, true] {
+            let case = StressGenerator::case_in(0x5E45, index, &ranges);
+            let kind = if rod { ModelKind::Rod } else { ModelKind::Pcc };
+            let Ok(model) = Model::new(kind, &case.robot, &ModelOptions::default()) else { continue };
+            let controls = Controls::new(&case.robot).field(case.controls().b);
+            let Ok((state, _)) = crate::models::ramp_from_straight(&model, &controls) else { continue };
+            let report = model.report(&state, &controls).unwrap();
+            if !(report.converged && report.stable) {
+                continue;
+            }
+            let s = Sensitivities::all(&model, &state, &controls).unwrap();
+            if s.conditioning.fold_margin <= 1e-2 {
+                continue;
+            }
+            let r = std::panic::catch_unwind(|| {
+                check(kind, &case.robot, &controls, &state, 1e-3);
+            });
+            if let Err(e) = r {
+                let msg = e.downcast_ref::<String>().cloned().unwrap_or_default();
+                bad.push((index, rod, msg.chars().take(200).collect::<String>()));
+            }
+        }
+    }
+    for b in &bad {
+        eprintln!("case {} ({}): {}", b.0, if b.1 { "rod" } else { "pcc" }, b.2);
+    }
+    assert!(bad.is_empty(), "{} of the random robots' sensitivities differ from their re-solves", bad.len());
 }
