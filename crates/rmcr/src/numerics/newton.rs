@@ -8,7 +8,9 @@
 //! and by the problem's [`Problem::step_limit`], then halved until the energy decreases
 //! (Armijo, c = 10⁻⁴; at round-off level, |ΔE| ≤ 10⁻¹³(|E| + S), a step is accepted when
 //! the energy cannot decide). Converged: ‖∇‖∞ ≤ tol·S and a Newton step below
-//! `step_tolerance`, S = [`Problem::scale`]. The converged point is polished with its last
+//! `step_tolerance`, S = [`Problem::scale`]; or, for a gradient whose round-off keeps it
+//! above tol·S, a positive definite Hessian and a Newton step below `step_floor` (the
+//! minimum located to that accuracy). The converged point is polished with its last
 //! unshifted Newton step when that lowers the residual. Stable: the unshifted Hessian
 //! factorised.
 
@@ -29,6 +31,11 @@ pub struct Options {
     pub max_step: f64,
     /// A converged point's Newton step must be below this (per unknown).
     pub step_tolerance: f64,
+    /// A point with a positive definite Hessian whose Newton step is at most this (per
+    /// unknown) is converged whatever its residual: the minimum is located to that
+    /// accuracy, and a gradient whose round-off exceeds `tolerance · scale` (large forces
+    /// that cancel, as in a stiff contact) cannot get lower. 0 turns the test off.
+    pub step_floor: f64,
     /// Name in errors ("rod Newton").
     pub solver: &'static str,
 }
@@ -146,7 +153,8 @@ pub fn minimise<P: Problem>(
         }
         buf.factor.solve_in_place(&mut buf.step);
         let step_norm = inf_norm(&buf.step);
-        if residual <= opts.tolerance && (step_norm <= opts.step_tolerance || residual == 0.0) {
+        let located = pd_unshifted && step_norm <= opts.step_floor;
+        if located || residual <= opts.tolerance && (step_norm <= opts.step_tolerance || residual == 0.0) {
             if pd_unshifted && let Some((r, e)) = polish(problem, &mut x, ws, buf, scale, residual) {
                 (residual, energy) = (r, e);
             }
@@ -296,9 +304,12 @@ mod tests {
     use nalgebra::DMatrix;
 
     /// f(x, y) = (x² − 1)² + 2(y − x/2)², minima at (±1, ±1/2), a saddle at 0; infeasible
-    /// for x > `wall` (the solver must never evaluate an accepted point there).
+    /// for x > `wall` (the solver must never evaluate an accepted point there). `noise` is
+    /// added to |∂f/∂x| (with its sign): a gradient whose round-off floor lies above the
+    /// tolerance, ‖∇‖ ≥ noise everywhere.
     struct DoubleWell {
         wall: f64,
+        noise: f64,
     }
 
     struct Ws {
@@ -319,7 +330,8 @@ mod tests {
                 return None;
             }
             if level >= Level::Gradient {
-                ws.g = vec![4.0 * x * (x * x - 1.0) - 2.0 * (y - x / 2.0), 4.0 * (y - x / 2.0)];
+                let gx = 4.0 * x * (x * x - 1.0) - 2.0 * (y - x / 2.0);
+                ws.g = vec![gx + self.noise.copysign(gx), 4.0 * (y - x / 2.0)];
             }
             if level == Level::Hessian {
                 ws.h = DenseSymmetric(DMatrix::from_row_slice(2, 2, &[12.0 * x * x - 4.0 + 1.0, -2.0, -2.0, 4.0]));
@@ -338,10 +350,20 @@ mod tests {
     }
 
     fn solve(p: &DoubleWell, start: [f64; 2]) -> (Result<Minimum>, Ws) {
+        solve_with_floor(p, start, 0.0)
+    }
+
+    fn solve_with_floor(p: &DoubleWell, start: [f64; 2], step_floor: f64) -> (Result<Minimum>, Ws) {
         let mut ws = Ws { g: vec![0.0; 2], h: DenseSymmetric(DMatrix::zeros(2, 2)), accepted_beyond_wall: false };
         let mut buf = Buffers::default();
-        let opts =
-            Options { tolerance: 1e-12, max_iterations: 100, max_step: 0.5, step_tolerance: 1e-9, solver: "test" };
+        let opts = Options {
+            tolerance: 1e-12,
+            max_iterations: 100,
+            max_step: 0.5,
+            step_tolerance: 1e-9,
+            step_floor,
+            solver: "test",
+        };
         let m = minimise(p, &start, &mut ws, &mut buf, &opts, None);
         if let Ok(m) = &m {
             ws.accepted_beyond_wall = m.x[0] > p.wall;
@@ -351,7 +373,7 @@ mod tests {
 
     #[test]
     fn newton_descends_from_near_a_saddle_to_a_stable_minimum() {
-        let (m, _) = solve(&DoubleWell { wall: f64::INFINITY }, [0.05, 0.0]);
+        let (m, _) = solve(&DoubleWell { wall: f64::INFINITY, noise: 0.0 }, [0.05, 0.0]);
         let m = m.unwrap();
         assert!(m.stable && (m.x[0] - 1.0).abs() < 1e-10 && (m.x[1] - 0.5).abs() < 1e-10, "{m:?}");
         // the Hessian at the start is indefinite: the shift ladder made the step a descent
@@ -361,12 +383,27 @@ mod tests {
     #[test]
     fn line_search_backtracks_from_infeasible_points() {
         // From (1.19, 2) Newton's first step (up to 0.5 per unknown) crosses the wall at x = 1.2.
-        let p = DoubleWell { wall: 1.2 };
+        let p = DoubleWell { wall: 1.2, noise: 0.0 };
         let (m, ws) = solve(&p, [1.19, 2.0]);
         let m = m.unwrap();
         assert!(!ws.accepted_beyond_wall && (m.x[0] - 1.0).abs() < 1e-10, "{m:?}");
         // an infeasible start is refused
         assert!(matches!(solve(&p, [1.5, 0.0]).0, Err(Error::Invalid { .. })));
+    }
+
+    #[test]
+    fn a_gradient_noise_floor_above_the_tolerance_converges_by_the_step_floor() {
+        // |∂f/∂x| carries +1e-9 (tolerance 1e-12): the residual never meets the tolerance,
+        // but the Newton steps fall to about noise / f'' ≈ 1e-10.
+        let p = DoubleWell { wall: f64::INFINITY, noise: 1e-9 };
+        let (without, _) = solve(&p, [0.9, 0.3]);
+        assert!(matches!(without, Err(Error::NoConvergence { .. })), "{without:?}");
+        let m = solve_with_floor(&p, [0.9, 0.3], 1e-8).0.unwrap();
+        assert!(m.stable && m.residual > 1e-12 && m.residual < 1e-8, "{m:?}");
+        // located to the noise: |Δx| ≈ 1e-9 / f''(1) = 1.25e-10 at most, and within the floor
+        assert!((m.x[0] - 1.0).abs() < 1e-8 && (m.x[1] - 0.5).abs() < 1e-8, "{m:?}");
+        // a floor below the noise's steps changes nothing
+        assert!(matches!(solve_with_floor(&p, [0.9, 0.3], 1e-14).0, Err(Error::NoConvergence { .. })));
     }
 
     #[test]

@@ -219,14 +219,17 @@ impl RodModel {
             Some(_) => super::newton::inf_norm(&ws.grad) / self.moment_scale(&loads),
             None => f64::INFINITY,
         };
-        Err(Error::NoConvergence {
-            solver: "rod snap",
-            residual,
-            iterations: pushes,
-            detail: format!(
+        let detail = if ws.work > self.options.work_budget {
+            format!(
+                "no stable state found after the fold: the path's work budget of {} Newton iterations ran out after {pushes} push(es) along the softest mode",
+                self.options.work_budget
+            )
+        } else {
+            format!(
                 "no stable state found after the fold: {pushes} push(es) along the softest mode ended at saddles or found no feasible side"
-            ),
-        })
+            )
+        };
+        Err(Error::NoConvergence { solver: "rod snap", residual, iterations: pushes, detail })
     }
 
     /// The descent from a snap's pushed state to the next equilibrium, in two stages: first
@@ -243,14 +246,19 @@ impl RodModel {
     /// barrier held that the true one does not), the direct descent with the true barrier
     /// is the answer.
     fn snap_descent(&self, start: &[f64], loads: &Loads, ws: &mut Scratch) -> Result<super::newton::Minimum> {
+        // A descent that still lowers the energy may go on as long as the path's budget lasts.
+        let limit = |ws: &Scratch| self.options.work_budget.saturating_sub(ws.work).max(self.options.max_iterations);
         if self.pairs.is_empty() {
-            return self.minimise(start, loads, ws);
+            return self.minimise_within(start, loads, ws, limit(ws), None);
         }
         let mut stiff = self.clone();
         stiff.barrier.stiffness *= SNAP_BARRIER_FACTOR;
-        match stiff.minimise(start, loads, ws).and_then(|m| self.minimise(&m.theta, loads, ws)) {
+        let staged = stiff
+            .minimise_within(start, loads, ws, limit(ws), None)
+            .and_then(|m| self.minimise_within(&m.theta, loads, ws, limit(ws), None));
+        match staged {
             Ok(m) if m.stable => Ok(m),
-            _ => self.minimise(start, loads, ws),
+            _ => self.minimise_within(start, loads, ws, limit(ws), None),
         }
     }
 

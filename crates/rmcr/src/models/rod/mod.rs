@@ -501,8 +501,9 @@ impl RodModel {
             return Err(self.interpenetration("the rod state", theta));
         };
         let residual = newton::inf_norm(&ws.grad) / self.moment_scale(&loads);
+        let converged = self.converged_at(residual, &ws);
         let min_eig = Self::smallest_eigenvalue(&ws);
-        Ok(self.describe(state, controls, &mut ws, residual, min_eig > 0.0, Some(min_eig * 1e3)))
+        Ok(self.describe(state, controls, &mut ws, (residual, converged), min_eig > 0.0, Some(min_eig * 1e3)))
     }
 
     /// The light report of a simulation frame ([`PathModel::frame_report`]): the energy
@@ -514,17 +515,19 @@ impl RodModel {
         if state.theta.len() != self.layout.n_dof || self.evaluate(&state.theta, &loads, &mut ws, false).is_none() {
             return Err(Error::Invalid { message: "the rod state is malformed or interpenetrates".into() });
         }
-        Ok(self.describe(state, controls, &mut ws, state.residual, state.stable, None))
+        // The state was solved at these controls: it met the solver's convergence test.
+        Ok(self.describe(state, controls, &mut ws, (state.residual, true), state.stable, None))
     }
 
     /// The report of `state` from the evaluation last made in `ws` (nodes, energy split) and
-    /// the given diagnosis (`min_eigenvalue` in N·mm/rad²).
+    /// the given diagnosis (relative residual and whether it passed the convergence test,
+    /// `min_eigenvalue` in N·mm/rad²).
     fn describe(
         &self,
         state: &RodState,
         controls: &Controls,
         ws: &mut Scratch,
-        residual: f64,
+        (residual, converged): (f64, bool),
         stable: bool,
         min_eigenvalue: Option<f64>,
     ) -> Equilibrium {
@@ -583,7 +586,7 @@ impl RodModel {
         let mj = |e: f64| e * 1e3;
         Equilibrium {
             model: "rod".into(),
-            converged: residual <= self.options.tolerance,
+            converged,
             stable,
             iterations: state.iterations,
             residual,

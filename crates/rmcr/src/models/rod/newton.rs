@@ -3,7 +3,9 @@
 //! polish).
 //!
 //! Convergence: ‖∇E‖∞ ≤ tol · S and a Newton step below 1e-7 rad, where S is the load
-//! scale in N·m (EI_max/L plus Σ|m||B|; see [`RodModel::moment_scale`]). Stability: the
+//! scale in N·m (EI_max/L plus Σ|m||B|; see [`RodModel::moment_scale`]), or — where the
+//! gradient's round-off keeps it above tol · S — a positive definite Hessian and a Newton
+//! step below [`LOCATED_STEP`]. Stability: the
 //! unshifted Hessian admits a Cholesky factorisation (all eigenvalues > 0). Feasibility:
 //! every step is capped so that no body can pass through another
 //! ([`RodModel::travel_scale`]), and the line search rejects interpenetrating states.
@@ -11,8 +13,17 @@
 use super::RodModel;
 use super::energy::{Loads, Scratch};
 use crate::numerics::structured::ChainHessian;
-use crate::numerics::{ChainFactor, Level, Problem, SymmetricMatrix, newton};
+use crate::numerics::{ChainFactor, Factor, Level, Problem, SymmetricMatrix, newton};
 use crate::{Error, Result};
+
+/// A stable point whose Newton step is at most this (rad per unknown) is converged
+/// whatever its residual: it is then located a thousand times more closely than the
+/// residual test's own step bound (1e-7 rad) asks. Strong contacts need it: a contact
+/// force F presses two bodies to the barrier gap κĝ²/F (nanometres for newtons), where
+/// the round-off of the positions, ε·(|x_base| + L), is a relative error of 10⁻⁹–10⁻⁷ of
+/// the gap and so of the force F, whose moment F·L can be 10⁴ times the load scale S: the
+/// gradient cannot get below about 10⁻⁸ S, while the Newton steps are 10⁻¹⁶–10⁻¹¹ rad.
+pub(crate) const LOCATED_STEP: f64 = 1e-10;
 
 /// The bounds of a continuation corrector (see [`newton::Corrector`]).
 pub(crate) type Branch<'a> = newton::Corrector<'a, ChainFactor>;
@@ -83,6 +94,7 @@ impl RodModel {
             max_iterations,
             max_step: self.options.max_newton_step,
             step_tolerance: 1e-7,
+            step_floor: LOCATED_STEP,
             solver: "rod Newton",
         }
     }
@@ -129,6 +141,22 @@ impl RodModel {
         let travel: f64 = self.layout.elements.iter().filter_map(|e| e.dof.map(|d| e.length * delta[d].abs())).sum();
         let limit = 0.5 * gap + self.thinnest_radius;
         if travel > limit { limit / travel } else { 1.0 }
+    }
+
+    /// Whether a state with relative residual `residual` and the Hessian last assembled in
+    /// `ws` meets the convergence test (module docs): the residual test, or a positive
+    /// definite Hessian with a Newton step of at most [`LOCATED_STEP`].
+    pub(crate) fn converged_at(&self, residual: f64, ws: &Scratch) -> bool {
+        if residual <= self.options.tolerance {
+            return true;
+        }
+        let mut factor = ChainFactor::default();
+        if ws.hess.cholesky(0.0, &mut factor).is_err() {
+            return false;
+        }
+        let mut step = ws.grad.clone();
+        factor.solve_in_place(&mut step);
+        inf_norm(&step) <= LOCATED_STEP
     }
 
     /// Smallest eigenvalue (N·m/rad²) of the Hessian last assembled in `ws`.
