@@ -72,6 +72,25 @@ pub(crate) fn pair_energy(p1: [f64; 2], p2: [f64; 2], a1: f64, a2: f64, m1: f64,
     (m1m2 * inv_r3 - m1r * m2r * inv_r5 * 3.0) * (MU0 / (4.0 * PI) * m1 * m2)
 }
 
+/// The value of [`pair_energy`] alone, by the same operations in the same order (so the
+/// same number to the last bit; test `value_alone_is_the_jets_value_to_the_bit`): the
+/// line search's trial points need no derivatives, and the jet's 48 numbers per operation
+/// made the interaction of a 100-module chain most of such an evaluation.
+pub(crate) fn pair_energy_value(p1: [f64; 2], p2: [f64; 2], a1: f64, a2: f64, m1: f64, m2: f64) -> f64 {
+    let (s1, c1) = a1.sin_cos();
+    let (s2, c2) = a2.sin_cos();
+    let rx = p2[0] - p1[0];
+    let ry = p2[1] - p1[1];
+    let r2 = rx * rx + ry * ry;
+    let inv_r = 1.0 / r2.sqrt();
+    let inv_r3 = inv_r * inv_r * inv_r;
+    let inv_r5 = inv_r3 * inv_r * inv_r;
+    let m1m2 = c1 * c2 + s1 * s2;
+    let m1r = c1 * rx + s1 * ry;
+    let m2r = c2 * rx + s2 * ry;
+    (m1m2 * inv_r3 - m1r * m2r * inv_r5 * 3.0) * (MU0 / (4.0 * PI) * m1 * m2)
+}
+
 impl RodModel {
     /// Σ over module pairs of U, with its derivatives into `ws`.
     pub(crate) fn interaction(&self, theta: &[f64], loads: &Loads, ws: &mut Scratch, derivatives: bool) -> f64 {
@@ -83,6 +102,14 @@ impl RodModel {
                 let (ai, aj) = (0.5 * layout.elements[ki].length, 0.5 * layout.elements[kj].length);
                 let pi = layout.point(&ws.nodes, ki, ai);
                 let pj = layout.point(&ws.nodes, kj, aj);
+                let exact = self.options.interaction_model == InteractionModel::Exact
+                    && mi.geometry.is_some()
+                    && mj.geometry.is_some();
+                if !derivatives && !exact {
+                    let (a_i, a_j) = (layout.angle(theta, ki) + loads.psi[i], layout.angle(theta, kj) + loads.psi[j]);
+                    e += pair_energy_value([pi.x, pi.y], [pj.x, pj.y], a_i, a_j, mi.moment, mj.moment) * loads.factor;
+                    continue;
+                }
                 let u = pair_energy(
                     [pi.x, pi.y],
                     [pj.x, pj.y],
@@ -168,6 +195,19 @@ mod tests {
         let m = g.moment();
         let d = pair_energy([0.0, 0.0], p2, a1, a2, m, m);
         (d, exact_pair(&d, [0.0, 0.0], p2, a1, a2, &g, &g))
+    }
+
+    #[test]
+    fn value_alone_is_the_jets_value_to_the_bit() {
+        let mut rng = crate::testkit::SplitMix64::new(11);
+        for _ in 0..1000 {
+            let p1 = [rng.uniform(-0.1, 0.1), rng.uniform(-0.1, 0.1)];
+            let p2 = [rng.uniform(-0.1, 0.1), rng.uniform(-0.1, 0.1)];
+            let (a1, a2) = (rng.uniform(-10.0, 10.0), rng.uniform(-10.0, 10.0));
+            let (m1, m2) = (rng.log_uniform(1e-4, 0.1), rng.log_uniform(1e-4, 0.1));
+            let jet = pair_energy(p1, p2, a1, a2, m1, m2).v;
+            assert_eq!(pair_energy_value(p1, p2, a1, a2, m1, m2).to_bits(), jet.to_bits(), "{p1:?} {p2:?} {a1} {a2}");
+        }
     }
 
     #[test]
