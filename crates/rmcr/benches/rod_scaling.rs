@@ -1,4 +1,4 @@
-//! How the rod model's cost grows with the robot: chains of 10, 100 and 1 000
+//! How the rod model's cost grows with the robot: chains of 10, 100 and 360
 //! segment–module pairs of the paper's parts (Segment-3 and MRM-2 of `paper-rmcr`: 12 mm of
 //! Dragon Skin 30, a 15 mm module with the paper's ring magnet), every tenth module's
 //! magnet turned to psi = −90°, the rest at 0, ramped from straight at 4 mT along the
@@ -6,12 +6,18 @@
 //!
 //! - `rod chain/N pairs, interaction + contact`: the default model (N = 10, 100; with
 //!   1 000 magnets the N² dipole pairs alone make one evaluation cost seconds);
-//! - `rod chain/N pairs, no interaction`: contact on, interaction off (N = 10, 100, 1 000),
-//!   where every cost should grow linearly in N;
+//! - `rod chain/N pairs, no interaction`: contact on, interaction off (N = 10, 100; the
+//!   contact pairs, every module against every flexible element, are N² too: 12 million
+//!   at N = 1 000);
+//! - `rod chain/N pairs, chain only`: interaction and contact off, N = 10, 100, 360 (721
+//!   parts, 9.7 m: a robot may be at most 10 m long), 0.5 elements/mm: the bending chain,
+//!   the field and the structured factorisation alone, which grow linearly in N;
 //! - `rod chain/N pairs, dense Hessian`: the dense n × n factorisation for comparison
 //!   (N = 10, 100).
 //!
-//! cargo bench -p rmcr --bench rod_scaling -- --warm-up-time 1 --measurement-time 4
+//! Figures and growth: docs/rod-model.md, "Cost with the robot's size".
+//!
+//! cargo bench -p rmcr --bench rod_scaling -- --warm-up-time 1 --measurement-time 3
 
 use criterion::{BenchmarkId, Criterion, criterion_group, criterion_main};
 use rmcr::magnetics::UniformField;
@@ -47,9 +53,11 @@ fn bench(c: &mut Criterion) {
     let field = UniformField::from_mt_deg(4.0, 90.0);
     let mut group = c.benchmark_group("rod chain");
     group.sample_size(10);
-    let cases: [(&str, RodOptions, &[usize]); 3] = [
+    let coarse = RodOptions::default().with_elements_per_mm(0.5).expect("a valid element density");
+    let cases: [(&str, RodOptions, &[usize]); 4] = [
         ("interaction + contact", RodOptions::default(), &[10, 100]),
-        ("no interaction", RodOptions::default().with_interaction(false), &[10, 100, 1000]),
+        ("no interaction", RodOptions::default().with_interaction(false), &[10, 100]),
+        ("chain only", coarse.with_interaction(false).with_contact(false), &[10, 100, 360]),
         ("dense Hessian", RodOptions::default().with_dense_hessian(true), &[10, 100]),
     ];
     for (name, options, sizes) in cases {
