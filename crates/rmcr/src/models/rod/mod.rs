@@ -158,7 +158,8 @@ impl RodOptions {
         Ok(self)
     }
 
-    /// Newton iteration limit per solve (≥ 1).
+    /// Newton iteration limit per solve (≥ 1); the descent of a snap may go on for what is
+    /// left of the path's work budget (docs/rod-model.md, "Budget").
     pub fn with_max_iterations(mut self, n: usize) -> Result<Self> {
         if n == 0 {
             return Err(Error::out_of_range("rod max iterations", 0.0, "≥ 1"));
