@@ -214,7 +214,12 @@ fn approaching_a_fold_the_margin_vanishes_and_is_flagged() {
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig { cases: 6, ..ProptestConfig::default() })]
+    // a fixed seed: CI draws the same 6 cases every run (the ignored test below runs them all)
+    #![proptest_config(ProptestConfig {
+        cases: 6,
+        rng_seed: proptest::test_runner::RngSeed::Fixed(0x5E45),
+        ..ProptestConfig::default()
+    })]
 
     #[test]
     fn random_robots_match_re_solves(index in 0usize..1000, rod in any::<bool>()) {
@@ -283,7 +288,10 @@ fn pcc_re_solve_after_a_small_change_stays_on_its_root() {
 
 /// The random-robot property over all 1,000 indices of its generator and both models (the
 /// CI property test draws 6): `cargo test -p rmcr --release --lib
-/// every_random_robot_matches_re_solves -- --ignored --nocapture`.
+/// every_random_robot_matches_re_solves -- --ignored --nocapture`. Open: it fails on 3 of
+/// the ~2,000 cases (rod, indices 186, 436, 986), each a contact-force entry off by 1.6–3 %
+/// at bodies pressed to round-off gaps, where the re-solved forces are noise-limited; which
+/// side is off is not settled.
 #[test]
 #[ignore]
 fn every_random_robot_matches_re_solves() {

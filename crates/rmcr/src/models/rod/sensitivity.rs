@@ -64,7 +64,9 @@ impl RodModel {
         }
         let residual = crate::numerics::inf_norm(&ws.grad) / self.moment_scale(&loads);
         let allowed = (10.0 * self.options.tolerance).max(1e-8);
-        if !(residual <= allowed) {
+        // an equilibrium as the solver and the report decide it: the residual test, or (where
+        // round-off in stiff contact floors the gradient) a Newton step below round-off
+        if !(residual <= allowed || self.converged_at(residual, &ws)) {
             return Err(Error::Invalid {
                 message: format!(
                     "the rod state is not an equilibrium at these controls (residual {residual:.1e}, tolerance {allowed:.0e}); solve at these controls first"
@@ -308,13 +310,23 @@ impl Linearisation for RodLinear<'_> {
                     }
                     Ok(())
                 } else {
-                    let (beta, h) = (layout.base_angle, 1e-6);
-                    self.moved_difference(
-                        &|m: &mut RodModel, s: f64| m.layout.base_angle = beta + s * h,
-                        2.0 * h,
-                        true,
-                        out,
-                    )
+                    // ±1e-6 rad, or less where bodies at a round-off gap would overlap in
+                    // the turned clamp (the difference of the analytic gradient stays
+                    // accurate to ~h²)
+                    let beta = layout.base_angle;
+                    let mut tried = Ok(());
+                    for h in [1e-6, 1e-8, 1e-10] {
+                        tried = self.moved_difference(
+                            &|m: &mut RodModel, s: f64| m.layout.base_angle = beta + s * h,
+                            2.0 * h,
+                            true,
+                            out,
+                        );
+                        if tried.is_ok() {
+                            break;
+                        }
+                    }
+                    tried
                 }
             }
         }
