@@ -77,7 +77,7 @@ pub enum Error {
         limit_a: f64,
     },
     /// A solver did not converge; no state is returned.
-    #[error("{solver} did not converge after {iterations} iterations (residual {residual:.3e}): {detail}")]
+    #[error("{solver} did not converge after {iterations} iterations ({}): {detail}", residual_text(*residual))]
     NoConvergence {
         /// Which solver.
         solver: &'static str,
@@ -195,4 +195,10 @@ impl Error {
     pub fn out_of_range(name: impl Into<String>, value: f64, expected: impl Into<String>) -> Self {
         Error::OutOfRange { name: name.into(), value, expected: expected.into() }
     }
+}
+
+/// "residual 1.234e-5", or what stands for a residual that has no value (a scan found no
+/// root, a state became non-finite): never "NaN" in a message.
+fn residual_text(residual: f64) -> String {
+    if residual.is_finite() { format!("residual {residual:.3e}") } else { "no residual to report".to_string() }
 }

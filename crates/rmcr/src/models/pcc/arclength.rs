@@ -379,7 +379,8 @@ impl PccModel {
     fn stalled(&self, at: &OnCurve, steps: usize, why: &str) -> Error {
         Error::NoConvergence {
             solver: "pcc continuation",
-            residual: f64::NAN,
+            // the shooting residual of the last point reached
+            residual: self.root_of(&at.theta, &at.controls).residual,
             iterations: steps,
             detail: format!(
                 "{why} at {:.6} of the path (base moment {:.3e} N·m)",
