@@ -7,8 +7,9 @@
 //! - `frames/MODEL/RES`: the paper sequence at 1° and 0.25° (901 and 3,601 frames),
 //!   `solve-only` (the frames streamed to a sink that drops them: following and the lean
 //!   frame reports, nothing kept) beside `json` (the same run written as `rmcr simulate
-//!   --json` prints it, into a byte sink). The ratio json / solve-only is the price of the
-//!   output (targets: pcc whole process ≤ 1.5× solve-only, rod json ≤ 1.3× solve-only).
+//!   --json` prints it, into a byte buffer) and `json-compact` (without indentation). The
+//!   ratio json / solve-only is the price of the output (targets: pcc whole process ≤ 1.5×
+//!   solve-only, rod json ≤ 1.3× solve-only).
 //!
 //! cargo bench -p rmcr --bench scenario -- --warm-up-time 1 --measurement-time 3
 
@@ -49,12 +50,17 @@ fn frames_and_output(c: &mut Criterion) {
                     n
                 })
             });
-            c.bench_function(&name("json"), |b| {
-                b.iter(|| {
-                    let options = JsonOptions { centerlines: false, pretty: true };
-                    write_json(&model, black_box(&scenario), options, std::io::sink()).expect("simulates")
-                })
-            });
+            let mut bytes = Vec::new();
+            for (what, pretty) in [("json", true), ("json-compact", false)] {
+                c.bench_function(&name(what), |b| {
+                    b.iter(|| {
+                        bytes.clear();
+                        let options = JsonOptions { centerlines: false, pretty };
+                        write_json(&model, black_box(&scenario), options, &mut bytes).expect("simulates");
+                        bytes.len()
+                    })
+                });
+            }
         }
     }
 }
