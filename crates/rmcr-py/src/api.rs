@@ -39,6 +39,34 @@ pub fn solve(robot: &Robot, kind: ModelKind, field_mt: f64, field_deg: f64) -> R
     Ok(eq)
 }
 
+/// [`solve`] with the sensitivities of the equilibrium, as `rmcr solve --sensitivities`
+/// computes them (the one ramp's state), as the CLI's JSON object.
+pub fn solve_with_sensitivities(
+    robot: &Robot,
+    kind: ModelKind,
+    field_mt: f64,
+    field_deg: f64,
+) -> Result<(Equilibrium, serde_json::Value)> {
+    check_field(field_mt, field_deg)?;
+    let field = UniformField::from_mt_deg(field_mt, field_deg);
+    let model = rmcr::models::Model::new(kind, robot, &rmcr::models::ModelOptions::default())?;
+    let controls = rmcr::models::Controls::new(robot).field(field.b);
+    let (state, events) = rmcr::models::ramp_from_straight(&model, &controls)?;
+    let mut eq = rmcr::models::PathModel::report(&model, &state, &controls)?;
+    eq.events = events;
+    if !eq.converged {
+        return Err(Error::NoConvergence {
+            solver: if kind == ModelKind::Pcc { "pcc" } else { "rod" },
+            residual: eq.residual,
+            iterations: eq.iterations,
+            detail: format!("the equilibrium at {field_mt} mT, {field_deg}° did not meet the solver's tolerance"),
+        });
+    }
+    let s = rmcr::sensitivity::Sensitivities::all(&model, &state, &controls)?;
+    let json = rmcr::sensitivity::json::to_json(&s, &eq);
+    Ok((eq, json))
+}
+
 /// The field arguments' bounds, as `rmcr solve` checks its flags.
 pub fn check_field(field_mt: f64, field_deg: f64) -> Result<()> {
     let max_mt = rmcr::magnetics::MAX_FIELD_T * 1e3;

@@ -16,11 +16,14 @@ pub struct Equilibrium {
     /// For a follower's move: the events met on the way (with the control and its value)
     /// and the tip position after every increment; None for `solve`.
     pub(crate) step: Option<(Vec<FollowEvent>, Vec<[f64; 2]>, usize)>,
+    /// `solve(..., sensitivities=True)`: the `sensitivities` object of `rmcr solve --json
+    /// --sensitivities`.
+    pub(crate) sensitivities: Option<serde_json::Value>,
 }
 
 impl Equilibrium {
     pub(crate) fn new(inner: Lib) -> Equilibrium {
-        Equilibrium { inner, step: None }
+        Equilibrium { inner, step: None, sensitivities: None }
     }
 }
 
@@ -144,9 +147,28 @@ impl Equilibrium {
         self.step.as_ref().map(|(_, _, n)| *n)
     }
 
-    /// The JSON object `rmcr solve --json` prints, as Python dicts and lists.
+    /// With `solve(..., sensitivities=True)`: the derivatives of the tip, the module poses
+    /// and the contact forces by every control and parameter, in file units with the units
+    /// in the key names, and the conditioning (docs/json.md, "sensitivities"); else None.
+    #[getter]
+    fn sensitivities<'py>(&self, py: Python<'py>) -> PyResult<Option<Bound<'py, PyAny>>> {
+        self.sensitivities.as_ref().map(|v| to_python(py, v)).transpose()
+    }
+
+    /// The JSON object `rmcr solve --json` prints (with `--sensitivities` when the solve
+    /// asked for them), as Python dicts and lists.
     fn to_dict<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
-        to_python(py, &self.inner)
+        match &self.sensitivities {
+            None => to_python(py, &self.inner),
+            Some(s) => {
+                let mut v = serde_json::to_value(&self.inner)
+                    .map_err(|e| pyo3::exceptions::PyRuntimeError::new_err(format!("JSON conversion: {e}")))?;
+                if let serde_json::Value::Object(o) = &mut v {
+                    o.insert("sensitivities".into(), s.clone());
+                }
+                to_python(py, &v)
+            }
+        }
     }
 
     fn __repr__(&self) -> String {
@@ -165,7 +187,7 @@ impl Equilibrium {
 /// contact) or `"pcc"` (the paper's model). The GIL is released while solving. Raises
 /// `rmcr.SolveError` when the solver does not meet its tolerance.
 #[pyfunction]
-#[pyo3(signature = (robot, field_mt = 4.0, field_deg = 90.0, psi = None, model = "rod"))]
+#[pyo3(signature = (robot, field_mt = 4.0, field_deg = 90.0, psi = None, model = "rod", sensitivities = false))]
 pub fn solve(
     py: Python<'_>,
     robot: &Bound<'_, PyAny>,
@@ -173,6 +195,7 @@ pub fn solve(
     field_deg: f64,
     psi: Option<&Bound<'_, PyAny>>,
     model: &str,
+    sensitivities: bool,
 ) -> PyResult<Equilibrium> {
     let kind = api::model_kind(model).py_err(py)?;
     let mut robot = Robot::from_arg(py, robot)?.inner;
@@ -180,6 +203,10 @@ pub fn solve(
         for (name, deg) in pairs(py, "psi", Some(psi), None)? {
             api::set_psi_deg(&mut robot, &name, deg).py_err(py)?;
         }
+    }
+    if sensitivities {
+        let (eq, s) = py.detach(|| api::solve_with_sensitivities(&robot, kind, field_mt, field_deg)).py_err(py)?;
+        return Ok(Equilibrium { inner: eq, step: None, sensitivities: Some(s) });
     }
     let eq = py.detach(|| api::solve(&robot, kind, field_mt, field_deg)).py_err(py)?;
     Ok(Equilibrium::new(eq))

@@ -98,7 +98,7 @@ impl Follower {
 fn step_result(py: Python<'_>, f: &api::Follower, step: api::Step) -> PyResult<Equilibrium> {
     let inner = f.report().py_err(py)?;
     let trace = step.tips.iter().map(|t| t.position_mm).collect();
-    Ok(Equilibrium { inner, step: Some((step.events, trace, step.tips.len())) })
+    Ok(Equilibrium { inner, step: Some((step.events, trace, step.tips.len())), sensitivities: None })
 }
 
 #[pymethods]

@@ -104,3 +104,18 @@ def test_solve_error_carries_residual_and_iterations_and_pickles():
     assert isinstance(e, RuntimeError) and isinstance(e, rmcr.Error)
     back = pickle.loads(pickle.dumps(e))
     assert (back.solver, back.residual, back.iterations, back.kind) == ("rod", 1e-3, 200, "no_convergence")
+
+
+@pytest.mark.parametrize("model", ["pcc", "rod"])
+def test_sensitivities_equal_the_cli(cli, model):
+    eq = rmcr.solve("paper-rmcr", field_mt=4.0, field_deg=60.0, psi={"MRM-1": -90.0}, model=model,
+                    sensitivities=True)
+    want = cli("solve", "--robot", "paper-rmcr", "--model", model, "--field-mt", "4", "--field-deg", "60",
+               "--psi", "MRM-1=-90", "--sensitivities", "--json")
+    assert eq.to_dict() == want
+    s = eq.sensitivities
+    assert s == want["sensitivities"]
+    direction = next(i for i in s["inputs"] if i["input"] == "field_direction")
+    assert direction["unit"] == "deg" and direction["tip_angle_deg_per_deg"] > 0.0
+    assert not s["conditioning"]["near_fold"]
+    assert rmcr.solve("paper-rmcr", model=model).sensitivities is None

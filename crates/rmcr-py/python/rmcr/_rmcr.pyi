@@ -61,6 +61,10 @@ class Robot:
 class Equilibrium:
     """One equilibrium; `to_dict()` is `rmcr solve --json`'s object."""
     @property
+    def sensitivities(self) -> Optional[Dict[str, Any]]:
+        """`solve(..., sensitivities=True)`: d(tip, module poses, contact forces)/d(every
+        control and parameter), file units in the key names, and the conditioning."""
+    @property
     def model(self) -> str: ...
     @property
     def converged(self) -> bool: ...
@@ -99,10 +103,13 @@ class Equilibrium:
     def to_dict(self) -> Dict[str, Any]: ...
 
 def solve(robot: _RobotArg, field_mt: float = 4.0, field_deg: float = 90.0,
-          psi: Optional[Mapping[str, float]] = None, model: str = "rod") -> Equilibrium:
+          psi: Optional[Mapping[str, float]] = None, model: str = "rod",
+          sensitivities: bool = False) -> Equilibrium:
     """Equilibrium in a uniform field (mT, degrees CCW from +x) ramped up from the straight robot.
 
-    Raises InputError for bad arguments, SolveError when the solver does not converge."""
+    With sensitivities=True the equilibrium also carries `sensitivities` (as
+    `rmcr solve --sensitivities --json`). Raises InputError for bad arguments, SolveError
+    when the solver does not converge."""
 
 def _rust_solve_seconds(robot: _RobotArg, field_mt: float = 4.0, field_deg: float = 90.0,
                         model: str = "pcc", repeat: int = 100) -> float: ...

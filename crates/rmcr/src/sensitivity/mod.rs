@@ -44,6 +44,7 @@
 //! ```
 
 pub(crate) mod driver;
+pub mod json;
 
 use crate::models::{Controls, Model, ModelState};
 use crate::robot::{Part, Robot};
