@@ -23,20 +23,7 @@ pub fn model_kind(name: &str) -> Result<ModelKind> {
 /// solver did not meet its tolerance is an error here (the CLI prints it marked "NOT
 /// converged"): Python gets no unconverged state presented as an answer.
 pub fn solve(robot: &Robot, kind: ModelKind, field_mt: f64, field_deg: f64) -> Result<Equilibrium> {
-    check_field(field_mt, field_deg)?;
-    let field = UniformField::from_mt_deg(field_mt, field_deg);
-    // exactly what `rmcr solve` does: the default model options, the one ramp from straight
-    let model = rmcr::models::Model::new(kind, robot, &rmcr::models::ModelOptions::default())?;
-    let eq = rmcr::models::solve(&model, &rmcr::models::Controls::new(robot).field(field.b))?;
-    if !eq.converged {
-        return Err(Error::NoConvergence {
-            solver: if kind == ModelKind::Pcc { "pcc" } else { "rod" },
-            residual: eq.residual,
-            iterations: eq.iterations,
-            detail: format!("the equilibrium at {field_mt} mT, {field_deg}° did not meet the solver's tolerance"),
-        });
-    }
-    Ok(eq)
+    Ok(ramped(robot, kind, field_mt, field_deg)?.3)
 }
 
 /// [`solve`] with the sensitivities of the equilibrium, as `rmcr solve --sensitivities`
@@ -47,6 +34,20 @@ pub fn solve_with_sensitivities(
     field_mt: f64,
     field_deg: f64,
 ) -> Result<(Equilibrium, serde_json::Value)> {
+    let (model, controls, state, eq) = ramped(robot, kind, field_mt, field_deg)?;
+    let s = rmcr::sensitivity::Sensitivities::all(&model, &state, &controls)?;
+    let json = rmcr::sensitivity::json::to_json(&s, &eq);
+    Ok((eq, json))
+}
+
+/// The model, controls, state and converged report of [`solve`] (what `rmcr solve` does:
+/// the default model options, the one ramp from straight).
+fn ramped(
+    robot: &Robot,
+    kind: ModelKind,
+    field_mt: f64,
+    field_deg: f64,
+) -> Result<(rmcr::models::Model, rmcr::models::Controls, rmcr::models::ModelState, Equilibrium)> {
     check_field(field_mt, field_deg)?;
     let field = UniformField::from_mt_deg(field_mt, field_deg);
     let model = rmcr::models::Model::new(kind, robot, &rmcr::models::ModelOptions::default())?;
@@ -62,9 +63,7 @@ pub fn solve_with_sensitivities(
             detail: format!("the equilibrium at {field_mt} mT, {field_deg}° did not meet the solver's tolerance"),
         });
     }
-    let s = rmcr::sensitivity::Sensitivities::all(&model, &state, &controls)?;
-    let json = rmcr::sensitivity::json::to_json(&s, &eq);
-    Ok((eq, json))
+    Ok((model, controls, state, eq))
 }
 
 /// The field arguments' bounds, as `rmcr solve` checks its flags.
