@@ -119,6 +119,35 @@ pub fn time_steps(flag: &str, dt_s: f64, duration_s: f64, max: f64) -> Result<()
     Ok(())
 }
 
+/// A comma-separated list of inputs of the sensitivities (`--fit`, `--free`): each a name
+/// whose kind (before any `:`) is one of `kinds`, parsed against `robot`; an error names
+/// the flag with its text and, for an unknown kind, `what` it is and the `valid` forms.
+pub fn input_list(
+    robot: &rmcr::robot::Robot,
+    flag: &str,
+    text: &str,
+    what: &'static str,
+    kinds: &[&str],
+    valid: &[&str],
+) -> Result<Vec<rmcr::sensitivity::Input>, CliError> {
+    text.split(',')
+        .filter(|s| !s.trim().is_empty())
+        .map(|name| {
+            let name = name.trim();
+            let kind = name.split(':').next().unwrap_or(name);
+            let input = match kinds.contains(&kind) {
+                true => rmcr::sensitivity::Input::parse(robot, name),
+                false => Err(rmcr::Error::UnknownName {
+                    what,
+                    name: name.to_string(),
+                    valid: valid.iter().map(|v| v.to_string()).collect(),
+                }),
+            };
+            input.map_err(|e| CliError::Flag(format!("{flag} {text}"), e.to_string()))
+        })
+        .collect()
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -35,22 +35,8 @@ pub struct Args {
 }
 
 fn parameters(robot: &Robot, text: &str) -> Result<Vec<Input>, CliError> {
-    text.split(',')
-        .filter(|s| !s.trim().is_empty())
-        .map(|name| {
-            let name = name.trim();
-            let kind = name.split(':').next().unwrap_or(name);
-            let input = match kind {
-                "youngs_modulus" | "moment" | "base-deg" => Input::parse(robot, name),
-                _ => Err(rmcr::Error::UnknownName {
-                    what: "parameter",
-                    name: name.to_string(),
-                    valid: vec!["youngs_modulus:MATERIAL".into(), "moment:MODULE".into(), "base-deg".into()],
-                }),
-            };
-            input.map_err(|e| CliError::Flag(format!("--fit {text}"), e.to_string()))
-        })
-        .collect()
+    let valid = ["youngs_modulus:MATERIAL", "moment:MODULE", "base-deg"];
+    super::args::input_list(robot, "--fit", text, "parameter", &["youngs_modulus", "moment", "base-deg"], &valid)
 }
 
 pub fn run(args: Args) -> CliResult {

@@ -79,22 +79,8 @@ pub fn pair(flag: &str, text: &str) -> Result<[f64; 2], CliError> {
 
 /// The free controls of `--free`.
 fn free_list(robot: &Robot, text: &str) -> Result<Vec<Input>, CliError> {
-    text.split(',')
-        .filter(|s| !s.trim().is_empty())
-        .map(|name| {
-            let name = name.trim();
-            let kind = name.split(':').next().unwrap_or(name);
-            let input = match kind {
-                "field-mt" | "field-deg" | "psi" => Input::parse(robot, name),
-                _ => Err(rmcr::Error::UnknownName {
-                    what: "free control",
-                    name: name.to_string(),
-                    valid: vec!["field-mt".into(), "field-deg".into(), "psi:MODULE".into()],
-                }),
-            };
-            input.map_err(|e| CliError::Flag(format!("--free {text}"), e.to_string()))
-        })
-        .collect()
+    let valid = ["field-mt", "field-deg", "psi:MODULE"];
+    super::args::input_list(robot, "--free", text, "free control", &["field-mt", "field-deg", "psi"], &valid)
 }
 
 pub fn run(args: Args) -> CliResult {
