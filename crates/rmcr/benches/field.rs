@@ -1,4 +1,4 @@
-//! Field + gradient evaluations per second for the closed-form sources.
+//! Field + gradient (and field-only) evaluations per second for the closed-form sources.
 //!
 //! `cargo bench -p rmcr --bench field -- --warm-up-time 1 --measurement-time 3`
 //! Each iteration evaluates `FieldSource::sample` (B and ∇B) at 1024 points, so the
@@ -59,6 +59,14 @@ fn bench(c: &mut Criterion) {
     let mut sys = HelmholtzSystem::new(Frame::default(), [0.1, 0.11, 0.12], [200; 3], [10.0; 3]).unwrap();
     sys.set_field(&Vector3::new(3e-3, 2e-3, 1e-3)).unwrap();
     run(&mut g, "helmholtz system (6 coils)", &sys, &points(0.04));
+    g.finish();
+
+    // B alone (what `rmcr.field(..., gradient=False)` computes per point).
+    let mut g = c.benchmark_group("field");
+    g.throughput(Throughput::Elements(1024));
+    for (name, s) in [("cylinder axial", &axial), ("ring axial", &ring), ("cylinder tilted J", &tilted)] {
+        g.bench_function(name, |b| b.iter(|| pts.iter().map(|p| s.field(black_box(p)).x).sum::<f64>()));
+    }
     g.finish();
 }
 

@@ -26,7 +26,7 @@
 use super::Frame;
 use super::current_loop::axis_derivatives;
 use super::dual::Real;
-use super::elliptic::{cel, ellip_pi};
+use super::elliptic::ellip_pi;
 use super::frame::{LocalField, placed_source};
 use crate::units::MU0;
 use crate::{Error, Result};
@@ -140,31 +140,37 @@ impl CylinderMagnet {
     }
 
     fn on_edge(&self, p: [f64; 3]) -> bool {
-        let rho = p[0].hypot(p[1]);
+        let rho = (p[0] * p[0] + p[1] * p[1]).sqrt();
         let dz = p[2].abs() - self.height / 2.0;
         [self.outer_radius, self.inner_radius]
             .iter()
-            .any(|&a| a > 0.0 && ((rho - a).powi(2) + dz * dz).sqrt() < EDGE_DIST * a)
+            .any(|&a| a > 0.0 && (rho - a).powi(2) + dz * dz < (EDGE_DIST * a).powi(2))
     }
 
-    fn solid<T: Real>(&self, a: f64, p: [T; 3]) -> [T; 3] {
-        let inv = 1.0 / a;
-        let (x, y, z) = (p[0] * inv, p[1] * inv, p[2] * inv);
-        let z0 = self.height / (2.0 * a);
+    /// B of the solid cylinder of radius `a` (the magnet's height and J) at `p`, local frame;
+    /// its axial part from the elliptic integrals `cels` when [`axial`] asked for them.
+    fn solid<T: Real>(&self, a: f64, p: [T; 3], axial_part: Axial<T>, cels: &[T]) -> [T; 3] {
         let mut b = [T::cst(0.0); 3];
         if self.j_axial != 0.0 {
-            let ax = axial(x, y, z, z0);
+            let ax = axial_part.field(cels);
             for i in 0..3 {
                 b[i] = b[i] + ax[i] * self.j_axial;
             }
         }
         if self.j_transverse != 0.0 {
-            let tr = transverse(x, y, z, z0);
+            let inv = 1.0 / a;
+            let tr = transverse(p[0] * inv, p[1] * inv, p[2] * inv, self.height / (2.0 * a));
             for i in 0..3 {
                 b[i] = b[i] + tr[i] * self.j_transverse;
             }
         }
         b
+    }
+
+    /// The axial part's terms of the solid of radius `a` at `p` (local frame).
+    fn axial_at<T: Real>(&self, a: f64, p: [T; 3]) -> Axial<T> {
+        let inv = 1.0 / a;
+        axial(p[0] * inv, p[1] * inv, p[2] * inv, self.height / (2.0 * a))
     }
 }
 
@@ -173,9 +179,28 @@ impl LocalField for CylinderMagnet {
         if self.on_edge([p[0].re(), p[1].re(), p[2].re()]) {
             return [T::cst(0.0); 3];
         }
-        let mut b = self.solid(self.outer_radius, p);
+        let zero = T::cst(0.0);
+        let part = |a: f64| if self.j_axial != 0.0 && a > 0.0 { self.axial_at(a, p) } else { Axial::Series([zero; 3]) };
+        let (outer, inner) = (part(self.outer_radius), part(self.inner_radius));
+        // The elliptic integrals of the outer (lanes 0–3) and the inner cylinder (4–7), side
+        // by side when both need them.
+        let mut cels = [zero; 8];
+        match (outer.integrals(), inner.integrals()) {
+            (Some(o), Some(i)) => {
+                let lanes = |k: usize| std::array::from_fn(|l| if l < 4 { o[k][l] } else { i[k][l - 4] });
+                cels = T::cels(lanes(0), lanes(1), lanes(2), lanes(3));
+            }
+            (o, i) => {
+                for (at, args) in [(0, o), (4, i)] {
+                    if let Some([kc, p, c, s]) = args {
+                        cels[at..at + 4].copy_from_slice(&T::cels(kc, p, c, s));
+                    }
+                }
+            }
+        }
+        let mut b = self.solid(self.outer_radius, p, outer, &cels[..4]);
         if self.inner_radius > 0.0 {
-            let bi = self.solid(self.inner_radius, p);
+            let bi = self.solid(self.inner_radius, p, inner, &cels[4..]);
             for i in 0..3 {
                 b[i] = b[i] - bi[i];
             }
@@ -192,8 +217,10 @@ fn g_series<T: Real>(t: T) -> [T; 7] {
     [t / (t * t + 1.0).sqrt(), f[0], f[1], f[2], f[3], f[4], f[5]]
 }
 
-/// B / J_z of a unit-radius solid cylinder of half-height `z0`, axial polarisation.
-fn axial<T: Real>(x: T, y: T, z: T, z0: f64) -> [T; 3] {
+/// B / J_z of a unit-radius solid cylinder of half-height `z0`, axial polarisation: near
+/// the axis the series value, else the closed form's terms, waiting for its four elliptic
+/// integrals ([`Axial::integrals`], then [`Axial::field`]).
+fn axial<T: Real>(x: T, y: T, z: T, z0: f64) -> Axial<T> {
     let rho2 = x * x + y * y;
     if rho2.re() < AXIS_RHO_AXIAL * AXIS_RHO_AXIAL {
         // B0(z) = (g(z+z0) − g(z−z0))/2 and the axis series of a curl- and divergence-free field.
@@ -202,22 +229,64 @@ fn axial<T: Real>(x: T, y: T, z: T, z0: f64) -> [T; 3] {
         let d: [T; 7] = [0, 1, 2, 3, 4, 5, 6].map(|n| (gp[n] - gm[n]) * 0.5);
         let bz = d[0] - rho2 * (d[2] / 4.0 - rho2 * (d[4] / 64.0 - rho2 * d[6] / 2304.0));
         let brr = d[1] * -0.5 + rho2 * (d[3] / 16.0 - rho2 * d[5] / 384.0);
-        return [x * brr, y * brr, bz];
+        return Axial::Series([x * brr, y * brr, bz]);
     }
     let rho = rho2.sqrt();
-    let one = T::cst(1.0);
     let (zp, zm) = (z + z0, z - z0);
     let (dpr, dmr) = (rho + 1.0, -rho + 1.0);
     let sq1 = (zp * zp + dpr * dpr).sqrt();
     let sq0 = (zm * zm + dpr * dpr).sqrt();
     let k1 = (zp * zp + dmr * dmr).sqrt() / sq1;
     let k0 = (zm * zm + dmr * dmr).sqrt() / sq0;
-    let gam = dmr / dpr;
-    let g2 = gam * gam;
-    let br = (cel(k1, one, one, -one) / sq1 - cel(k0, one, one, -one) / sq0) / PI;
-    let bz = (zp * cel(k1, g2, one, gam) / sq1 - zm * cel(k0, g2, one, gam) / sq0) / (dpr * PI);
-    let brr = br / rho;
-    [x * brr, y * brr, bz]
+    Axial::Closed(AxialTerms { x, y, rho, zp, zm, dpr, sq1, sq0, k1, k0, gam: dmr / dpr })
+}
+
+/// The axial part of one solid cylinder at one point ([`axial`]).
+#[derive(Clone, Copy)]
+enum Axial<T> {
+    /// Near the axis: the value itself.
+    Series([T; 3]),
+    /// The closed form's terms.
+    Closed(AxialTerms<T>),
+}
+
+#[derive(Clone, Copy)]
+struct AxialTerms<T> {
+    x: T,
+    y: T,
+    rho: T,
+    zp: T,
+    zm: T,
+    dpr: T,
+    sq1: T,
+    sq0: T,
+    k1: T,
+    k0: T,
+    gam: T,
+}
+
+impl<T: Real> Axial<T> {
+    /// The arguments (kc, p, c, s) of the four integrals C(k₊, 1, 1, −1), C(k₊, γ², 1, γ),
+    /// C(k₋, 1, 1, −1), C(k₋, γ², 1, γ) the closed form needs, lane by lane.
+    fn integrals(&self) -> Option<[[T; 4]; 4]> {
+        let Axial::Closed(t) = self else { return None };
+        let one = T::cst(1.0);
+        let g2 = t.gam * t.gam;
+        Some([[t.k1, t.k1, t.k0, t.k0], [one, g2, one, g2], [one; 4], [-one, t.gam, -one, t.gam]])
+    }
+
+    /// B / J_z from the integrals of [`Axial::integrals`] (unused for the series).
+    fn field(&self, cels: &[T]) -> [T; 3] {
+        match self {
+            Axial::Series(b) => *b,
+            Axial::Closed(t) => {
+                let br = (cels[0] / t.sq1 - cels[2] / t.sq0) / PI;
+                let bz = (t.zp * cels[1] / t.sq1 - t.zm * cels[3] / t.sq0) / (t.dpr * PI);
+                let brr = br / t.rho;
+                [t.x * brr, t.y * brr, bz]
+            }
+        }
+    }
 }
 
 /// B / J_x of a unit-radius solid cylinder of half-height `z0`, polarised along local x:

@@ -7,7 +7,8 @@
 //!   (R. Bulirsch, Numer. Math. 13, 1969; used for magnets by N. Derby and S. Olbert,
 //!   Am. J. Phys. 78, 229, 2010). It contains K = C(kc, 1, 1, 1), E = C(kc, 1, 1, kc²) and
 //!   Π(n, m) = C(kc, 1 − n, 1, 1) with kc = √(1 − m). It is generic over [`Real`], so dual
-//!   numbers differentiate straight through its iteration.
+//!   numbers differentiate straight through its iteration; [`cel_lanes`] runs several in
+//!   plain `f64` side by side (a ring's axial field needs eight per point).
 
 use super::dual::Real;
 use std::f64::consts::FRAC_PI_2;
@@ -49,44 +50,112 @@ const CEL_TOL: f64 = 1e-9;
 /// Requires kc ≠ 0 (kc = 0 is the logarithmic singularity on a wire or a magnet's edge,
 /// which callers handle before calling).
 pub fn cel<T: Real>(kc: T, p: T, c: T, s: T) -> T {
-    let mut k = kc.abs();
-    let mut em = T::cst(1.0);
-    let (mut pp, mut cc, mut ss);
-    if p.re() > 0.0 {
-        pp = p.sqrt();
-        cc = c;
-        ss = s / pp;
-    } else {
-        let f0 = kc * kc;
-        let q = (-f0 + 1.0) * (s - c * p);
-        let g = -p + 1.0;
-        let f = f0 - p;
-        pp = (f / g).sqrt();
-        cc = (c - s) / g;
-        ss = -q / (g * g * pp) + cc * pp;
-    }
-    let mut f = cc;
-    cc = cc + ss / pp;
-    let mut g = k / pp;
-    ss = (ss + f * g) * 2.0;
-    pp = g + pp;
-    g = em;
-    em = k + em;
-    let mut kk = k;
+    let mut it = Cel::start(kc, p, c, s);
     let mut iterations = 0;
-    while (g.re() - k.re()).abs() > g.re() * CEL_TOL && iterations < 64 {
-        k = kk.sqrt() * 2.0;
-        kk = k * em;
-        f = cc;
-        cc = cc + ss / pp;
-        g = kk / pp;
-        ss = (ss + f * g) * 2.0;
-        pp = g + pp;
-        g = em;
-        em = k + em;
+    while !it.converged() && iterations < CEL_MAX_ITERATIONS {
+        it.step();
         iterations += 1;
     }
-    (ss + cc * em) / (em * (em + pp)) * FRAC_PI_2
+    it.value()
+}
+
+/// N [`cel`]s at once, lane by lane (in plain `f64`, where the compiler runs the lanes'
+/// iterations side by side in vector registers). Every lane iterates until the slowest has
+/// converged: once a lane's means agree, further steps only double its variables, which
+/// leaves its value unchanged to rounding.
+pub fn cel_lanes<const N: usize>(kc: [f64; N], p: [f64; N], c: [f64; N], s: [f64; N]) -> [f64; N] {
+    let (mut k, mut em, mut kk, mut pp, mut cc, mut ss, mut g) =
+        ([0.0; N], [0.0; N], [0.0; N], [0.0; N], [0.0; N], [0.0; N], [1.0; N]);
+    if p.iter().all(|&p| p > 0.0) {
+        // Cel::start's first branch, lane by lane.
+        for i in 0..N {
+            k[i] = kc[i].abs();
+            let root = p[i].sqrt();
+            let inv = 1.0 / root;
+            let s0 = s[i] * inv;
+            let g0 = k[i] * inv;
+            (em[i], kk[i], pp[i]) = (k[i] + 1.0, k[i], g0 + root);
+            (cc[i], ss[i]) = (c[i] + s0 * inv, (s0 + c[i] * g0) * 2.0);
+        }
+    } else {
+        for i in 0..N {
+            let l = Cel::start(kc[i], p[i], c[i], s[i]);
+            (k[i], em[i], kk[i], pp[i], cc[i], ss[i], g[i]) = (l.k, l.em, l.kk, l.pp, l.cc, l.ss, l.g);
+        }
+    }
+    let mut iterations = 0;
+    while (0..N).any(|i| (g[i] - k[i]).abs() > g[i] * CEL_TOL) && iterations < CEL_MAX_ITERATIONS {
+        for i in 0..N {
+            k[i] = kk[i].sqrt() * 2.0;
+            kk[i] = k[i] * em[i];
+            let (f, inv) = (cc[i], 1.0 / pp[i]);
+            cc[i] += ss[i] * inv;
+            let gi = kk[i] * inv;
+            ss[i] = (ss[i] + f * gi) * 2.0;
+            pp[i] += gi;
+            g[i] = em[i];
+            em[i] += k[i];
+        }
+        iterations += 1;
+    }
+    std::array::from_fn(|i| (ss[i] + cc[i] * em[i]) / (em[i] * (em[i] + pp[i])) * FRAC_PI_2)
+}
+
+/// Iteration cap of [`cel`] (it converges quadratically: 4–8 steps in double precision).
+const CEL_MAX_ITERATIONS: usize = 64;
+
+/// The state of Bulirsch's iteration for C(kc, p, c, s).
+struct Cel<T> {
+    k: T,
+    em: T,
+    kk: T,
+    pp: T,
+    cc: T,
+    ss: T,
+    g: T,
+}
+
+impl<T: Real> Cel<T> {
+    /// The transformed arguments after the first step.
+    fn start(kc: T, p: T, c: T, s: T) -> Self {
+        let k = kc.abs();
+        let (pp, cc, ss);
+        if p.re() > 0.0 {
+            pp = p.sqrt();
+            cc = c;
+            ss = s / pp;
+        } else {
+            let f0 = kc * kc;
+            let q = (-f0 + 1.0) * (s - c * p);
+            let g = -p + 1.0;
+            let f = f0 - p;
+            pp = (f / g).sqrt();
+            cc = (c - s) / g;
+            ss = -q / (g * g * pp) + cc * pp;
+        }
+        let g = k / pp;
+        Cel { k, em: k + 1.0, kk: k, pp: g + pp, cc: cc + ss / pp, ss: (ss + cc * g) * 2.0, g: T::cst(1.0) }
+    }
+
+    fn converged(&self) -> bool {
+        (self.g.re() - self.k.re()).abs() <= self.g.re() * CEL_TOL
+    }
+
+    fn step(&mut self) {
+        self.k = self.kk.sqrt() * 2.0;
+        self.kk = self.k * self.em;
+        let f = self.cc;
+        self.cc = self.cc + self.ss / self.pp;
+        let g = self.kk / self.pp;
+        self.ss = (self.ss + f * g) * 2.0;
+        self.pp = g + self.pp;
+        self.g = self.em;
+        self.em = self.k + self.em;
+    }
+
+    fn value(&self) -> T {
+        (self.ss + self.cc * self.em) / (self.em * (self.em + self.pp)) * FRAC_PI_2
+    }
 }
 
 /// K(m) through [`cel`], generic (works for m < 0 as well).
@@ -171,6 +240,29 @@ mod tests {
             assert!((e.d[0] - (ep - em) / (2.0 * h)).abs() < 1e-7, "dE at {m}");
             let kc = ellip_k(Dual::<f64, 1>::var(m, 0));
             assert!((kc.d[0] - k.d[0]).abs() < 1e-8, "dK via cel at {m}");
+        }
+    }
+
+    /// The lanes of `cel_lanes` are `cel`s: with every p > 0 (its vector start) and with a
+    /// lane of p ≤ 0 (each lane started on its own), over moduli from near the logarithmic
+    /// singularity to far beyond 1, each lane iterating as long as the slowest.
+    #[test]
+    fn lanes_are_cels() {
+        let kcs = [1e-6, 0.01, 0.3, 0.7, 0.999, 1.0, 1.8, 40.0];
+        for (p, c, s) in [(1.0, 1.0, -1.0), (0.2, 1.0, 0.45), (3.0, 0.5, 2.0), (-0.4, 1.0, 1.0), (0.0, 1.0, 0.3)] {
+            let mut ps = [1.0; 8];
+            ps[3] = p;
+            let lanes = cel_lanes(kcs, ps, [c; 8], [s; 8]);
+            for i in 0..8 {
+                let one = cel(kcs[i], ps[i], c, s);
+                assert!(
+                    (lanes[i] - one).abs() <= 1e-14 * one.abs().max(1.0),
+                    "kc {} p {}: {} vs {one}",
+                    kcs[i],
+                    ps[i],
+                    lanes[i]
+                );
+            }
         }
     }
 }
