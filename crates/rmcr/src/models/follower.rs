@@ -1,7 +1,7 @@
 //! [`Follower`]: one equilibrium followed warm-started as the controls change — the state a
 //! program (a notebook, a viewer) keeps between user actions.
 
-use super::ramp::{Resolution, Setpoint, ramp_fraction, ramp_increments};
+use super::ramp::{Resolution, Setpoint, ramp_fraction};
 use super::{Controls, Equilibrium, Event, FrameDetail, Model, ModelState, PathModel, TipPose};
 use crate::units::MT;
 use crate::{Error, Result};
@@ -253,31 +253,22 @@ impl Follower {
 
     fn ramp(&mut self, target: Controls, setpoint: Setpoint) -> Result<Step> {
         target.check(self.at.controls.psi.len())?;
-        let n = ramp_increments(&target, &self.resolution);
         let v1 = setpoint.magnitude / MT;
-        let mut state = self.model.straight();
-        let (mut events, mut tips) = (Vec::new(), Vec::with_capacity(n));
-        let mut equilibrium = None;
-        for k in 0..n {
-            let path = |s: f64| target.scaled(ramp_fraction(k, n, s));
-            let value = |s: f64| v1 * ramp_fraction(k, n, s);
-            let at = |e: Error| e.in_step(&self.label, "start", "field magnitude", (value(0.0), value(1.0)), "mT");
-            let (next, met) = self.model.follow(&state, &path).map_err(at)?;
-            for e in met {
-                events.push(FollowEvent {
-                    controls: path(e.at),
-                    control: "field magnitude".into(),
-                    value: value(e.at),
-                    unit: "mT",
-                    event: Event { at: ramp_fraction(k, n, e.at), ..e },
-                });
-            }
-            state = next;
-            let eq = self.model.frame_report(&state, &path(1.0), FrameDetail::FULL).map_err(at)?;
-            tips.push(eq.tip);
-            equilibrium = Some(eq);
-        }
-        let mut equilibrium = equilibrium.expect("a ramp has at least one increment");
+        let path = |s: f64| target.scaled(s);
+        let at = |e: Error| e.in_step(&self.label, "start", "field magnitude", (0.0, v1), "mT");
+        let (state, met) = self.model.follow(&self.model.straight(), &path).map_err(at)?;
+        let events: Vec<_> = met
+            .into_iter()
+            .map(|event| FollowEvent {
+                controls: path(event.at),
+                control: "field magnitude".into(),
+                value: v1 * event.at,
+                unit: "mT",
+                event,
+            })
+            .collect();
+        let mut equilibrium = self.model.frame_report(&state, &path(1.0), FrameDetail::FULL).map_err(at)?;
+        let tips = vec![equilibrium.tip];
         equilibrium.events = events.iter().map(|e| e.event.clone()).collect();
         self.at = FollowerState { state, controls: target, setpoint, equilibrium: equilibrium.clone(), moves: 0 };
         Ok(Step { equilibrium, events, tips })

@@ -34,7 +34,7 @@ pub use equilibrium::{Contact, EnergySplit, Equilibrium, Event, EventKind, Modul
 pub use follower::{FollowEvent, Follower, FollowerState, Increment, Step};
 pub use kind::ModelKind;
 pub use model::{Model, ModelOptions, ModelState};
-pub use ramp::{Resolution, Setpoint, ramp_fraction, ramp_from_straight, ramp_increments, ramp_with, solve};
+pub use ramp::{Resolution, Setpoint, ramp_fraction, ramp_from_straight, solve};
 pub use rod::InteractionModel;
 
 /// What a frame report ([`PathModel::frame_report`]) computes beyond the tip, the module

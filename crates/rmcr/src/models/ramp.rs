@@ -3,10 +3,14 @@
 //! **One ramp.** An equilibrium is path dependent, so "the equilibrium at these controls"
 //! means the one reached from the unloaded straight robot by raising the field and every
 //! other load (dead loads, gravity, interaction, sources: the [load
-//! factor](Controls::load_factor)) together from zero, at the target psi, in increments of
-//! at most the field resolution ([`ramp_from_straight`], [`solve`]). `rmcr solve`, workspace
-//! sweeps, a scenario's frame 0 and [`Follower::ramp_to`](super::Follower::ramp_to) all take
-//! this ramp.
+//! factor](Controls::load_factor)) together from zero, at the target psi
+//! ([`ramp_from_straight`], [`solve`]). The ramp is one path, the load factor from 0 to 1,
+//! followed by the model's own adaptive continuation (its steps are sized by how the state
+//! changes, and folds, snaps and contact changes are located on it): cutting it into fixed
+//! field increments beforehand would change only the cost. `rmcr solve`, workspace sweeps, a
+//! scenario's frame 0 and [`Follower::ramp_to`](super::Follower::ramp_to) all take this ramp
+//! (with non-uniform field sources a scenario's frame 0 cuts it by the sources' largest field
+//! at a module, see `scenario::simulate`).
 //!
 //! **One increment rule.** A path between two controls is linear in the field magnitude,
 //! in the field's direction angle and in every psi ([`Setpoint::lerp`]); it is cut into
@@ -197,12 +201,6 @@ fn wrap(a: f64) -> f64 {
     if w > std::f64::consts::PI { w - std::f64::consts::TAU } else { w }
 }
 
-/// Increments of the ramp from straight to `controls`: ⌈|B| / res_B⌉, at least 1.
-pub fn ramp_increments(controls: &Controls, res: &Resolution) -> usize {
-    let n = (controls.magnitude() / res.field).ceil();
-    if n.is_finite() && n >= 1.0 { n.min(1e7) as usize } else { 1 }
-}
-
 /// The load fraction at `s` ∈ [0, 1] of increment `k` (from 0) of `n`: (k + s)/n, which is
 /// exactly 1 at the ramp's end and the same number at the end of one increment and the
 /// start of the next.
@@ -211,28 +209,10 @@ pub fn ramp_fraction(k: usize, n: usize, s: f64) -> f64 {
 }
 
 /// The equilibrium at `controls` reached from the straight robot (see the module docs), with
-/// the events met on the ramp (their `at` is the load fraction), in increments of at most
-/// the default [`Resolution`]'s field step.
+/// the events met on the ramp (their `at` is the load fraction).
 pub fn ramp_from_straight<M: PathModel + ?Sized>(model: &M, controls: &Controls) -> Result<(M::State, Vec<Event>)> {
-    ramp_with(model, controls, &Resolution::default())
-}
-
-/// [`ramp_from_straight`] with field increments of at most `res`'s.
-pub fn ramp_with<M: PathModel + ?Sized>(
-    model: &M,
-    controls: &Controls,
-    res: &Resolution,
-) -> Result<(M::State, Vec<Event>)> {
     controls.check(controls.psi.len())?;
-    let n = ramp_increments(controls, res);
-    let mut state = model.straight();
-    let mut events = Vec::new();
-    for k in 0..n {
-        let (next, met) = model.follow(&state, &|s| controls.scaled(ramp_fraction(k, n, s)))?;
-        events.extend(met.into_iter().map(|e| Event { at: ramp_fraction(k, n, e.at), ..e }));
-        state = next;
-    }
-    Ok((state, events))
+    model.follow(&model.straight(), &|s| controls.scaled(s))
 }
 
 /// The report of the equilibrium at `controls` reached from the straight robot

@@ -11,7 +11,7 @@ use super::{Action, Scenario};
 use crate::Result;
 use crate::models::{
     Contact, Controls, EventKind, FrameDetail, Model, ModelKind, ModelOptions, PathModel, Resolution, Setpoint,
-    TipPose, ramp_fraction, ramp_increments,
+    TipPose, ramp_fraction,
 };
 use crate::units::{MM, MT};
 use serde::Serialize;
@@ -297,12 +297,15 @@ pub fn stream<M: PathModel>(
 
     // Frame 0: the ramp from straight; only its end is a frame.
     let c0 = rec.controls(&start);
-    let mut n0 = ramp_increments(&c0, &res);
+    // One path (models::ramp_from_straight); with non-uniform sources cut into increments
+    // of at most the field resolution of the sources' largest field at a module.
+    let mut n0 = 1;
     let source = rec.nonuniform().zip(start.drive.as_ref()).map(|(d, ds)| d.source(ds));
     if let Some(src) = &source {
         let peak =
             model.magnets(&model.straight(), &c0)?.iter().map(|m| src.field(&m.position).norm()).fold(0.0, f64::max);
-        n0 = n0.max((peak / res.field()).ceil().min(1e6) as usize);
+        let uniform = (c0.magnitude() / res.field()).ceil();
+        n0 = (peak / res.field()).ceil().max(uniform).clamp(1.0, 1e6) as usize;
     }
     let mut state = model.straight();
     let v1 = start.set.magnitude / MT;

@@ -74,14 +74,21 @@ pub fn estimate(scenario: &Scenario) -> Work {
         w.magnitude_mt += db / MT;
         w.magnitude_increments += count(db, res_b);
     };
-    // The initial ramp: the uniform field, and the sources' largest field at a module.
-    let mut ramp = scenario.field_magnitude;
-    if let Some(d) = &scenario.drive {
-        let src = d.source(&d.initial());
-        let peak = straight_module_centres(&scenario.robot).iter().map(|p| src.field(p).norm()).fold(0.0, f64::max);
-        ramp = ramp.max(peak);
+    // The initial ramp: one path in a uniform field; with sources cut by the larger of the
+    // uniform field and the sources' largest field at a module.
+    let ramp = scenario.field_magnitude;
+    match &scenario.drive {
+        Some(d) => {
+            let src = d.source(&d.initial());
+            let at = straight_module_centres(&scenario.robot);
+            let peak = at.iter().map(|p| src.field(p).norm()).fold(0.0, f64::max);
+            add_magnitude(&mut w, ramp.max(peak));
+        }
+        None => {
+            w.magnitude_mt += ramp / MT;
+            w.magnitude_increments += 1.0;
+        }
     }
-    add_magnitude(&mut w, ramp);
     let mut psi: Vec<f64> = scenario.robot.modules().map(|m| m.psi).collect();
     let (mut angle, mut magnitude) = (scenario.field_angle, scenario.field_magnitude);
     let mut drive_state = scenario.drive.as_ref().map(|d| d.initial());
