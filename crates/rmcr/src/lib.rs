@@ -41,6 +41,7 @@ pub mod magnetics;
 pub mod mechanism;
 pub mod models;
 pub mod numerics;
+pub mod planning;
 pub mod robot;
 pub mod scenario;
 pub mod sensitivity;
