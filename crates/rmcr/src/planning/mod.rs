@@ -436,7 +436,6 @@ struct Node {
     contacts: Vec<[String; 2]>,
     cost: f64,
     parent: Option<(usize, PlanMove)>,
-    closed: bool,
 }
 
 #[derive(PartialEq)]
@@ -542,6 +541,16 @@ fn psi_cost(a: f64, b: f64, rest: f64, [heat, cool]: [f64; 2]) -> f64 {
     }
 }
 
+/// An edge waiting in the queue: its cost is known from the controls alone, so it is
+/// followed only when it is taken from the queue (lazy Dijkstra).
+struct Pending {
+    from: usize,
+    point: Point,
+    sp: Setpoint,
+    action: Move,
+    cost_s: f64,
+}
+
 /// The fastest plan on the lattice from `start` to `target` (see the module's docs).
 /// `model` is the model of the robot whose ranges the lattice keeps to.
 pub fn plan(model: Model, start: &PlanStart, target: &PlanTarget, options: &PlanOptions) -> Result<Plan> {
@@ -564,10 +573,10 @@ pub fn plan(model: Model, start: &PlanStart, target: &PlanTarget, options: &Plan
         contacts: contacts_of(&f),
         cost: 0.0,
         parent: None,
-        closed: false,
     }];
     let mut index: HashMap<Point, Vec<usize>> = HashMap::from([(p0, vec![0])]);
-    let mut queue = BinaryHeap::from([Queued(0.0, 0)]);
+    let mut pending: Vec<Pending> = Vec::new();
+    let mut queue = BinaryHeap::new();
     let (mut edges, mut expanded) = (0usize, 0usize);
     let mut closest = 0usize;
     let score = |n: &Node| {
@@ -576,94 +585,84 @@ pub fn plan(model: Model, start: &PlanStart, target: &PlanTarget, options: &Plan
         (missing, deg.abs() + mm.unwrap_or(0.0))
     };
     let mut stop = PlanStop::Exhausted;
-    'search: while let Some(Queued(cost, id)) = queue.pop() {
-        if nodes[id].closed || cost > nodes[id].cost {
+    let mut fresh = Some(0usize);
+    loop {
+        // a node just reached: the goal test, then its edges into the queue
+        if let Some(id) = fresh.take() {
+            expanded += 1;
+            let (a, b) = (score(&nodes[id]), score(&nodes[closest]));
+            if a.0 < b.0 || (a.0 == b.0 && a.1 < b.1) {
+                closest = id;
+            }
+            if in_window(target, &nodes[id], &robot, options) {
+                f.restore(nodes[id].at.clone())?;
+                if let Some(leg) = finish(&mut f, &robot, target, options)? {
+                    return Ok(assemble(&robot, target, &nodes, id, leg, PlanStop::Reached, (expanded, edges), axes));
+                }
+            }
+            let n = &nodes[id];
+            for (dk, which, dj) in neighbours(&lattice, &n.point) {
+                let mut point = n.point.clone();
+                let mut sp = n.sp.clone();
+                let (action, cost_s) = match which {
+                    None => {
+                        point.0 += dk;
+                        let from = lattice.alpha0 + n.point.0 as f64 * options.field_step_deg;
+                        let to = lattice.alpha0 + point.0 as f64 * options.field_step_deg;
+                        sp.angle = to.to_radians();
+                        (Move::Field { to_deg: to, magnitude_mt: None }, (to - from).abs() / options.slew_deg_per_s)
+                    }
+                    Some(m) => {
+                        let (i, name, axis, rest, rates) = &lattice.psi[m];
+                        let j = (n.point.1[m] as i64 + dj) as usize;
+                        point.1[m] = j;
+                        sp.psi[*i] = axis[j].to_radians();
+                        let c = psi_cost(axis[n.point.1[m]], axis[j], *rest, *rates);
+                        (Move::Reprogram { module: name.clone(), index: *i, to_deg: axis[j] }, c)
+                    }
+                };
+                queue.push(Queued(n.cost + cost_s, pending.len()));
+                pending.push(Pending { from: id, point, sp, action, cost_s });
+            }
+        }
+        let Some(Queued(total, e)) = queue.pop() else { break };
+        if edges >= options.max_edges {
+            stop = PlanStop::EdgeLimit;
+            break;
+        }
+        let Pending { from, point, sp, action, cost_s } = std::mem::replace(
+            &mut pending[e],
+            Pending { from: 0, point: (0, Vec::new()), sp: sp0.clone(), action: Move::Field { to_deg: 0.0, magnitude_mt: None }, cost_s: 0.0 },
+        );
+        f.restore(nodes[from].at.clone())?;
+        edges += 1;
+        let Ok(step) = f.follow_to(&sp, &mut |_| {}) else { continue };
+        let eq = f.equilibrium();
+        if !(eq.converged && eq.stable) {
             continue;
         }
-        nodes[id].closed = true;
-        expanded += 1;
-        let (a, b) = (score(&nodes[id]), score(&nodes[closest]));
-        if (a.0, a.1) < (b.0, b.1) || (!a.0 && b.0) {
-            closest = id;
+        if options.snaps == SnapPolicy::Forbid && step.events.iter().any(|e| e.event.kind == EventKind::Snap) {
+            continue;
         }
-        if in_window(target, &nodes[id], &robot, options) {
-            f.restore(nodes[id].at.clone())?;
-            if let Some(leg) = finish(&mut f, &robot, target, options)? {
-                return Ok(assemble(&robot, target, &nodes, id, leg, PlanStop::Reached, (expanded, edges), axes));
-            }
+        let contacts = contacts_of(&f);
+        let tip = eq.tip;
+        let known = index.get(&point).is_some_and(|ids| {
+            ids.iter().any(|&n| {
+                let t = &nodes[n].tip;
+                nodes[n].contacts == contacts
+                    && (t.angle_deg - tip.angle_deg).abs() < 0.5
+                    && (t.position_mm[0] - tip.position_mm[0]).hypot(t.position_mm[1] - tip.position_mm[1]) < 0.5
+            })
+        });
+        // taken in order of cost: a state already reached was reached no later
+        if known {
+            continue;
         }
-        let point = nodes[id].point.clone();
-        for (delta_k, which, dj) in neighbours(&lattice, &point) {
-            if edges >= options.max_edges {
-                stop = PlanStop::EdgeLimit;
-                break 'search;
-            }
-            let mut next = point.clone();
-            let mut sp = nodes[id].sp.clone();
-            let (action, step_cost) = match which {
-                None => {
-                    next.0 += delta_k;
-                    let to = lattice.alpha0 + next.0 as f64 * options.field_step_deg;
-                    let from = lattice.alpha0 + point.0 as f64 * options.field_step_deg;
-                    sp.angle = to.to_radians();
-                    (Move::Field { to_deg: to, magnitude_mt: None }, (to - from).abs() / options.slew_deg_per_s)
-                }
-                Some(m) => {
-                    let (i, name, axis, rest, rates) = &lattice.psi[m];
-                    let j = (point.1[m] as i64 + dj) as usize;
-                    next.1[m] = j;
-                    sp.psi[*i] = axis[j].to_radians();
-                    let c = psi_cost(axis[point.1[m]], axis[j], *rest, *rates);
-                    (Move::Reprogram { module: name.clone(), index: *i, to_deg: axis[j] }, c)
-                }
-            };
-            f.restore(nodes[id].at.clone())?;
-            edges += 1;
-            let Ok(step) = f.follow_to(&sp, &mut |_| {}) else { continue };
-            let eq = f.equilibrium();
-            if !(eq.converged && eq.stable) {
-                continue;
-            }
-            let snapped = step.events.iter().any(|e| e.event.kind == EventKind::Snap);
-            if snapped && options.snaps == SnapPolicy::Forbid {
-                continue;
-            }
-            let contacts = contacts_of(&f);
-            let tip = eq.tip;
-            let total = cost + step_cost;
-            let same = index.get(&next).and_then(|ids| {
-                ids.iter().copied().find(|&n| {
-                    let t = &nodes[n].tip;
-                    nodes[n].contacts == contacts
-                        && (t.angle_deg - tip.angle_deg).abs() < 0.5
-                        && (t.position_mm[0] - tip.position_mm[0]).hypot(t.position_mm[1] - tip.position_mm[1]) < 0.5
-                })
-            });
-            let mv = PlanMove { action, cost_s: step_cost, tip, contacts: contacts.clone(), events: step.events, refined: false };
-            match same {
-                Some(n) if nodes[n].closed || nodes[n].cost <= total => {}
-                Some(n) => {
-                    nodes[n].cost = total;
-                    nodes[n].parent = Some((id, mv));
-                    queue.push(Queued(total, n));
-                }
-                None => {
-                    let n = nodes.len();
-                    nodes.push(Node {
-                        point: next.clone(),
-                        sp: f.setpoint().clone(),
-                        at: f.state(),
-                        tip,
-                        contacts,
-                        cost: total,
-                        parent: Some((id, mv)),
-                        closed: false,
-                    });
-                    index.entry(next).or_default().push(n);
-                    queue.push(Queued(total, n));
-                }
-            }
-        }
+        let mv = PlanMove { action, cost_s, tip, contacts: contacts.clone(), events: step.events, refined: false };
+        let id = nodes.len();
+        nodes.push(Node { point: point.clone(), sp: f.setpoint().clone(), at: f.state(), tip, contacts, cost: total, parent: Some((from, mv)) });
+        index.entry(point).or_default().push(id);
+        fresh = Some(id);
     }
     Ok(assemble(&robot, target, &nodes, closest, Vec::new(), stop, (expanded, edges), axes))
 }

@@ -16,7 +16,7 @@ fn rod(robot: &Robot) -> Model {
 }
 
 fn start(robot: &Robot) -> PlanStart {
-    PlanStart::straight(robot, 4.0, 90.0, Resolution::default()).unwrap()
+    PlanStart::straight(robot, 4.0, 90.0, Resolution::from_deg_mt(5.0, 0.5).unwrap()).unwrap()
 }
 
 fn attached_300(robot: &Robot) -> PlanTarget {
@@ -37,4 +37,132 @@ fn plans_tip_300_attached_on_the_paper_robot() {
     }
     assert!(p.reached(), "{:?}", p.stop);
     assert!(p.attached && p.error_deg.abs() <= 0.01, "{p:?}");
+}
+
+/// The plan's scenario file, read back and simulated as `rmcr simulate` does, ends at the
+/// plan's tip (to round-off) with the modules in contact.
+#[test]
+fn the_plans_scenario_file_simulates_to_the_target() {
+    let robot = paper(Some([-225.0, 0.0]));
+    let s = start(&robot);
+    let p = plan(rod(&robot), &s, &attached_300(&robot), &PlanOptions::default()).unwrap();
+    assert!(p.reached());
+    let mut sc = p.scenario(&s);
+    sc.name = "plan-test".into();
+    let text = scenario_toml(&sc, "paper-rmcr", "rod", &["a test".into()]);
+    let read = crate::scenario::file::from_toml_str(&text, "<plan>", None).unwrap();
+    assert_eq!(read.steps.len(), p.moves.len());
+    let sim = crate::scenario::simulate::run(&read, ModelKind::Rod).unwrap();
+    let last = sim.frames.last().unwrap();
+    assert!((last.tip.angle_deg - 300.0).abs() <= 0.01, "{:?}", last.tip);
+    assert!((last.tip.angle_deg - p.tip.angle_deg).abs() < 1e-9, "{:?} vs {:?}", last.tip, p.tip);
+    assert!(last.in_contact && last.converged && last.stable);
+    assert!(sim.summary.all_converged_stable);
+}
+
+/// With snaps forbidden the plan, if any, meets none; reported either way.
+#[test]
+fn forbidden_snaps_are_not_on_the_plan() {
+    let robot = paper(Some([-225.0, 0.0]));
+    let o = PlanOptions { snaps: SnapPolicy::Forbid, ..PlanOptions::default() };
+    let p = plan(rod(&robot), &start(&robot), &attached_300(&robot), &o).unwrap();
+    eprintln!("forbid: {:?} {:.2} s err {:.2} attached {} edges {}", p.stop, p.total_s, p.error_deg, p.attached, p.edges);
+    assert_eq!(p.snaps().count(), 0);
+    assert!(p.reached() || p.stop == PlanStop::Exhausted, "{:?}", p.stop);
+    // the default reports the snap its plan takes
+    let q = plan(rod(&robot), &start(&robot), &attached_300(&robot), &PlanOptions::default()).unwrap();
+    assert!(q.snaps().count() >= 1);
+}
+
+/// A target no lattice path reaches: the lattice is searched to the end and the closest node
+/// reported (psi kept within 10° of straight: the modules cannot come together).
+#[test]
+fn an_unreachable_target_exhausts_the_lattice() {
+    let robot = paper(Some([-10.0, 0.0]));
+    let p = plan(rod(&robot), &start(&robot), &attached_300(&robot), &PlanOptions::default()).unwrap();
+    assert_eq!(p.stop, PlanStop::Exhausted);
+    assert!(!p.attached && !p.moves.is_empty());
+    // every lattice point was reached: 13 field directions × 2 × 2 psi values
+    assert!(p.nodes >= 13 * 4, "{}", p.nodes);
+}
+
+#[test]
+fn bad_targets_and_options_are_refused() {
+    let robot = paper(None);
+    let t = Target::new(300.0, None).unwrap();
+    let e = PlanTarget::new(&robot, t.clone(), vec!["MRM-9".into(), "MRM-1".into()]).unwrap_err().to_string();
+    assert!(e.contains("MRM-9") && e.contains("MRM-2"), "{e}");
+    let e = PlanTarget::new(&robot, t.clone(), vec!["MRM-1".into()]).unwrap_err().to_string();
+    assert!(e.contains("at least two"), "{e}");
+    let e = PlanTarget::new(&robot, t.clone(), vec!["MRM-1".into(), "MRM-1".into()]).unwrap_err().to_string();
+    assert!(e.contains("twice"), "{e}");
+    let target = PlanTarget::new(&robot, t, vec![]).unwrap();
+    for o in [
+        PlanOptions { field_step_deg: 0.0, ..PlanOptions::default() },
+        PlanOptions { psi_step_deg: f64::NAN, ..PlanOptions::default() },
+        PlanOptions { slew_deg_per_s: -1.0, ..PlanOptions::default() },
+        PlanOptions { field_span_deg: 10.0, ..PlanOptions::default() },
+        PlanOptions { max_edges: 0, ..PlanOptions::default() },
+    ] {
+        assert!(plan(rod(&robot), &start(&robot), &target, &o).is_err(), "{o:?}");
+    }
+    assert!(PlanStart::straight(&robot, f64::NAN, 90.0, Resolution::default()).is_err());
+    let heated = Scenario::builtin("paper-sequence-heated").unwrap();
+    let e = PlanStart::from_scenario(&heated).unwrap_err().to_string();
+    assert!(e.contains("reprogram or field"), "{e}");
+}
+
+/// The costs: away from rest at the heating rate, toward it at the cooling rate, through it
+/// both.
+#[test]
+fn psi_costs_heat_away_from_rest_and_cool_back() {
+    let r = [10.0, 20.0];
+    assert_eq!(psi_cost(0.0, -45.0, 0.0, r), 4.5);
+    assert_eq!(psi_cost(-45.0, 0.0, 0.0, r), 2.25);
+    assert_eq!(psi_cost(-20.0, 20.0, 0.0, r), 1.0 + 2.0);
+    let (axis, i0) = psi_axis(-30.0, [-225.0, 0.0], 45.0);
+    assert_eq!(axis, vec![-225.0, -210.0, -165.0, -120.0, -75.0, -30.0, 0.0]);
+    assert_eq!(i0, 5);
+}
+
+/// Part 4: the reach of MRM-1 heated on the robot (the default MRM, 130 mA for 8 s, rod,
+/// 4 mT) is about −117°, and the planner's default SMA rates are that heat step's.
+/// Planning with that reach for both modules against the paper's −225°: what each reaches.
+#[test]
+fn the_derived_reach_and_planning_with_it() {
+    let robot = paper(None);
+    let s = start(&robot);
+    let model = rod(&robot);
+    let r = reach::derive(&model, &s, "MRM-1", &reach::Heating::default()).unwrap();
+    eprintln!("{r:?}");
+    assert!((r.peak_deg + 117.0).abs() < 1.5, "{r:?}");
+    assert_eq!(r.range_deg[1], 0.0);
+    assert!((r.heat_rate_deg_per_s / HEAT_RATE_DEG_PER_S - 1.0).abs() < 0.01, "{r:?}");
+    assert!((r.cool_rate_deg_per_s / COOL_RATE_DEG_PER_S - 1.0).abs() < 0.01, "{r:?}");
+    let r2 = reach::derive(&model, &s, "MRM-2", &reach::Heating::default()).unwrap();
+    eprintln!("{r2:?}");
+    let (derived, applied) = reach::with_reach(&robot, &[r.clone(), r2.clone()]).unwrap();
+    assert_eq!(applied, vec![true, true]);
+    // an explicit range wins
+    let (mut kept, applied) = reach::with_reach(&paper(Some([-225.0, 0.0])), &[r.clone()]).unwrap();
+    assert_eq!(applied, vec![false]);
+    assert_eq!(kept.module_mut("MRM-1").unwrap().psi_range.unwrap()[0], (-225f64).to_radians());
+    let o = PlanOptions {
+        module_rates: vec![
+            ("MRM-1".into(), [r.heat_rate_deg_per_s, r.cool_rate_deg_per_s]),
+            ("MRM-2".into(), [r2.heat_rate_deg_per_s, r2.cool_rate_deg_per_s]),
+        ],
+        ..PlanOptions::default()
+    };
+    let p = plan(rod(&derived), &start(&derived), &attached_300(&derived), &o).unwrap();
+    eprintln!("derived: {:?} {:.2} s tip {:.2} attached {} edges {}", p.stop, p.total_s, p.tip.angle_deg, p.attached, p.edges);
+    for m in &p.moves {
+        eprintln!("  {:?} {:.2} s tip {:.2} {:?}", m.action, m.cost_s, m.tip.angle_deg, m.contacts);
+    }
+    // every psi on the plan inside the derived range
+    for m in &p.moves {
+        if let Move::Reprogram { to_deg, .. } = m.action {
+            assert!(to_deg >= r.range_deg[0].min(r2.range_deg[0]) - 1e-9, "{to_deg}");
+        }
+    }
 }
