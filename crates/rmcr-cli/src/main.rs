@@ -23,6 +23,8 @@ enum Command {
     Solve(commands::solve::Args),
     /// Inverse kinematics: controls that put the tip at a target, along a checked path.
     Ik(commands::ik::Args),
+    /// Planning: the fastest scenario on a lattice of controls to a target tip (modules attached).
+    Plan(commands::plan::Args),
     /// Fit moduli, magnet moments and the base angle to measurements along one path.
     Calibrate(commands::calibrate::Args),
     /// List the built-in robots.
@@ -56,6 +58,7 @@ fn main() -> ExitCode {
     let result = match cli.command {
         Command::Solve(a) => commands::solve::run(a),
         Command::Ik(a) => commands::ik::run(a),
+        Command::Plan(a) => commands::plan::run(a),
         Command::Calibrate(a) => commands::calibrate::run(a),
         Command::Robots(a) => commands::robots::run(a),
         Command::Check(a) => commands::check::run(a),

@@ -23,6 +23,7 @@ pub mod heat_report;
 pub mod ik;
 pub mod mechanism_report;
 pub mod mrm;
+pub mod plan;
 pub mod reproduce;
 pub mod robots;
 pub mod sensitivities;

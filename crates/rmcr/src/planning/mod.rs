@@ -189,7 +189,8 @@ impl Default for PlanOptions {
 }
 
 impl PlanOptions {
-    fn check(&self) -> Result<()> {
+    /// Checks every number (finite, positive, within its bound); errors name the option.
+    pub fn check(&self) -> Result<()> {
         for (what, v, hi) in [
             ("field lattice step (deg)", self.field_step_deg, 180.0),
             ("field span (deg)", self.field_span_deg, 3600.0),
