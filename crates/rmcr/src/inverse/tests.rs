@@ -162,3 +162,27 @@ fn bad_input_is_refused_with_what_is_wrong() {
     let (_, m) = model(ModelKind::Pcc);
     assert!(IkStart::straight(m, Resolution::default(), &bz).is_err());
 }
+
+/// The fold stop: with only MRM-1's psi free (range 0 … −225°) at 4 mT, a target tip of
+/// 277° lies in the gap the Step-1 snap jumps (the branch ends at psi ≈ −217.56° with the
+/// tip near 275.5°; past the fold the robot snaps to ≈ 289°, farther from the target).
+/// Steps toward the target meet the snap and are undone: the attempt stops at the fold, on
+/// the branch before it. (280° is reached, through the snap: on the attached branch with
+/// psi back at ≈ −183°.)
+#[test]
+fn a_target_behind_a_snap_stops_at_the_fold() {
+    let mut robot = Robot::builtin("paper-rmcr").unwrap();
+    robot.module_mut("MRM-1").unwrap().psi_range = Some([(-225f64).to_radians(), 0.0]);
+    let m = Model::new(ModelKind::Rod, &robot, &ModelOptions::default()).unwrap();
+    let start = IkStart::straight(m, Resolution::default(), &Controls::new(&robot).field_mt_deg(4.0, 90.0)).unwrap();
+    let target = Target::new(277.0, None).unwrap();
+    let r = solve(&start, &free(&robot, &["psi:MRM-1"]), &target, &IkOptions { starts: 1, ..IkOptions::default() })
+        .unwrap();
+    assert!(r.solutions.is_empty());
+    let c = r.closest.expect("the closest attempt");
+    assert!(matches!(c.stop, Stop::Fold { snapped: true, .. }), "{:?} at psi {:?}, tip {:?}", c.stop, c.values, c.tip);
+    assert!(c.stop.describe().contains("fold"));
+    // it stands on the branch before the snap: no contact yet, psi short of the snap
+    assert!(c.values[0] > -218.0 && c.values[0] < -210.0, "{:?}", c.values);
+    assert!(c.tip.angle_deg < 276.5 && c.error_deg < -0.5, "{:?}", c.tip);
+}

@@ -159,6 +159,17 @@ fn the_derived_reach_and_planning_with_it() {
     for m in &p.moves {
         eprintln!("  {:?} {:.2} s tip {:.2} {:?}", m.action, m.cost_s, m.tip.angle_deg, m.contacts);
     }
+    // IK keeps to the derived range too: free psi of MRM-1 toward the paper's curl (tip 291°
+    // at −225°) stops at the reach
+    let ik_start =
+        IkStart::straight(rod(&derived), Resolution::from_deg_mt(5.0, 0.5).unwrap(), &crate::models::Controls::new(&derived).field_mt_deg(4.0, 90.0))
+            .unwrap();
+    let free = [Input::parse(&derived, "psi:MRM-1").unwrap()];
+    let ik = inverse::solve(&ik_start, &free, &Target::new(291.0, None).unwrap(), &IkOptions { starts: 1, ..IkOptions::default() })
+        .unwrap();
+    let closest = ik.closest.expect("unreachable within the reach");
+    assert!(closest.values[0] >= r.range_deg[0] - 1e-9, "{closest:?}");
+    eprintln!("ik within the reach: {:?}, tip {:.2}", closest.stop, closest.tip.angle_deg);
     // every psi on the plan inside the derived range
     for m in &p.moves {
         if let Move::Reprogram { to_deg, .. } = m.action {
