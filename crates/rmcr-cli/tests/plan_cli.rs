@@ -40,7 +40,16 @@ fn the_attached_300_plan_simulates_to_its_target() {
     let out = dir.join("plan.toml");
     let o = out.display().to_string();
     let v = json(&rmcr(&[
-        "plan", "--target-tip-deg", "300", "--attached", "MRM-1,MRM-2", "--robot", &robot, "--out", &o, "--json",
+        "plan",
+        "--target-tip-deg",
+        "300",
+        "--attached",
+        "MRM-1,MRM-2",
+        "--robot",
+        &robot,
+        "--out",
+        &o,
+        "--json",
     ]));
     assert_eq!(v["reached"], true, "{v}");
     assert_eq!(v["attached"], true);
@@ -70,7 +79,18 @@ fn the_attached_300_plan_simulates_to_its_target() {
 fn a_plan_from_a_scenario_repeats_its_steps() {
     let dir = tmp("from");
     let o = dir.join("plan.toml").display().to_string();
-    let v = json(&rmcr(&["plan", "--from", "paper-sequence", "--model", "pcc", "--target-tip-deg", "150", "--out", &o, "--json"]));
+    let v = json(&rmcr(&[
+        "plan",
+        "--from",
+        "paper-sequence",
+        "--model",
+        "pcc",
+        "--target-tip-deg",
+        "150",
+        "--out",
+        &o,
+        "--json",
+    ]));
     assert_eq!(v["reached"], true, "{v}");
     let sim = json(&rmcr(&["simulate", &o, "--json"]));
     let steps = sim["steps"].as_array().unwrap();
@@ -100,5 +120,53 @@ fn bad_input_fails_with_exit_code_2() {
         let e = stderr(&r);
         assert_eq!(r.status.code(), Some(2), "{args:?}: {e}");
         assert!(e.contains(says) && !e.contains("panicked"), "{args:?}: {e}");
+    }
+}
+
+/// Every number of a line (digits, sign, point, exponent runs).
+fn numbers(line: &str) -> (String, Vec<f64>) {
+    let mut text = String::new();
+    let mut nums = Vec::new();
+    let mut cur = String::new();
+    for c in line.chars().chain(std::iter::once(' ')) {
+        if c.is_ascii_digit() || c == '.' || (c == '-' && cur.is_empty()) || (c == 'e' && !cur.is_empty()) {
+            cur.push(c);
+        } else {
+            match cur.parse::<f64>() {
+                Ok(x) if cur.chars().any(|c| c.is_ascii_digit()) => {
+                    nums.push(x);
+                    text.push('#');
+                }
+                _ => text.push_str(&cur),
+            }
+            cur.clear();
+            text.push(c);
+        }
+    }
+    (text, nums)
+}
+
+/// examples/plans/paper-rmcr-300-attached.toml is what `rmcr plan` writes for it today
+/// (numbers to 1e-6: the refined leg's last digits may differ between builds).
+#[test]
+fn the_example_plan_is_current() {
+    let dir = tmp("example");
+    let out = dir.join("paper-rmcr-300-attached.toml");
+    let o = out.display().to_string();
+    let r = rmcr(&["plan", "--target-tip-deg", "300", "--attached", "MRM-1,MRM-2", "--out", &o]);
+    assert!(r.status.success(), "{}", stderr(&r));
+    let new = std::fs::read_to_string(&out).unwrap();
+    let old = include_str!("../../../examples/plans/paper-rmcr-300-attached.toml");
+    assert_eq!(
+        new.lines().count(),
+        old.lines().count(),
+        "regenerate: rmcr plan --target-tip-deg 300 --attached MRM-1,MRM-2 --out examples/plans/paper-rmcr-300-attached.toml"
+    );
+    for (a, b) in new.lines().zip(old.lines()) {
+        let ((ta, na), (tb, nb)) = (numbers(a), numbers(b));
+        assert_eq!(ta, tb, "{a} vs {b}");
+        for (x, y) in na.iter().zip(&nb) {
+            assert!((x - y).abs() <= 1e-6 * x.abs().max(1.0), "{a} vs {b}");
+        }
     }
 }

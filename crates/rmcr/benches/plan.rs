@@ -21,11 +21,16 @@ fn bench(c: &mut Criterion) {
     let res = Resolution::from_deg_mt(5.0, 0.5).expect("resolution");
     let rod = |r: &Robot| Model::new(ModelKind::Rod, r, &ModelOptions::default()).expect("model");
     let start = PlanStart::straight(&free, 4.0, 90.0, res).expect("start");
-    let reaches: Vec<_> =
-        ["MRM-1", "MRM-2"].iter().map(|m| derive(&rod(&free), &start, m, &Heating::default()).expect("reach")).collect();
+    let reaches: Vec<_> = ["MRM-1", "MRM-2"]
+        .iter()
+        .map(|m| derive(&rod(&free), &start, m, &Heating::default()).expect("reach"))
+        .collect();
     let (derived, _) = with_reach(&free, &reaches).expect("derived robot");
     let derived_options = PlanOptions {
-        module_rates: reaches.iter().map(|r| (r.module.clone(), [r.heat_rate_deg_per_s, r.cool_rate_deg_per_s])).collect(),
+        module_rates: reaches
+            .iter()
+            .map(|r| (r.module.clone(), [r.heat_rate_deg_per_s, r.cool_rate_deg_per_s]))
+            .collect(),
         ..PlanOptions::default()
     };
     let mut group = c.benchmark_group("plan");
@@ -35,8 +40,9 @@ fn bench(c: &mut Criterion) {
         ("paper range", &paper, PlanOptions::default()),
         ("derived range", &derived, derived_options),
     ] {
-        let target = PlanTarget::new(robot, Target::new(300.0, None).expect("target"), vec!["MRM-1".into(), "MRM-2".into()])
-            .expect("plan target");
+        let target =
+            PlanTarget::new(robot, Target::new(300.0, None).expect("target"), vec!["MRM-1".into(), "MRM-2".into()])
+                .expect("plan target");
         let start = PlanStart::straight(robot, 4.0, 90.0, res).expect("start");
         group.bench_function(format!("plan rod tip 300 attached, {name}"), |b| {
             b.iter(|| {

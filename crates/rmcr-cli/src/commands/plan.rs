@@ -8,7 +8,7 @@ use super::{CliError, CliResult, print_json};
 use rmcr::inverse::Target;
 use rmcr::models::{Model, ModelKind, ModelOptions, Resolution, TipPose};
 use rmcr::planning::reach::{self, Heating, Reach};
-use rmcr::planning::{self, Move, Plan, PlanOptions, PlanStart, PlanTarget, SnapPolicy};
+use rmcr::planning::{self, Move, Plan, PlanOptions, PlanStart, PlanStop, PlanTarget, SnapPolicy};
 use rmcr::robot::Robot;
 use rmcr::scenario::Scenario;
 use serde_json::{Value, json};
@@ -142,7 +142,8 @@ fn read_robot_key(path: &str) -> Option<String> {
     text.lines().take_while(|l| !l.trim_start().starts_with('[')).find_map(|l| {
         let (k, v) = l.split_once('=')?;
         let v = v.split('#').next()?.trim();
-        (k.trim() == "robot" && v.len() >= 2 && v.starts_with('"') && v.ends_with('"')).then(|| v[1..v.len() - 1].to_string())
+        (k.trim() == "robot" && v.len() >= 2 && v.starts_with('"') && v.ends_with('"'))
+            .then(|| v[1..v.len() - 1].to_string())
     })
 }
 
@@ -256,9 +257,19 @@ pub fn run(args: Args) -> CliResult {
     }
 }
 
+fn stop_kind(s: PlanStop) -> &'static str {
+    match s {
+        PlanStop::Reached => "reached",
+        PlanStop::Exhausted => "exhausted",
+        PlanStop::EdgeLimit => "edge_limit",
+    }
+}
+
 fn move_json(m: &planning::PlanMove) -> Value {
     let mut v = match &m.action {
-        Move::Field { to_deg, magnitude_mt } => json!({ "kind": "field", "to_deg": to_deg, "magnitude_mt": magnitude_mt }),
+        Move::Field { to_deg, magnitude_mt } => {
+            json!({ "kind": "field", "to_deg": to_deg, "magnitude_mt": magnitude_mt })
+        }
         Move::Reprogram { module, to_deg, .. } => json!({ "kind": "reprogram", "module": module, "to_deg": to_deg }),
     };
     v["cost_s"] = json!(m.cost_s);
@@ -289,7 +300,7 @@ pub fn to_json(
             "attached": p.target.attached,
         },
         "reached": p.reached(),
-        "stop": { "kind": format!("{:?}", p.stop).to_lowercase(), "message": p.stop.describe() },
+        "stop": { "kind": stop_kind(p.stop), "message": p.stop.describe() },
         "total_s": p.total_s,
         "tip": p.tip,
         "error_deg": p.error_deg,

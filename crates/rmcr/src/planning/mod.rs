@@ -88,7 +88,9 @@ impl PlanTarget {
                 return Err(Error::UnknownName { what: "module", name: a.clone(), valid: names });
             }
             if attached[..i].contains(a) {
-                return Err(Error::Invalid { message: format!("module '{a}' is named twice among the attached modules") });
+                return Err(Error::Invalid {
+                    message: format!("module '{a}' is named twice among the attached modules"),
+                });
             }
         }
         if attached.len() == 1 {
@@ -242,7 +244,9 @@ impl PlanStart {
     pub fn straight(robot: &Robot, field_mt: f64, field_deg: f64, resolution: Resolution) -> Result<PlanStart> {
         let bound = crate::input::bounds::FIELD_MT;
         bound.check("field", field_mt).map_err(|m| Error::Invalid { message: m })?;
-        crate::input::bounds::ANGLE_DEG.check("field direction", field_deg).map_err(|m| Error::Invalid { message: m })?;
+        crate::input::bounds::ANGLE_DEG
+            .check("field direction", field_deg)
+            .map_err(|m| Error::Invalid { message: m })?;
         Ok(PlanStart {
             scenario: Scenario {
                 name: "plan".into(),
@@ -270,7 +274,9 @@ impl PlanStart {
                 ),
             });
         }
-        if let Some(s) = scenario.steps.iter().find(|s| !matches!(s.action, Action::Reprogram { .. } | Action::Field { .. })) {
+        if let Some(s) =
+            scenario.steps.iter().find(|s| !matches!(s.action, Action::Reprogram { .. } | Action::Field { .. }))
+        {
             return Err(Error::Invalid {
                 message: format!(
                     "scenario '{}' has step '{}', not a reprogram or field step: a plan starts from scenarios of reprogram and field steps only",
@@ -490,11 +496,23 @@ fn psi_axis(p0: f64, range: [f64; 2], step: f64) -> (Vec<f64>, usize) {
     (v, i0)
 }
 
+/// One module's psi axis.
+struct PsiAxis {
+    /// Index among the robot's modules.
+    index: usize,
+    name: String,
+    /// The lattice values, deg.
+    values: Vec<f64>,
+    /// The module's rest psi (robot file), deg.
+    rest: f64,
+    /// [heating, cooling] rates, deg/s.
+    rates: [f64; 2],
+}
+
 struct Lattice {
     alpha0: f64,
     kmax: i64,
-    /// (module index, name, axis in deg, rest psi deg, [heat, cool] deg/s)
-    psi: Vec<(usize, String, Vec<f64>, f64, [f64; 2])>,
+    psi: Vec<PsiAxis>,
 }
 
 impl Lattice {
@@ -522,7 +540,7 @@ impl Lattice {
                 .find(|(n, _)| *n == m.name)
                 .map(|r| r.1)
                 .unwrap_or([o.heat_rate_deg_per_s, o.cool_rate_deg_per_s]);
-            psi.push((i, m.name.clone(), axis, m.psi.to_degrees(), rates));
+            psi.push(PsiAxis { index: i, name: m.name.clone(), values: axis, rest: m.psi.to_degrees(), rates });
             idx.push(i0);
         }
         let kmax = (o.field_span_deg / o.field_step_deg + 1e-9).floor() as i64;
@@ -564,7 +582,7 @@ pub fn plan(model: Model, start: &PlanStart, target: &PlanTarget, options: &Plan
         "field-deg".to_string(),
         (-lattice.kmax..=lattice.kmax).map(|k| lattice.alpha0 + k as f64 * options.field_step_deg).collect(),
     )];
-    axes.extend(lattice.psi.iter().map(|(_, n, a, _, _)| (format!("psi:{n}"), a.clone())));
+    axes.extend(lattice.psi.iter().map(|a| (format!("psi:{}", a.name), a.values.clone())));
 
     let mut nodes = vec![Node {
         point: p0.clone(),
@@ -592,7 +610,7 @@ pub fn plan(model: Model, start: &PlanStart, target: &PlanTarget, options: &Plan
         if let Some(id) = fresh.take() {
             expanded += 1;
             let (a, b) = (score(&nodes[id]), score(&nodes[closest]));
-            if a.0 < b.0 || (a.0 == b.0 && a.1 < b.1) {
+            if (!a.0 && b.0) || (a.0 == b.0 && a.1 < b.1) {
                 closest = id;
             }
             if in_window(target, &nodes[id], &robot, options) {
@@ -614,12 +632,12 @@ pub fn plan(model: Model, start: &PlanStart, target: &PlanTarget, options: &Plan
                         (Move::Field { to_deg: to, magnitude_mt: None }, (to - from).abs() / options.slew_deg_per_s)
                     }
                     Some(m) => {
-                        let (i, name, axis, rest, rates) = &lattice.psi[m];
+                        let a = &lattice.psi[m];
                         let j = (n.point.1[m] as i64 + dj) as usize;
                         point.1[m] = j;
-                        sp.psi[*i] = axis[j].to_radians();
-                        let c = psi_cost(axis[n.point.1[m]], axis[j], *rest, *rates);
-                        (Move::Reprogram { module: name.clone(), index: *i, to_deg: axis[j] }, c)
+                        sp.psi[a.index] = a.values[j].to_radians();
+                        let c = psi_cost(a.values[n.point.1[m]], a.values[j], a.rest, a.rates);
+                        (Move::Reprogram { module: a.name.clone(), index: a.index, to_deg: a.values[j] }, c)
                     }
                 };
                 queue.push(Queued(n.cost + cost_s, pending.len()));
@@ -633,7 +651,13 @@ pub fn plan(model: Model, start: &PlanStart, target: &PlanTarget, options: &Plan
         }
         let Pending { from, point, sp, action, cost_s } = std::mem::replace(
             &mut pending[e],
-            Pending { from: 0, point: (0, Vec::new()), sp: sp0.clone(), action: Move::Field { to_deg: 0.0, magnitude_mt: None }, cost_s: 0.0 },
+            Pending {
+                from: 0,
+                point: (0, Vec::new()),
+                sp: sp0.clone(),
+                action: Move::Field { to_deg: 0.0, magnitude_mt: None },
+                cost_s: 0.0,
+            },
         );
         f.restore(nodes[from].at.clone())?;
         edges += 1;
@@ -661,7 +685,15 @@ pub fn plan(model: Model, start: &PlanStart, target: &PlanTarget, options: &Plan
         }
         let mv = PlanMove { action, cost_s, tip, contacts: contacts.clone(), events: step.events, refined: false };
         let id = nodes.len();
-        nodes.push(Node { point: point.clone(), sp: f.setpoint().clone(), at: f.state(), tip, contacts, cost: total, parent: Some((from, mv)) });
+        nodes.push(Node {
+            point: point.clone(),
+            sp: f.setpoint().clone(),
+            at: f.state(),
+            tip,
+            contacts,
+            cost: total,
+            parent: Some((from, mv)),
+        });
         index.entry(point).or_default().push(id);
         fresh = Some(id);
     }
@@ -676,10 +708,10 @@ fn neighbours(l: &Lattice, p: &Point) -> Vec<(i64, Option<usize>, i64)> {
             out.push((dk, None, 0));
         }
     }
-    for (m, (_, _, axis, _, _)) in l.psi.iter().enumerate() {
+    for (m, axis) in l.psi.iter().enumerate() {
         for dj in [-1i64, 1] {
             let j = p.1[m] as i64 + dj;
-            if j >= 0 && (j as usize) < axis.len() {
+            if j >= 0 && (j as usize) < axis.values.len() {
                 out.push((0, Some(m), dj));
             }
         }

@@ -33,7 +33,14 @@ fn plans_tip_300_attached_on_the_paper_robot() {
     let p = plan(rod(&robot), &s, &target, &PlanOptions::default()).unwrap();
     eprintln!("{:?} {} s, {} nodes {} edges", p.stop, p.total_s, p.nodes, p.edges);
     for m in &p.moves {
-        eprintln!("  {:?} {:.2} s tip {:.2} {:?} events {}", m.action, m.cost_s, m.tip.angle_deg, m.contacts, m.events.len());
+        eprintln!(
+            "  {:?} {:.2} s tip {:.2} {:?} events {}",
+            m.action,
+            m.cost_s,
+            m.tip.angle_deg,
+            m.contacts,
+            m.events.len()
+        );
     }
     assert!(p.reached(), "{:?}", p.stop);
     assert!(p.attached && p.error_deg.abs() <= 0.01, "{p:?}");
@@ -66,7 +73,10 @@ fn forbidden_snaps_are_not_on_the_plan() {
     let robot = paper(Some([-225.0, 0.0]));
     let o = PlanOptions { snaps: SnapPolicy::Forbid, ..PlanOptions::default() };
     let p = plan(rod(&robot), &start(&robot), &attached_300(&robot), &o).unwrap();
-    eprintln!("forbid: {:?} {:.2} s err {:.2} attached {} edges {}", p.stop, p.total_s, p.error_deg, p.attached, p.edges);
+    eprintln!(
+        "forbid: {:?} {:.2} s err {:.2} attached {} edges {}",
+        p.stop, p.total_s, p.error_deg, p.attached, p.edges
+    );
     assert_eq!(p.snaps().count(), 0);
     assert!(p.reached() || p.stop == PlanStop::Exhausted, "{:?}", p.stop);
     // the default reports the snap its plan takes
@@ -144,7 +154,7 @@ fn the_derived_reach_and_planning_with_it() {
     let (derived, applied) = reach::with_reach(&robot, &[r.clone(), r2.clone()]).unwrap();
     assert_eq!(applied, vec![true, true]);
     // an explicit range wins
-    let (mut kept, applied) = reach::with_reach(&paper(Some([-225.0, 0.0])), &[r.clone()]).unwrap();
+    let (mut kept, applied) = reach::with_reach(&paper(Some([-225.0, 0.0])), std::slice::from_ref(&r)).unwrap();
     assert_eq!(applied, vec![false]);
     assert_eq!(kept.module_mut("MRM-1").unwrap().psi_range.unwrap()[0], (-225f64).to_radians());
     let o = PlanOptions {
@@ -155,18 +165,29 @@ fn the_derived_reach_and_planning_with_it() {
         ..PlanOptions::default()
     };
     let p = plan(rod(&derived), &start(&derived), &attached_300(&derived), &o).unwrap();
-    eprintln!("derived: {:?} {:.2} s tip {:.2} attached {} edges {}", p.stop, p.total_s, p.tip.angle_deg, p.attached, p.edges);
+    eprintln!(
+        "derived: {:?} {:.2} s tip {:.2} attached {} edges {}",
+        p.stop, p.total_s, p.tip.angle_deg, p.attached, p.edges
+    );
     for m in &p.moves {
         eprintln!("  {:?} {:.2} s tip {:.2} {:?}", m.action, m.cost_s, m.tip.angle_deg, m.contacts);
     }
     // IK keeps to the derived range too: free psi of MRM-1 toward the paper's curl (tip 291°
     // at −225°) stops at the reach
-    let ik_start =
-        IkStart::straight(rod(&derived), Resolution::from_deg_mt(5.0, 0.5).unwrap(), &crate::models::Controls::new(&derived).field_mt_deg(4.0, 90.0))
-            .unwrap();
+    let ik_start = IkStart::straight(
+        rod(&derived),
+        Resolution::from_deg_mt(5.0, 0.5).unwrap(),
+        &crate::models::Controls::new(&derived).field_mt_deg(4.0, 90.0),
+    )
+    .unwrap();
     let free = [Input::parse(&derived, "psi:MRM-1").unwrap()];
-    let ik = inverse::solve(&ik_start, &free, &Target::new(291.0, None).unwrap(), &IkOptions { starts: 1, ..IkOptions::default() })
-        .unwrap();
+    let ik = inverse::solve(
+        &ik_start,
+        &free,
+        &Target::new(291.0, None).unwrap(),
+        &IkOptions { starts: 1, ..IkOptions::default() },
+    )
+    .unwrap();
     let closest = ik.closest.expect("unreachable within the reach");
     assert!(closest.values[0] >= r.range_deg[0] - 1e-9, "{closest:?}");
     eprintln!("ik within the reach: {:?}, tip {:.2}", closest.stop, closest.tip.angle_deg);

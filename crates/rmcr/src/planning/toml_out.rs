@@ -82,7 +82,11 @@ pub fn scenario_toml(scenario: &Scenario, robot: &str, model: &str, comment: &[S
     }
     if scenario.steps.is_empty() {
         // a scenario needs a step: one that holds the field where it is
-        let _ = writeln!(s, "\n[[steps]]\nname = \"hold\"\nfield = {{ magnitude_mt = {:?} }}", mt(scenario.field_magnitude));
+        let _ = writeln!(
+            s,
+            "\n[[steps]]\nname = \"hold\"\nfield = {{ magnitude_mt = {:?} }}",
+            mt(scenario.field_magnitude)
+        );
     }
     s
 }
