@@ -620,6 +620,11 @@ pub fn plan(model: Model, start: &PlanStart, target: &PlanTarget, options: &Plan
                 }
             }
             let n = &nodes[id];
+            // the way back along a move that met no snap is the same branch: it leads to the
+            // node it came from, reached earlier (a followed path without a fold retraces)
+            let back = n.parent.as_ref().and_then(|(p, mv)| {
+                (!mv.events.iter().any(|e| e.event.kind == EventKind::Snap)).then(|| nodes[*p].point.clone())
+            });
             for (dk, which, dj) in neighbours(&lattice, &n.point) {
                 let mut point = n.point.clone();
                 let mut sp = n.sp.clone();
@@ -640,6 +645,9 @@ pub fn plan(model: Model, start: &PlanStart, target: &PlanTarget, options: &Plan
                         (Move::Reprogram { module: a.name.clone(), index: a.index, to_deg: a.values[j] }, c)
                     }
                 };
+                if back.as_ref() == Some(&point) {
+                    continue;
+                }
                 queue.push(Queued(n.cost + cost_s, pending.len()));
                 pending.push(Pending { from: id, point, sp, action, cost_s });
             }
