@@ -170,3 +170,29 @@ fn the_example_plan_is_current() {
         }
     }
 }
+
+/// `rmcr ik --mechanism MRM-1` keeps to the reach heating gives (about −117°, not −225°):
+/// free psi toward Step-1's curl (tip 291°) stops at that bound.
+#[test]
+fn ik_keeps_to_a_derived_reach() {
+    let v = json(&rmcr(&[
+        "ik",
+        "--free",
+        "psi:MRM-1",
+        "--target-tip-deg",
+        "291",
+        "--mechanism",
+        "MRM-1",
+        "--starts",
+        "1",
+        "--json",
+    ]));
+    assert_eq!(v["reached"], false, "{v}");
+    let reach = &v["reach"][0];
+    assert_eq!(reach["applied"], true);
+    let lo = reach["range_deg"][0].as_f64().unwrap();
+    assert!((lo + 117.0).abs() < 1.5, "{reach}");
+    let stop = &v["closest"]["stop"];
+    assert_eq!((stop["kind"].as_str(), stop["side"].as_str()), (Some("bound"), Some("lower")), "{stop}");
+    assert!((stop["value"].as_f64().unwrap() - lo).abs() < 1e-9);
+}

@@ -1,10 +1,12 @@
 //! `rmcr ik`: controls that put the tip at a target, along a path from a start state
 //! (the library's `inverse::solve`; docs/inverse.md).
 
+use super::plan::{reach_json, reach_text, with_mechanism};
 use super::solve::{controls_with_psi, field_from_flags, load_robot, model_parser};
 use super::{CliError, CliResult, print_json};
 use rmcr::inverse::{self, Attempt, IkOptions, IkResult, IkStart, PathKind, Solution, Stop, Target};
 use rmcr::models::{Model, ModelKind, ModelOptions, Resolution, Setpoint};
+use rmcr::planning::PlanStart;
 use rmcr::robot::Robot;
 use rmcr::sensitivity::Input;
 use rmcr::units::MT;
@@ -55,6 +57,13 @@ pub struct Args {
     /// Tip position tolerance, mm.
     #[arg(long, default_value_t = 0.01)]
     pub tolerance_mm: f64,
+    /// Modules whose psi range is derived by heating their SMA spring on the robot from the
+    /// start, comma separated (as `rmcr plan --mechanism`); a robot file's psi_range_deg wins.
+    #[arg(long, value_name = "LIST")]
+    pub mechanism: Option<String>,
+    /// The heating of --mechanism, CURRENT_MA:SECONDS.
+    #[arg(long, default_value = "130:8", value_name = "MA:S")]
+    pub heat: String,
     /// Print the result as JSON (docs/json.md, "ik").
     #[arg(long)]
     pub json: bool,
@@ -94,14 +103,25 @@ pub fn run(args: Args) -> CliResult {
         tolerance_mm: args.tolerance_mm,
         ..IkOptions::default()
     };
-    let (robot, kind, start, from) = match args.from.as_str() {
+    let heat = super::plan::heating(&args.heat)?;
+    let mechanism = args.mechanism.as_deref();
+    let (robot, kind, start, from, reaches) = match args.from.as_str() {
         "straight" => {
             let robot = load_robot(args.robot.as_deref().unwrap_or("paper-rmcr"))?;
             let kind = args.model.unwrap_or(ModelKind::Rod);
-            let controls = controls_with_psi(&robot, &args.psi)?
-                .field(field_from_flags(args.field_mt.unwrap_or(4.0), args.field_deg.unwrap_or(90.0))?);
+            let (mt, deg) = (args.field_mt.unwrap_or(4.0), args.field_deg.unwrap_or(90.0));
+            let controls = controls_with_psi(&robot, &args.psi)?.field(field_from_flags(mt, deg)?);
+            // a derived reach is heated from the start: the robot at the start's psi
+            let mut at_start = robot.clone();
+            for (m, p) in robot.modules().zip(&controls.psi).filter(|(m, _)| m.reprogrammable) {
+                at_start.set_psi(&m.name, *p)?;
+            }
+            let plan_start = PlanStart::straight(&at_start, mt, deg, Resolution::default())?;
+            let (robot, reaches, applied) =
+                with_mechanism(&robot, kind, &ModelOptions::default(), &plan_start, mechanism, &heat)?;
             let model = Model::new(kind, &robot, &ModelOptions::default())?;
-            (robot, kind, IkStart::straight(model, Resolution::default(), &controls)?, "straight".to_string())
+            let start = IkStart::straight(model, Resolution::default(), &controls)?;
+            (robot, kind, start, "straight".to_string(), (reaches, applied))
         }
         name => {
             let given = [
@@ -121,15 +141,25 @@ pub fn run(args: Args) -> CliResult {
             let scenario = super::simulate::load(name)?;
             let kind = super::simulate::model_kind(args.model, &scenario);
             let options = ModelOptions::default().with_interaction_model(scenario.interaction);
-            let model = Model::new(kind, &scenario.robot, &options)?;
+            let plan_start = PlanStart::from_scenario(&scenario)?;
+            let (robot, reaches, applied) =
+                with_mechanism(&scenario.robot, kind, &options, &plan_start, mechanism, &heat)?;
+            let model = Model::new(kind, &robot, &options)?;
             let follower = rmcr::scenario::follow::follower_at_end(model, &scenario)?;
-            (scenario.robot.clone(), kind, IkStart::at(&follower), scenario.name.clone())
+            (robot, kind, IkStart::at(&follower), scenario.name.clone(), (reaches, applied))
         }
     };
     let free = free_list(&robot, &args.free)?;
     let result = inverse::solve(&start, &free, &target, &options)?;
     if args.json {
-        return print_json(&to_json(&robot, kind, &from, &result));
+        let mut v = to_json(&robot, kind, &from, &result);
+        if !reaches.0.is_empty() {
+            v["reach"] = reach_json(&reaches.0, &reaches.1);
+        }
+        return print_json(&v);
+    }
+    for (r, a) in reaches.0.iter().zip(&reaches.1) {
+        outln!("{}", reach_text(r, *a));
     }
     print(&robot, kind, &from, &result);
     Ok(())

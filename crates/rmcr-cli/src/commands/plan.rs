@@ -100,7 +100,7 @@ fn list(text: Option<&str>) -> Vec<String> {
     text.map(|t| t.split(',').map(|s| s.trim().to_string()).filter(|s| !s.is_empty()).collect()).unwrap_or_default()
 }
 
-fn heating(text: &str) -> Result<Heating, CliError> {
+pub fn heating(text: &str) -> Result<Heating, CliError> {
     let bad = |why: String| CliError::Flag(format!("--heat {text}"), why);
     let Some((a, b)) = text.split_once(':') else { return Err(bad("expected CURRENT_MA:SECONDS, e.g. 130:8".into())) };
     let current_ma = super::args::current_ma(a).map_err(bad)?;
@@ -109,6 +109,61 @@ fn heating(text: &str) -> Result<Heating, CliError> {
         return Err(bad("the current must be > 0 mA to heat".into()));
     }
     Ok(Heating { current_ma, duration_s, ..Heating::default() })
+}
+
+/// `robot` with the reach of every `--mechanism` module (comma separated) derived by heating
+/// it on the robot from `start` and set as its psi range where the robot file gives none:
+/// the robot, the reaches, and for each whether it was applied.
+pub fn with_mechanism(
+    robot: &Robot,
+    kind: ModelKind,
+    options: &ModelOptions,
+    start: &PlanStart,
+    mechanism: Option<&str>,
+    heat: &Heating,
+) -> Result<(Robot, Vec<Reach>, Vec<bool>), CliError> {
+    let mut reaches: Vec<Reach> = Vec::new();
+    let names = list(mechanism);
+    if !names.is_empty() {
+        let model = Model::new(kind, robot, options)?;
+        for m in &names {
+            let r = reach::derive(&model, start, m, heat)
+                .map_err(|e| CliError::Flag(format!("--mechanism {m}"), e.to_string()))?;
+            reaches.push(r);
+        }
+    }
+    let (robot, applied) = reach::with_reach(robot, &reaches)?;
+    Ok((robot, reaches, applied))
+}
+
+/// The text line of one derived reach.
+pub fn reach_text(r: &Reach, applied: bool) -> String {
+    format!(
+        "reach of {}: psi {:.1}° … {:.1}° by heating ({:.2} s rise, {:.1}°/s heating, {:.1}°/s cooling){}",
+        r.module,
+        r.range_deg[0],
+        r.range_deg[1],
+        r.rise_time_s,
+        r.heat_rate_deg_per_s,
+        r.cool_rate_deg_per_s,
+        if applied { "" } else { " — not used: the robot file's psi_range_deg wins" }
+    )
+}
+
+/// The JSON of the derived reaches.
+pub fn reach_json(reaches: &[Reach], applied: &[bool]) -> Value {
+    json!(
+        reaches
+            .iter()
+            .zip(applied)
+            .map(|(r, a)| json!({
+                "module": r.module, "range_deg": r.range_deg, "peak_deg": r.peak_deg,
+                "rise_time_s": r.rise_time_s, "return_time_s": r.return_time_s,
+                "heat_rate_deg_per_s": r.heat_rate_deg_per_s, "cool_rate_deg_per_s": r.cool_rate_deg_per_s,
+                "applied": a,
+            }))
+            .collect::<Vec<_>>()
+    )
 }
 
 /// How the plan file names its robot: a built-in name, or the robot file's absolute path.
@@ -209,16 +264,8 @@ pub fn run(args: Args) -> CliResult {
         ));
     }
     let model_options = ModelOptions::default().with_interaction_model(interaction);
-    // the reach of each --mechanism module, derived on the robot from the start
-    let mut reaches: Vec<Reach> = Vec::new();
-    let mechanism = list(args.mechanism.as_deref());
-    if !mechanism.is_empty() {
-        let model = Model::new(kind, &robot, &model_options)?;
-        for m in &mechanism {
-            reaches.push(reach::derive(&model, &start, m, &heat).map_err(|e| flag("--mechanism", m, e))?);
-        }
-    }
-    let (robot, applied) = reach::with_reach(&robot, &reaches)?;
+    let (robot, reaches, applied) =
+        with_mechanism(&robot, kind, &model_options, &start, args.mechanism.as_deref(), &heat)?;
     for (r, a) in reaches.iter().zip(&applied) {
         if *a {
             options.module_rates.push((r.module.clone(), [r.heat_rate_deg_per_s, r.cool_rate_deg_per_s]));
@@ -311,12 +358,7 @@ pub fn to_json(
         "moves": p.moves.iter().map(move_json).collect::<Vec<_>>(),
         "search": { "nodes": p.nodes, "expanded": p.expanded, "edges": p.edges },
         "lattice": p.axes.iter().map(|(n, a)| json!({ "control": n, "values_deg": a })).collect::<Vec<_>>(),
-        "reach": reaches.iter().zip(applied).map(|(r, a)| json!({
-            "module": r.module, "range_deg": r.range_deg, "peak_deg": r.peak_deg,
-            "rise_time_s": r.rise_time_s, "return_time_s": r.return_time_s,
-            "heat_rate_deg_per_s": r.heat_rate_deg_per_s, "cool_rate_deg_per_s": r.cool_rate_deg_per_s,
-            "applied": a,
-        })).collect::<Vec<_>>(),
+        "reach": reach_json(reaches, applied),
         "out": out,
     })
 }
@@ -336,16 +378,7 @@ fn print(robot: &Robot, kind: ModelKind, from: &str, p: &Plan, reaches: &[Reach]
         if t.attached.is_empty() { String::new() } else { format!(", {} attached", t.attached.join(" and ")) }
     );
     for (r, a) in reaches.iter().zip(applied) {
-        outln!(
-            "reach of {}: psi {:.1}° … {:.1}° by heating ({:.2} s rise, {:.1}°/s heating, {:.1}°/s cooling){}",
-            r.module,
-            r.range_deg[0],
-            r.range_deg[1],
-            r.rise_time_s,
-            r.heat_rate_deg_per_s,
-            r.cool_rate_deg_per_s,
-            if *a { "" } else { " — not used: the robot file's psi_range_deg wins" }
-        );
+        outln!("{}", reach_text(r, *a));
     }
     outln!("{} ({} lattice nodes, {} edges followed)", p.stop.describe(), p.nodes, p.edges);
     for (k, m) in p.moves.iter().enumerate() {
