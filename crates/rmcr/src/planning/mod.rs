@@ -23,7 +23,10 @@
 //! rates of the SMA model's heat step, [`HEAT_RATE_DEG_PER_S`], [`COOL_RATE_DEG_PER_S`]).
 //!
 //! **Search.** Dijkstra's algorithm (A* with a zero heuristic: no lower bound on the time
-//! still needed is known, snaps change the tip at no cost) from the start node. The first
+//! still needed is known, snaps change the tip at no cost) from the start node, with lazy
+//! edges (an edge's cost depends on the controls only: it is followed when it leaves the
+//! queue) and without the way back along a move that met no snap (it retraces its branch
+//! to the node it came from). The first
 //! node taken from the queue that has the required contacts and a tip within the window of
 //! the target is the fastest such node on the lattice; its last leg is then refined by
 //! inverse kinematics on the field (direction; with a position target also magnitude)
