@@ -198,3 +198,36 @@ fn the_derived_reach_and_planning_with_it() {
         }
     }
 }
+
+/// The paper's Step-1–3 is a lattice path to the target (MRM-1 0 → −225° in 45° steps at
+/// 4 mT, then the field 90° → 150°: tip within the window of 300°, the modules attached),
+/// and the plan found is no slower on the same clock (Dijkstra: the fastest lattice path).
+#[test]
+fn the_plan_is_no_slower_than_the_papers_step_1_to_3() {
+    let robot = paper(Some([-225.0, 0.0]));
+    let s = start(&robot);
+    let target = attached_300(&robot);
+    let o = PlanOptions::default();
+    let mut f = s.follower(rod(&robot)).unwrap();
+    let mut cost = 0.0;
+    let mut sp = f.setpoint().clone();
+    for k in 1..=5 {
+        let (a, b) = (-45.0 * (k - 1) as f64, -45.0 * k as f64);
+        sp.psi[1] = b.to_radians();
+        f.follow_to(&sp, &mut |_| {}).unwrap();
+        cost += psi_cost(a, b, 0.0, [o.heat_rate_deg_per_s, o.cool_rate_deg_per_s]);
+    }
+    for to in [120.0f64, 150.0] {
+        sp.angle = to.to_radians();
+        f.follow_to(&sp, &mut |_| {}).unwrap();
+        cost += 30.0 / o.slew_deg_per_s;
+    }
+    let tip = f.equilibrium().tip;
+    let contacts = contacts_of(&f);
+    assert!((tip.angle_deg - 300.0).abs() <= o.window_deg, "{tip:?}");
+    assert!(target.attached_in(&module_contacts(&robot, &contacts)), "{contacts:?}");
+    let p = plan(rod(&robot), &s, &target, &o).unwrap();
+    let lattice: f64 = p.moves.iter().filter(|m| !m.refined).map(|m| m.cost_s).sum();
+    assert!(lattice <= cost + 1e-9, "plan {lattice} s vs the paper's {cost} s");
+    assert!(p.total_s < cost, "{} vs {cost}", p.total_s);
+}
