@@ -50,13 +50,13 @@ pub struct Args {
     /// Write the plan, a scenario file that `rmcr simulate` follows, here.
     #[arg(long, value_name = "FILE")]
     pub out: PathBuf,
-    /// Lattice step of the field direction, degrees.
+    /// Lattice step of the field direction, degrees (0.5 to 180).
     #[arg(long, default_value_t = 30.0)]
     pub field_step_deg: f64,
     /// The field direction stays within ± this of the start's, degrees.
     #[arg(long, default_value_t = 180.0)]
     pub field_span_deg: f64,
-    /// Lattice step of each psi, degrees.
+    /// Lattice step of each psi, degrees (0.5 to 360).
     #[arg(long, default_value_t = 45.0)]
     pub psi_step_deg: f64,
     /// Field direction slew rate of the coil system, degrees per second.
@@ -80,7 +80,7 @@ pub struct Args {
     /// Tip position tolerance, mm.
     #[arg(long, default_value_t = 0.01)]
     pub tolerance_mm: f64,
-    /// Most edges followed before giving up.
+    /// Most edges followed before giving up (at most 1000000).
     #[arg(long, default_value_t = 20_000)]
     pub max_edges: usize,
     /// Modules whose psi range (and SMA rates) are derived by heating their SMA spring on

@@ -133,11 +133,11 @@ impl PlanTarget {
 /// Options of [`plan`].
 #[derive(Debug, Clone, PartialEq)]
 pub struct PlanOptions {
-    /// Lattice step of the field direction, deg (default 30).
+    /// Lattice step of the field direction, deg (default 30; 0.5 to 180).
     pub field_step_deg: f64,
     /// The field direction stays within ± this of the start's, deg (default 180).
     pub field_span_deg: f64,
-    /// Lattice step of each psi, deg (default 45).
+    /// Lattice step of each psi, deg (default 45; 0.5 to 360).
     pub psi_step_deg: f64,
     /// Field direction slew rate of the coil system, deg/s (default 90).
     pub slew_deg_per_s: f64,
@@ -166,7 +166,7 @@ pub struct PlanOptions {
     pub tolerance_mm: f64,
     /// Field magnitude range of the refinement, mT (default 0–8, the paper's coil system).
     pub field_range_mt: [f64; 2],
-    /// Most edges followed before the search gives up (default 20 000).
+    /// Most edges followed before the search gives up (default 20 000; at most 10⁶).
     pub max_edges: usize,
 }
 
@@ -196,10 +196,17 @@ impl Default for PlanOptions {
 impl PlanOptions {
     /// Checks every number (finite, positive, within its bound); errors name the option.
     pub fn check(&self) -> Result<()> {
+        // lattice steps of at least 0.5°: the axes stay below 15,000 values
+        for (what, v, lo, hi) in [
+            ("field lattice step (deg)", self.field_step_deg, 0.5, 180.0),
+            ("psi lattice step (deg)", self.psi_step_deg, 0.5, 360.0),
+        ] {
+            if !(v.is_finite() && (lo..=hi).contains(&v)) {
+                return Err(Error::out_of_range(what, v, format!("{lo} ≤ value ≤ {hi}")));
+            }
+        }
         for (what, v, hi) in [
-            ("field lattice step (deg)", self.field_step_deg, 180.0),
             ("field span (deg)", self.field_span_deg, 3600.0),
-            ("psi lattice step (deg)", self.psi_step_deg, 360.0),
             ("slew rate (deg/s)", self.slew_deg_per_s, 1e9),
             ("field ramp rate (mT/s)", self.field_rate_mt_per_s, 1e9),
             ("heating rate (deg/s)", self.heat_rate_deg_per_s, 1e9),
@@ -226,8 +233,8 @@ impl PlanOptions {
                 ),
             });
         }
-        if self.max_edges == 0 {
-            return Err(Error::out_of_range("edge budget", 0.0, "at least 1"));
+        if !(1..=1_000_000).contains(&self.max_edges) {
+            return Err(Error::out_of_range("edge budget", self.max_edges as f64, "1 to 1000000 edges"));
         }
         Ok(())
     }

@@ -113,6 +113,8 @@ fn bad_targets_and_options_are_refused() {
         PlanOptions { slew_deg_per_s: -1.0, ..PlanOptions::default() },
         PlanOptions { field_span_deg: 10.0, ..PlanOptions::default() },
         PlanOptions { max_edges: 0, ..PlanOptions::default() },
+        PlanOptions { max_edges: 10_000_000, ..PlanOptions::default() },
+        PlanOptions { field_step_deg: 1e-6, ..PlanOptions::default() },
     ] {
         assert!(plan(rod(&robot), &start(&robot), &target, &o).is_err(), "{o:?}");
     }
