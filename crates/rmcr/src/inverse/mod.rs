@@ -37,6 +37,7 @@ use nalgebra::{DMatrix, DVector};
 
 #[cfg(test)]
 mod tests;
+pub mod track;
 
 /// Where the tip must go (file units).
 #[derive(Debug, Clone, PartialEq)]
