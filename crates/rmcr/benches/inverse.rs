@@ -3,10 +3,14 @@
 //! ramped from straight, iterated, each distinct solution's path followed again) and with
 //! one start; pcc and rod. Calibration of three parameters (two moduli, a moment) on the
 //! 50 rows of examples/data/calibration-paper-rmcr.csv with the rod model, from the robot
-//! file's values.
+//! file's values. One tracking step (rod, matched controller, field direction free) from
+//! 4 mT along +y with MRM-1 at −60°: the Jacobian at the state, the damped step toward a
+//! tip target 0.5° (one 1° increment of the field direction) and 3° away, the plant
+//! followed there.
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use rmcr::calibration::{CalibrationData, CalibrationOptions, calibrate};
+use rmcr::inverse::track::{TrackOptions, Tracker};
 use rmcr::inverse::{IkOptions, IkStart, Target, solve};
 use rmcr::models::{Controls, Model, ModelKind, ModelOptions, Resolution};
 use rmcr::robot::Robot;
@@ -30,6 +34,21 @@ fn bench(c: &mut Criterion) {
                 })
             });
         }
+    }
+    let bent = Controls::new(&robot).field_mt_deg(4.0, 90.0).psi_deg("MRM-1", -60.0).expect("psi");
+    let model = Model::new(ModelKind::Rod, &robot, &ModelOptions::default()).expect("model");
+    let start = IkStart::straight(model, Resolution::default(), &bent).expect("start");
+    let tracker = Tracker::new(&start, None, &[Input::FieldDirection], &TrackOptions::default()).expect("tracker");
+    let tip = tracker.plant().equilibrium().tip.angle_deg;
+    for d in [0.5, 3.0] {
+        let target = Target::new(tip - d, None).expect("target");
+        c.bench_function(&format!("track step rod field-deg {d} deg"), |b| {
+            b.iter_batched(
+                || tracker.clone(),
+                |mut t| t.step(black_box(&target)).expect("step"),
+                criterion::BatchSize::SmallInput,
+            )
+        });
     }
     let data = CalibrationData::from_csv(
         include_str!("../../../examples/data/calibration-paper-rmcr.csv"),

@@ -167,6 +167,4 @@ fn bad_paths_and_options_are_refused() {
     assert!(Tracker::new(&st, None, &free(&r, &["field-deg"]), &o).is_err());
     assert!(Tracker::new(&st, None, &free(&r, &["moment:MRM-1"]), &TrackOptions::default()).is_err());
     assert!(Tracker::new(&st, None, &[], &TrackOptions::default()).is_err());
-    let mcr = Robot::builtin("paper-mcr").unwrap();
-    let _ = mcr;
 }
