@@ -25,6 +25,8 @@ enum Command {
     Ik(commands::ik::Args),
     /// Fit moduli, magnet moments and the base angle to measurements along one path.
     Calibrate(commands::calibrate::Args),
+    /// Track a tip path in time: resolved-rate control, closed loop on the simulated robot.
+    Track(commands::track::Args),
     /// List the built-in robots.
     Robots(commands::robots::Args),
     /// Validate a robot file and summarise it.
@@ -57,6 +59,7 @@ fn main() -> ExitCode {
         Command::Solve(a) => commands::solve::run(a),
         Command::Ik(a) => commands::ik::run(a),
         Command::Calibrate(a) => commands::calibrate::run(a),
+        Command::Track(a) => commands::track::run(a),
         Command::Robots(a) => commands::robots::run(a),
         Command::Check(a) => commands::check::run(a),
         Command::Design(a) => commands::design::run(a),

@@ -30,6 +30,7 @@ pub mod serve;
 pub mod simulate;
 pub mod sma;
 pub mod solve;
+pub mod track;
 pub mod workspace;
 
 use std::fmt;
