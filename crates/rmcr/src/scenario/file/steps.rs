@@ -114,13 +114,6 @@ fn step(
                 "a heat step cannot also reprogram a module, change the field or drive sources; split it into two steps",
             ));
         }
-        if drive.is_some_and(|d| !d.is_uniform()) {
-            return Err(src.error(
-                h.span(),
-                format!("{prefix}.heat"),
-                "heat steps are not supported together with non-uniform field sources yet; use [field] (a uniform field) with heat steps",
-            ));
-        }
         return heat(src, robot, h, prefix, heated);
     }
     let kinds = [s.reprogram.is_some(), s.field.is_some(), s.coils.is_some(), s.move_to.is_some()];
