@@ -21,6 +21,7 @@ pub mod follow;
 pub mod heat;
 pub mod output;
 mod record;
+pub mod schedule;
 pub mod simulate;
 pub mod sweep;
 
