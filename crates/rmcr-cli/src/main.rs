@@ -27,6 +27,8 @@ enum Command {
     Calibrate(commands::calibrate::Args),
     /// Track a tip path in time: resolved-rate control, closed loop on the simulated robot.
     Track(commands::track::Args),
+    /// The actuation schedule of a scenario: coil and SMA currents over time, checked.
+    Schedule(commands::schedule::Args),
     /// List the built-in robots.
     Robots(commands::robots::Args),
     /// Validate a robot file and summarise it.
@@ -60,6 +62,7 @@ fn main() -> ExitCode {
         Command::Ik(a) => commands::ik::run(a),
         Command::Calibrate(a) => commands::calibrate::run(a),
         Command::Track(a) => commands::track::run(a),
+        Command::Schedule(a) => commands::schedule::run(a),
         Command::Robots(a) => commands::robots::run(a),
         Command::Check(a) => commands::check::run(a),
         Command::Design(a) => commands::design::run(a),

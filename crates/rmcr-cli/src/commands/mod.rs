@@ -25,6 +25,7 @@ pub mod mechanism_report;
 pub mod mrm;
 pub mod reproduce;
 pub mod robots;
+pub mod schedule;
 pub mod sensitivities;
 pub mod serve;
 pub mod simulate;

@@ -351,16 +351,18 @@ impl Schedule {
             });
         }
         let q = |s: &str| toml::Value::String(s.to_string()).to_string();
+        // numbers as written, without the round-off of the unit conversions
+        let n = |v: f64| (v * 1e9).round() / 1e9 + 0.0;
         let mut out = String::new();
         let _ =
             writeln!(out, "# The actuation schedule of '{}' as coil and heat steps (rmcr schedule).", scenario.name);
         let _ = writeln!(out, "name = {}", q(&format!("{}-schedule", scenario.name)));
         let _ = writeln!(out, "robot = {}", q(&robot.name));
         let _ = writeln!(out, "model = {}", q(scenario.model.name()));
-        let _ = writeln!(out, "resolution_deg = {}", scenario.resolution.to_degrees());
-        let _ = writeln!(out, "resolution_mt = {}", scenario.resolution_magnitude / MT);
+        let _ = writeln!(out, "resolution_deg = {}", n(scenario.resolution.to_degrees()));
+        let _ = writeln!(out, "resolution_mt = {}", n(scenario.resolution_magnitude / MT));
         let _ = writeln!(out, "sources = {}", q(sources));
-        let _ = writeln!(out, "sources_offset_mm = [{}, {}, {}]", offset_mm[0], offset_mm[1], offset_mm[2]);
+        let _ = writeln!(out, "sources_offset_mm = [{}, {}, {}]", n(offset_mm[0]), n(offset_mm[1]), n(offset_mm[2]));
         if scenario.interaction == InteractionModel::Exact {
             let _ = writeln!(out, "interaction = \"exact\"");
         }
@@ -373,8 +375,8 @@ impl Schedule {
                         out,
                         "\n[[steps]]\nname = {}\ncoils = {{ to_deg = {}, field_mt = {} }}",
                         q(name),
-                        angle.to_degrees(),
-                        magnitude / MT
+                        n(angle.to_degrees()),
+                        n(magnitude / MT)
                     );
                 }
                 Part::Heat { name, module, current_ma, duration_s, cool_s, clockwise } => {

@@ -1,0 +1,65 @@
+//! `rmcr schedule` end to end: the example scenario's schedule as CSV and as a scenario that
+//! `rmcr simulate` follows to the original's end, and the refusals.
+
+use std::process::{Command, Output};
+
+const TURN: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../../examples/scenarios/mrm1-heat-turn.toml");
+
+fn rmcr(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_rmcr")).args(args).output().expect("run rmcr")
+}
+
+fn json(o: &Output) -> serde_json::Value {
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    serde_json::from_slice(&o.stdout).unwrap()
+}
+
+/// The schedule of `mrm1-heat-turn` on paper-hcs: 445 rows at 20 Hz over 22.17 s, within
+/// the 5 A limits; its scenario, simulated, ends within 0.3° and 0.3 mm of the original.
+#[test]
+fn schedule_writes_a_csv_and_a_scenario_that_simulates_to_the_same_end() {
+    let dir = std::env::temp_dir().join(format!("rmcr-schedule-{}", std::process::id()));
+    let (csv, toml) = (dir.join("s.csv"), dir.join("s.toml"));
+    let v = json(&rmcr(&[
+        "schedule",
+        TURN,
+        "--out",
+        csv.to_str().unwrap(),
+        "--scenario-out",
+        toml.to_str().unwrap(),
+        "--json",
+    ]));
+    assert_eq!(v["rows"], 445, "{v}");
+    assert!(v["max_abs_current_a"].as_array().unwrap().iter().all(|i| i.as_f64().unwrap() <= 5.0));
+    assert_eq!(v["max_sma_current_ma"][1], 130.0);
+    let text = std::fs::read_to_string(&csv).unwrap();
+    assert!(text.starts_with("t_s,step,ix_a,iy_a,iz_a,"), "{}", &text[..80]);
+    assert_eq!(text.lines().count(), 446);
+    let end = |scenario: &str| {
+        let sim = json(&rmcr(&["simulate", scenario, "--json"]));
+        let f = sim["frames"].as_array().unwrap().last().unwrap().clone();
+        (f["tip"]["angle_deg"].as_f64().unwrap(), f["tip"]["position_mm"][0].as_f64().unwrap(), f["in_contact"].clone())
+    };
+    let (a, b) = (end(TURN), end(toml.to_str().unwrap()));
+    assert!((a.0 - b.0).abs() < 0.3 && (a.1 - b.1).abs() < 0.3 && a.2 == b.2, "{a:?} vs {b:?}");
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn schedule_refuses_what_it_cannot_play() {
+    let out = std::env::temp_dir().join(format!("rmcr-schedule-bad-{}.csv", std::process::id()));
+    let o = out.to_str().unwrap();
+    let fails = |args: &[&str], says: &[&str]| {
+        let r = rmcr(args);
+        let e = String::from_utf8_lossy(&r.stderr).into_owned();
+        assert!(!r.status.success() && !e.contains("panicked"), "{e}");
+        for s in says {
+            assert!(e.contains(s), "'{s}' not in: {e}");
+        }
+    };
+    fails(&["schedule", "paper-sequence", "--out", o], &["step 'Step-1'", "heat step"]);
+    fails(&["schedule", TURN, "--out", o, "--rate-hz", "0"], &["--rate-hz"]);
+    fails(&["schedule", TURN, "--out", o, "--sma-range-ma", "0,100"], &["step 'heat'", "130 mA"]);
+    fails(&["schedule", TURN, "--out", o, "--sources", "nonexistent-set"], &["nonexistent-set"]);
+    assert!(!out.exists(), "nothing written on a refusal");
+}
