@@ -5,9 +5,11 @@
 //! `psi_deg:MODULE` (optional; a module without one keeps the robot file's psi); measurement
 //! columns `tip_angle_deg`, `tip_x_mm`, `tip_y_mm`, `x_mm:MODULE`, `y_mm:MODULE` (module
 //! centres as markers), at least one. An empty measurement cell means "not measured in this
-//! row"; control cells must all be given. Lines starting with `#` and blank lines are skipped.
+//! row"; control cells must all be given, angles within ±3600°. Lines starting with `#` and
+//! blank lines are skipped.
 
 use crate::error::Readable;
+use crate::input::bounds::ANGLE_DEG;
 use crate::models::Setpoint;
 use crate::robot::Robot;
 use crate::sensitivity::Output;
@@ -182,10 +184,18 @@ impl CalibrationData {
                     format!("{} mT is outside 0 … {max_mt} mT", Readable(b)),
                 ));
             }
-            let a = cell(field_deg, false)?.unwrap_or_default();
+            // angles within the bound of every angle (ten turns), so a path never asks for
+            // an absurd number of increments
+            let angle = |c: usize| -> Result<f64> {
+                let v = cell(c, false)?.unwrap_or_default();
+                ANGLE_DEG
+                    .check(&names[c], v)
+                    .map_err(|m| err(Some(line), format!("column {} ({})", c + 1, names[c]), m))
+            };
+            let a = angle(field_deg)?;
             let mut psi = psi0.clone();
             for ((i, _), c) in psi_columns.iter().zip(&psi_at) {
-                psi[*i] = cell(*c, false)?.unwrap_or_default().to_radians();
+                psi[*i] = angle(*c)?.to_radians();
             }
             let values = measured_at.iter().map(|c| cell(*c, true)).collect::<Result<Vec<_>>>()?;
             if values.iter().all(Option::is_none) {

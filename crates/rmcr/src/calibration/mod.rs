@@ -33,6 +33,7 @@ mod tests;
 
 pub use data::{CalibrationData, Measured, Row};
 
+use crate::input::bounds::MAX_INCREMENTS;
 use crate::mechanism::fit::{SeededNormal, student_t_975};
 use crate::models::{Follower, Model, ModelKind, ModelOptions, Resolution};
 use crate::numerics::least_squares::damped_step;
@@ -291,6 +292,30 @@ fn check_inputs(inputs: &[Input]) -> Result<()> {
     Ok(())
 }
 
+/// Refuses data whose path takes more than [`MAX_INCREMENTS`] increments (1° and 0.1 mT, as
+/// the rows are followed), naming the first row beyond the limit.
+fn check_work(data: &CalibrationData) -> Result<()> {
+    let res = Resolution::default();
+    let mut total = 0.0;
+    for (k, row) in data.rows.iter().enumerate() {
+        total += match k {
+            0 => crate::models::ramp_increments(&row.setpoint.controls(), &res) as f64,
+            _ => data.rows[k - 1].setpoint.increments(&row.setpoint, &res) as f64,
+        };
+        if total > MAX_INCREMENTS {
+            return Err(Error::Input {
+                file: data.file.clone(),
+                line: (row.line > 0).then_some(row.line),
+                key: format!("row {}", k + 1),
+                message: format!(
+                    "the robot cannot be followed to this row within the work limit: the path up to here takes about {total:.0} increments of 1° and 0.1 mT, more than {MAX_INCREMENTS:.0}"
+                ),
+            });
+        }
+    }
+    Ok(())
+}
+
 /// Fits `inputs` (parameters of `robot`, starting from its values) to `data` with the model
 /// `kind`; see the module's docs.
 pub fn calibrate(
@@ -302,6 +327,7 @@ pub fn calibrate(
     lm: &CalibrationOptions,
 ) -> Result<CalibrationResult> {
     check_inputs(inputs)?;
+    check_work(data)?;
     let initial: Vec<f64> = inputs.iter().map(|i| parameter_value(robot, i)).collect::<Result<_>>()?;
     let scales: Vec<f64> = inputs.iter().zip(&initial).map(|(i, v)| scale(i, *v)).collect();
     if let Some((i, _)) = inputs.iter().zip(&scales).find(|(_, s)| !(**s > 0.0 && s.is_finite())) {

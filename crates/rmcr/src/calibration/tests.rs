@@ -213,3 +213,43 @@ fn bad_data_name_line_and_column() {
     assert!(fit(&["moment:MRM-1", "moment:MRM-1"]).contains("fitted twice"));
     assert!(fit(&["moment:MRM-1", "moment:MRM-2"]).contains("2 measured values for 2 parameters"));
 }
+
+/// A row the robot cannot be followed to names its line and row: a row whose path passes a
+/// failure of the model (the rod with its Newton iteration limited cannot cross the snap
+/// where MRM-1, turned to −225° at 4 mT, attaches to MRM-2 near −218°; the rows before it
+/// are followed), and a row beyond the work limit (a field of 20 T, 200 000 increments of
+/// 0.1 mT; before this check the row was followed, 10⁶ increments long). An angle beyond
+/// ±3600° is refused at its cell (before, a field direction of 10⁹° was accepted and its
+/// path of 10⁹ increments started).
+#[test]
+fn a_row_the_robot_cannot_reach_is_named() {
+    use crate::models::rod::RodOptions;
+    let robot = robot();
+    let text =
+        "field_mt,field_deg,psi_deg:MRM-1,tip_angle_deg\n4,90,0,90\n4,90,-60,120\n4,90,-120,200\n4,90,-225,280\n";
+    let data = CalibrationData::from_csv(text, "d.csv", &robot).unwrap();
+    let fit = inputs(&robot, &["moment:MRM-1"]);
+    // 40 Newton iterations per increment cross every row but the snap's (the defaults allow
+    // 20 000 and cross it)
+    let brittle = ModelOptions::default().with_rod(RodOptions::default().with_work_budget(40).unwrap());
+    let e = calibrate(ModelKind::Rod, &brittle, &robot, &data, &fit, &CalibrationOptions::default())
+        .err()
+        .expect("the snap is not crossed")
+        .to_string();
+    assert!(e.starts_with("d.csv:5: row 4: the robot cannot follow the path to this row"), "{e}");
+    assert!(e.contains("psi MRM-1 at -218.0°"), "{e}");
+    let ok = calibrate(ModelKind::Rod, &ModelOptions::default(), &robot, &data, &fit, &CalibrationOptions::default());
+    assert!(ok.is_ok(), "{:?}", ok.err());
+    let far =
+        CalibrationData::from_csv("field_mt,field_deg,tip_angle_deg\n4,90,90\n20000,90,90\n", "d.csv", &robot).unwrap();
+    let e = calibrate(ModelKind::Pcc, &ModelOptions::default(), &robot, &far, &fit, &CalibrationOptions::default())
+        .err()
+        .expect("beyond the work limit")
+        .to_string();
+    assert!(e.starts_with("d.csv:3: row 2: the robot cannot be followed to this row within the work limit"), "{e}");
+    let e = CalibrationData::from_csv("field_mt,field_deg,tip_angle_deg\n4,5000,90\n", "d.csv", &robot)
+        .err()
+        .expect("angle beyond ten turns")
+        .to_string();
+    assert!(e.starts_with("d.csv:2: column 2 (field_deg)") && e.contains("3600"), "{e}");
+}
