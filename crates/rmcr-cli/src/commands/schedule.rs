@@ -128,8 +128,8 @@ fn peaks(s: &Schedule) -> ([f64; 3], Vec<f64>) {
     let mut coils = [0.0f64; 3];
     let mut sma = vec![0.0f64; s.modules.len()];
     for r in &s.rows {
-        for k in 0..3 {
-            coils[k] = coils[k].max(r.coil_currents_a[k].abs());
+        for (c, i) in coils.iter_mut().zip(&r.coil_currents_a) {
+            *c = c.max(i.abs());
         }
         for (m, c) in sma.iter_mut().zip(&r.sma_current_ma) {
             *m = m.max(*c);

@@ -232,24 +232,30 @@ fn a_row_the_robot_cannot_reach_is_named() {
     // 40 Newton iterations per increment cross every row but the snap's (the defaults allow
     // 20 000 and cross it)
     let brittle = ModelOptions::default().with_rod(RodOptions::default().with_work_budget(40).unwrap());
-    let e = calibrate(ModelKind::Rod, &brittle, &robot, &data, &fit, &CalibrationOptions::default())
-        .err()
-        .expect("the snap is not crossed")
-        .to_string();
+    let e = refused(calibrate(ModelKind::Rod, &brittle, &robot, &data, &fit, &CalibrationOptions::default()));
     assert!(e.starts_with("d.csv:5: row 4: the robot cannot follow the path to this row"), "{e}");
     assert!(e.contains("psi MRM-1 at -218.0°"), "{e}");
     let ok = calibrate(ModelKind::Rod, &ModelOptions::default(), &robot, &data, &fit, &CalibrationOptions::default());
     assert!(ok.is_ok(), "{:?}", ok.err());
     let far =
         CalibrationData::from_csv("field_mt,field_deg,tip_angle_deg\n4,90,90\n20000,90,90\n", "d.csv", &robot).unwrap();
-    let e = calibrate(ModelKind::Pcc, &ModelOptions::default(), &robot, &far, &fit, &CalibrationOptions::default())
-        .err()
-        .expect("beyond the work limit")
-        .to_string();
+    let e = refused(calibrate(
+        ModelKind::Pcc,
+        &ModelOptions::default(),
+        &robot,
+        &far,
+        &fit,
+        &CalibrationOptions::default(),
+    ));
     assert!(e.starts_with("d.csv:3: row 2: the robot cannot be followed to this row within the work limit"), "{e}");
-    let e = CalibrationData::from_csv("field_mt,field_deg,tip_angle_deg\n4,5000,90\n", "d.csv", &robot)
-        .err()
-        .expect("angle beyond ten turns")
-        .to_string();
+    let e = refused(CalibrationData::from_csv("field_mt,field_deg,tip_angle_deg\n4,5000,90\n", "d.csv", &robot));
     assert!(e.starts_with("d.csv:2: column 2 (field_deg)") && e.contains("3600"), "{e}");
+}
+
+/// The message of an error that must happen (without printing a large Ok value).
+fn refused<T>(r: crate::Result<T>) -> String {
+    match r {
+        Ok(_) => panic!("should be refused"),
+        Err(e) => e.to_string(),
+    }
 }

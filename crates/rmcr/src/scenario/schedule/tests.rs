@@ -99,20 +99,14 @@ fn the_schedule_as_a_scenario_reproduces_the_end_state() {
 fn limits_and_unschedulable_steps_are_named() {
     let high = TURN.replace("magnitude_mt = 6.0", "magnitude_mt = 11.0");
     let sc = file::from_toml_str(&high, "high.toml", None).unwrap();
-    let e = schedule(&sc, &hcs(), &ScheduleOptions::default()).err().expect("refused").to_string();
+    let e = refused(schedule(&sc, &hcs(), &ScheduleOptions::default()));
     assert!(e.contains("step 'raise'") && e.contains("row ") && e.contains("x pair") && e.contains("limit"), "{e}");
     let o = ScheduleOptions { sma_range_ma: [0.0, 100.0], ..ScheduleOptions::default() };
-    let e = schedule(&turn(), &hcs(), &o).err().expect("refused").to_string();
+    let e = refused(schedule(&turn(), &hcs(), &o));
     assert!(e.contains("step 'heat'") && e.contains("130 mA") && e.contains("0–100 mA"), "{e}");
-    let e = schedule(&Scenario::builtin("paper-sequence").unwrap(), &hcs(), &ScheduleOptions::default())
-        .err()
-        .expect("refused")
-        .to_string();
+    let e = refused(schedule(&Scenario::builtin("paper-sequence").unwrap(), &hcs(), &ScheduleOptions::default()));
     assert!(e.contains("step 'Step-1'") && e.contains("heat step"), "{e}");
-    let e = schedule(&Scenario::builtin("paper-hcs-sequence").unwrap(), &hcs(), &ScheduleOptions::default())
-        .err()
-        .expect("refused")
-        .to_string();
+    let e = refused(schedule(&Scenario::builtin("paper-hcs-sequence").unwrap(), &hcs(), &ScheduleOptions::default()));
     assert!(e.contains("already driven"), "{e}");
     for bad in [
         ScheduleOptions { rate_hz: 0.0, ..ScheduleOptions::default() },
@@ -124,4 +118,12 @@ fn limits_and_unschedulable_steps_are_named() {
     let uniform =
         SourceSet::from_toml_str("[[sources]]\nkind = \"uniform\"\nb_mt = [0.0, 4.0, 0.0]\n", "u.toml").unwrap();
     assert!(schedule(&turn(), &uniform, &ScheduleOptions::default()).is_err(), "no coil system");
+}
+
+/// The message of an error that must happen (without printing a large Ok value).
+fn refused<T>(r: crate::Result<T>) -> String {
+    match r {
+        Ok(_) => panic!("should be refused"),
+        Err(e) => e.to_string(),
+    }
 }
