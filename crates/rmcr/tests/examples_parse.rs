@@ -50,6 +50,11 @@ fn every_example_file_parses() {
             assert!(d.rows.len() > 2);
             continue;
         }
+        if name.starts_with("tip-path-") {
+            let path = rmcr::inverse::track::TipPath::from_csv(&text(&p), &name).unwrap_or_else(|e| panic!("{e}"));
+            assert!(path.samples.len() > 2);
+            continue;
+        }
         let d = fit::read_xy_csv(&text(&p), "data.csv", None, None, true).unwrap_or_else(|e| panic!("{e}"));
         assert!(d.x.len() > 2);
     }
