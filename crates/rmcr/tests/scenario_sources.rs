@@ -3,7 +3,6 @@
 //! the `[field]` table, and bad inputs give located errors.
 
 use nalgebra::{Vector2, Vector3};
-use rmcr::Error;
 use rmcr::magnetics::SourceSet;
 use rmcr::models::rod::{RodModel, RodOptions};
 use rmcr::models::{Controls, ModelKind, PathModel};
@@ -236,10 +235,11 @@ fn a_turn_through_a_forbidden_direction_stops_at_the_increment() {
     std::fs::remove_dir_all(&dir).ok();
 }
 
-/// Heat steps follow the MRM against the applied uniform field only, so a scenario that
-/// combines them with real (non-uniform) sources is refused at the heat step.
+/// Heat steps with real (non-uniform) sources are read (the MRM's torque takes the sources'
+/// field at the magnet; the run is checked against the uniform field in
+/// `tests/heat_sources.rs`).
 #[test]
-fn heat_steps_with_real_sources_are_refused() {
+fn heat_steps_with_real_sources_are_read() {
     let text = r#"name = "x"
 robot = "paper-rmcr"
 model = "rod"
@@ -252,11 +252,6 @@ angle_deg = 90.0
 name = "heat"
 heat = { module = "MRM-1", current_ma = 130.0, duration_s = 5.0 }
 "#;
-    match file::from_toml_str(text, "x.toml", None) {
-        Err(Error::Input { line, key, message, .. }) => {
-            assert_eq!((line, key.as_str()), (Some(11), "steps[1].heat"), "{message}");
-            assert!(message.contains("non-uniform field sources"), "{message}");
-        }
-        other => panic!("{other:?}"),
-    }
+    let s = file::from_toml_str(text, "x.toml", None).unwrap();
+    assert!(matches!(s.steps[0].action, rmcr::scenario::Action::Heat { .. }) && s.drive.is_some());
 }
