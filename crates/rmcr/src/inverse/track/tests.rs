@@ -168,3 +168,36 @@ fn bad_paths_and_options_are_refused() {
     assert!(Tracker::new(&st, None, &free(&r, &["moment:MRM-1"]), &TrackOptions::default()).is_err());
     assert!(Tracker::new(&st, None, &[], &TrackOptions::default()).is_err());
 }
+
+/// A path through a snap: the tip of paper-mcr (rod, 4 mT) while the field turns clockwise
+/// from 90° to −180° in 5° samples snaps where the field passes −101.5°. Tracked with the
+/// field direction free, the plant meets the same snap in the same sample, at the same field
+/// direction (to 10⁻³°), and it is reported; the error grows toward the fold (observed 1.8°
+/// one sample before, where dθ/dα grows without bound) and is back below 0.01° after it.
+#[test]
+fn a_snap_on_the_plants_path_is_reported() {
+    let r = Robot::builtin("paper-mcr").unwrap();
+    let c0 = Controls::new(&r).field_mt_deg(4.0, 90.0);
+    let m = Model::new(ModelKind::Rod, &r, &ModelOptions::default()).unwrap();
+    let mut f = Follower::new(m.clone()).unwrap();
+    f.ramp_to(&c0).unwrap();
+    let mut samples = vec![(0.0, Target::new(f.equilibrium().tip.angle_deg, None).unwrap())];
+    let mut path_snaps = Vec::new();
+    for k in 1..=54 {
+        let s = f.set(&f.controls().clone().field_mt_deg(4.0, 90.0 - 5.0 * k as f64)).unwrap();
+        path_snaps.extend(s.events.iter().filter(|e| e.event.kind == EventKind::Snap).map(|e| (k, e.value)));
+        samples.push((0.1 * k as f64, Target::new(f.equilibrium().tip.angle_deg, None).unwrap()));
+    }
+    assert_eq!(path_snaps.len(), 1, "{path_snaps:?}");
+    let (k_snap, at) = path_snaps[0];
+    let path = TipPath::new(samples).unwrap();
+    let st = IkStart::straight(m, Resolution::default(), &c0).unwrap();
+    let mut t = Tracker::new(&st, None, &free(&r, &["field-deg"]), &TrackOptions::default()).unwrap();
+    let res = track(&mut t, &path).unwrap();
+    assert_eq!(res.snaps.len(), 1, "{:?}", res.snaps);
+    let (t_snap, e) = &res.snaps[0];
+    assert!((t_snap - 0.1 * k_snap as f64).abs() < 1e-9 && (e.value - at).abs() < 1e-3, "{t_snap} {} vs {at}", e.value);
+    assert!(res.samples[..k_snap].iter().all(|s| s.error_deg.abs() < 2.0));
+    assert!(res.samples[k_snap..].iter().all(|s| s.error_deg.abs() < 0.01));
+    assert!(res.samples[k_snap - 1].error_deg.abs() > 0.5, "the fold is felt before the snap");
+}
