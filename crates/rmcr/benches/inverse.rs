@@ -6,7 +6,7 @@
 //! file's values. One tracking step (rod, matched controller, field direction free) from
 //! 4 mT along +y with MRM-1 at −60°: the Jacobian at the state, the damped step toward a
 //! tip target 0.5° (one 1° increment of the field direction) and 3° away, the plant
-//! followed there.
+//! followed there; and with the controller's moduli ×0.8 (its own model followed too).
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use rmcr::calibration::{CalibrationData, CalibrationOptions, calibrate};
@@ -39,7 +39,20 @@ fn bench(c: &mut Criterion) {
     let model = Model::new(ModelKind::Rod, &robot, &ModelOptions::default()).expect("model");
     let start = IkStart::straight(model, Resolution::default(), &bent).expect("start");
     let tracker = Tracker::new(&start, None, &[Input::FieldDirection], &TrackOptions::default()).expect("tracker");
+    let soft = rmcr::inverse::track::with_youngs_scaled(&robot, 0.8).expect("scaled");
+    let soft_model = Model::new(ModelKind::Rod, &soft, &ModelOptions::default()).expect("model");
+    let soft_start = IkStart::straight(soft_model, Resolution::default(), &bent).expect("start");
+    let mismatched =
+        Tracker::new(&start, Some(&soft_start), &[Input::FieldDirection], &TrackOptions::default()).expect("tracker");
     let tip = tracker.plant().equilibrium().tip.angle_deg;
+    let target = Target::new(tip - 0.5, None).expect("target");
+    c.bench_function("track step rod field-deg 0.5 deg controller moduli x0.8", |b| {
+        b.iter_batched(
+            || mismatched.clone(),
+            |mut t| t.step(black_box(&target)).expect("step"),
+            criterion::BatchSize::SmallInput,
+        )
+    });
     for d in [0.5, 3.0] {
         let target = Target::new(tip - d, None).expect("target");
         c.bench_function(&format!("track step rod field-deg {d} deg"), |b| {
