@@ -237,7 +237,6 @@ pub fn schedule(scenario: &Scenario, sources: &SourceSet, options: &ScheduleOpti
             }
             Action::Coils { .. } | Action::Move { .. } => unreachable!("scenarios with sources are refused above"),
         }
-        scenario_step_times_ok(t)?;
     }
     let end = t;
     let n = (end * options.rate_hz).floor();
@@ -301,13 +300,6 @@ pub fn schedule(scenario: &Scenario, sources: &SourceSet, options: &ScheduleOpti
         initial: (scenario.field_magnitude, scenario.field_angle),
         parts,
     })
-}
-
-fn scenario_step_times_ok(t: f64) -> Result<()> {
-    if !t.is_finite() {
-        return Err(Error::Invalid { message: "the schedule's time is not finite".into() });
-    }
-    Ok(())
 }
 
 impl Schedule {
