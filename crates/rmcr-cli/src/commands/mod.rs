@@ -26,11 +26,13 @@ pub mod mrm;
 pub mod plan;
 pub mod reproduce;
 pub mod robots;
+pub mod schedule;
 pub mod sensitivities;
 pub mod serve;
 pub mod simulate;
 pub mod sma;
 pub mod solve;
+pub mod track;
 pub mod workspace;
 
 use std::fmt;
