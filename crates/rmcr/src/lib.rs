@@ -32,6 +32,7 @@
 //! ```
 #![warn(missing_docs)]
 
+pub mod branches;
 pub mod calibration;
 pub mod error;
 pub mod geometry;

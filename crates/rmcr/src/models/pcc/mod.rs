@@ -18,6 +18,7 @@
 //! `path_model.rs`.
 
 mod arclength;
+pub(crate) mod branches;
 mod chain;
 mod descent;
 mod energy;

@@ -26,6 +26,7 @@
 //! # Ok::<(), rmcr::Error>(())
 //! ```
 
+pub(crate) mod branches;
 mod chain_rule;
 pub(crate) mod contact;
 mod continuation;
@@ -466,7 +467,7 @@ impl RodModel {
 
     /// Tangent at the tip: the last element's angle, plus the half-element rotation of a
     /// dead tip moment (M l / 2EI) that the midpoint angle does not see.
-    fn tip_angle(&self, theta: &[f64]) -> f64 {
+    pub(crate) fn tip_angle(&self, theta: &[f64]) -> f64 {
         let last = self.layout.elements.len() - 1;
         let mut a = self.layout.angle(theta, last);
         if let ElementKind::Flexible { ei, .. } = self.layout.elements[last].kind {

@@ -1,0 +1,502 @@
+//! Every equilibrium along one control, not just the one a path follows: branches of the
+//! equilibrium curve by pseudo-arclength continuation, their stability (the number of
+//! negative eigenvalues of the Hessian), folds and simple branch points with the branches
+//! that leave them, and the hysteresis loop a quasi-static sweep up and down runs
+//! (docs/branches.md).
+//!
+//! ```
+//! use rmcr::prelude::*;
+//! use rmcr::branches::{self, BranchOptions, Control, SpecialKind};
+//!
+//! // MRM-1's psi of the paper's robot at 4 mT along +y, from the straight robot at psi 0.
+//! let robot = Robot::builtin("paper-rmcr")?;
+//! let model = Model::new(ModelKind::Rod, &robot, &ModelOptions::default())?;
+//! let controls = Controls::new(&robot).field_mt_deg(4.0, 90.0);
+//! let start = rmcr::models::ramp_from_straight(&model, &controls)?.0;
+//! let control = Control::parse("psi MRM-1", &robot)?;
+//! let d = branches::diagram(&model, &start, &controls, &control, -250.0, 0.0, &BranchOptions::default())?;
+//! let fold = d.special.iter().find(|s| s.kind == SpecialKind::Fold).expect("the Step-1 snap's fold");
+//! assert!((fold.control + 217.6).abs() < 0.5);
+//! # Ok::<(), rmcr::Error>(())
+//! ```
+
+mod continuation;
+mod sweep;
+mod system;
+
+use crate::models::{Controls, Model, ModelState};
+use crate::robot::Robot;
+use crate::units::MT;
+use crate::{Error, Result};
+use continuation::{End, Kind, OnCurve, Settings, Tracer};
+use nalgebra::Vector2;
+pub use sweep::{Jump, Sweep, SweepLeg, sweep};
+pub(crate) use system::{Equations, System};
+
+/// The one control a diagram varies.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Control {
+    /// A module's psi (index base to tip, and its name), degrees.
+    Psi {
+        /// Index among the modules, base to tip.
+        module: usize,
+        /// The module's name.
+        name: String,
+    },
+    /// The uniform field's direction, degrees CCW from +x (magnitude held).
+    FieldDirection,
+    /// The uniform field's magnitude, mT (direction held).
+    FieldMagnitude,
+}
+
+impl Control {
+    /// The control named as `simulate` prints it (`psi MRM-1`) or by the flag it replaces
+    /// (`field-deg`, `field-mt`; also `psi:MRM-1`, `psi-MRM-1`).
+    pub fn parse(text: &str, robot: &Robot) -> Result<Control> {
+        let t = text.trim();
+        match t {
+            "field-deg" | "field_deg" | "field direction" => return Ok(Control::FieldDirection),
+            "field-mt" | "field_mt" | "field magnitude" => return Ok(Control::FieldMagnitude),
+            _ => {}
+        }
+        let name = ["psi ", "psi:", "psi-", "psi="].iter().find_map(|p| t.strip_prefix(p)).map(str::trim);
+        let modules: Vec<&crate::robot::Module> = robot.modules().collect();
+        let valid = || {
+            let mut v = vec!["field-deg".to_string(), "field-mt".to_string()];
+            v.extend(modules.iter().filter(|m| m.reprogrammable).map(|m| format!("psi {}", m.name)));
+            v
+        };
+        let Some(name) = name else {
+            return Err(Error::UnknownName { what: "control", name: t.to_string(), valid: valid() });
+        };
+        match modules.iter().position(|m| m.name == name) {
+            Some(i) if modules[i].reprogrammable => Ok(Control::Psi { module: i, name: name.to_string() }),
+            Some(_) => Err(Error::NotReprogrammable {
+                name: name.to_string(),
+                reprogrammable: modules.iter().filter(|m| m.reprogrammable).map(|m| m.name.clone()).collect(),
+            }),
+            None => Err(Error::UnknownName { what: "control", name: t.to_string(), valid: valid() }),
+        }
+    }
+
+    /// The name as `simulate` prints it: `psi MRM-1`, `field-deg`, `field-mt`.
+    pub fn name(&self) -> String {
+        match self {
+            Control::Psi { name, .. } => format!("psi {name}"),
+            Control::FieldDirection => "field-deg".into(),
+            Control::FieldMagnitude => "field-mt".into(),
+        }
+    }
+
+    /// The unit of its values: `deg` or `mT`.
+    pub fn unit(&self) -> &'static str {
+        match self {
+            Control::FieldMagnitude => "mT",
+            _ => "deg",
+        }
+    }
+
+    /// A value in the control's unit (deg, mT) in the continuation's (rad, mT).
+    fn internal(&self, v: f64) -> f64 {
+        match self {
+            Control::FieldMagnitude => v,
+            _ => v.to_radians(),
+        }
+    }
+
+    /// A value of the continuation (rad, mT) in the control's unit.
+    fn external(&self, u: f64) -> f64 {
+        match self {
+            Control::FieldMagnitude => u,
+            _ => u.to_degrees(),
+        }
+    }
+
+    /// The control's value (deg or mT) in `controls`.
+    pub fn value(&self, controls: &Controls) -> f64 {
+        self.external(self.planar_value(&controls.b.xy(), &controls.psi))
+    }
+
+    /// `controls` with the control at `value` (deg or mT).
+    pub fn set(&self, controls: &Controls, value: f64) -> Controls {
+        let mut c = controls.clone();
+        let mut psi = c.psi.clone();
+        let b = self.apply_planar(&controls.b.xy(), &mut psi, self.internal(value));
+        c.b = nalgebra::Vector3::new(b.x, b.y, controls.b.z);
+        c.psi = psi;
+        c
+    }
+
+    /// The value (rad or mT) in a planar field and psi.
+    pub(crate) fn planar_value(&self, b: &Vector2<f64>, psi: &[f64]) -> f64 {
+        match self {
+            Control::Psi { module, .. } => psi.get(*module).copied().unwrap_or(f64::NAN),
+            Control::FieldDirection => b.y.atan2(b.x),
+            Control::FieldMagnitude => b.norm() / MT,
+        }
+    }
+
+    /// The field at value `u` (rad or mT) of the control, `psi` set in place; `b` is the
+    /// base field.
+    pub(crate) fn apply_planar(&self, b: &Vector2<f64>, psi: &mut [f64], u: f64) -> Vector2<f64> {
+        match self {
+            Control::Psi { module, .. } => {
+                if let Some(p) = psi.get_mut(*module) {
+                    *p = u;
+                }
+                *b
+            }
+            Control::FieldDirection => Vector2::new(u.cos(), u.sin()) * b.norm(),
+            Control::FieldMagnitude => b.normalize() * (u * MT),
+        }
+    }
+
+    /// dB/du at `u` for the field controls (zero for psi).
+    pub(crate) fn field_rate(&self, b: &Vector2<f64>, u: f64) -> Vector2<f64> {
+        match self {
+            Control::Psi { .. } => Vector2::zeros(),
+            Control::FieldDirection => Vector2::new(-u.sin(), u.cos()) * b.norm(),
+            Control::FieldMagnitude => b.normalize() * MT,
+        }
+    }
+}
+
+/// How a diagram is computed.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct BranchOptions {
+    max_step: f64,
+    min_step: f64,
+    tolerance: f64,
+    budget: usize,
+    max_branches: usize,
+}
+
+impl Default for BranchOptions {
+    /// Steps of arclength (rad of shape and control, or mT) between 1e-9 and 0.2, relative
+    /// residual 1e-10, a budget of 200 000 corrector iterations, at most 16 branches.
+    fn default() -> Self {
+        BranchOptions { max_step: 0.2, min_step: 1e-9, tolerance: 1e-10, budget: 200_000, max_branches: 16 }
+    }
+}
+
+impl BranchOptions {
+    /// Largest and smallest continuation step (arclength in rad of shape and control, or
+    /// mT for a field magnitude; 0 < min < max ≤ 10).
+    pub fn with_steps(mut self, max_step: f64, min_step: f64) -> Result<Self> {
+        if !(max_step > 0.0 && max_step <= 10.0) {
+            return Err(Error::out_of_range("largest continuation step", max_step, "0 < step ≤ 10"));
+        }
+        if !(min_step > 0.0 && min_step < max_step) {
+            return Err(Error::out_of_range("smallest continuation step", min_step, "0 < min < max step"));
+        }
+        self.max_step = max_step;
+        self.min_step = min_step;
+        Ok(self)
+    }
+
+    /// Relative residual ‖g‖∞/S of a point of a branch (1e-14 ≤ tol ≤ 1e-4).
+    pub fn with_tolerance(mut self, tolerance: f64) -> Result<Self> {
+        if !(1e-14..=1e-4).contains(&tolerance) {
+            return Err(Error::out_of_range("branch tolerance", tolerance, "1e-14 ≤ tolerance ≤ 1e-4"));
+        }
+        self.tolerance = tolerance;
+        Ok(self)
+    }
+
+    /// Corrector iterations the whole diagram may spend (≥ 1).
+    pub fn with_budget(mut self, iterations: usize) -> Result<Self> {
+        if iterations == 0 {
+            return Err(Error::out_of_range("branch budget (corrector iterations)", 0.0, "≥ 1"));
+        }
+        self.budget = iterations;
+        Ok(self)
+    }
+
+    /// Most branches (the start's and those leaving branch points, ≥ 1).
+    pub fn with_max_branches(mut self, n: usize) -> Result<Self> {
+        if n == 0 {
+            return Err(Error::out_of_range("most branches", 0.0, "≥ 1"));
+        }
+        self.max_branches = n;
+        Ok(self)
+    }
+}
+
+/// A point of a branch.
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct BranchPoint {
+    /// The control's value (deg or mT).
+    pub control: f64,
+    /// Tip angle, degrees (unwrapped from the base angle).
+    pub tip_angle_deg: f64,
+    /// Tip position, mm.
+    pub tip_mm: [f64; 2],
+    /// Number of negative eigenvalues of the Hessian: 0 is a stable equilibrium.
+    pub unstable: usize,
+}
+
+/// How a branch ends, at each of its two ends.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+#[serde(rename_all = "snake_case", tag = "end")]
+pub enum BranchEnd {
+    /// At a bound of the control range.
+    Range,
+    /// It closes on itself (a loop).
+    Closed,
+    /// The continuation step fell below the smallest step at this control value: the curve
+    /// turns too sharply to be followed (a contact too stiff, a cusp).
+    Stalled {
+        /// The control's value (deg or mT).
+        control: f64,
+    },
+}
+
+/// One branch: a connected piece of the equilibrium curve, in order along it.
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct Branch {
+    /// The branch's points.
+    pub points: Vec<BranchPoint>,
+    /// The special point it leaves (index into [`Diagram::special`]), `None` for the start's.
+    pub from_special: Option<usize>,
+    /// How its first and last points end it.
+    pub ends: [BranchEnd; 2],
+}
+
+/// The kind of a special point.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum SpecialKind {
+    /// A limit point: the branch turns back in the control; one eigenvalue crosses zero.
+    Fold,
+    /// A simple branch point: an eigenvalue crosses zero without a fold; another branch
+    /// crosses here.
+    BranchPoint,
+}
+
+/// A fold or branch point.
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct SpecialPoint {
+    /// What it is.
+    pub kind: SpecialKind,
+    /// The branch it was found on (index into [`Diagram::branches`]).
+    pub branch: usize,
+    /// Where it is.
+    #[serde(flatten)]
+    pub point: BranchPoint,
+    /// Negative eigenvalues of the Hessian just before and just after it along the branch.
+    pub unstable_before: usize,
+    /// See `unstable_before`.
+    pub unstable_after: usize,
+}
+
+/// The branch diagram along one control.
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct Diagram {
+    /// The control, named as `simulate` prints it.
+    pub control: String,
+    /// Its unit (`deg`, `mT`).
+    pub unit: &'static str,
+    /// The range, in the control's unit.
+    pub range: [f64; 2],
+    /// The start's value of the control.
+    pub start: f64,
+    /// Every branch found.
+    pub branches: Vec<Branch>,
+    /// Folds and branch points, in the order found.
+    pub special: Vec<SpecialPoint>,
+    /// Corrector iterations spent.
+    pub iterations: usize,
+}
+
+/// The branch diagram of `model` along `control` over [from, to] (deg or mT), from the
+/// equilibrium `start` at `controls` (whose value of the control must lie in the range):
+/// the start's branch in both directions, and every branch leaving a branch point found,
+/// up to the options' limits.
+pub fn diagram(
+    model: &Model,
+    start: &ModelState,
+    controls: &Controls,
+    control: &Control,
+    from: f64,
+    to: f64,
+    options: &BranchOptions,
+) -> Result<Diagram> {
+    for (what, v) in [("--from", from), ("--to", to)] {
+        if !v.is_finite() {
+            return Err(Error::out_of_range(format!("{what} of {}", control.name()), v, "a finite value"));
+        }
+    }
+    if from == to {
+        return Err(Error::Invalid {
+            message: format!("the range of {} is empty: --from and --to are both {from}", control.name()),
+        });
+    }
+    if let Control::Psi { module, name } = control
+        && controls.psi.len() <= *module
+    {
+        return Err(Error::Invalid { message: format!("the controls have no psi for module {name}") });
+    }
+    let value = control.value(controls);
+    let (lo, hi) = (from.min(to), from.max(to));
+    let slack = 1e-9 * (hi - lo);
+    if !(value >= lo - slack && value <= hi + slack) {
+        return Err(Error::out_of_range(
+            format!("the start's {} ({})", control.name(), control.unit()),
+            value,
+            format!("the range [{lo}, {hi}] of --from/--to"),
+        ));
+    }
+    if control == &Control::FieldMagnitude && lo < 0.0 {
+        return Err(Error::out_of_range("--from/--to of field-mt (mT)", lo, "≥ 0"));
+    }
+    let settings = Settings {
+        max_step: options.max_step,
+        min_step: options.min_step,
+        tolerance: options.tolerance,
+        max_turn: 0.1,
+        budget: options.budget,
+    };
+    let range = (control.internal(lo), control.internal(hi));
+    let mut out = Diagram {
+        control: control.name(),
+        unit: control.unit(),
+        range: [lo, hi],
+        start: value,
+        branches: Vec::new(),
+        special: Vec::new(),
+        iterations: 0,
+    };
+    match (model, start) {
+        (Model::Rod(m), ModelState::Rod(s)) => {
+            let mut sys = crate::models::rod::branches::RodSystem::new(m, controls, control.clone())?;
+            let x = sys.unknowns(s)?;
+            let u = sys.value();
+            run(&mut sys, &x, u, range, settings, options.max_branches, control, &mut out)?;
+        }
+        (Model::Pcc(m), ModelState::Pcc(s)) => {
+            let mut sys = crate::models::pcc::branches::PccSystem::new(m, controls, control.clone())?;
+            let x = sys.unknowns(s);
+            let u = sys.value();
+            run(&mut sys, &x, u, range, settings, options.max_branches, control, &mut out)?;
+        }
+        _ => return Err(Error::Invalid { message: "the start state is of another model than the diagram's".into() }),
+    }
+    Ok(out)
+}
+
+/// A point in the control's units.
+fn report<S: System>(sys: &mut S, p: &OnCurve, control: &Control) -> BranchPoint {
+    let (angle, tip) = sys.tip(&p.x, p.u);
+    BranchPoint {
+        control: control.external(p.u),
+        tip_angle_deg: angle.to_degrees(),
+        tip_mm: [tip[0] * 1e3, tip[1] * 1e3],
+        unstable: p.unstable,
+    }
+}
+
+fn end(e: End, control: &Control) -> BranchEnd {
+    match e {
+        End::Range => BranchEnd::Range,
+        End::Closed => BranchEnd::Closed,
+        End::Stalled(u) => BranchEnd::Stalled { control: control.external(u) },
+    }
+}
+
+/// Distance in (x, u) of two points.
+fn distance(a: &OnCurve, b: &OnCurve) -> f64 {
+    (a.x.iter().zip(&b.x).map(|(p, q)| (p - q).powi(2)).sum::<f64>() + (a.u - b.u).powi(2)).sqrt()
+}
+
+#[allow(clippy::too_many_arguments)]
+fn run<S: System>(
+    sys: &mut S,
+    x: &[f64],
+    u: f64,
+    range: (f64, f64),
+    settings: Settings,
+    max_branches: usize,
+    control: &Control,
+    out: &mut Diagram,
+) -> Result<()> {
+    let mut tracer = Tracer::new(sys, settings);
+    let p0 = tracer.start(x, u)?;
+    // the branch points whose other branch is still to be followed
+    let mut pending: Vec<(usize, OnCurve)> = Vec::new();
+    let mut known: Vec<(Kind, OnCurve)> = Vec::new();
+    let mut first = Some((p0, None::<Vec<f64>>));
+    let mut from_special = None;
+    loop {
+        let Some((p, along)) = first.take() else { break };
+        // the branch through p: along its tangent (or the given direction), then back
+        let mut halves = Vec::new();
+        let mut specials = Vec::new();
+        let mut p = p;
+        if let Some(dir) = &along {
+            p.t.clone_from(dir);
+        }
+        let (fwd, sp, e1) = tracer.trace(&p, 1.0, range, 0.05 * settings.max_step)?;
+        specials.extend(sp);
+        halves.push(fwd);
+        let mut ends = [BranchEnd::Range, end(e1, control)];
+        if e1 == End::Closed {
+            ends[0] = BranchEnd::Closed;
+        } else {
+            let (back, sp, e0) = tracer.trace(&p, -1.0, range, 0.05 * settings.max_step)?;
+            specials.extend(sp);
+            halves.insert(0, back);
+            ends[0] = end(e0, control);
+        }
+        let mut points: Vec<OnCurve> = Vec::new();
+        if halves.len() == 2 {
+            points.extend(halves[0].iter().rev().cloned());
+            points.extend(halves[1].iter().skip(1).cloned());
+        } else {
+            points.extend(halves[0].iter().cloned());
+        }
+        let index = out.branches.len();
+        out.branches.push(Branch {
+            points: points.iter().map(|q| report(tracer.sys, q, control)).collect(),
+            from_special,
+            ends,
+        });
+        for s in specials {
+            let tol = 1e-5 * (1.0 + s.at.x.iter().fold(0.0_f64, |m, v| m.max(v.abs())));
+            if known.iter().any(|(k, q)| *k == s.kind && distance(q, &s.at) <= tol) {
+                continue;
+            }
+            known.push((s.kind, s.at.clone()));
+            let kind = match s.kind {
+                Kind::Fold => SpecialKind::Fold,
+                Kind::BranchPoint => SpecialKind::BranchPoint,
+            };
+            let (lo, hi) = range;
+            if s.at.u < lo || s.at.u > hi {
+                continue;
+            }
+            out.special.push(SpecialPoint {
+                kind,
+                branch: index,
+                point: report(tracer.sys, &s.at, control),
+                unstable_before: s.unstable_before,
+                unstable_after: s.unstable_after,
+            });
+            if kind == SpecialKind::BranchPoint {
+                pending.push((out.special.len() - 1, s.at));
+            }
+        }
+        // the next branch: the other one through a pending branch point
+        while first.is_none() && out.branches.len() < max_branches {
+            let Some((k, bp)) = pending.pop() else { break };
+            if let Some(dir) = tracer.other_direction(&bp)
+                && let Some(q) = tracer.leave(&bp, &dir)
+            {
+                from_special = Some(k);
+                let t = q.t.clone();
+                first = Some((q, Some(t)));
+            }
+        }
+    }
+    out.iterations = tracer.work;
+    Ok(())
+}
