@@ -315,7 +315,10 @@ impl<'a, S: System> Tracer<'a, S> {
                     points.push(f);
                 }
             } else if next.det_sign != cur.det_sign {
-                let f = self.locate(&cur, &next, &dir, h, |q| q.det_sign > 0.0);
+                let mut f = self.locate(&cur, &next, &dir, h, |q| q.det_sign > 0.0);
+                // at the branch point the bordered matrix is singular and the tangent
+                // solved there is any vector of the null space: keep the regular one
+                f.t.clone_from(&dir);
                 specials.push(Special {
                     kind: Kind::BranchPoint,
                     at: f.clone(),

@@ -408,6 +408,14 @@ fn distance(a: &OnCurve, b: &OnCurve) -> f64 {
     (a.x.iter().zip(&b.x).map(|(p, q)| (p - q).powi(2)).sum::<f64>() + (a.u - b.u).powi(2)).sqrt()
 }
 
+/// Where a branch is traced from: a regular point (both ways along its tangent), or the
+/// two first points either side of a branch point on the branch leaving it (each traced
+/// away from the branch point, which is not passed through).
+enum Seed {
+    Through(OnCurve),
+    Leaving { special: usize, at: OnCurve, sides: [OnCurve; 2] },
+}
+
 #[allow(clippy::too_many_arguments)]
 fn run<S: System>(
     sys: &mut S,
@@ -420,40 +428,35 @@ fn run<S: System>(
     out: &mut Diagram,
 ) -> Result<()> {
     let mut tracer = Tracer::new(sys, settings);
-    let p0 = tracer.start(x, u)?;
+    let first_step = 0.05 * settings.max_step;
+    let mut seed = Some(Seed::Through(tracer.start(x, u)?));
     // the branch points whose other branch is still to be followed
     let mut pending: Vec<(usize, OnCurve)> = Vec::new();
     let mut known: Vec<(Kind, OnCurve)> = Vec::new();
-    let mut first = Some((p0, None::<Vec<f64>>));
-    let mut from_special = None;
-    loop {
-        let Some((p, along)) = first.take() else { break };
-        // the branch through p: along its tangent (or the given direction), then back
-        let mut halves = Vec::new();
+    while let Some(next) = seed.take() {
         let mut specials = Vec::new();
-        let mut p = p;
-        if let Some(dir) = &along {
-            p.t.clone_from(dir);
-        }
-        let (fwd, sp, e1) = tracer.trace(&p, 1.0, range, 0.05 * settings.max_step)?;
-        specials.extend(sp);
-        halves.push(fwd);
-        let mut ends = [BranchEnd::Range, end(e1, control)];
-        if e1 == End::Closed {
-            ends[0] = BranchEnd::Closed;
-        } else {
-            let (back, sp, e0) = tracer.trace(&p, -1.0, range, 0.05 * settings.max_step)?;
-            specials.extend(sp);
-            halves.insert(0, back);
-            ends[0] = end(e0, control);
-        }
-        let mut points: Vec<OnCurve> = Vec::new();
-        if halves.len() == 2 {
-            points.extend(halves[0].iter().rev().cloned());
-            points.extend(halves[1].iter().skip(1).cloned());
-        } else {
-            points.extend(halves[0].iter().cloned());
-        }
+        let (points, ends, from_special) = match next {
+            Seed::Through(p) => {
+                let (fwd, sp, e1) = tracer.trace(&p, 1.0, range, first_step)?;
+                specials.extend(sp);
+                if e1 == End::Closed {
+                    (fwd, [BranchEnd::Closed; 2], None)
+                } else {
+                    let (back, sp, e0) = tracer.trace(&p, -1.0, range, first_step)?;
+                    specials.extend(sp);
+                    let points: Vec<OnCurve> = back.into_iter().rev().chain(fwd.into_iter().skip(1)).collect();
+                    (points, [end(e0, control), end(e1, control)], None)
+                }
+            }
+            Seed::Leaving { special, at, sides: [a, b] } => {
+                let (pa, sp, ea) = tracer.trace(&a, 1.0, range, first_step)?;
+                specials.extend(sp);
+                let (pb, sp, eb) = tracer.trace(&b, 1.0, range, first_step)?;
+                specials.extend(sp);
+                let points: Vec<OnCurve> = pb.into_iter().rev().chain([at]).chain(pa).collect();
+                (points, [end(eb, control), end(ea, control)], Some(special))
+            }
+        };
         let index = out.branches.len();
         out.branches.push(Branch {
             points: points.iter().map(|q| report(tracer.sys, q, control)).collect(),
@@ -466,14 +469,14 @@ fn run<S: System>(
                 continue;
             }
             known.push((s.kind, s.at.clone()));
-            let kind = match s.kind {
-                Kind::Fold => SpecialKind::Fold,
-                Kind::BranchPoint => SpecialKind::BranchPoint,
-            };
             let (lo, hi) = range;
             if s.at.u < lo || s.at.u > hi {
                 continue;
             }
+            let kind = match s.kind {
+                Kind::Fold => SpecialKind::Fold,
+                Kind::BranchPoint => SpecialKind::BranchPoint,
+            };
             out.special.push(SpecialPoint {
                 kind,
                 branch: index,
@@ -486,14 +489,12 @@ fn run<S: System>(
             }
         }
         // the next branch: the other one through a pending branch point
-        while first.is_none() && out.branches.len() < max_branches {
-            let Some((k, bp)) = pending.pop() else { break };
-            if let Some(dir) = tracer.other_direction(&bp)
-                && let Some(q) = tracer.leave(&bp, &dir)
-            {
-                from_special = Some(k);
-                let t = q.t.clone();
-                first = Some((q, Some(t)));
+        while seed.is_none() && out.branches.len() < max_branches {
+            let Some((special, at)) = pending.pop() else { break };
+            let Some(dir) = tracer.other_direction(&at) else { continue };
+            let back: Vec<f64> = dir.iter().map(|v| -v).collect();
+            if let (Some(a), Some(b)) = (tracer.leave(&at, &dir), tracer.leave(&at, &back)) {
+                seed = Some(Seed::Leaving { special, at, sides: [a, b] });
             }
         }
     }
