@@ -49,6 +49,8 @@ enum Command {
     Coils(commands::coils::Args),
     /// The interactive robot in the browser: sliders, followed equilibria, scenarios.
     Serve(commands::serve::Args),
+    /// Every equilibrium along one control: branches, folds, branch points, hysteresis.
+    Branches(commands::branches::Args),
 }
 
 fn main() -> ExitCode {
@@ -69,6 +71,7 @@ fn main() -> ExitCode {
         Command::Field(a) => commands::field::run(a),
         Command::Coils(a) => commands::coils::run(a),
         Command::Serve(a) => commands::serve::run(a),
+        Command::Branches(a) => commands::branches::run(a),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -7,7 +7,14 @@ use rmcr::robot::Robot;
 use rmcr::robot::file::from_toml_str;
 use std::f64::consts::PI;
 
-fn diagram_of(robot: &Robot, kind: ModelKind, controls: &Controls, control: &str, range: [f64; 2], o: &BranchOptions) -> Diagram {
+fn diagram_of(
+    robot: &Robot,
+    kind: ModelKind,
+    controls: &Controls,
+    control: &str,
+    range: [f64; 2],
+    o: &BranchOptions,
+) -> Diagram {
     let model = Model::new(kind, robot, &ModelOptions::default()).unwrap();
     let start = ramp_from_straight(&model, controls).unwrap().0;
     let control = Control::parse(control, robot).unwrap();

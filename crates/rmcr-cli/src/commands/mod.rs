@@ -13,6 +13,7 @@ macro_rules! out {
 }
 
 pub mod args;
+pub mod branches;
 pub mod calibrate;
 pub mod check;
 pub mod coils;

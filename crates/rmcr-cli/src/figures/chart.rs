@@ -44,6 +44,8 @@ pub struct Chart {
     pub areas: Vec<(Vec<[f64; 2]>, String, f64)>,
     /// Annotations: (point, text).
     pub notes: Vec<([f64; 2], String)>,
+    /// Arrows (from, to, CSS colour), drawn over the series.
+    pub arrows: Vec<([f64; 2], [f64; 2], String)>,
     /// Fixed x range instead of the data range.
     pub x_range: Option<[f64; 2]>,
     /// Fixed y range instead of the data range.
@@ -144,6 +146,24 @@ impl Chart {
                     }
                 }
             }
+        }
+        for (from, to, color) in &self.arrows {
+            let ((x0, y0), (x1, y1)) = (px(*from), px(*to));
+            let len = ((x1 - x0).powi(2) + (y1 - y0).powi(2)).sqrt();
+            if !(len > 1.0) {
+                continue;
+            }
+            // a head 9 px long, 3.5 px either side of the shaft
+            let (ux, uy) = ((x1 - x0) / len, (y1 - y0) / len);
+            let (bx, by) = (x1 - 9.0 * ux, y1 - 9.0 * uy);
+            let _ = writeln!(
+                b,
+                r#"<line clip-path="url(#plot)" x1="{x0:.2}" y1="{y0:.2}" x2="{bx:.2}" y2="{by:.2}" stroke="{color}" stroke-width="1.5"/><polygon clip-path="url(#plot)" points="{x1:.2},{y1:.2} {:.2},{:.2} {:.2},{:.2}" fill="{color}"/>"#,
+                bx - 3.5 * uy,
+                by + 3.5 * ux,
+                bx + 3.5 * uy,
+                by - 3.5 * ux
+            );
         }
         for (p, text) in &self.notes {
             let (x, y) = px(*p);

@@ -1,6 +1,7 @@
 //! Figures: a small SVG canvas in millimetre world coordinates, and the robot drawing;
 //! plotters figures (SVG + PNG + GIF) of sequences and workspaces.
 
+pub mod branches;
 pub mod chart;
 pub mod charts;
 pub mod field_map;

@@ -249,7 +249,14 @@ impl<'a, S: System> Tracer<'a, S> {
 
     /// Bisection on the arclength from `a` along `dir` for the change of `indicator`
     /// between σ = 0 and σ = `h`; the point at the change.
-    fn locate(&mut self, a: &OnCurve, b: &OnCurve, dir: &[f64], h: f64, indicator: impl Fn(&OnCurve) -> bool) -> OnCurve {
+    fn locate(
+        &mut self,
+        a: &OnCurve,
+        b: &OnCurve,
+        dir: &[f64],
+        h: f64,
+        indicator: impl Fn(&OnCurve) -> bool,
+    ) -> OnCurve {
         let n = self.n();
         let want = indicator(a);
         let (mut lo, mut hi) = (0.0, h);
@@ -325,6 +332,9 @@ impl<'a, S: System> Tracer<'a, S> {
                     unstable_before: cur.unstable,
                     unstable_after: next.unstable,
                 });
+                if f.u >= lo && f.u <= hi {
+                    points.push(f);
+                }
             }
             if next.u < lo || next.u > hi {
                 let bound = if next.u < lo { lo } else { hi };

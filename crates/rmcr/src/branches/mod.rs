@@ -260,6 +260,12 @@ pub struct Branch {
     pub from_special: Option<usize>,
     /// How its first and last points end it.
     pub ends: [BranchEnd; 2],
+    /// For an angle control (psi, field direction), whose equilibria repeat every turn: the
+    /// branch this one is a copy of, turned by `shift` (index into [`Diagram::branches`]).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub copy_of: Option<usize>,
+    /// The copy's shift in the control (deg; 0 for a traced branch).
+    pub shift: f64,
 }
 
 /// The kind of a special point.
@@ -321,6 +327,24 @@ pub fn diagram(
     to: f64,
     options: &BranchOptions,
 ) -> Result<Diagram> {
+    diagram_with(model, start, controls, control, from, to, options, &[])
+}
+
+/// [`diagram`], also tracing the branch of every state of `also` (an equilibrium at the
+/// given value of the control, deg or mT, the other controls as in `controls`) that lies on
+/// no branch found before it: the states of a sweep ([`Sweep::states`]) bring in the
+/// branches its loop runs on that are not connected to the start's.
+#[allow(clippy::too_many_arguments)]
+pub fn diagram_with(
+    model: &Model,
+    start: &ModelState,
+    controls: &Controls,
+    control: &Control,
+    from: f64,
+    to: f64,
+    options: &BranchOptions,
+    also: &[(ModelState, f64)],
+) -> Result<Diagram> {
     for (what, v) in [("--from", from), ("--to", to)] {
         if !v.is_finite() {
             return Err(Error::out_of_range(format!("{what} of {}", control.name()), v, "a finite value"));
@@ -371,17 +395,101 @@ pub fn diagram(
             let mut sys = crate::models::rod::branches::RodSystem::new(m, controls, control.clone())?;
             let x = sys.unknowns(s)?;
             let u = sys.value();
-            run(&mut sys, &x, u, range, settings, options.max_branches, control, &mut out)?;
+            let mut seeds = Vec::new();
+            for (state, v) in also {
+                if let ModelState::Rod(s) = state {
+                    seeds.push((sys.unknowns(s)?, control.internal(*v)));
+                }
+            }
+            run(&mut sys, (&x, u), &seeds, range, settings, options.max_branches, control, &mut out)?;
         }
         (Model::Pcc(m), ModelState::Pcc(s)) => {
             let mut sys = crate::models::pcc::branches::PccSystem::new(m, controls, control.clone())?;
-            let x = sys.unknowns(s);
             let u = sys.value();
-            run(&mut sys, &x, u, range, settings, options.max_branches, control, &mut out)?;
+            let x = sys.unknowns(s, u);
+            let seeds: Vec<(Vec<f64>, f64)> = also
+                .iter()
+                .filter_map(|(state, v)| match state {
+                    ModelState::Pcc(s) => Some((sys.unknowns(s, control.internal(*v)), control.internal(*v))),
+                    _ => None,
+                })
+                .collect();
+            run(&mut sys, (&x, u), &seeds, range, settings, options.max_branches, control, &mut out)?;
         }
         _ => return Err(Error::Invalid { message: "the start state is of another model than the diagram's".into() }),
     }
+    if control != &Control::FieldMagnitude {
+        add_turned_copies(&mut out);
+    }
     Ok(out)
+}
+
+/// The tip angle where one of `branches` passes through `control`, nearest `tip`.
+fn on_a_branch(branches: &[Branch], control: f64, tip: f64) -> bool {
+    branches.iter().flat_map(|b| b.points.windows(2)).any(|w| {
+        let (p, q) = (&w[0], &w[1]);
+        let (a, b) = (p.control.min(q.control), p.control.max(q.control));
+        if !(a <= control && control <= b) {
+            return false;
+        }
+        let r = if b > a { (control - p.control) / (q.control - p.control) } else { 0.0 };
+        let t = p.tip_angle_deg + r * (q.tip_angle_deg - p.tip_angle_deg);
+        (t - tip).abs() < 1e-2 + 0.1 * (q.tip_angle_deg - p.tip_angle_deg).abs()
+    })
+}
+
+/// The equilibria of an angle control repeat every turn with the same shape: every traced
+/// branch turned by ±360° (twice, for ranges up to 1080°) where it enters the range and is
+/// not already there, cut into its runs inside the range, with its special points.
+fn add_turned_copies(d: &mut Diagram) {
+    let [lo, hi] = d.range;
+    let traced = d.branches.len();
+    let specials = d.special.clone();
+    for i in 0..traced {
+        for k in [-3.0, -2.0, -1.0, 1.0, 2.0, 3.0] {
+            let shift = 360.0 * k;
+            let turned: Vec<BranchPoint> =
+                d.branches[i].points.iter().map(|p| BranchPoint { control: p.control + shift, ..p.clone() }).collect();
+            let inside: Vec<&BranchPoint> = turned.iter().filter(|p| p.control >= lo && p.control <= hi).collect();
+            if inside.is_empty() {
+                continue;
+            }
+            // already there: a branch periodic in the control is its own copy
+            let samples = [inside[0], inside[inside.len() / 2], inside[inside.len() - 1]];
+            if samples.iter().all(|p| on_a_branch(&d.branches, p.control, p.tip_angle_deg)) {
+                continue;
+            }
+            let mut runs: Vec<Vec<BranchPoint>> = Vec::new();
+            let mut open = false;
+            for p in turned {
+                let within = p.control >= lo && p.control <= hi;
+                match (within, open) {
+                    (true, true) => runs.last_mut().expect("an open run").push(p),
+                    (true, false) => runs.push(vec![p]),
+                    _ => {}
+                }
+                open = within;
+            }
+            for run in runs.into_iter().filter(|r| r.len() >= 2) {
+                let index = d.branches.len();
+                let branch = Branch {
+                    points: run,
+                    from_special: d.branches[i].from_special,
+                    ends: [BranchEnd::Range; 2],
+                    copy_of: Some(i),
+                    shift,
+                };
+                for s in specials.iter().filter(|s| s.branch == i) {
+                    let c = s.point.control + shift;
+                    if c >= lo && c <= hi && on_a_branch(std::slice::from_ref(&branch), c, s.point.tip_angle_deg) {
+                        let point = BranchPoint { control: c, ..s.point.clone() };
+                        d.special.push(SpecialPoint { branch: index, point, ..s.clone() });
+                    }
+                }
+                d.branches.push(branch);
+            }
+        }
+    }
 }
 
 /// A point in the control's units.
@@ -419,8 +527,8 @@ enum Seed {
 #[allow(clippy::too_many_arguments)]
 fn run<S: System>(
     sys: &mut S,
-    x: &[f64],
-    u: f64,
+    (x, u): (&[f64], f64),
+    seeds: &[(Vec<f64>, f64)],
     range: (f64, f64),
     settings: Settings,
     max_branches: usize,
@@ -430,6 +538,7 @@ fn run<S: System>(
     let mut tracer = Tracer::new(sys, settings);
     let first_step = 0.05 * settings.max_step;
     let mut seed = Some(Seed::Through(tracer.start(x, u)?));
+    let mut seeds = seeds.iter();
     // the branch points whose other branch is still to be followed
     let mut pending: Vec<(usize, OnCurve)> = Vec::new();
     let mut known: Vec<(Kind, OnCurve)> = Vec::new();
@@ -462,6 +571,8 @@ fn run<S: System>(
             points: points.iter().map(|q| report(tracer.sys, q, control)).collect(),
             from_special,
             ends,
+            copy_of: None,
+            shift: 0.0,
         });
         for s in specials {
             let tol = 1e-5 * (1.0 + s.at.x.iter().fold(0.0_f64, |m, v| m.max(v.abs())));
@@ -495,6 +606,17 @@ fn run<S: System>(
             let back: Vec<f64> = dir.iter().map(|v| -v).collect();
             if let (Some(a), Some(b)) = (tracer.leave(&at, &dir), tracer.leave(&at, &back)) {
                 seed = Some(Seed::Leaving { special, at, sides: [a, b] });
+            }
+        }
+        // then a state of `also` on no branch yet
+        while seed.is_none() && out.branches.len() < max_branches {
+            let Some((x, u)) = seeds.next() else { break };
+            let Ok(p) = tracer.start(x, *u) else { continue };
+            let here = report(tracer.sys, &p, control);
+            let turns: &[f64] =
+                if control == &Control::FieldMagnitude { &[0.0] } else { &[0.0, -360.0, 360.0, -720.0, 720.0] };
+            if !turns.iter().any(|t| on_a_branch(&out.branches, here.control + t, here.tip_angle_deg)) {
+                seed = Some(Seed::Through(p));
             }
         }
     }

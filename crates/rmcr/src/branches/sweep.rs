@@ -33,6 +33,17 @@ pub struct Sweep {
     pub up: SweepLeg,
     /// Back down.
     pub down: SweepLeg,
+    /// The state after every increment, with the control's value.
+    #[serde(skip)]
+    states: Vec<(ModelState, f64)>,
+}
+
+impl Sweep {
+    /// The state after every increment, up then down, with the control's value (deg or
+    /// mT): seeds of [`diagram_with`](super::diagram_with).
+    pub fn states(&self) -> &[(ModelState, f64)] {
+        &self.states
+    }
 }
 
 /// Sweeps `control` over [from, to] (deg or mT) and back in `increments` equal increments
@@ -47,7 +58,9 @@ pub fn sweep(
     increments: usize,
 ) -> Result<Sweep> {
     if !(from.is_finite() && to.is_finite() && from != to) {
-        return Err(Error::Invalid { message: format!("the sweep of {} needs a range, not [{from}, {to}]", control.name()) });
+        return Err(Error::Invalid {
+            message: format!("the sweep of {} needs a range, not [{from}, {to}]", control.name()),
+        });
     }
     if increments == 0 {
         return Err(Error::out_of_range("sweep increments", 0.0, "≥ 1"));
@@ -57,16 +70,15 @@ pub fn sweep(
     let line = |a: f64, b: f64| move |s: f64| control.set(controls, a + s * (b - a));
     let (mut state, _) = model.follow(start, &line(v0, lo))?;
     let mut legs = Vec::new();
+    let mut states = Vec::new();
     for (a, b) in [(lo, hi), (hi, lo)] {
         let tip = |state: &ModelState, v: f64| -> Result<f64> {
             Ok(model.frame_report(state, &control.set(controls, v), FrameDetail::LEAN)?.tip.angle_deg)
         };
         let mut leg = SweepLeg { points: vec![[a, tip(&state, a)?]], jumps: Vec::new() };
         for k in 0..increments {
-            let (va, vb) = (
-                a + (b - a) * k as f64 / increments as f64,
-                a + (b - a) * (k + 1) as f64 / increments as f64,
-            );
+            let (va, vb) =
+                (a + (b - a) * k as f64 / increments as f64, a + (b - a) * (k + 1) as f64 / increments as f64);
             let (next, events) = model.follow(&state, &line(va, vb))?;
             for e in events.iter().filter(|e| e.kind == EventKind::Snap) {
                 leg.jumps.push(Jump {
@@ -77,10 +89,11 @@ pub fn sweep(
             }
             state = next;
             leg.points.push([vb, tip(&state, vb)?]);
+            states.push((state.clone(), vb));
         }
         legs.push(leg);
     }
     let down = legs.pop().unwrap_or(SweepLeg { points: Vec::new(), jumps: Vec::new() });
     let up = legs.pop().unwrap_or(SweepLeg { points: Vec::new(), jumps: Vec::new() });
-    Ok(Sweep { up, down })
+    Ok(Sweep { up, down, states })
 }

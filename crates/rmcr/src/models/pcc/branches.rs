@@ -61,10 +61,12 @@ impl<'a> PccSystem<'a> {
         self.control.planar_value(&self.b, &self.psi)
     }
 
-    /// The node angles of a root at the base controls.
-    pub fn unknowns(&self, root: &PccRoot) -> Vec<f64> {
+    /// The node angles of a root at value `u` of the control.
+    pub fn unknowns(&mut self, root: &PccRoot, u: f64) -> Vec<f64> {
         let mut theta = vec![0.0; self.model.chain.n_arcs];
-        let l = Load { b: self.b, psi: &self.psi, dead: self.dead };
+        self.work_psi.copy_from_slice(&self.psi);
+        let b = self.control.apply_planar(&self.b, &mut self.work_psi, u);
+        let l = Load { b, psi: &self.work_psi, dead: self.dead };
         self.model.chain.node_angles(root.base_moment, &l, &mut theta);
         theta
     }

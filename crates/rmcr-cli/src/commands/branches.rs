@@ -1,0 +1,189 @@
+//! `rmcr branches`: every equilibrium along one control — the branch diagram (folds,
+//! branch points, stability) and the hysteresis loop of a quasi-static sweep up and down.
+
+use super::solve::{controls_with_psi, field_from_flags, load_robot, model_parser};
+use super::{CliError, CliResult, print_json};
+use rmcr::branches::{self, BranchEnd, BranchOptions, Control, Diagram, SpecialKind, Sweep};
+use rmcr::models::{Model, ModelKind, ModelOptions};
+use std::path::PathBuf;
+
+/// Flags of `rmcr branches`.
+#[derive(clap::Args)]
+pub struct Args {
+    /// Built-in robot name or robot file (TOML).
+    #[arg(long, default_value = "paper-rmcr")]
+    pub robot: String,
+    /// Equilibrium model.
+    #[arg(long, value_parser = model_parser(), default_value = "rod")]
+    pub model: ModelKind,
+    /// The control to vary: "psi NAME" (as simulate prints it), field-deg or field-mt.
+    #[arg(long, value_name = "CONTROL")]
+    pub control: String,
+    /// One end of the control's range (degrees, or mT for field-mt).
+    #[arg(long, allow_negative_numbers = true)]
+    pub from: f64,
+    /// The other end of the range.
+    #[arg(long, allow_negative_numbers = true)]
+    pub to: f64,
+    /// Uniform field magnitude, mT (the start's value when the control is field-mt).
+    #[arg(long, default_value_t = 4.0, allow_negative_numbers = true)]
+    pub field_mt: f64,
+    /// Field direction, degrees CCW from +x (the start's value when the control is field-deg).
+    #[arg(long, default_value_t = 90.0, value_parser = super::args::angle_deg, allow_negative_numbers = true)]
+    pub field_deg: f64,
+    /// psi of a reprogrammable module, NAME=DEG (repeatable; the start's value for the
+    /// module whose psi is the control).
+    #[arg(long = "psi", value_name = "NAME=DEG", allow_negative_numbers = true)]
+    pub psi: Vec<String>,
+    /// Where the first branch starts: the equilibrium of the straight robot ramped to the
+    /// controls above (the only start so far).
+    #[arg(long, default_value = "straight", value_parser = ["straight"])]
+    pub start: String,
+    /// Largest continuation step (arclength in rad of shape and control, or mT).
+    #[arg(long, default_value_t = 0.2, allow_negative_numbers = true)]
+    pub max_step: f64,
+    /// Increments of the quasi-static sweep each way (0: no sweep).
+    #[arg(long, default_value_t = 720)]
+    pub sweep_increments: usize,
+    /// Print the diagram as JSON (docs/json.md, "branches").
+    #[arg(long)]
+    pub json: bool,
+    /// Draw the diagram to this SVG file.
+    #[arg(long, value_name = "FILE")]
+    pub svg: Option<PathBuf>,
+    #[command(flatten)]
+    pub figure: super::args::FigureArgs,
+}
+
+/// The JSON of `rmcr branches --json`.
+#[derive(serde::Serialize)]
+struct Output<'a> {
+    robot: &'a str,
+    model: &'static str,
+    field_mt: f64,
+    field_deg: f64,
+    #[serde(flatten)]
+    diagram: &'a Diagram,
+    sweep: Option<&'a Sweep>,
+}
+
+pub fn run(args: Args) -> CliResult {
+    let robot = load_robot(&args.robot)?;
+    let control = Control::parse(&args.control, &robot)
+        .map_err(|e| CliError::Flag(format!("--control {}", args.control), e.to_string()))?;
+    for (flag, v) in [("--from", args.from), ("--to", args.to)] {
+        if !v.is_finite() {
+            return Err(CliError::Flag(format!("{flag} {v}"), "must be a finite number".into()));
+        }
+    }
+    if args.from == args.to {
+        return Err(CliError::Flag(
+            format!("--from {} --to {}", args.from, args.to),
+            "the range is empty: give two different ends".into(),
+        ));
+    }
+    let options = BranchOptions::default()
+        .with_steps(args.max_step, 1e-9)
+        .map_err(|e| CliError::Flag(format!("--max-step {}", args.max_step), e.to_string()))?;
+    let controls = controls_with_psi(&robot, &args.psi)?.field(field_from_flags(args.field_mt, args.field_deg)?);
+    let start_value = control.value(&controls);
+    let (lo, hi) = (args.from.min(args.to), args.from.max(args.to));
+    if !(lo..=hi).contains(&start_value) {
+        let flag = match &control {
+            Control::Psi { name, .. } => format!("--psi {name}={start_value}"),
+            Control::FieldDirection => format!("--field-deg {start_value}"),
+            Control::FieldMagnitude => format!("--field-mt {start_value}"),
+        };
+        return Err(CliError::Flag(
+            flag,
+            format!("the start's {} lies outside --from {} --to {}", control.name(), args.from, args.to),
+        ));
+    }
+    if control == Control::FieldMagnitude && (lo < 0.0 || args.field_mt == 0.0) {
+        return Err(CliError::Flag(
+            format!("--from {} --to {} --field-mt {}", args.from, args.to, args.field_mt),
+            "field-mt as the control needs a range of magnitudes ≥ 0 and a non-zero start (its direction is --field-deg)"
+                .into(),
+        ));
+    }
+    let model = Model::new(args.model, &robot, &ModelOptions::default())?;
+    let (start, _) = rmcr::models::ramp_from_straight(&model, &controls)?;
+    let sweep = match args.sweep_increments {
+        0 => None,
+        n => Some(branches::sweep(&model, &start, &controls, &control, args.from, args.to, n)?),
+    };
+    let also = sweep.as_ref().map_or(&[][..], |s| s.states());
+    let diagram = branches::diagram_with(&model, &start, &controls, &control, args.from, args.to, &options, also)?;
+    if let Some(path) = &args.svg {
+        let title = format!("{} — branches along {} ({} model)", robot.name, control.name(), args.model.name());
+        let doc = crate::figures::branches::svg(&diagram, sweep.as_ref(), &title, 760.0, 520.0);
+        super::write_svg_announced(path, &doc, &args.figure.size())?;
+    }
+    if args.json {
+        return print_json(&Output {
+            robot: &robot.name,
+            model: args.model.name(),
+            field_mt: args.field_mt,
+            field_deg: args.field_deg,
+            diagram: &diagram,
+            sweep: sweep.as_ref(),
+        });
+    }
+    print_summary(&diagram, sweep.as_ref());
+    Ok(())
+}
+
+fn print_summary(d: &Diagram, sweep: Option<&Sweep>) {
+    let u = d.unit;
+    outln!(
+        "{} from {} to {} {u} (start at {} {u}): {} branch(es)",
+        d.control,
+        d.range[0],
+        d.range[1],
+        d.start,
+        d.branches.len()
+    );
+    for (i, b) in d.branches.iter().enumerate() {
+        let stable = b.points.iter().filter(|p| p.unstable == 0).count();
+        let ends: Vec<String> = b
+            .ends
+            .iter()
+            .map(|e| match e {
+                BranchEnd::Range => "range".to_string(),
+                BranchEnd::Closed => "closed".to_string(),
+                BranchEnd::Stalled { control } => format!("stalled at {control:.4} {u}"),
+            })
+            .collect();
+        let mut from = b.from_special.map_or("the start".to_string(), |k| format!("branch point {k}"));
+        if let Some(c) = b.copy_of {
+            from = format!("{from} (branch {c} turned by {}°)", b.shift);
+        }
+        outln!("  branch {i} from {from}: {} points ({stable} stable), ends: {}", b.points.len(), ends.join(", "));
+    }
+    for (k, s) in d.special.iter().enumerate() {
+        let kind = match s.kind {
+            SpecialKind::Fold => "fold",
+            SpecialKind::BranchPoint => "branch point",
+        };
+        outln!(
+            "  {k}: {kind} at {:.6} {u}, tip {:.2}° (branch {}; negative eigenvalues {} → {})",
+            s.point.control,
+            s.point.tip_angle_deg,
+            s.branch,
+            s.unstable_before,
+            s.unstable_after
+        );
+    }
+    if let Some(s) = sweep {
+        for (name, leg) in [("up", &s.up), ("down", &s.down)] {
+            for j in &leg.jumps {
+                outln!(
+                    "  sweep {name}: jump at {:.4} {u}, tip {:.2}° → {:.2}°",
+                    j.control,
+                    j.tip_before_deg,
+                    j.tip_after_deg
+                );
+            }
+        }
+    }
+}

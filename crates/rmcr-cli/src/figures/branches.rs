@@ -1,0 +1,58 @@
+//! The branch diagram of `rmcr branches --svg`: tip angle against the control, every
+//! branch stable solid and unstable dashed, folds and branch points marked, and the loop a
+//! quasi-static sweep up and down runs, with arrows at its jumps (docs/branches.md).
+
+use super::chart::{Chart, Style};
+use super::style::{self, hex};
+use rmcr::branches::{Diagram, SpecialKind, Sweep};
+
+/// The diagram of `d` (and `sweep`) as an SVG document `w` × `h`.
+pub fn svg(d: &Diagram, sweep: Option<&Sweep>, title: &str, w: f64, h: f64) -> String {
+    let x_label = format!("{} ({})", d.control, if d.unit == "deg" { "°" } else { d.unit });
+    let mut c = Chart::new(title, &x_label, "tip angle (°)");
+    c.x_range = Some(d.range);
+    if let Some(s) = sweep {
+        for (leg, label, color) in [(&s.up, "sweep up", "#9ccf9c"), (&s.down, "sweep down", "#c9a6dc")] {
+            c.add(label, leg.points.clone(), color, Style::Line);
+            for j in &leg.jumps {
+                c.arrows.push(([j.control, j.tip_before_deg], [j.control, j.tip_after_deg], hex(style::SNAP)));
+            }
+            // the direction of the leg, at its middle
+            if leg.points.len() > 2 {
+                let m = leg.points.len() / 2;
+                c.arrows.push((leg.points[m - 1], leg.points[m + 1], color.to_string()));
+            }
+        }
+    }
+    let ink = hex(style::RMCR);
+    let (mut stable_label, mut unstable_label) = ("stable", "unstable (dashed)");
+    for b in &d.branches {
+        // runs of one stability, each joined to the next at their common point
+        let mut start = 0;
+        for i in 1..=b.points.len() {
+            let stable = |k: usize| b.points[k].unstable == 0;
+            if i == b.points.len() || stable(i) != stable(start) {
+                let run: Vec<[f64; 2]> =
+                    b.points[start..(i + 1).min(b.points.len())].iter().map(|p| [p.control, p.tip_angle_deg]).collect();
+                let (label, style) = match stable(start) {
+                    true => (std::mem::take(&mut stable_label), Style::Line),
+                    false => (std::mem::take(&mut unstable_label), Style::Dashed),
+                };
+                c.add(label, run, &ink, style);
+                start = i;
+            }
+        }
+    }
+    let marks = |kind: SpecialKind| -> Vec<[f64; 2]> {
+        d.special.iter().filter(|s| s.kind == kind).map(|s| [s.point.control, s.point.tip_angle_deg]).collect()
+    };
+    let folds = marks(SpecialKind::Fold);
+    if !folds.is_empty() {
+        c.add("fold", folds, &hex(style::SNAP), Style::Markers);
+    }
+    let bps = marks(SpecialKind::BranchPoint);
+    if !bps.is_empty() {
+        c.add("branch point", bps, &hex(style::DETACH), Style::Markers);
+    }
+    c.svg(w, h)
+}
