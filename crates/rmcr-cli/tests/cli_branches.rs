@@ -1,0 +1,86 @@
+//! `rmcr branches` end to end: the JSON of docs/json.md parsed, the figure written, and bad
+//! input refused with exit code 2 and a message naming the flag.
+
+use std::process::{Command, Output};
+
+fn rmcr(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_rmcr")).args(args).output().expect("run rmcr")
+}
+
+fn stderr(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stderr).into_owned()
+}
+
+#[test]
+fn branches_json_has_the_branches_the_folds_and_the_sweep_and_the_figure_is_drawn() {
+    let dir = std::env::temp_dir().join(format!("rmcr-branches-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let svg = dir.join("branches.svg");
+    let o = rmcr(&[
+        "branches",
+        "--control",
+        "psi MRM-1",
+        "--from",
+        "-250",
+        "--to",
+        "0",
+        "--sweep-increments",
+        "50",
+        "--json",
+        "--svg",
+        svg.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert_eq!((v["robot"].as_str(), v["model"].as_str()), (Some("paper-rmcr"), Some("rod")));
+    assert_eq!((v["control"].as_str(), v["unit"].as_str()), (Some("psi MRM-1"), Some("deg")));
+    assert_eq!(v["range"], serde_json::json!([-250.0, 0.0]));
+    let branches = v["branches"].as_array().unwrap();
+    assert!(!branches.is_empty());
+    let first = &branches[0]["points"][0];
+    for k in ["control", "tip_angle_deg", "unstable"] {
+        assert!(first[k].is_number(), "point field {k}: {first}");
+    }
+    assert_eq!(first["tip_mm"].as_array().unwrap().len(), 2);
+    assert_eq!(branches[0]["ends"].as_array().unwrap().len(), 2);
+    // the Step-1 snap: a fold from stable to one negative eigenvalue near −217.6°
+    let fold = v["special"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|s| s["kind"] == "fold" && s["unstable_before"] == 0)
+        .expect("a fold");
+    assert!((fold["control"].as_f64().unwrap() + 217.56).abs() < 0.05, "{fold}");
+    assert!(fold["tip_angle_deg"].is_number() && fold["branch"].is_u64() && fold["unstable_after"] == 1);
+    // the sweep down from 0 jumps there
+    let down = &v["sweep"]["down"];
+    assert_eq!(down["points"].as_array().unwrap().len(), 51);
+    let jump = &down["jumps"][0];
+    assert!((jump["control"].as_f64().unwrap() + 217.56).abs() < 0.05, "{jump}");
+    assert!(jump["tip_before_deg"].is_number() && jump["tip_after_deg"].is_number());
+    let text = std::fs::read_to_string(&svg).unwrap();
+    let doc = roxmltree::Document::parse(&text).unwrap();
+    assert!(doc.descendants().any(|n| n.has_tag_name("polyline") && n.attribute("stroke-dasharray").is_some()));
+    assert!(doc.descendants().any(|n| n.has_tag_name("text") && n.text() == Some("fold")));
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+#[test]
+fn bad_branches_input_exits_2_naming_the_flag() {
+    for (args, says) in [
+        (vec!["--control", "psi MRM-9", "--from", "-10", "--to", "10"], "--control psi MRM-9"),
+        (vec!["--control", "tilt", "--from", "-10", "--to", "10"], "field-deg"),
+        (vec!["--control", "psi MRM-1", "--from", "5", "--to", "5"], "range is empty"),
+        (vec!["--control", "psi MRM-1", "--from", "NaN", "--to", "5"], "--from NaN"),
+        (vec!["--control", "psi MRM-1", "--from", "10", "--to", "50"], "outside --from 10 --to 50"),
+        (vec!["--control", "field-mt", "--from", "-1", "--to", "5"], "≥ 0"),
+        (vec!["--control", "psi MRM-1", "--from", "-10", "--to", "10", "--max-step", "0"], "--max-step 0"),
+    ] {
+        let mut all = vec!["branches", "--sweep-increments", "0"];
+        all.extend(args.iter());
+        let o = rmcr(&all);
+        let e = stderr(&o);
+        assert_eq!(o.status.code(), Some(2), "{args:?}: {e}");
+        assert!(!e.contains("panicked") && e.contains(says), "{args:?}: stderr should contain '{says}': {e}");
+    }
+}
