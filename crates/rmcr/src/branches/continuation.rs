@@ -96,6 +96,25 @@ pub(crate) enum End {
     Stalled(f64),
 }
 
+/// The bordered matrix [H g_u; rowᵀ] ready to solve: by block elimination with the
+/// system's Cholesky factor of H where H is positive definite (a stable point: no negative
+/// eigenvalue, and det = det H · s with the Schur complement s = row_u − rowₓ·H⁻¹g_u),
+/// else by LU with partial pivoting of the whole matrix.
+enum Bordered {
+    Definite { hb: Vec<f64>, schur: f64 },
+    General(nalgebra::LU<f64, nalgebra::Dyn, nalgebra::Dyn>),
+}
+
+impl Bordered {
+    /// The sign of the determinant.
+    fn det_sign(&self) -> f64 {
+        match self {
+            Bordered::Definite { schur, .. } => schur.signum(),
+            Bordered::General(lu) => lu.u().diagonal().iter().fold(lu.p().determinant::<f64>(), |s, d| s * d.signum()),
+        }
+    }
+}
+
 /// The continuation of one system.
 pub(crate) struct Tracer<'a, S: System> {
     pub sys: &'a mut S,
@@ -103,6 +122,36 @@ pub(crate) struct Tracer<'a, S: System> {
     pub eq: Equations,
     /// Corrector iterations spent.
     pub work: usize,
+    ldl: DMatrix<f64>,
+}
+
+/// The number of negative eigenvalues of the symmetric `h`: the negative pivots of its
+/// LDLᵀ factorisation without pivoting (Sylvester's law of inertia), when every pivot is
+/// clearly away from zero relative to the diagonal; else (a leading minor nearly singular,
+/// where round-off could flip a pivot's sign) from the eigenvalues themselves.
+fn negative_eigenvalues(h: &DMatrix<f64>, work: &mut DMatrix<f64>) -> usize {
+    let n = h.nrows();
+    work.clone_from(h);
+    let scale = (0..n).fold(0.0_f64, |m, i| m.max(h[(i, i)].abs())).max(f64::MIN_POSITIVE);
+    let mut negative = 0;
+    for k in 0..n {
+        let p = work[(k, k)];
+        if !(p.abs() > 1e-8 * scale) {
+            return h.clone().symmetric_eigenvalues().iter().filter(|l| **l < 0.0).count();
+        }
+        negative += usize::from(p < 0.0);
+        for j in k + 1..n {
+            let l = work[(j, k)] / p;
+            if l == 0.0 {
+                continue;
+            }
+            for i in j..n {
+                let v = work[(i, k)];
+                work[(i, j)] -= l * v;
+            }
+        }
+    }
+    negative
 }
 
 fn dot(a: &[f64], b: &[f64]) -> f64 {
@@ -119,7 +168,7 @@ fn normalise(v: &mut [f64]) {
 impl<'a, S: System> Tracer<'a, S> {
     pub fn new(sys: &'a mut S, settings: Settings) -> Self {
         let n = sys.dim();
-        Tracer { sys, settings, eq: Equations::new(n), work: 0 }
+        Tracer { sys, settings, eq: Equations::new(n), work: 0, ldl: DMatrix::zeros(n, n) }
     }
 
     fn n(&self) -> usize {
@@ -141,7 +190,41 @@ impl<'a, S: System> Tracer<'a, S> {
         Ok(())
     }
 
-    /// The bordered matrix [H g_u; rowᵀ] of the last evaluation.
+    /// The bordered matrix of the last evaluation with `row`, factorised.
+    fn factorise(&mut self, row: &[f64]) -> Bordered {
+        let n = self.n();
+        if self.sys.definite() {
+            let mut hb: Vec<f64> = self.eq.gu.iter().copied().collect();
+            self.sys.solve(&mut hb);
+            let schur = row[n] - dot(&row[..n], &hb);
+            if schur.is_finite() && schur != 0.0 {
+                return Bordered::Definite { hb, schur };
+            }
+        }
+        self.sys.hessian(&mut self.eq);
+        Bordered::General(self.bordered(row).lu())
+    }
+
+    /// Solves the factorised bordered system with `row` in place; `false` when singular.
+    fn bordered_solve(&self, lin: &Bordered, row: &[f64], rhs: &mut DVector<f64>) -> bool {
+        match lin {
+            Bordered::Definite { hb, schur } => {
+                let n = hb.len();
+                let g = rhs[n];
+                let f = &mut rhs.as_mut_slice()[..n];
+                self.sys.solve(f);
+                let y = (g - dot(&row[..n], f)) / schur;
+                for (fi, hi) in f.iter_mut().zip(hb) {
+                    *fi -= y * hi;
+                }
+                rhs[n] = y;
+                y.is_finite()
+            }
+            Bordered::General(lu) => lu.solve_mut(rhs),
+        }
+    }
+
+    /// The bordered matrix [H g_u; rowᵀ] of the last evaluation (its Hessian formed).
     fn bordered(&self, row: &[f64]) -> DMatrix<f64> {
         let n = self.n();
         let mut j = DMatrix::zeros(n + 1, n + 1);
@@ -170,13 +253,12 @@ impl<'a, S: System> Tracer<'a, S> {
             let c = dot(&dir[..n], &x.iter().zip(anchor.0).map(|(a, b)| a - b).collect::<Vec<_>>())
                 + dir[n] * (u - anchor.1)
                 - h;
-            let j = self.bordered(dir);
-            let lu = j.lu();
+            let lin = self.factorise(dir);
             for i in 0..n {
                 delta[i] = -self.eq.g[i];
             }
             delta[n] = -c;
-            if !lu.solve_mut(&mut delta) || delta.iter().any(|v| !v.is_finite()) {
+            if !self.bordered_solve(&lin, dir, &mut delta) || delta.iter().any(|v| !v.is_finite()) {
                 return None;
             }
             let residual = self.eq.g.amax();
@@ -196,14 +278,16 @@ impl<'a, S: System> Tracer<'a, S> {
                 // below the tolerance, far inside the matrix's own accuracy
                 let mut t = DVector::zeros(n + 1);
                 t[n] = 1.0;
-                if !lu.solve_mut(&mut t) {
+                if !self.bordered_solve(&lin, dir, &mut t) {
                     return None;
                 }
                 let mut t: Vec<f64> = t.iter().copied().collect();
                 normalise(&mut t);
-                let diag = lu.u().diagonal();
-                let det_sign = diag.iter().fold(lu.p().determinant::<f64>(), |s, d| s * d.signum());
-                let unstable = self.eq.h.clone().symmetric_eigenvalues().iter().filter(|l| **l < 0.0).count();
+                let det_sign = lin.det_sign();
+                let unstable = match lin {
+                    Bordered::Definite { .. } => 0,
+                    Bordered::General(_) => negative_eigenvalues(&self.eq.h, &mut self.ldl),
+                };
                 if !(t.iter().all(|v| v.is_finite()) && x.iter().all(|v| v.is_finite()) && u.is_finite()) {
                     return None;
                 }
@@ -374,6 +458,7 @@ impl<'a, S: System> Tracer<'a, S> {
         if !self.sys.evaluate(&p.x, p.u, &mut self.eq) {
             return None;
         }
+        self.sys.hessian(&mut self.eq);
         let eig = self.eq.h.clone().symmetric_eigen();
         let k = (0..n).min_by(|&a, &b| eig.eigenvalues[a].abs().total_cmp(&eig.eigenvalues[b].abs()))?;
         let phi = eig.eigenvectors.column(k);
@@ -422,5 +507,30 @@ impl<'a, S: System> Tracer<'a, S> {
             h *= 0.5;
         }
         None
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_inertia_from_ldlt_is_the_eigenvalues_count() {
+        // symmetric matrices Q diag(λ) Qᵀ with known signs, Q from a QR of a fixed matrix
+        let n = 12;
+        let a = DMatrix::from_fn(n, n, |i, j| ((i * 7 + j * 3) as f64).sin() + if i == j { 2.0 } else { 0.0 });
+        let q = a.qr().q();
+        let mut work = DMatrix::zeros(n, n);
+        for negatives in [0, 1, 3, 7, 12] {
+            let lambda: Vec<f64> =
+                (0..n).map(|i| if i < negatives { -(1.0 + i as f64) } else { 0.5 + i as f64 }).collect();
+            let h = &q * DMatrix::from_diagonal(&DVector::from_vec(lambda)) * q.transpose();
+            assert_eq!(negative_eigenvalues(&h, &mut work), negatives);
+        }
+        // a nearly singular leading minor takes the eigenvalues' way, with the same answer
+        let mut h = DMatrix::identity(3, 3);
+        h[(0, 0)] = 1e-14;
+        h[(1, 1)] = -1.0;
+        assert_eq!(negative_eigenvalues(&h, &mut DMatrix::zeros(3, 3)), 1);
     }
 }

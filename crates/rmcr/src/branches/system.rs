@@ -11,7 +11,7 @@ use nalgebra::{DMatrix, DVector};
 pub(crate) struct Equations {
     /// g / S.
     pub g: DVector<f64>,
-    /// H / S (symmetric, dense).
+    /// H / S (symmetric, dense), when asked for ([`System::hessian`]).
     pub h: DMatrix<f64>,
     /// ∂g/∂u / S.
     pub gu: DVector<f64>,
@@ -28,9 +28,20 @@ pub(crate) trait System {
     /// Number of unknowns.
     fn dim(&self) -> usize;
 
-    /// The equations at (x, u) into `out`; `false` when the state is infeasible (bodies
-    /// interpenetrate) or the control value cannot be taken.
+    /// The equations at (x, u) into `out` — g and g_u; the Hessian stays with the system
+    /// until [`hessian`](Self::hessian) asks for it — `false` when the state is infeasible
+    /// (bodies interpenetrate) or the control value cannot be taken.
     fn evaluate(&mut self, x: &[f64], u: f64, out: &mut Equations) -> bool;
+
+    /// H / S of the last evaluation into `out.h`.
+    fn hessian(&mut self, out: &mut Equations);
+
+    /// Factorises H of the last evaluation by Cholesky (the model's own, structured where it
+    /// has one); whether it is positive definite.
+    fn definite(&mut self) -> bool;
+
+    /// (H / S)⁻¹ b in place with the factor of [`definite`](Self::definite).
+    fn solve(&self, b: &mut [f64]);
 
     /// The factor (≤ 1) that keeps a change `dx` from `x` from carrying a body through
     /// another (the rod's no-tunnelling rule); 1 for models without contact.

@@ -3,6 +3,7 @@
 //! ∂g/∂u from its exact gradient rate (minus the rate of the magnet torques).
 
 use super::chain::{Link, Load, arc_chord};
+use super::energy::{factor_tridiagonal, solve_tridiagonal};
 use super::{PccModel, PccRoot};
 use crate::branches::{Control, Equations, System};
 use crate::models::Controls;
@@ -22,6 +23,8 @@ pub(crate) struct PccSystem<'a> {
     off: Vec<f64>,
     work_psi: Vec<f64>,
     rate_psi: Vec<f64>,
+    pivots: Vec<f64>,
+    ratios: Vec<f64>,
 }
 
 impl<'a> PccSystem<'a> {
@@ -50,6 +53,8 @@ impl<'a> PccSystem<'a> {
             grad: vec![0.0; n],
             diag: vec![0.0; n],
             off: vec![0.0; n],
+            pivots: vec![0.0; n],
+            ratios: vec![0.0; n],
             work_psi: psi.clone(),
             rate_psi: vec![0.0; psi.len()],
             psi,
@@ -89,17 +94,8 @@ impl System for PccSystem<'_> {
         let l = Load { b, psi: &self.work_psi, dead: self.dead };
         let chain = &self.model.chain;
         chain.energy_derivatives(x, &l, &mut self.grad, &mut self.diag, &mut self.off);
-        let n = x.len();
         let s = self.scale;
-        out.h.fill(0.0);
-        for k in 0..n {
-            out.g[k] = self.grad[k] / s;
-            out.h[(k, k)] = self.diag[k] / s;
-            if k + 1 < n {
-                out.h[(k, k + 1)] = self.off[k] / s;
-                out.h[(k + 1, k)] = self.off[k] / s;
-            }
-        }
+        out.g.iter_mut().zip(&self.grad).for_each(|(o, v)| *o = v / s);
         self.rate_psi.fill(0.0);
         let rate_b = match &self.control {
             Control::Psi { module, .. } => {
@@ -112,6 +108,27 @@ impl System for PccSystem<'_> {
         chain.gradient_rate(x, &l, &rate, &mut self.grad);
         out.gu.iter_mut().zip(&self.grad).for_each(|(o, v)| *o = v / s);
         out.g.iter().chain(out.gu.iter()).all(|v| v.is_finite())
+    }
+
+    fn hessian(&mut self, out: &mut Equations) {
+        let (n, s) = (self.diag.len(), self.scale);
+        out.h.fill(0.0);
+        for k in 0..n {
+            out.h[(k, k)] = self.diag[k] / s;
+            if k + 1 < n {
+                out.h[(k, k + 1)] = self.off[k] / s;
+                out.h[(k + 1, k)] = self.off[k] / s;
+            }
+        }
+    }
+
+    fn definite(&mut self) -> bool {
+        factor_tridiagonal(&self.diag, &self.off, 0.0, &mut self.pivots, &mut self.ratios)
+    }
+
+    fn solve(&self, b: &mut [f64]) {
+        solve_tridiagonal(&self.pivots, &self.ratios, b);
+        b.iter_mut().for_each(|v| *v *= self.scale);
     }
 
     fn step_limit(&mut self, _x: &[f64], _dx: &[f64]) -> f64 {

@@ -8,7 +8,8 @@
 use super::energy::{Loads, Scratch};
 use super::{PlanarControls, RodModel, RodState};
 use crate::branches::{Control, Equations, System};
-use crate::numerics::Level;
+use crate::numerics::structured::ChainHessian;
+use crate::numerics::{ChainFactor, Factor, Level, SymmetricMatrix};
 use crate::{Error, Result};
 use nalgebra::Vector2;
 
@@ -23,6 +24,10 @@ pub(crate) struct RodSystem<'a> {
     ws: Scratch,
     psi: Vec<f64>,
     plus: Vec<f64>,
+    /// The Hessian of the last evaluation (the gradients of g_u reuse the scratch space),
+    /// and its Cholesky factor.
+    hessian: ChainHessian,
+    chol: ChainFactor,
 }
 
 impl<'a> RodSystem<'a> {
@@ -42,7 +47,19 @@ impl<'a> RodSystem<'a> {
         let psi = base.psi.clone();
         let loads = Loads { b: base.b, psi: &psi, factor, extra: None };
         let scale = model.moment_scale(&loads);
-        Ok(RodSystem { model, base, factor, control, scale, ws, psi, plus: Vec::new() })
+        let hessian = ws.hess.clone();
+        Ok(RodSystem {
+            model,
+            base,
+            factor,
+            control,
+            scale,
+            ws,
+            psi,
+            plus: Vec::new(),
+            hessian,
+            chol: ChainFactor::default(),
+        })
     }
 
     /// The control's value (internal units) in these controls.
@@ -84,8 +101,7 @@ impl System for RodSystem<'_> {
         let loads = Loads { b, psi: &psi, factor: self.factor, extra: None };
         let ok = self.model.evaluate_at(x, &loads, &mut self.ws, Level::Hessian).is_some();
         if ok {
-            let h = self.ws.hess.to_dense();
-            out.h.iter_mut().zip(h.iter()).for_each(|(o, v)| *o = v / s);
+            std::mem::swap(&mut self.hessian, &mut self.ws.hess);
             out.g.iter_mut().zip(&self.ws.grad).for_each(|(o, v)| *o = v / s);
             // ∂g/∂u by the exact symmetric difference (module docs), contact left out
             let (mut pp, mut pm) = (psi.clone(), psi.clone());
@@ -111,6 +127,20 @@ impl System for RodSystem<'_> {
         }
         self.psi = psi;
         ok && out.g.iter().chain(out.gu.iter()).all(|v| v.is_finite())
+    }
+
+    fn hessian(&mut self, out: &mut Equations) {
+        let h = self.hessian.to_dense();
+        out.h.iter_mut().zip(h.iter()).for_each(|(o, v)| *o = v / self.scale);
+    }
+
+    fn definite(&mut self) -> bool {
+        self.hessian.cholesky(0.0, &mut self.chol).is_ok()
+    }
+
+    fn solve(&self, b: &mut [f64]) {
+        self.chol.solve_in_place(b);
+        b.iter_mut().for_each(|v| *v *= self.scale);
     }
 
     fn step_limit(&mut self, x: &[f64], dx: &[f64]) -> f64 {
