@@ -3,7 +3,7 @@
 
 use super::solve::{controls_with_psi, field_from_flags, load_robot, model_parser};
 use super::{CliError, CliResult, print_json};
-use rmcr::branches::{self, BranchEnd, BranchOptions, Control, Diagram, SpecialKind, Sweep};
+use rmcr::branches::{self, BranchEnd, BranchOptions, Control, Diagram, Origin, SpecialKind, Sweep};
 use rmcr::models::{Model, ModelKind, ModelOptions};
 use std::path::PathBuf;
 
@@ -154,7 +154,11 @@ fn print_summary(d: &Diagram, sweep: Option<&Sweep>) {
                 BranchEnd::Stalled { control } => format!("stalled at {control:.4} {u}"),
             })
             .collect();
-        let mut from = b.from_special.map_or("the start".to_string(), |k| format!("branch point {k}"));
+        let mut from = match (b.origin, b.from_special) {
+            (Origin::BranchPoint, Some(k)) => format!("branch point {k}"),
+            (Origin::Sweep, _) => "a state of the sweep".to_string(),
+            _ => "the start".to_string(),
+        };
         if let Some(c) = b.copy_of {
             from = format!("{from} (branch {c} turned by {}°)", b.shift);
         }

@@ -256,7 +256,9 @@ pub enum BranchEnd {
 pub struct Branch {
     /// The branch's points.
     pub points: Vec<BranchPoint>,
-    /// The special point it leaves (index into [`Diagram::special`]), `None` for the start's.
+    /// Where it was traced from.
+    pub origin: Origin,
+    /// The special point it leaves (index into [`Diagram::special`]), for a branch point's.
     pub from_special: Option<usize>,
     /// How its first and last points end it.
     pub ends: [BranchEnd; 2],
@@ -266,6 +268,18 @@ pub struct Branch {
     pub copy_of: Option<usize>,
     /// The copy's shift in the control (deg; 0 for a traced branch).
     pub shift: f64,
+}
+
+/// Where a branch was traced from.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Origin {
+    /// The start's equilibrium.
+    Start,
+    /// A branch point of another branch (the branch crossing it there).
+    BranchPoint,
+    /// A state of the sweep on no branch found before.
+    Sweep,
 }
 
 /// The kind of a special point.
@@ -421,6 +435,20 @@ pub fn diagram_with(
     if control != &Control::FieldMagnitude {
         add_turned_copies(&mut out);
     }
+    // a point found again (on a branch traced from a sweep's state that overlaps a turned
+    // copy) is listed once
+    let mut unique: Vec<SpecialPoint> = Vec::new();
+    for s in out.special.drain(..) {
+        let same = |t: &SpecialPoint| {
+            t.kind == s.kind
+                && (t.point.control - s.point.control).abs() < 1e-6
+                && (t.point.tip_angle_deg - s.point.tip_angle_deg).abs() < 1e-6
+        };
+        if !unique.iter().any(same) {
+            unique.push(s);
+        }
+    }
+    out.special = unique;
     Ok(out)
 }
 
@@ -474,6 +502,7 @@ fn add_turned_copies(d: &mut Diagram) {
                 let index = d.branches.len();
                 let branch = Branch {
                     points: run,
+                    origin: d.branches[i].origin,
                     from_special: d.branches[i].from_special,
                     ends: [BranchEnd::Range; 2],
                     copy_of: Some(i),
@@ -520,7 +549,7 @@ fn distance(a: &OnCurve, b: &OnCurve) -> f64 {
 /// two first points either side of a branch point on the branch leaving it (each traced
 /// away from the branch point, which is not passed through).
 enum Seed {
-    Through(OnCurve),
+    Through(OnCurve, Origin),
     Leaving { special: usize, at: OnCurve, sides: [OnCurve; 2] },
 }
 
@@ -537,24 +566,24 @@ fn run<S: System>(
 ) -> Result<()> {
     let mut tracer = Tracer::new(sys, settings);
     let first_step = 0.05 * settings.max_step;
-    let mut seed = Some(Seed::Through(tracer.start(x, u)?));
+    let mut seed = Some(Seed::Through(tracer.start(x, u)?, Origin::Start));
     let mut seeds = seeds.iter();
     // the branch points whose other branch is still to be followed
     let mut pending: Vec<(usize, OnCurve)> = Vec::new();
     let mut known: Vec<(Kind, OnCurve)> = Vec::new();
     while let Some(next) = seed.take() {
         let mut specials = Vec::new();
-        let (points, ends, from_special) = match next {
-            Seed::Through(p) => {
+        let (points, ends, from_special, origin) = match next {
+            Seed::Through(p, origin) => {
                 let (fwd, sp, e1) = tracer.trace(&p, 1.0, range, first_step)?;
                 specials.extend(sp);
                 if e1 == End::Closed {
-                    (fwd, [BranchEnd::Closed; 2], None)
+                    (fwd, [BranchEnd::Closed; 2], None, origin)
                 } else {
                     let (back, sp, e0) = tracer.trace(&p, -1.0, range, first_step)?;
                     specials.extend(sp);
                     let points: Vec<OnCurve> = back.into_iter().rev().chain(fwd.into_iter().skip(1)).collect();
-                    (points, [end(e0, control), end(e1, control)], None)
+                    (points, [end(e0, control), end(e1, control)], None, origin)
                 }
             }
             Seed::Leaving { special, at, sides: [a, b] } => {
@@ -563,12 +592,13 @@ fn run<S: System>(
                 let (pb, sp, eb) = tracer.trace(&b, 1.0, range, first_step)?;
                 specials.extend(sp);
                 let points: Vec<OnCurve> = pb.into_iter().rev().chain([at]).chain(pa).collect();
-                (points, [end(eb, control), end(ea, control)], Some(special))
+                (points, [end(eb, control), end(ea, control)], Some(special), Origin::BranchPoint)
             }
         };
         let index = out.branches.len();
         out.branches.push(Branch {
             points: points.iter().map(|q| report(tracer.sys, q, control)).collect(),
+            origin,
             from_special,
             ends,
             copy_of: None,
@@ -616,7 +646,7 @@ fn run<S: System>(
             let turns: &[f64] =
                 if control == &Control::FieldMagnitude { &[0.0] } else { &[0.0, -360.0, 360.0, -720.0, 720.0] };
             if !turns.iter().any(|t| on_a_branch(&out.branches, here.control + t, here.tip_angle_deg)) {
-                seed = Some(Seed::Through(p));
+                seed = Some(Seed::Through(p, Origin::Sweep));
             }
         }
     }
