@@ -13,9 +13,9 @@
 //! curve is followed through them onto its unstable parts and back. The tangent at the
 //! corrected point solves the same matrix against (0, 1), which also orients it like t.
 //! The sign of the tangent's control component t_u changes at a fold; the sign of the
-//! bordered determinant det[H g_u; tᵀ] = det H · (t_u + |tₓ|²/t_u) · … changes at a simple
-//! branch point and not at a fold (det H and t_u change sign together there). Both are
-//! located by bisection on the arclength with the corrector.
+//! bordered determinant det[H g_u; tᵀ] = det H / t_u (unit t with H tₓ = −g_u t_u) changes
+//! at a simple branch point and not at a fold (det H and t_u change sign together there).
+//! Both are located by bisection on the arclength with the corrector.
 
 use super::system::{Equations, System};
 use crate::{Error, Result};
