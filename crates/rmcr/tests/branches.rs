@@ -258,3 +258,48 @@ magnetization_angle_deg = 0.0
         assert!((p.tip_angle_deg - 90.0).abs() < 1e-6 && p.unstable == 1, "{p:?}");
     }
 }
+
+/// The tip magnet's folds followed in the field direction A: k φ = m B sin(A − 90° − ψ − φ)
+/// folds where A − 90° − ψ = ±(√(μ² − 1) + arccos(−1/μ)) (mod 360°), lines of slope one in
+/// the (psi, field direction) plane.
+#[test]
+fn the_tip_magnets_fold_curves_in_the_field_direction_are_the_closed_form_lines() {
+    let (robot, controls, mu) = tip_magnet(2.0);
+    let c = ((mu * mu - 1.0).sqrt() + (-1.0 / mu).acos()).to_degrees();
+    for kind in [ModelKind::Rod, ModelKind::Pcc] {
+        let model = Model::new(kind, &robot, &ModelOptions::default()).unwrap();
+        let start = ramp_from_straight(&model, &controls).unwrap().0;
+        let psi = Control::parse("psi M", &robot).unwrap();
+        let field = Control::parse("field-deg", &robot).unwrap();
+        let curves = branches::fold_curves(
+            &model,
+            &start,
+            &controls,
+            (&psi, -300.0, 300.0),
+            (&field, 60.0, 120.0),
+            2.0,
+            &BranchOptions::default(),
+        )
+        .unwrap();
+        assert_eq!(curves.curves.len(), 4, "{kind:?}");
+        for curve in &curves.curves {
+            assert_eq!(curve.points.len(), 31, "{kind:?}: {:?}", curve.ends);
+            for p in &curve.points {
+                let off = p.control2 - 90.0 - p.control;
+                let err = [c, -c]
+                    .iter()
+                    .map(|s| {
+                        let d = (off - s).rem_euclid(360.0);
+                        d.min(360.0 - d)
+                    })
+                    .fold(f64::INFINITY, f64::min);
+                assert!(
+                    err < 1e-8,
+                    "{kind:?}: fold at psi {} field {}: off the line by {err:.1e}°",
+                    p.control,
+                    p.control2
+                );
+            }
+        }
+    }
+}

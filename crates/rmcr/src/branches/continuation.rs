@@ -24,6 +24,10 @@ use nalgebra::{DMatrix, DVector};
 /// Corrector iterations of one step.
 const CORRECTOR_ITERATIONS: usize = 10;
 
+/// Corrector iterations of a first point (at fixed control, from a state that may be a
+/// step of another control away, with the rod's no-tunnelling cap on every update).
+const START_ITERATIONS: usize = 100;
+
 /// A Newton update at most this large (rad per unknown, or units of the control) ends the
 /// corrector as converged whatever the residual (the rod's round-off floor in contact).
 const LOCATED_STEP: f64 = 1e-11;
@@ -81,6 +85,8 @@ pub(crate) enum Kind {
 pub(crate) struct Special {
     pub kind: Kind,
     pub at: OnCurve,
+    /// The accepted point before it along the branch.
+    pub before: OnCurve,
     pub unstable_before: usize,
     pub unstable_after: usize,
 }
@@ -119,6 +125,10 @@ impl Bordered {
 pub(crate) struct Tracer<'a, S: System> {
     pub sys: &'a mut S,
     pub settings: Settings,
+    /// End a trace at its first fold.
+    pub stop_at_fold: bool,
+    /// Corrector iterations allowed.
+    iterations: usize,
     pub eq: Equations,
     /// Corrector iterations spent.
     pub work: usize,
@@ -168,7 +178,15 @@ fn normalise(v: &mut [f64]) {
 impl<'a, S: System> Tracer<'a, S> {
     pub fn new(sys: &'a mut S, settings: Settings) -> Self {
         let n = sys.dim();
-        Tracer { sys, settings, eq: Equations::new(n), work: 0, ldl: DMatrix::zeros(n, n) }
+        Tracer {
+            sys,
+            settings,
+            stop_at_fold: false,
+            iterations: CORRECTOR_ITERATIONS,
+            eq: Equations::new(n),
+            work: 0,
+            ldl: DMatrix::zeros(n, n),
+        }
     }
 
     fn n(&self) -> usize {
@@ -245,7 +263,7 @@ impl<'a, S: System> Tracer<'a, S> {
         let n = self.n();
         let (mut x, mut u) = (guess.0.to_vec(), guess.1);
         let mut delta = DVector::zeros(n + 1);
-        for it in 1..=CORRECTOR_ITERATIONS {
+        for it in 1..=self.iterations {
             self.work += 1;
             if !self.sys.evaluate(&x, u, &mut self.eq) {
                 return None;
@@ -303,12 +321,25 @@ impl<'a, S: System> Tracer<'a, S> {
         let n = self.n();
         let mut e = vec![0.0; n + 1];
         e[n] = 1.0;
-        self.correct((x, u), &e, 0.0, (x, u)).ok_or_else(|| Error::NoConvergence {
+        self.iterations = START_ITERATIONS;
+        let p = self.correct((x, u), &e, 0.0, (x, u));
+        self.iterations = CORRECTOR_ITERATIONS;
+        p.ok_or_else(|| Error::NoConvergence {
             solver: "branches",
             residual: f64::NAN,
             iterations: self.work,
             detail: "the start is not a regular point of the equilibrium curve (its corrector at fixed control did not converge)".into(),
         })
+    }
+
+    /// The point of the (changed) system's curve on the hyperplane through `p` normal to
+    /// its tangent, with the tangent oriented like p's: `p` moved onto the curve of a
+    /// slightly different other control, regular at folds as the bordered corrector is.
+    pub fn onto(&mut self, p: &OnCurve) -> Option<OnCurve> {
+        self.iterations = START_ITERATIONS;
+        let q = self.correct((&p.x, p.u), &p.t, 0.0, (&p.x, p.u));
+        self.iterations = CORRECTOR_ITERATIONS;
+        q
     }
 
     /// One predictor–corrector step of arclength `h` from `p` along `dir`.
@@ -399,11 +430,15 @@ impl<'a, S: System> Tracer<'a, S> {
                 specials.push(Special {
                     kind: Kind::Fold,
                     at: f.clone(),
+                    before: cur.clone(),
                     unstable_before: cur.unstable,
                     unstable_after: next.unstable,
                 });
                 if f.u >= lo && f.u <= hi {
                     points.push(f);
+                }
+                if self.stop_at_fold {
+                    return Ok((points, specials, End::Range));
                 }
             } else if next.det_sign != cur.det_sign {
                 let mut f = self.locate(&cur, &next, &dir, h, |q| q.det_sign > 0.0);
@@ -413,6 +448,7 @@ impl<'a, S: System> Tracer<'a, S> {
                 specials.push(Special {
                     kind: Kind::BranchPoint,
                     at: f.clone(),
+                    before: cur.clone(),
                     unstable_before: cur.unstable,
                     unstable_after: next.unstable,
                 });

@@ -21,6 +21,7 @@
 //! ```
 
 mod continuation;
+mod folds;
 mod sweep;
 mod system;
 
@@ -29,6 +30,7 @@ use crate::robot::Robot;
 use crate::units::MT;
 use crate::{Error, Result};
 use continuation::{End, Kind, OnCurve, Settings, Tracer};
+pub use folds::{FoldCurve, FoldCurves, FoldEnd, FoldPoint, fold_curves};
 use nalgebra::Vector2;
 pub use sweep::{Jump, Sweep, SweepLeg, sweep};
 pub(crate) use system::{Equations, System};
