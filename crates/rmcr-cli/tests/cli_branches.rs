@@ -84,3 +84,64 @@ fn bad_branches_input_exits_2_naming_the_flag() {
         assert!(!e.contains("panicked") && e.contains(says), "{args:?}: stderr should contain '{says}': {e}");
     }
 }
+
+#[test]
+fn fold_curves_json_and_figure() {
+    let dir = std::env::temp_dir().join(format!("rmcr-folds-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let svg = dir.join("folds.svg");
+    let o = rmcr(&[
+        "branches",
+        "--folds",
+        "--control",
+        "psi MRM-1",
+        "--from",
+        "-250",
+        "--to",
+        "0",
+        "--control2",
+        "field-deg",
+        "--from2",
+        "86",
+        "--to2",
+        "94",
+        "--step2",
+        "2",
+        "--json",
+        "--svg",
+        svg.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert_eq!((v["control2"].as_str(), v["unit2"].as_str()), (Some("field-deg"), Some("deg")));
+    assert_eq!(v["range2"], serde_json::json!([86.0, 94.0]));
+    // the Step-1 fold, followed over the whole second range
+    let curve = v["curves"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|c| {
+            c["points"].as_array().unwrap().iter().any(|p| (p["control"].as_f64().unwrap() + 217.56).abs() < 0.05)
+        })
+        .expect("the Step-1 fold's curve");
+    assert_eq!(curve["points"].as_array().unwrap().len(), 5);
+    assert_eq!(curve["ends"], serde_json::json!(["range", "range"]));
+    let p = &curve["points"][0];
+    assert!(p["control2"].is_number() && p["tip_angle_deg"].is_number());
+    roxmltree::Document::parse(&std::fs::read_to_string(&svg).unwrap()).unwrap();
+    std::fs::remove_dir_all(&dir).ok();
+    let o = rmcr(&[
+        "branches",
+        "--folds",
+        "--control",
+        "psi MRM-1",
+        "--from",
+        "-250",
+        "--to",
+        "0",
+        "--control2",
+        "psi MRM-1",
+    ]);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(stderr(&o).contains("--control2 psi MRM-1"), "{}", stderr(&o));
+}

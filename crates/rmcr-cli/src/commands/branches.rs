@@ -45,6 +45,22 @@ pub struct Args {
     /// Increments of the quasi-static sweep each way (0: no sweep).
     #[arg(long, default_value_t = 720)]
     pub sweep_increments: usize,
+    /// Instead of the diagram: every fold of the start's branch followed in --control2,
+    /// the curves in the plane of the two controls (where a snap can happen).
+    #[arg(long, requires = "control2")]
+    pub folds: bool,
+    /// The second control of --folds, named like --control.
+    #[arg(long, value_name = "CONTROL", requires = "folds")]
+    pub control2: Option<String>,
+    /// One end of the second control's range (default: the start's value − 45, or 0 mT).
+    #[arg(long, allow_negative_numbers = true)]
+    pub from2: Option<f64>,
+    /// The other end (default: the start's value + 45, or twice the start's mT).
+    #[arg(long, allow_negative_numbers = true)]
+    pub to2: Option<f64>,
+    /// Step of the second control along a fold curve (default 1° or 0.1 mT).
+    #[arg(long, allow_negative_numbers = true)]
+    pub step2: Option<f64>,
     /// Print the diagram as JSON (docs/json.md, "branches").
     #[arg(long)]
     pub json: bool,
@@ -108,6 +124,9 @@ pub fn run(args: Args) -> CliResult {
     }
     let model = Model::new(args.model, &robot, &ModelOptions::default())?;
     let (start, _) = rmcr::models::ramp_from_straight(&model, &controls)?;
+    if args.folds {
+        return folds(&args, &robot, &model, &start, &controls, &control, &options);
+    }
     let sweep = match args.sweep_increments {
         0 => None,
         n => Some(branches::sweep(&model, &start, &controls, &control, args.from, args.to, n)?),
@@ -190,4 +209,102 @@ fn print_summary(d: &Diagram, sweep: Option<&Sweep>) {
             }
         }
     }
+}
+
+/// `--folds`: the fold curves in the plane of `--control` and `--control2`.
+fn folds(
+    args: &Args,
+    robot: &rmcr::robot::Robot,
+    model: &Model,
+    start: &rmcr::models::ModelState,
+    controls: &rmcr::models::Controls,
+    control: &Control,
+    options: &BranchOptions,
+) -> CliResult {
+    let text = args.control2.clone().unwrap_or_default();
+    let control2 =
+        Control::parse(&text, robot).map_err(|e| CliError::Flag(format!("--control2 {text}"), e.to_string()))?;
+    if &control2 == control {
+        return Err(CliError::Flag(
+            format!("--control2 {text}"),
+            "the second control must differ from --control".into(),
+        ));
+    }
+    let v0 = control2.value(controls);
+    let magnitude = control2 == Control::FieldMagnitude;
+    let from2 = args.from2.unwrap_or(if magnitude { 0.0 } else { v0 - 45.0 });
+    let to2 = args.to2.unwrap_or(if magnitude { 2.0 * v0 } else { v0 + 45.0 });
+    let step2 = args.step2.unwrap_or(if magnitude { 0.1 } else { 1.0 });
+    for (flag, v) in [("--from2", from2), ("--to2", to2), ("--step2", step2)] {
+        if !v.is_finite() {
+            return Err(CliError::Flag(format!("{flag} {v}"), "must be a finite number".into()));
+        }
+    }
+    if from2 == to2 || !(step2 > 0.0 && step2 <= (to2 - from2).abs()) {
+        return Err(CliError::Flag(
+            format!("--from2 {from2} --to2 {to2} --step2 {step2}"),
+            "the second range needs two different ends and a step 0 < step ≤ its length".into(),
+        ));
+    }
+    if !(from2.min(to2)..=from2.max(to2)).contains(&v0) || (magnitude && from2.min(to2) < 0.0) {
+        return Err(CliError::Flag(
+            format!("--from2 {from2} --to2 {to2}"),
+            format!("the start's {} ({v0}) must lie in the second range (magnitudes ≥ 0)", control2.name()),
+        ));
+    }
+    let curves = branches::fold_curves(
+        model,
+        start,
+        controls,
+        (control, args.from, args.to),
+        (&control2, from2, to2),
+        step2,
+        options,
+    )?;
+    if let Some(path) = &args.svg {
+        let title = format!("{} — fold curves ({} model)", robot.name, args.model.name());
+        let doc = crate::figures::branches::folds_svg(&curves, &title, 760.0, 520.0);
+        super::write_svg_announced(path, &doc, &args.figure.size())?;
+    }
+    if args.json {
+        #[derive(serde::Serialize)]
+        struct Out<'a> {
+            robot: &'a str,
+            model: &'static str,
+            field_mt: f64,
+            field_deg: f64,
+            #[serde(flatten)]
+            curves: &'a branches::FoldCurves,
+        }
+        return print_json(&Out {
+            robot: &robot.name,
+            model: args.model.name(),
+            field_mt: args.field_mt,
+            field_deg: args.field_deg,
+            curves: &curves,
+        });
+    }
+    outln!(
+        "fold curves of {} ({}) in {} ({}) from {} to {}: {} curve(s)",
+        curves.control,
+        curves.unit,
+        curves.control2,
+        curves.unit2,
+        curves.range2[0],
+        curves.range2[1],
+        curves.curves.len()
+    );
+    for (i, c) in curves.curves.iter().enumerate() {
+        let (Some(a), Some(b)) = (c.points.first(), c.points.last()) else { continue };
+        outln!(
+            "  curve {i}: {} points, from ({:.4}, {:.4}) to ({:.4}, {:.4}), ends {:?}",
+            c.points.len(),
+            a.control,
+            a.control2,
+            b.control,
+            b.control2,
+            c.ends
+        );
+    }
+    Ok(())
 }

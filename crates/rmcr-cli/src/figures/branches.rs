@@ -4,7 +4,7 @@
 
 use super::chart::{Chart, Style};
 use super::style::{self, hex};
-use rmcr::branches::{Diagram, SpecialKind, Sweep};
+use rmcr::branches::{Diagram, FoldCurves, SpecialKind, Sweep};
 
 /// The diagram of `d` (and `sweep`) as an SVG document `w` × `h`.
 pub fn svg(d: &Diagram, sweep: Option<&Sweep>, title: &str, w: f64, h: f64) -> String {
@@ -54,5 +54,21 @@ pub fn svg(d: &Diagram, sweep: Option<&Sweep>, title: &str, w: f64, h: f64) -> S
     if !bps.is_empty() {
         c.add("branch point", bps, &hex(style::DETACH), Style::Markers);
     }
+    c.svg(w, h)
+}
+
+/// The fold curves of `f` in the plane of its two controls, with the start marked.
+pub fn folds_svg(f: &FoldCurves, title: &str, w: f64, h: f64) -> String {
+    let unit = |u: &str| if u == "deg" { "°".to_string() } else { u.to_string() };
+    let mut c =
+        Chart::new(title, &format!("{} ({})", f.control, unit(f.unit)), &format!("{} ({})", f.control2, unit(f.unit2)));
+    c.x_range = Some(f.range);
+    c.y_range = Some(f.range2);
+    let mut label = "fold";
+    for curve in &f.curves {
+        let points = curve.points.iter().map(|p| [p.control, p.control2]).collect();
+        c.add(std::mem::take(&mut label), points, &hex(style::SNAP), Style::Line);
+    }
+    c.add("start", vec![f.start], &hex(style::RMCR), Style::Markers);
     c.svg(w, h)
 }

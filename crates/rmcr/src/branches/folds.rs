@@ -1,8 +1,9 @@
 //! Two-parameter fold curves: every fold of the start's branch along one control, followed
-//! in a second control. At each step of the second control the fold is found again from the
-//! stable point just before it — a corrector at that point's first control, then the
-//! branch traced toward the fold until t_u changes sign and the fold is located as in a
-//! diagram — so every point of a curve is a fold located to the same 10⁻⁸. The curves bound
+//! in a second control. At each step of the second control the fold is found again from a
+//! point 0.1 rad (or mT) before it on its branch — moved onto the new curve by the bordered
+//! corrector on the hyperplane normal to its tangent, then traced toward the fold until t_u
+//! changes sign and the fold is located as in a diagram — so every point of a curve is a
+//! fold located to the same 10⁻⁸. The curves bound
 //! the regions of the control plane with different numbers of equilibria: crossing one is
 //! where a snap can happen (docs/branches.md, "Fold curves").
 
@@ -236,9 +237,9 @@ impl Walk<'_> {
         Ok(())
     }
 
-    /// The fold again, from the point `before` it of the previous step: the branch through
-    /// that point's first control traced toward the fold (t_u's sign as before), stopped at
-    /// its first fold; the fold and the point before it, or `None`.
+    /// The fold again, from the point `before` it of the previous step: that point moved
+    /// onto the new curve ([`Tracer::onto`]), traced on toward the fold and stopped at its
+    /// first fold; the fold and the next step's point before it, or `None`.
     fn refind<S: System>(&self, sys: &mut S, before: &OnCurve, work: &mut usize) -> Result<Option<(OnCurve, OnCurve)>> {
         let mut tracer = Tracer::new(sys, self.settings);
         tracer.stop_at_fold = true;
