@@ -16,7 +16,7 @@
 //! let control = Control::parse("psi MRM-1", &robot)?;
 //! let d = branches::diagram(&model, &start, &controls, &control, -250.0, 0.0, &BranchOptions::default())?;
 //! let fold = d.special.iter().find(|s| s.kind == SpecialKind::Fold).expect("the Step-1 snap's fold");
-//! assert!((fold.control + 217.6).abs() < 0.5);
+//! assert!((fold.point.control + 217.6).abs() < 0.5);
 //! # Ok::<(), rmcr::Error>(())
 //! ```
 
