@@ -40,7 +40,7 @@ fn rod_flags_are_checked() {
     let (ok, _, err) = rmcr(&["solve", "--model", "rod", "--elements-per-mm", "0"]);
     assert!(!ok && err.contains("--elements-per-mm"), "{err}");
     let (ok, _, err) = rmcr(&["solve", "--model", "pcc", "--no-contact"]);
-    assert!(!ok && err.contains("rod only"), "{err}");
+    assert!(!ok && err.contains("rod and rod3d only"), "{err}");
     let (ok, out, err) = rmcr(&["solve", "--model", "rod", "--gravity", "--json"]);
     assert!(ok, "{err}");
     let v: serde_json::Value = serde_json::from_str(&out).unwrap();

@@ -4,6 +4,7 @@ use super::{CliError, CliResult, print_json};
 use crate::figures::robot::{Scene, svg};
 use clap::builder::{PossibleValuesParser, TypedValueParser};
 use rmcr::models::rod::{self, RodOptions};
+use rmcr::models::rod3d::Rod3dOptions;
 use rmcr::models::{Controls, Model, ModelKind, ModelOptions};
 use rmcr::robot::{Robot, file};
 use rmcr::units::MT;
@@ -34,20 +35,21 @@ pub struct Args {
     /// modules not named keep the robot file's moment_angle_deg).
     #[arg(long = "psi", value_name = "NAME=DEG", allow_negative_numbers = true)]
     pub psi: Vec<String>,
-    /// Rod model: gravity on, along this direction in degrees (default −90: −y).
+    /// Rod models (rod, rod3d): gravity on, along this direction in degrees (default −90: −y).
     #[arg(long, value_name = "DEG", num_args = 0..=1, default_missing_value = "-90", allow_negative_numbers = true,
           value_parser = super::args::angle_deg)]
     pub gravity: Option<f64>,
-    /// Rod model: switch the magnet–magnet interaction off.
+    /// Rod models: switch the magnet–magnet interaction off.
     #[arg(long)]
     pub no_interaction: bool,
-    /// Rod model: module–module interaction from point dipoles or the exact ring fields.
+    /// Rod model: module–module interaction from point dipoles or the exact ring fields (rod3d:
+    /// dipoles only).
     #[arg(long, value_name = "dipole|exact")]
     pub interaction: Option<String>,
-    /// Rod model: switch contact between bodies off.
+    /// Rod models: switch contact between bodies off.
     #[arg(long)]
     pub no_contact: bool,
-    /// Rod model: elements per millimetre of flexible segment.
+    /// Rod models: elements per millimetre of flexible segment.
     #[arg(long, value_name = "N", allow_negative_numbers = true)]
     pub elements_per_mm: Option<f64>,
     /// Also the derivatives of the tip, the modules' poses and the contact forces with
@@ -55,7 +57,8 @@ pub struct Args {
     /// (docs/json.md, "sensitivities"; docs/inverse.md).
     #[arg(long)]
     pub sensitivities: bool,
-    /// Print the equilibrium as JSON (docs/json.md, "solve").
+    /// Print the equilibrium as JSON (docs/json.md, "solve"; with --model rod3d the 3D report,
+    /// docs/json.md "solve --model rod3d").
     #[arg(long)]
     pub json: bool,
     /// Draw the equilibrium to this SVG file.
@@ -119,16 +122,26 @@ pub fn run(args: Args) -> CliResult {
         || args.interaction.is_some()
         || args.no_contact
         || args.elements_per_mm.is_some();
-    if args.model != ModelKind::Rod && rod_only {
+    if args.model == ModelKind::Pcc && rod_only {
         return Err(CliError::Flag(
             format!("--model {}", args.model.name()),
-            "--gravity, --no-interaction, --interaction, --no-contact and --elements-per-mm apply to --model rod only"
+            "--gravity, --no-interaction, --interaction, --no-contact and --elements-per-mm apply to --model rod and \
+             rod3d only"
                 .into(),
         ));
     }
-    let options = ModelOptions::default().with_rod(rod_options(&args)?);
+    let options = ModelOptions::default().with_rod(rod_options(&args)?).with_rod3d(rod3d_options(&args)?);
     let model = Model::new(args.model, &robot, &options)?;
-    let (state, events) = rmcr::models::ramp_from_straight(&model, &controls)?;
+    // rod3d's JSON is its 3D report (docs/json.md, "solve --model rod3d"), the same ramp
+    // with its 3D events; every other output takes the planar view
+    let json3 = args.json && args.model == ModelKind::Rod3d;
+    let (state, events, events3) = if json3 {
+        let (state, events3) = model.ramp3_from_straight(&controls)?;
+        (state, Vec::new(), events3)
+    } else {
+        let (state, events) = rmcr::models::ramp_from_straight(&model, &controls)?;
+        (state, events, Vec::new())
+    };
     let mut eq = rmcr::models::PathModel::report(&model, &state, &controls)?;
     eq.events = events;
     let sensitivities = match args.sensitivities {
@@ -140,6 +153,11 @@ pub fn run(args: Args) -> CliResult {
         let title = format!("{} — {} ({} model)", robot.name, psi_summary(&robot, &controls), eq.model);
         let doc = svg(&Scene { robot: &robot, eq: &eq, field_mt: args.field_mt, field_deg: args.field_deg, title });
         super::write_svg_announced(path, &doc, &args.figure.size())?;
+    }
+    if json3 {
+        let mut eq3 = model.report3(&state, &controls)?;
+        eq3.events = events3;
+        return print_json(&eq3);
     }
     if args.json {
         return match &sensitivities {
@@ -163,6 +181,20 @@ pub fn run(args: Args) -> CliResult {
         eq.residual
     );
     outln!("tip: ({:.3}, {:.3}) mm, angle {:.3}°", eq.tip.position_mm[0], eq.tip.position_mm[1], eq.tip.angle_deg);
+    if args.model == ModelKind::Rod3d {
+        let tip = model.report3(&state, &controls)?.tip;
+        let [p, t] = [tip.position_mm, tip.tangent];
+        outln!(
+            "tip in 3D: ({:.3}, {:.3}, {:.3}) mm, tangent ({:.4}, {:.4}, {:.4}) (the lines below are projections on \
+             x–y; --json gives the 3D report)",
+            p[0],
+            p[1],
+            p[2],
+            t[0],
+            t[1],
+            t[2]
+        );
+    }
     if let Some(tip) = path_tip {
         outln!(
             "note: this solve ramps the field up from the straight robot with the psi already set; turning the psi \
@@ -186,7 +218,7 @@ pub fn run(args: Args) -> CliResult {
     for s in &eq.segments {
         outln!("  {:<10} curvature {:+.5} 1/mm", s.name, s.curvature_per_mm);
     }
-    if eq.model == "rod" {
+    if args.model != ModelKind::Pcc {
         if let Some(l) = eq.min_eigenvalue {
             outln!("smallest Hessian eigenvalue {l:.4e} N·mm/rad²");
         }
@@ -261,6 +293,21 @@ pub fn rod_options(args: &Args) -> Result<RodOptions, CliError> {
         let a = deg.to_radians();
         o = o
             .with_gravity(Some([a.cos(), a.sin()]))
+            .map_err(|e| CliError::Flag(format!("--gravity {deg}"), e.to_string()))?;
+    }
+    Ok(o)
+}
+
+/// rod3d options from the flags (the rod flags; gravity in the x–y plane).
+pub fn rod3d_options(args: &Args) -> Result<Rod3dOptions, CliError> {
+    let mut o = Rod3dOptions::default().with_interaction(!args.no_interaction).with_contact(!args.no_contact);
+    if let Some(n) = args.elements_per_mm {
+        o = o.with_elements_per_mm(n).map_err(|e| CliError::Flag(format!("--elements-per-mm {n}"), e.to_string()))?;
+    }
+    if let Some(deg) = args.gravity {
+        let a = deg.to_radians();
+        o = o
+            .with_gravity(Some([a.cos(), a.sin(), 0.0]))
             .map_err(|e| CliError::Flag(format!("--gravity {deg}"), e.to_string()))?;
     }
     Ok(o)

@@ -224,7 +224,9 @@ impl Follower {
     pub fn restore(&mut self, mut saved: FollowerState) -> Result<()> {
         let same = matches!(
             (&self.model, &saved.state),
-            (Model::Pcc(_), ModelState::Pcc(_)) | (Model::Rod(_), ModelState::Rod(_))
+            (Model::Pcc(_), ModelState::Pcc(_))
+                | (Model::Rod(_), ModelState::Rod(_))
+                | (Model::Rod3d(_), ModelState::Rod3d(_))
         );
         if !same || saved.controls.psi.len() != self.at.controls.psi.len() {
             return Err(Error::Invalid {

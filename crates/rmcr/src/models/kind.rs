@@ -1,4 +1,4 @@
-//! The one place that maps a model name (`pcc`, `rod`) to a model kind.
+//! The one place that maps a model name (`pcc`, `rod`, `rod3d`) to a model kind.
 //!
 //! [`Model::new`](super::Model::new) builds the model of a kind; adding a model is one
 //! variant and one name here, and one variant of [`Model`](super::Model).
@@ -13,17 +13,20 @@ pub enum ModelKind {
     Pcc,
     /// The discretised Kirchhoff rod with interaction and contact.
     Rod,
+    /// The Kirchhoff rod in 3D: bending about both axes and torsion (docs/rod3d.md).
+    Rod3d,
 }
 
 impl ModelKind {
     /// Every model, in the order they are listed to users.
-    pub const ALL: &'static [ModelKind] = &[ModelKind::Pcc, ModelKind::Rod];
+    pub const ALL: &'static [ModelKind] = &[ModelKind::Pcc, ModelKind::Rod, ModelKind::Rod3d];
 
     /// The model's name in files and on the command line.
     pub fn name(self) -> &'static str {
         match self {
             ModelKind::Pcc => "pcc",
             ModelKind::Rod => "rod",
+            ModelKind::Rod3d => "rod3d",
         }
     }
 
@@ -33,6 +36,9 @@ impl ModelKind {
             ModelKind::Pcc => "the paper's piecewise constant curvature model (eqs. 6–9): uniform fields, torques only",
             ModelKind::Rod => {
                 "discretised Kirchhoff rod with magnet forces, interaction, contact, gravity and field sources"
+            }
+            ModelKind::Rod3d => {
+                "the rod in 3D: bending about both axes and torsion, 3D fields, dipole interaction, contact (reports projected on x–y; --json of solve gives the 3D report)"
             }
         }
     }

@@ -2,6 +2,7 @@
 
 use super::pcc::{PccModel, PccOptions, PccRoot};
 use super::rod::{InteractionModel, RodModel, RodOptions, RodState};
+use super::rod3d::{Event3, Rod3dEquilibrium, Rod3dModel, Rod3dOptions, Rod3dState};
 use super::{Controls, Equilibrium, Event, FrameDetail, MagnetPose, ModelKind, PathModel, SourcePath};
 use crate::magnetics::FieldSource;
 use crate::robot::Robot;
@@ -13,11 +14,14 @@ use nalgebra::Vector3;
 /// The defaults are for drivers that cut their paths into small increments themselves (the
 /// ramp, [`Follower`](super::Follower), scenarios): `pcc` tries each increment in one
 /// continuation step (its adaptive halving still guards the branch) and draws its centreline
-/// at 1 mm spacing; `rod` takes [`RodOptions::default`].
+/// at 1 mm spacing; `rod` takes [`RodOptions::default`], `rod3d` [`Rod3dOptions::default`].
+/// The interaction model is the `rod` options' for both rods: `rod3d` offers point dipoles
+/// only and refuses the exact ring interaction.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct ModelOptions {
     pcc: PccOptions,
     rod: RodOptions,
+    rod3d: Rod3dOptions,
 }
 
 impl Default for ModelOptions {
@@ -26,7 +30,7 @@ impl Default for ModelOptions {
             .with_steps(1.0, PccOptions::default().min_step())
             .and_then(|o| o.with_centerline_spacing_mm(1.0))
             .unwrap_or_default();
-        ModelOptions { pcc, rod: RodOptions::default() }
+        ModelOptions { pcc, rod: RodOptions::default(), rod3d: Rod3dOptions::default() }
     }
 }
 
@@ -43,7 +47,13 @@ impl ModelOptions {
         self
     }
 
-    /// The module–module interaction of the models that have one (`rod`): point dipoles or
+    /// These options with `rod3d`'s.
+    pub fn with_rod3d(mut self, rod3d: Rod3dOptions) -> Self {
+        self.rod3d = rod3d;
+        self
+    }
+
+    /// The module–module interaction of the models that have one (`rod`, `rod3d`): point dipoles or
     /// the exact ring fields (a scenario's `interaction` key).
     pub fn with_interaction_model(mut self, interaction: InteractionModel) -> Self {
         self.rod = self.rod.with_interaction_model(interaction);
@@ -59,6 +69,11 @@ impl ModelOptions {
     pub fn rod(&self) -> &RodOptions {
         &self.rod
     }
+
+    /// The `rod3d` options.
+    pub fn rod3d(&self) -> &Rod3dOptions {
+        &self.rod3d
+    }
 }
 
 /// An equilibrium model of one robot, whichever kind.
@@ -72,6 +87,8 @@ pub enum Model {
     Pcc(PccModel),
     /// The discretised Kirchhoff rod.
     Rod(RodModel),
+    /// The Kirchhoff rod in 3D.
+    Rod3d(Rod3dModel),
 }
 
 /// A state of a [`Model`] (the warm start of its next solve).
@@ -82,6 +99,8 @@ pub enum ModelState {
     Pcc(PccRoot),
     /// A `rod` state.
     Rod(RodState),
+    /// A `rod3d` state.
+    Rod3d(Rod3dState),
 }
 
 impl Model {
@@ -90,6 +109,16 @@ impl Model {
         Ok(match kind {
             ModelKind::Pcc => Model::Pcc(PccModel::new(robot, options.pcc)?),
             ModelKind::Rod => Model::Rod(RodModel::new(robot, options.rod)?),
+            ModelKind::Rod3d => {
+                if options.rod.interaction_model() != InteractionModel::Dipole {
+                    return Err(Error::Invalid {
+                        message: "the rod3d model takes point-dipole interaction only; the exact ring interaction \
+                                  (interaction = \"exact\") is offered by the rod model"
+                            .into(),
+                    });
+                }
+                Model::Rod3d(Rod3dModel::new(robot, options.rod3d)?)
+            }
         })
     }
 
@@ -98,14 +127,42 @@ impl Model {
         match self {
             Model::Pcc(_) => ModelKind::Pcc,
             Model::Rod(_) => ModelKind::Rod,
+            Model::Rod3d(_) => ModelKind::Rod3d,
         }
     }
+
+    /// The 3D report of a `rod3d` state at `controls` ([`Rod3dModel::report3_of`]); the
+    /// planar models have none ([`Error::Invalid`]). [`PathModel::report`] of a `rod3d`
+    /// model is this report projected on x–y.
+    pub fn report3(&self, state: &ModelState, controls: &Controls) -> Result<Rod3dEquilibrium> {
+        match (self, state) {
+            (Model::Rod3d(m), ModelState::Rod3d(s)) => m.report3_of(s, controls, None),
+            (Model::Rod3d(_), state) => Err(mismatch("rod3d", state)),
+            (model, _) => Err(not_3d(model.name())),
+        }
+    }
+
+    /// The one ramp from the straight robot of a `rod3d` model
+    /// ([`Rod3dModel::ramp3_from_straight`]: the state of
+    /// [`ramp_from_straight`](super::ramp_from_straight)) with its 3D events; the planar
+    /// models have none ([`Error::Invalid`]).
+    pub fn ramp3_from_straight(&self, controls: &Controls) -> Result<(ModelState, Vec<Event3>)> {
+        match self {
+            Model::Rod3d(m) => m.ramp3_from_straight(controls).map(|(s, e)| (ModelState::Rod3d(s), e)),
+            model => Err(not_3d(model.name())),
+        }
+    }
+}
+
+fn not_3d(model: &str) -> Error {
+    Error::Invalid { message: format!("the {model} model is planar and has no 3D report; use the rod3d model") }
 }
 
 fn mismatch(model: &str, state: &ModelState) -> Error {
     let of = match state {
         ModelState::Pcc(_) => "pcc",
         ModelState::Rod(_) => "rod",
+        ModelState::Rod3d(_) => "rod3d",
     };
     Error::Invalid { message: format!("a state of the {of} model was given to the {model} model") }
 }
@@ -117,6 +174,7 @@ macro_rules! with_state {
         match ($self, $state) {
             (Model::Pcc($m), ModelState::Pcc($s)) => $body,
             (Model::Rod($m), ModelState::Rod($s)) => $body,
+            (Model::Rod3d($m), ModelState::Rod3d($s)) => $body,
             (model, state) => Err(mismatch(model.name(), state)),
         }
     };
@@ -129,6 +187,7 @@ impl PathModel for Model {
         match self {
             Model::Pcc(m) => m.name(),
             Model::Rod(m) => m.name(),
+            Model::Rod3d(m) => PathModel::name(m),
         }
     }
 
@@ -136,6 +195,7 @@ impl PathModel for Model {
         match self {
             Model::Pcc(m) => PathModel::robot(m),
             Model::Rod(m) => PathModel::robot(m),
+            Model::Rod3d(m) => PathModel::robot(m),
         }
     }
 
@@ -143,6 +203,7 @@ impl PathModel for Model {
         match self {
             Model::Pcc(m) => ModelState::Pcc(m.straight()),
             Model::Rod(m) => ModelState::Rod(m.straight()),
+            Model::Rod3d(m) => ModelState::Rod3d(m.straight()),
         }
     }
 
@@ -150,6 +211,9 @@ impl PathModel for Model {
         match (self, state) {
             (Model::Pcc(m), ModelState::Pcc(s)) => m.follow(s, path).map(|(s, e)| (ModelState::Pcc(s), e)),
             (Model::Rod(m), ModelState::Rod(s)) => m.follow(s, path).map(|(s, e)| (ModelState::Rod(s), e)),
+            (Model::Rod3d(m), ModelState::Rod3d(s)) => {
+                PathModel::follow(m, s, path).map(|(s, e)| (ModelState::Rod3d(s), e))
+            }
             (model, state) => Err(mismatch(model.name(), state)),
         }
     }
@@ -158,6 +222,7 @@ impl PathModel for Model {
         match (self, state) {
             (Model::Pcc(m), ModelState::Pcc(s)) => m.follow_in(s, path).map(|(s, e)| (ModelState::Pcc(s), e)),
             (Model::Rod(m), ModelState::Rod(s)) => m.follow_in(s, path).map(|(s, e)| (ModelState::Rod(s), e)),
+            (Model::Rod3d(m), ModelState::Rod3d(s)) => m.follow_in(s, path).map(|(s, e)| (ModelState::Rod3d(s), e)),
             (model, state) => Err(mismatch(model.name(), state)),
         }
     }
@@ -201,5 +266,51 @@ mod tests {
         assert!(e.to_string().contains("rod model was given to the pcc model"), "{e}");
         assert!(rod.follow(&pcc.straight(), &|_| c.clone()).is_err());
         assert_eq!((pcc.kind(), rod.kind(), rod.name()), (ModelKind::Pcc, ModelKind::Rod, "rod"));
+    }
+
+    #[test]
+    fn rod3d_is_a_model_kind_with_a_3d_report_and_a_serialisable_state() {
+        let robot = Robot::builtin("paper-rmcr").unwrap();
+        let model = Model::new(ModelKind::from_name("rod3d").unwrap(), &robot, &ModelOptions::default()).unwrap();
+        assert_eq!((model.kind(), model.name()), (ModelKind::Rod3d, "rod3d"));
+        let c = Controls::new(&robot).field_mt_deg(4.0, 90.0).psi_deg("MRM-1", -90.0).unwrap();
+        // the 3D ramp reaches the state of the one ramp, and its planar view is the report
+        let (state, events3) = model.ramp3_from_straight(&c).unwrap();
+        let (same, events) = super::super::ramp_from_straight(&model, &c).unwrap();
+        assert_eq!(state, same);
+        assert_eq!(events3.len(), events.len());
+        let eq3 = model.report3(&state, &c).unwrap();
+        let eq = model.report(&state, &c).unwrap();
+        assert!(eq3.converged && eq3.stable && eq.converged && eq.stable);
+        for k in 0..2 {
+            assert_eq!(eq3.tip.position_mm[k], eq.tip.position_mm[k]);
+        }
+        assert_eq!(eq3.tip.position_mm[2], 0.0);
+        // states of other models and planar models' 3D reports are refused
+        let rod = Model::new(ModelKind::Rod, &robot, &ModelOptions::default()).unwrap();
+        let e = model.report(&rod.straight(), &c).unwrap_err();
+        assert!(e.to_string().contains("rod model was given to the rod3d model"), "{e}");
+        let e = model.report3(&rod.straight(), &c).unwrap_err();
+        assert!(e.to_string().contains("rod model was given to the rod3d model"), "{e}");
+        let e = rod.report3(&rod.straight(), &c).unwrap_err();
+        assert!(e.to_string().contains("the rod model is planar and has no 3D report"), "{e}");
+        assert!(rod.ramp3_from_straight(&c).is_err());
+        // the state round-trips through JSON (caches dropped) and solves again to itself
+        let text = serde_json::to_string(&state).unwrap();
+        let back: ModelState = serde_json::from_str(&text).unwrap();
+        let (ModelState::Rod3d(a), ModelState::Rod3d(b)) = (&state, &back) else { panic!("{text}") };
+        for (p, q) in a.rotations.iter().zip(&b.rotations) {
+            assert!(p.angle_to(q) < 1e-15, "{p} {q}");
+        }
+        assert_eq!((a.attached.clone(), a.stable), (b.attached.clone(), b.stable));
+        let again = model.report(&back, &c).unwrap();
+        assert!((again.tip.angle_deg - eq.tip.angle_deg).abs() < 1e-12);
+        let bad = text.replacen("[[", "[[0.0,0.0,0.0,0.0],[", 1);
+        let e = serde_json::from_str::<ModelState>(&bad).unwrap_err().to_string();
+        assert!(e.contains("rotation 0 is not a quaternion of finite non-zero length"), "{e}");
+        // the exact ring interaction is the rod's only
+        let exact = ModelOptions::default().with_interaction_model(InteractionModel::Exact);
+        let e = Model::new(ModelKind::Rod3d, &robot, &exact).unwrap_err();
+        assert!(e.to_string().contains("point-dipole interaction only"), "{e}");
     }
 }

@@ -107,6 +107,13 @@ pub fn from_toml_str(text: &str, file: &str, dir: Option<&Path>) -> Result<Scena
             "interaction = \"exact\" needs model = \"rod\" (pcc has no interaction)",
         ));
     }
+    if let (InteractionModel::Exact, ModelKind::Rod3d, Some(i)) = (interaction, model, &raw.interaction) {
+        return Err(src.error(
+            i.span(),
+            "interaction",
+            "interaction = \"exact\" needs model = \"rod\" (rod3d takes point dipoles only)",
+        ));
+    }
     let resolution_deg = resolution(&raw.resolution_deg, "resolution_deg", &RESOLUTION_DEG, DEFAULT_RESOLUTION_DEG)?;
     let resolution_mt = resolution(&raw.resolution_mt, "resolution_mt", &RESOLUTION_MT, DEFAULT_RESOLUTION_MT)?;
     let (mut magnitude_mt, mut angle_deg) = (0.0, 90.0);

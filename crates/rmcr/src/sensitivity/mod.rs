@@ -316,6 +316,11 @@ impl Sensitivities {
         match (model, state) {
             (Model::Pcc(m), ModelState::Pcc(s)) => driver::run(&mut m.linearise(s, controls)?, inputs),
             (Model::Rod(m), ModelState::Rod(s)) => driver::run(&mut m.linearise(s, controls)?, inputs),
+            (Model::Rod3d(_), _) => Err(Error::Invalid {
+                message: "sensitivities are not offered for the rod3d model yet (its implicit derivatives need \
+                          the 3D Hessian's linearisation); use the rod or pcc model"
+                    .into(),
+            }),
             _ => Err(Error::Invalid { message: "the state belongs to another model than the one given".into() }),
         }
     }

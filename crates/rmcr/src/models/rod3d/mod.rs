@@ -206,10 +206,14 @@ pub(crate) struct PlacedLoad {
     moment: Vector3<f64>,
 }
 
-/// An equilibrium of the rod3d model (warm start for the next solve).
-#[derive(Debug, Clone, PartialEq)]
+/// An equilibrium of the rod3d model (warm start for the next solve). It serialises without
+/// its caches (the controls it was last solved at and its Hessian's factor), its frames as
+/// unit quaternions [w, x, y, z]: a state read back solves the first point of its next path
+/// again.
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Rod3dState {
     /// Frame of every free body (element or rigid group), base to tip.
+    #[serde(with = "quaternions_serde")]
     pub rotations: Vec<UnitQuaternion<f64>>,
     /// Per module–module pair: attached (hysteresis as in the planar rod).
     pub attached: Vec<bool>,
@@ -221,8 +225,37 @@ pub struct Rod3dState {
     pub residual: f64,
     /// Whether the Hessian (on the tangent space of SO(3)ⁿ) was positive definite.
     pub stable: bool,
+    #[serde(skip)]
     pub(crate) solved_at: Option<(Controls3, f64)>,
+    #[serde(skip)]
     pub(crate) factor: Option<Arc<Vec<f64>>>,
+}
+
+/// Frames as [w, x, y, z]; read back normalised (a quaternion of zero or non-finite length
+/// is refused).
+mod quaternions_serde {
+    use nalgebra::{Quaternion, UnitQuaternion};
+    use serde::{Deserialize, Deserializer, Serializer, de::Error as _};
+
+    pub fn serialize<S: Serializer>(q: &[UnitQuaternion<f64>], s: S) -> Result<S::Ok, S::Error> {
+        s.collect_seq(q.iter().map(|q| [q.w, q.i, q.j, q.k]))
+    }
+
+    pub fn deserialize<'de, D: Deserializer<'de>>(d: D) -> Result<Vec<UnitQuaternion<f64>>, D::Error> {
+        let raw = Vec::<[f64; 4]>::deserialize(d)?;
+        raw.into_iter()
+            .enumerate()
+            .map(|(k, [w, x, y, z])| {
+                let q = Quaternion::new(w, x, y, z);
+                let n = q.norm();
+                if n.is_finite() && n > 0.0 {
+                    Ok(UnitQuaternion::from_quaternion(q))
+                } else {
+                    Err(D::Error::custom(format!("rotation {k} is not a quaternion of finite non-zero length")))
+                }
+            })
+            .collect()
+    }
 }
 
 /// A point checked against an obstacle: element, offset along it (m), capsule radius (m).

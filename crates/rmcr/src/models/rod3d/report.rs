@@ -5,9 +5,10 @@ use super::chain_rule::Scratch;
 use super::energy::Loads;
 use super::layout::Kind;
 use super::{Controls3, Rod3dModel, Rod3dState};
+use crate::magnetics::FieldSource;
 use crate::models::{
     Contact, Controls, EnergySplit, Equilibrium, Event, EventKind, MagnetPose, ModuleState, PathModel, SegmentState,
-    TipPose,
+    SourcePath, TipPose,
 };
 use crate::robot::{Part, Robot};
 use crate::units::MM;
@@ -133,16 +134,71 @@ impl Rod3dModel {
 
     /// The report of `state` at `controls`, with the smallest Hessian eigenvalue.
     pub fn report3(&self, state: &Rod3dState, controls: &Controls3) -> Result<Rod3dEquilibrium> {
-        self.report3_at(state, controls, 1.0)
+        self.report3_at(state, controls, 1.0, None)
+    }
+
+    /// The 3D report of `state` at planar-API `controls` (their load factor scaling every
+    /// load but the uniform field, as in [`PathModel::report`]), with `source` acting
+    /// besides the uniform field when given.
+    pub fn report3_of(
+        &self,
+        state: &Rod3dState,
+        controls: &Controls,
+        source: Option<&dyn FieldSource>,
+    ) -> Result<Rod3dEquilibrium> {
+        controls.check(self.robot.modules().count())?;
+        self.report3_at(state, &to3(controls), controls.load_factor, source)
+    }
+
+    /// [`PathModel::follow`] with the 3D events: snaps, attach/detach and touch/release,
+    /// their tip poses in 3D.
+    pub fn follow_controls(
+        &self,
+        state: &Rod3dState,
+        path: &dyn Fn(f64) -> Controls,
+    ) -> Result<(Rod3dState, Vec<super::Event3>)> {
+        // the ends are checked whole (field, psi, load factor); a continuation may probe a
+        // round-off beyond them
+        for s in [0.0, 1.0] {
+            path(s).check(self.robot.modules().count())?;
+        }
+        self.follow_loads(state, &|s| {
+            let c = path(s);
+            (to3(&c), c.load_factor.min(1.0), None)
+        })
+    }
+
+    /// The one ramp from the straight robot to `controls`
+    /// ([`ramp_from_straight`](crate::models::ramp_from_straight): the same increments, so
+    /// the same state) with the 3D events, their `at` the load fraction.
+    pub fn ramp3_from_straight(&self, controls: &Controls) -> Result<(Rod3dState, Vec<super::Event3>)> {
+        controls.check(self.robot.modules().count())?;
+        let res = crate::models::Resolution::default();
+        let n = crate::models::ramp_increments(controls, &res);
+        let mut state = self.straight();
+        let mut events = Vec::new();
+        for k in 0..n {
+            let frac = |s: f64| crate::models::ramp_fraction(k, n, s);
+            let (next, met) = self.follow_controls(&state, &|s| controls.scaled(frac(s)))?;
+            events.extend(met.into_iter().map(|e| super::Event3 { at: frac(e.at), ..e }));
+            state = next;
+        }
+        Ok((state, events))
     }
 
     /// [`report3`](Self::report3) with every load but the uniform field scaled by `factor`
     /// (the load factor of a ramp).
-    fn report3_at(&self, state: &Rod3dState, controls: &Controls3, factor: f64) -> Result<Rod3dEquilibrium> {
+    fn report3_at(
+        &self,
+        state: &Rod3dState,
+        controls: &Controls3,
+        factor: f64,
+        extra: Option<&dyn FieldSource>,
+    ) -> Result<Rod3dEquilibrium> {
         self.check_controls(controls)?;
         self.check_state(state)?;
         let mut ws = Scratch::new(&self.layout);
-        let loads = Loads { b: controls.b, psi: &controls.psi, factor, extra: None };
+        let loads = Loads { b: controls.b, psi: &controls.psi, factor, extra };
         let rot = &state.rotations;
         if self.evaluate(rot, &loads, &mut ws, true).is_none() {
             return Err(Error::Invalid { message: "the rod3d state interpenetrates".into() });
@@ -335,6 +391,21 @@ impl Rod3dModel {
     }
 }
 
+impl Rod3dModel {
+    /// The planar view of a path's 3D events (snaps, attach, detach; touch/release have no
+    /// planar kind and are left out), their tip angles unwrapped next to the end state's.
+    pub fn planar_events(&self, end: Rod3dState, events: &[super::Event3]) -> (Rod3dState, Vec<Event>) {
+        let reference = self.planar_tip(&end.rotations).angle_deg.to_radians();
+        let events = events
+            .iter()
+            .filter_map(|e| {
+                self.planar_event(e, &planar_pose(&e.tip_before, reference), &planar_pose(&e.tip_after, reference))
+            })
+            .collect();
+        (end, events)
+    }
+}
+
 fn to3(c: &Controls) -> Controls3 {
     Controls3 { b: c.b, psi: c.psi.clone() }
 }
@@ -363,23 +434,24 @@ impl PathModel for Rod3dModel {
     }
 
     fn follow(&self, state: &Rod3dState, path: &dyn Fn(f64) -> Controls) -> Result<(Rod3dState, Vec<Event>)> {
-        // the ends are checked whole (field, psi, load factor); a continuation may probe a
-        // round-off beyond them
+        let (st, events) = self.follow_controls(state, path)?;
+        Ok(self.planar_events(st, &events))
+    }
+
+    fn follow_in(&self, state: &Rod3dState, path: &SourcePath) -> Result<(Rod3dState, Vec<Event>)> {
         for s in [0.0, 1.0] {
-            path(s).check(self.robot.modules().count())?;
+            path(s).0.check(self.robot.modules().count())?;
         }
         let (st, events) = self.follow_loads(state, &|s| {
-            let c = path(s);
-            (to3(&c), c.load_factor.min(1.0), None)
+            let (c, src) = path(s);
+            (to3(&c), c.load_factor.min(1.0), Some(src))
         })?;
-        let reference = self.planar_tip(&st.rotations).angle_deg.to_radians();
-        let events = events
-            .iter()
-            .filter_map(|e| {
-                self.planar_event(e, &planar_pose(&e.tip_before, reference), &planar_pose(&e.tip_after, reference))
-            })
-            .collect();
-        Ok((st, events))
+        Ok(self.planar_events(st, &events))
+    }
+
+    fn report_in(&self, state: &Rod3dState, controls: &Controls, source: &dyn FieldSource) -> Result<Equilibrium> {
+        let eq = self.report3_of(state, controls, Some(source))?;
+        Ok(self.planar_report(state, &eq, controls))
     }
 
     fn robot(&self) -> &Robot {
@@ -387,8 +459,7 @@ impl PathModel for Rod3dModel {
     }
 
     fn report(&self, state: &Rod3dState, controls: &Controls) -> Result<Equilibrium> {
-        controls.check(self.robot.modules().count())?;
-        let eq = self.report3_at(state, &to3(controls), controls.load_factor)?;
+        let eq = self.report3_of(state, controls, None)?;
         Ok(self.planar_report(state, &eq, controls))
     }
 
