@@ -53,6 +53,11 @@ pub struct Event3 {
     pub bodies: Option<[String; 2]>,
 }
 
+/// Newton iterations a snap's descent may take (each stage): after a fold the state may have
+/// to travel radians along a long curved valley at a few hundredths of a radian per step
+/// (the travel bound and Armijo cut the steps), far beyond an ordinary solve's limit.
+const SNAP_DESCENT_ITERATIONS: usize = 5000;
+
 /// A point of a load path: controls, load factor, optional source.
 pub(crate) type PathPoint = (Controls3, f64, Option<Arc<dyn FieldSource>>);
 type LoadPath<'a> = dyn Fn(f64) -> PathPoint + 'a;
@@ -270,14 +275,18 @@ impl Rod3dModel {
         loads: &Loads,
         ws: &mut Scratch,
     ) -> Result<Minimum> {
+        // a descent that still lowers the energy may take the snap's budget, as in the plane
+        let descend = |m: &Rod3dModel, from: &[nalgebra::UnitQuaternion<f64>], ws: &mut Scratch| {
+            m.minimise_within(from, loads, ws, SNAP_DESCENT_ITERATIONS, None)
+        };
         if !self.has_contact() {
-            return self.minimise(start, loads, ws);
+            return descend(self, start, ws);
         }
         let mut stiff = self.clone();
         stiff.barrier.stiffness *= SNAP_BARRIER_FACTOR;
-        match stiff.minimise(start, loads, ws).and_then(|m| self.minimise(&m.rot, loads, ws)) {
+        match descend(&stiff, start, ws).and_then(|m| descend(self, &m.rot, ws)) {
             Ok(m) if m.stable => Ok(m),
-            _ => self.minimise(start, loads, ws),
+            _ => descend(self, start, ws),
         }
     }
 

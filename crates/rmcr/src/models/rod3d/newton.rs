@@ -9,6 +9,7 @@ use super::Rod3dModel;
 use super::chain_rule::Scratch;
 use super::energy::Loads;
 use super::rotation::{between, retract};
+use crate::models::rod::newton::LOCATED_STEP;
 use crate::numerics::dense::{cholesky, cholesky_solve};
 use crate::numerics::inf_norm;
 use crate::{Error, Result};
@@ -138,8 +139,12 @@ impl Rod3dModel {
             cholesky_solve(&ws.factor, &mut ws.step);
             let step_norm = inf_norm(&ws.step);
             let slope: f64 = ws.grad.iter().zip(&ws.step).map(|(g, p)| g * p).sum();
-            if residual <= self.options.tolerance
-                && (step_norm <= 1e-7 || residual == 0.0 || below_round_off(slope, energy, scale))
+            // located: a positive definite Hessian and a Newton step of at most LOCATED_STEP
+            // is converged whatever its residual (the planar rod's step floor)
+            let located = pd_unshifted && step_norm <= LOCATED_STEP;
+            if located
+                || residual <= self.options.tolerance
+                    && (step_norm <= 1e-7 || residual == 0.0 || below_round_off(slope, energy, scale))
             {
                 if pd_unshifted && let Some(r) = self.polish(&mut rot, loads, ws, scale, residual) {
                     residual = r;

@@ -532,3 +532,56 @@ fn the_planar_view_scales_the_loads_by_the_load_factor() {
     bad.load_factor = 1.5;
     assert!(PathModel::follow(&full, &a, &|_| bad.clone()).is_err());
 }
+
+/// The paper's Step-1 (4 mT along +y, psi of MRM-1 turned from 0 in 1° increments, as the
+/// `paper-sequence` scenario) with both rods: rod3d gives the planar rod's answer in the
+/// plane to 10⁻⁹ up to −179° (10⁻⁷ at the neutral point −180°), where the planar branch turns unstable out of the plane (the
+/// smallest eigenvalue of rod3d's Hessian at the planar state crosses zero: a pitchfork of
+/// the mirror symmetry x → −x, psi → −psi, which maps −180° to itself); at −181° the planar
+/// state is a 3D saddle and rod3d has snapped through 3D onto the mirrored planar branch, a
+/// stable state of lower energy (the snap whose descent used to stall, docs/rod3d.md
+/// "Speed").
+#[test]
+fn paper_step_one_parts_from_the_planar_rod_where_the_plane_turns_unstable() {
+    let r = Robot::builtin("paper-rmcr").unwrap();
+    let planar = RodModel::new(&r, RodOptions::default()).unwrap();
+    let spatial = Rod3dModel::new(&r, Rod3dOptions::default().with_self_contact(false)).unwrap();
+    let b = nalgebra::Vector3::new(0.0, 4e-3, 0.0);
+    let at = |deg: f64| Controls::from_parts(b, vec![0.0, deg.to_radians()]);
+    let ramp = |s: f64| Controls::from_parts(b * s, vec![0.0, 0.0]);
+    let (mut s2, _) = planar.follow(&planar.straight(), &ramp).unwrap();
+    let (mut s3, _) = spatial.follow(&PathModel::straight(&spatial), &ramp).unwrap();
+    let mut mirror: Option<crate::models::TipPose> = None;
+    for k in 1..=181 {
+        let (from, to) = (1.0 - k as f64, -(k as f64));
+        let path = |s: f64| at(from + (to - from) * s);
+        let (n2, ev2) = planar.follow(&s2, &path).unwrap();
+        let (n3, _) = spatial.follow(&s3, &path).unwrap();
+        let (e2, e3) = (planar.report(&n2, &at(to)).unwrap(), spatial.report(&n3, &at(to)).unwrap());
+        let (energy2, _, lambda, _) = energy_and_softest_mode(&spatial, &planar_rotations(&n2.theta), &at(to));
+        // at −180° the softest mode is neutral (λ = 0 to round-off): stable is not decided there
+        assert!(ev2.is_empty() && e2.stable && e3.converged && (e3.stable || k == 180), "psi {to}°: {e3:?}");
+        if k <= 180 {
+            // at the neutral point the energy is quartic along the soft mode: located to 1e-7
+            let tol = if k == 180 { 1e-7 } else { 1e-9 };
+            assert!((e2.tip.angle_deg - e3.tip.angle_deg).abs() < tol, "psi {to}°: {:?} {:?}", e2.tip, e3.tip);
+            assert!(out_of_plane(&spatial, &n3.rotations) < 1e-9, "psi {to}°");
+            assert!(lambda > -1e-15, "psi {to}°: the planar state is unstable in 3D, λ = {lambda:e}");
+        } else {
+            assert!(lambda < -1e-9, "psi {to}°: λ = {lambda:e}");
+            // rod3d snapped through 3D onto the mirror image (x → −x, psi → −psi) of the
+            // planar branch: the planar state at +181° ≡ −179° mirrored, back in the plane
+            let m = mirror.as_ref().expect("the planar state at −179°");
+            let [x, y] = e3.tip.position_mm;
+            assert!((x + m.position_mm[0]).abs() < 1e-6 && (y - m.position_mm[1]).abs() < 1e-6, "{m:?} {:?}", e3.tip);
+            assert!(((180.0 - m.angle_deg) - e3.tip.angle_deg).abs() < 1e-6, "{m:?} {:?}", e3.tip);
+            assert!(out_of_plane(&spatial, &n3.rotations) < 1e-9);
+            let (energy3, _, lambda3, _) = energy_and_softest_mode(&spatial, &n3.rotations, &at(to));
+            assert!(energy3 < energy2 && lambda3 > 0.0, "{energy3} {energy2} {lambda3}");
+        }
+        if k == 179 {
+            mirror = Some(e2.tip);
+        }
+        (s2, s3) = (n2, n3);
+    }
+}
