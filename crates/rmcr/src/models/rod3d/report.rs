@@ -265,9 +265,10 @@ impl Rod3dModel {
             .collect();
         let s = ws.split;
         let mj = |e: f64| e * 1e3;
+        let converged = residual <= self.options.tolerance || located(&ws);
         Ok(Rod3dEquilibrium {
             model: "rod3d".into(),
-            converged: residual <= self.options.tolerance,
+            converged,
             stable: min_eig > 0.0,
             iterations: state.iterations,
             residual,
@@ -404,6 +405,19 @@ impl Rod3dModel {
             .collect();
         (end, events)
     }
+}
+
+/// The solver's second convergence test (`newton.rs`): a positive definite Hessian (last
+/// assembled in `ws`) whose Newton step is at most the planar rod's `LOCATED_STEP`.
+fn located(ws: &Scratch) -> bool {
+    let n = ws.grad.len();
+    let mut factor = vec![0.0; n * n];
+    if crate::numerics::dense::cholesky(&ws.hess, 0.0, &mut factor).is_err() {
+        return false;
+    }
+    let mut step = ws.grad.clone();
+    crate::numerics::dense::cholesky_solve(&factor, &mut step);
+    crate::numerics::inf_norm(&step) <= crate::models::rod::newton::LOCATED_STEP
 }
 
 fn to3(c: &Controls) -> Controls3 {
