@@ -1,8 +1,7 @@
 //! A simulation as JSON (docs/json.md, "simulate"), written while it runs: each frame is
 //! serialised into the writer as soon as it is final, with no intermediate JSON value and
 //! no whole-run string, so memory stays flat as the frame count grows and the first frame
-//! is out before the last is solved. The simulation runs on a second thread, the writing on
-//! the caller's, so the two overlap on a machine with two cores. [`SimulationJson`] writes a simulation already in
+//! is out before the last is solved. [`SimulationJson`] writes a simulation already in
 //! memory in exactly the same form.
 //!
 //! The object's keys come in the order frames, events, steps, heat, summary (the events are
@@ -39,7 +38,7 @@ pub struct JsonOptions {
 
 /// Follows `scenario` with `model` and writes it as JSON into `out` as it goes (no newline
 /// at the end); returns what the run produced besides its frames.
-pub fn write_json<M: PathModel + Sync, W: Write>(
+pub fn write_json<M: PathModel, W: Write>(
     model: &M,
     scenario: &Scenario,
     options: JsonOptions,
@@ -134,7 +133,7 @@ struct Streamed<'a, M: PathModel> {
     outcome: RefCell<Option<crate::Result<SimulationEnd>>>,
 }
 
-impl<M: PathModel + Sync> Serialize for Streamed<'_, M> {
+impl<M: PathModel> Serialize for Streamed<'_, M> {
     fn serialize<S: Serializer>(&self, ser: S) -> Result<S::Ok, S::Error> {
         let mut st = ser.serialize_struct("Simulation", 5)?;
         st.serialize_field("frames", &StreamedFrames(self))?;
@@ -148,46 +147,21 @@ impl<M: PathModel + Sync> Serialize for Streamed<'_, M> {
 
 struct StreamedFrames<'s, 'a, M: PathModel>(&'s Streamed<'a, M>);
 
-impl<M: PathModel + Sync> Serialize for StreamedFrames<'_, '_, M> {
-    /// The simulation runs on a second thread and hands its frames over in batches, while
-    /// this one writes them: on two cores the output costs little beyond the solving. The
-    /// channel is bounded, so memory stays flat; when the writer fails the channel closes and
-    /// the simulation stops at its next batch.
+impl<M: PathModel> Serialize for StreamedFrames<'_, '_, M> {
     fn serialize<S: Serializer>(&self, ser: S) -> Result<S::Ok, S::Error> {
         let run = self.0;
         let mut seq = ser.serialize_seq(None)?;
+        let mut failed = None;
         let detail = FrameDetail { centerline: run.centerlines };
-        let (tx, rx) = std::sync::mpsc::sync_channel::<Vec<SimFrame>>(BATCHES_IN_FLIGHT);
-        let (model, scenario, centerline) = (run.model, run.scenario, run.centerlines);
-        let (written, outcome) = std::thread::scope(|s| {
-            let solver = s.spawn(move || {
-                let closed = || crate::Error::Invalid { message: "the JSON output stopped".into() };
-                let mut batch = Vec::with_capacity(FRAMES_PER_BATCH);
-                let outcome = stream(model, scenario, detail, &mut |f| {
-                    batch.push(f);
-                    if batch.len() == FRAMES_PER_BATCH {
-                        let full = std::mem::replace(&mut batch, Vec::with_capacity(FRAMES_PER_BATCH));
-                        tx.send(full).map_err(|_| closed())?;
-                    }
-                    Ok(())
-                });
-                match outcome {
-                    Ok(end) if !batch.is_empty() => tx.send(batch).map(|()| end).map_err(|_| closed()),
-                    other => other,
-                }
-            });
-            let mut written = Ok(());
-            for batch in rx.iter() {
-                written = batch.iter().try_for_each(|f| seq.serialize_element(&FrameOut { frame: f, centerline }));
-                if written.is_err() {
-                    break;
-                }
-            }
-            drop(rx);
-            let outcome = solver.join().unwrap_or_else(|p| std::panic::resume_unwind(p));
-            (written, outcome)
+        let outcome = stream(run.model, run.scenario, detail, &mut |f| {
+            seq.serialize_element(&FrameOut { frame: &f, centerline: run.centerlines }).map_err(|e| {
+                failed = Some(e);
+                crate::Error::Invalid { message: "the JSON output stopped".into() }
+            })
         });
-        written?;
+        if let Some(e) = failed {
+            return Err(e);
+        }
         let stopped = outcome.is_err();
         *run.outcome.borrow_mut() = Some(outcome);
         if stopped {
@@ -196,11 +170,6 @@ impl<M: PathModel + Sync> Serialize for StreamedFrames<'_, '_, M> {
         seq.end()
     }
 }
-
-/// Frames handed from the simulation to the writer at a time, and batches under way: enough
-/// to keep both threads busy, few enough that the first frame is out within a millisecond.
-const FRAMES_PER_BATCH: usize = 32;
-const BATCHES_IN_FLIGHT: usize = 4;
 
 #[cfg(test)]
 mod tests {
