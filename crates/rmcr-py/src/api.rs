@@ -57,7 +57,7 @@ fn ramped(
     eq.events = events;
     if !eq.converged {
         return Err(Error::NoConvergence {
-            solver: if kind == ModelKind::Pcc { "pcc" } else { "rod" },
+            solver: kind.name(),
             residual: eq.residual,
             iterations: eq.iterations,
             detail: format!("the equilibrium at {field_mt} mT, {field_deg}° did not meet the solver's tolerance"),

@@ -88,7 +88,7 @@ def test_bad_arguments_are_input_errors():
     assert e.value.key == "field_deg"
     with pytest.raises(rmcr.InputError) as e:
         rmcr.solve("paper-rmcr", model="fem")
-    assert e.value.kind == "unknown_name" and e.value.valid == ["pcc", "rod"]
+    assert e.value.kind == "unknown_name" and e.value.valid == ["pcc", "rod", "rod3d"]
     with pytest.raises(rmcr.InputError) as e:
         rmcr.solve("paper-mcr", psi={"MRM-1": 10.0})
     assert e.value.kind == "not_reprogrammable"

@@ -35,7 +35,7 @@ pub struct Step {
     /// The events met on the way, in order.
     pub events: Vec<FollowEvent>,
     /// The tip at the end of every increment (angle unwrapped along the path): the frames a
-    /// scenario step of the same move writes.
+    /// scenario step of the same move writes (one, at its end, for the ramp from straight).
     pub tips: Vec<TipPose>,
 }
 
@@ -239,7 +239,7 @@ impl Follower {
     }
 
     /// Ramps from the straight robot to `controls` (every load and the field raised from
-    /// zero together, in field increments of at most the resolution).
+    /// zero together as one path: [`ramp_from_straight`](super::ramp_from_straight)).
     pub fn ramp_to(&mut self, controls: &Controls) -> Result<Step> {
         let target = controls.clone().named_like(&self.at.controls);
         let setpoint = Setpoint::of(&target);
