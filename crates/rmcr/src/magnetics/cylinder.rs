@@ -26,12 +26,12 @@
 use super::Frame;
 use super::current_loop::axis_derivatives;
 use super::dual::Real;
-use super::elliptic::ellip_pi;
+use super::elliptic::{cel_pairs, ellip_pi};
 use super::frame::{LocalField, placed_source};
 use crate::units::MU0;
 use crate::{Error, Result};
 use nalgebra::Vector3;
-use std::f64::consts::PI;
+use std::f64::consts::{FRAC_1_PI, PI};
 
 const AXIS_RHO_AXIAL: f64 = 1e-2;
 /// Switch for the transverse part: there the series' truncation (~ρ⁵ in ∇B) and the
@@ -182,18 +182,25 @@ impl LocalField for CylinderMagnet {
         let zero = T::cst(0.0);
         let part = |a: f64| if self.j_axial != 0.0 && a > 0.0 { self.axial_at(a, p) } else { Axial::Series([zero; 3]) };
         let (outer, inner) = (part(self.outer_radius), part(self.inner_radius));
-        // The elliptic integrals of the outer (lanes 0–3) and the inner cylinder (4–7), side
-        // by side when both need them.
+        // The elliptic integrals of the outer (cels 0–3) and the inner cylinder (4–7), side
+        // by side when both need them: pairs of a modulus k± at each face.
         let mut cels = [zero; 8];
+        let spread = |cels: &mut [T], a: &[T], b: &[T]| {
+            for (i, (a, b)) in a.iter().zip(b).enumerate() {
+                (cels[2 * i], cels[2 * i + 1]) = (*a, *b);
+            }
+        };
         match (outer.integrals(), inner.integrals()) {
             (Some(o), Some(i)) => {
-                let lanes = |k: usize| std::array::from_fn(|l| if l < 4 { o[k][l] } else { i[k][l - 4] });
-                cels = T::cels(lanes(0), lanes(1), lanes(2), lanes(3));
+                let lanes = |k: usize| [o[k][0], o[k][1], i[k][0], i[k][1]];
+                let (a, b) = cel_pairs(lanes(0), lanes(1), lanes(2));
+                spread(&mut cels, &a, &b);
             }
             (o, i) => {
                 for (at, args) in [(0, o), (4, i)] {
-                    if let Some([kc, p, c, s]) = args {
-                        cels[at..at + 4].copy_from_slice(&T::cels(kc, p, c, s));
+                    if let Some([kc, p, s]) = args {
+                        let (a, b) = cel_pairs(kc, p, s);
+                        spread(&mut cels[at..at + 4], &a, &b);
                     }
                 }
             }
@@ -232,13 +239,16 @@ fn axial<T: Real>(x: T, y: T, z: T, z0: f64) -> Axial<T> {
         return Axial::Series([x * brr, y * brr, bz]);
     }
     let rho = rho2.sqrt();
+    let one = T::cst(1.0);
     let (zp, zm) = (z + z0, z - z0);
     let (dpr, dmr) = (rho + 1.0, -rho + 1.0);
-    let sq1 = (zp * zp + dpr * dpr).sqrt();
-    let sq0 = (zm * zm + dpr * dpr).sqrt();
-    let k1 = (zp * zp + dmr * dmr).sqrt() / sq1;
-    let k0 = (zm * zm + dmr * dmr).sqrt() / sq0;
-    Axial::Closed(AxialTerms { x, y, rho, zp, zm, dpr, sq1, sq0, k1, k0, gam: dmr / dpr })
+    // Reciprocals once: the closed form divides by each of them more than once.
+    let inv1 = one / (zp * zp + dpr * dpr).sqrt();
+    let inv0 = one / (zm * zm + dpr * dpr).sqrt();
+    let inv_dpr = one / dpr;
+    let k1 = (zp * zp + dmr * dmr).sqrt() * inv1;
+    let k0 = (zm * zm + dmr * dmr).sqrt() * inv0;
+    Axial::Closed(AxialTerms { x, y, inv_rho: one / rho, zp, zm, inv_dpr, inv1, inv0, k1, k0, gam: dmr * inv_dpr })
 }
 
 /// The axial part of one solid cylinder at one point ([`axial`]).
@@ -254,25 +264,26 @@ enum Axial<T> {
 struct AxialTerms<T> {
     x: T,
     y: T,
-    rho: T,
+    /// 1/ρ, 1/(1+ρ), 1/√(ζ₊² + (1+ρ)²) = α₊ and α₋.
+    inv_rho: T,
     zp: T,
     zm: T,
-    dpr: T,
-    sq1: T,
-    sq0: T,
+    inv_dpr: T,
+    inv1: T,
+    inv0: T,
     k1: T,
     k0: T,
     gam: T,
 }
 
 impl<T: Real> Axial<T> {
-    /// The arguments (kc, p, c, s) of the four integrals C(k₊, 1, 1, −1), C(k₊, γ², 1, γ),
-    /// C(k₋, 1, 1, −1), C(k₋, γ², 1, γ) the closed form needs, lane by lane.
-    fn integrals(&self) -> Option<[[T; 4]; 4]> {
+    /// The moduli k₊, k₋, the p = γ² and the s = γ of the four integrals C(k₊, 1, 1, −1),
+    /// C(k₊, γ², 1, γ), C(k₋, 1, 1, −1), C(k₋, γ², 1, γ) the closed form needs, as
+    /// [`cel_pairs`] takes them (the values come back in that order).
+    fn integrals(&self) -> Option<[[T; 2]; 3]> {
         let Axial::Closed(t) = self else { return None };
-        let one = T::cst(1.0);
         let g2 = t.gam * t.gam;
-        Some([[t.k1, t.k1, t.k0, t.k0], [one, g2, one, g2], [one; 4], [-one, t.gam, -one, t.gam]])
+        Some([[t.k1, t.k0], [g2, g2], [t.gam, t.gam]])
     }
 
     /// B / J_z from the integrals of [`Axial::integrals`] (unused for the series).
@@ -280,9 +291,9 @@ impl<T: Real> Axial<T> {
         match self {
             Axial::Series(b) => *b,
             Axial::Closed(t) => {
-                let br = (cels[0] / t.sq1 - cels[2] / t.sq0) / PI;
-                let bz = (t.zp * cels[1] / t.sq1 - t.zm * cels[3] / t.sq0) / (t.dpr * PI);
-                let brr = br / t.rho;
+                let br = (cels[0] * t.inv1 - cels[2] * t.inv0) * FRAC_1_PI;
+                let bz = (t.zp * cels[1] * t.inv1 - t.zm * cels[3] * t.inv0) * t.inv_dpr * FRAC_1_PI;
+                let brr = br * t.inv_rho;
                 [t.x * brr, t.y * brr, bz]
             }
         }

@@ -32,11 +32,6 @@ pub trait Real:
     fn sqrt(self) -> Self;
     /// Complete elliptic integrals (K(m), E(m)) of parameter m = k² < 1.
     fn ellip_ke(self) -> (Self, Self);
-    /// N of Bulirsch's [`cel`](super::elliptic::cel) at once: plain numbers run them side by
-    /// side ([`cel_lanes`](super::elliptic::cel_lanes)), dual numbers one after the other.
-    fn cels<const N: usize>(kc: [Self; N], p: [Self; N], c: [Self; N], s: [Self; N]) -> [Self; N] {
-        std::array::from_fn(|i| super::elliptic::cel(kc[i], p[i], c[i], s[i]))
-    }
     /// |x|.
     fn abs(self) -> Self {
         if self.re() < 0.0 { -self } else { self }
@@ -65,8 +60,8 @@ impl Real for f64 {
         super::elliptic::ellip_ke(self)
     }
     #[inline(always)]
-    fn cels<const N: usize>(kc: [f64; N], p: [f64; N], c: [f64; N], s: [f64; N]) -> [f64; N] {
-        super::elliptic::cel_lanes(kc, p, c, s)
+    fn abs(self) -> Self {
+        f64::abs(self)
     }
 }
 

@@ -7,8 +7,8 @@
 //!   (R. Bulirsch, Numer. Math. 13, 1969; used for magnets by N. Derby and S. Olbert,
 //!   Am. J. Phys. 78, 229, 2010). It contains K = C(kc, 1, 1, 1), E = C(kc, 1, 1, kc²) and
 //!   Π(n, m) = C(kc, 1 − n, 1, 1) with kc = √(1 − m). It is generic over [`Real`], so dual
-//!   numbers differentiate straight through its iteration; [`cel_lanes`] runs several in
-//!   plain `f64` side by side (a ring's axial field needs eight per point).
+//!   numbers differentiate straight through its iteration; [`cel_pairs`] runs the pairs a
+//!   cylinder's axial field needs side by side (a ring needs four pairs per point).
 
 use super::dual::Real;
 use std::f64::consts::FRAC_PI_2;
@@ -59,46 +59,54 @@ pub fn cel<T: Real>(kc: T, p: T, c: T, s: T) -> T {
     it.value()
 }
 
-/// N [`cel`]s at once, lane by lane (in plain `f64`, where the compiler runs the lanes'
-/// iterations side by side in vector registers). Every lane iterates until the slowest has
-/// converged: once a lane's means agree, further steps only double its variables, which
-/// leaves its value unchanged to rounding.
-pub fn cel_lanes<const N: usize>(kc: [f64; N], p: [f64; N], c: [f64; N], s: [f64; N]) -> [f64; N] {
-    let (mut k, mut em, mut kk, mut pp, mut cc, mut ss, mut g) =
-        ([0.0; N], [0.0; N], [0.0; N], [0.0; N], [0.0; N], [0.0; N], [1.0; N]);
-    if p.iter().all(|&p| p > 0.0) {
-        // Cel::start's first branch, lane by lane.
-        for i in 0..N {
-            k[i] = kc[i].abs();
-            let root = p[i].sqrt();
-            let inv = 1.0 / root;
-            let s0 = s[i] * inv;
-            let g0 = k[i] * inv;
-            (em[i], kk[i], pp[i]) = (k[i] + 1.0, k[i], g0 + root);
-            (cc[i], ss[i]) = (c[i] + s0 * inv, (s0 + c[i] * g0) * 2.0);
-        }
-    } else {
-        for i in 0..N {
-            let l = Cel::start(kc[i], p[i], c[i], s[i]);
-            (k[i], em[i], kk[i], pp[i], cc[i], ss[i], g[i]) = (l.k, l.em, l.kk, l.pp, l.cc, l.ss, l.g);
-        }
+/// The pairs C(kc, 1, 1, −1) and C(kc, p, 1, s) for N moduli at once, the pairs a solid
+/// cylinder's axial field needs at its two faces. Both members of a pair share kc, and with
+/// it the modulus half of Bulirsch's iteration (one square root per step for the two) and
+/// its convergence test; the N lanes iterate together until the slowest has converged (once
+/// a lane's means agree, further steps only double its variables, which leaves its value
+/// unchanged to rounding), so in plain `f64` the compiler runs them side by side in vector
+/// registers. Each member equals the [`cel`] of its arguments to rounding (it multiplies by
+/// a reciprocal where [`cel`] divides). A lane with p ≤ 0 (a point on the side surface,
+/// γ = 0) sends every lane through [`cel`] on its own.
+pub fn cel_pairs<T: Real, const N: usize>(kc: [T; N], p: [T; N], s: [T; N]) -> ([T; N], [T; N]) {
+    let one = T::cst(1.0);
+    if p.iter().any(|p| p.re() <= 0.0) {
+        return (kc.map(|kc| cel(kc, one, one, -one)), std::array::from_fn(|i| cel(kc[i], p[i], one, s[i])));
+    }
+    let mut k = kc.map(T::abs);
+    let (mut em, mut kk, mut g) = (k.map(|k| k + 1.0), k, [one; N]);
+    // Cel::start for (1, 1, −1): every division is by 1, so these are exactly its values.
+    let (mut pa, mut ca, mut sa) = (em, [T::cst(0.0); N], k.map(|k| (k - 1.0) * 2.0));
+    let (mut pb, mut cb, mut sb) = ([one; N], [one; N], [one; N]);
+    for i in 0..N {
+        let root = p[i].sqrt();
+        let inv = one / root;
+        let s0 = s[i] * inv;
+        let g0 = k[i] * inv;
+        (pb[i], cb[i], sb[i]) = (g0 + root, s0 * inv + 1.0, (s0 + g0) * 2.0);
     }
     let mut iterations = 0;
-    while (0..N).any(|i| (g[i] - k[i]).abs() > g[i] * CEL_TOL) && iterations < CEL_MAX_ITERATIONS {
+    while (0..N).any(|i| (g[i].re() - k[i].re()).abs() > g[i].re() * CEL_TOL) && iterations < CEL_MAX_ITERATIONS {
         for i in 0..N {
             k[i] = kk[i].sqrt() * 2.0;
             kk[i] = k[i] * em[i];
-            let (f, inv) = (cc[i], 1.0 / pp[i]);
-            cc[i] += ss[i] * inv;
-            let gi = kk[i] * inv;
-            ss[i] = (ss[i] + f * gi) * 2.0;
-            pp[i] += gi;
+            for (pp, cc, ss) in [(&mut pa[i], &mut ca[i], &mut sa[i]), (&mut pb[i], &mut cb[i], &mut sb[i])] {
+                let (f, inv) = (*cc, one / *pp);
+                *cc = *cc + *ss * inv;
+                let gi = kk[i] * inv;
+                *ss = (*ss + f * gi) * 2.0;
+                *pp = *pp + gi;
+            }
             g[i] = em[i];
-            em[i] += k[i];
+            em[i] = em[i] + k[i];
         }
         iterations += 1;
     }
-    std::array::from_fn(|i| (ss[i] + cc[i] * em[i]) / (em[i] * (em[i] + pp[i])) * FRAC_PI_2)
+    let value = |ss: T, cc: T, em: T, pp: T| (ss + cc * em) / (em * (em + pp)) * FRAC_PI_2;
+    (
+        std::array::from_fn(|i| value(sa[i], ca[i], em[i], pa[i])),
+        std::array::from_fn(|i| value(sb[i], cb[i], em[i], pb[i])),
+    )
 }
 
 /// Iteration cap of [`cel`] (it converges quadratically: 4–8 steps in double precision).
@@ -243,24 +251,28 @@ mod tests {
         }
     }
 
-    /// The lanes of `cel_lanes` are `cel`s: with every p > 0 (its vector start) and with a
-    /// lane of p ≤ 0 (each lane started on its own), over moduli from near the logarithmic
-    /// singularity to far beyond 1, each lane iterating as long as the slowest.
+    /// Each member of `cel_pairs` is a `cel` to rounding, with every p > 0 (the lanes side by
+    /// side) and with a lane of p = 0 (a point on the side surface: each lane on its own),
+    /// over moduli from near the logarithmic singularity to far beyond 1, each lane iterating
+    /// as long as the slowest; and dual numbers carry the same values.
     #[test]
-    fn lanes_are_cels() {
+    fn pairs_are_cels() {
         let kcs = [1e-6, 0.01, 0.3, 0.7, 0.999, 1.0, 1.8, 40.0];
-        for (p, c, s) in [(1.0, 1.0, -1.0), (0.2, 1.0, 0.45), (3.0, 0.5, 2.0), (-0.4, 1.0, 1.0), (0.0, 1.0, 0.3)] {
-            let mut ps = [1.0; 8];
-            ps[3] = p;
-            let lanes = cel_lanes(kcs, ps, [c; 8], [s; 8]);
+        for (p, s) in [(0.25, 0.5), (1.0, 1.0), (3e-5, -0.005), (0.0, 0.0)] {
+            let mut ps = [0.6; 8];
+            ps[5] = p;
+            let ss = [s, s, s, s, s, ps[5].sqrt(), s, s];
+            let (a, b) = cel_pairs(kcs, ps, ss);
             for i in 0..8 {
-                let one = cel(kcs[i], ps[i], c, s);
+                let (one_a, one_b) = (cel(kcs[i], 1.0, 1.0, -1.0), cel(kcs[i], ps[i], 1.0, ss[i]));
+                assert!((a[i] - one_a).abs() <= 1e-14 * one_a.abs().max(1.0), "kc {}: {} vs {one_a}", kcs[i], a[i]);
+                assert!((b[i] - one_b).abs() <= 1e-14 * one_b.abs().max(1.0), "kc {} p {}", kcs[i], ps[i]);
+            }
+            let (da, db) = cel_pairs(kcs.map(|k| Dual::<f64, 1>::var(k, 0)), ps.map(Dual::cst), ss.map(Dual::cst));
+            for i in 0..8 {
                 assert!(
-                    (lanes[i] - one).abs() <= 1e-14 * one.abs().max(1.0),
-                    "kc {} p {}: {} vs {one}",
-                    kcs[i],
-                    ps[i],
-                    lanes[i]
+                    (da[i].v - a[i]).abs() <= 1e-14 * a[i].abs().max(1.0)
+                        && (db[i].v - b[i]).abs() <= 1e-14 * b[i].abs().max(1.0)
                 );
             }
         }
