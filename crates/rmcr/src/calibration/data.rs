@@ -8,13 +8,14 @@
 //! row"; control cells must all be given, angles within ±3600°. Lines starting with `#` and
 //! blank lines are skipped.
 
+use crate::Result;
 use crate::error::Readable;
 use crate::input::bounds::ANGLE_DEG;
+use crate::input::csv::CsvTable;
 use crate::models::Setpoint;
 use crate::robot::Robot;
 use crate::sensitivity::Output;
 use crate::units::MT;
-use crate::{Error, Result};
 
 /// What a measurement column measures.
 #[derive(Debug, Clone, PartialEq)]
@@ -63,44 +64,21 @@ fn module_index(robot: &Robot, name: &str) -> Option<usize> {
 impl CalibrationData {
     /// Reads CSV `text` (named `file` in errors) against `robot`.
     pub fn from_csv(text: &str, file: &str, robot: &Robot) -> Result<CalibrationData> {
-        let err = |line: Option<usize>, key: String, message: String| Error::Input {
-            file: file.to_string(),
-            line,
-            key,
-            message,
-        };
-        let mut lines = text
-            .lines()
-            .enumerate()
-            .map(|(i, l)| (i + 1, l.trim()))
-            .filter(|(_, l)| !l.is_empty() && !l.starts_with('#'));
-        let (hline, header) = lines.next().ok_or_else(|| {
-            err(
-                None,
-                String::new(),
-                "no header line: expected e.g. 'field_mt,field_deg,psi_deg:MRM-1,tip_angle_deg'".into(),
-            )
-        })?;
-        let names: Vec<String> = header.split(',').map(|s| s.trim().to_string()).collect();
+        let t = CsvTable::parse(text, file, "expected e.g. 'field_mt,field_deg,psi_deg:MRM-1,tip_angle_deg'")?;
         let modules: Vec<String> = robot.modules().map(|m| m.name.clone()).collect();
         let (mut field_mt, mut field_deg) = (None, None);
         let mut psi_columns = Vec::new();
         let mut psi_at = Vec::new();
         let mut measured = Vec::new();
         let mut measured_at = Vec::new();
-        for (c, name) in names.iter().enumerate() {
-            let key = format!("column {} ({name})", c + 1);
-            if names[..c].contains(name) {
-                return Err(err(Some(hline), key, "the column appears twice".into()));
-            }
+        for (c, &name) in t.names.iter().enumerate() {
             let module = |m: &str| -> Result<usize> {
-                module_index(robot, m).ok_or_else(|| {
-                    err(Some(hline), key.clone(), format!("unknown module '{m}'; modules: {}", modules.join(", ")))
-                })
+                module_index(robot, m)
+                    .ok_or_else(|| t.header_error(c, format!("unknown module '{m}'; modules: {}", modules.join(", "))))
             };
             let (kind, arg) = match name.split_once(':') {
                 Some((k, a)) => (k, Some(a.trim())),
-                None => (name.as_str(), None),
+                None => (name, None),
             };
             let output = match (kind, arg) {
                 ("field_mt", None) => {
@@ -114,7 +92,7 @@ impl CalibrationData {
                 ("psi_deg", Some(m)) => {
                     let i = module(m)?;
                     if !robot.modules().nth(i).is_some_and(|m| m.reprogrammable) {
-                        return Err(err(Some(hline), key, format!("module '{m}' is not reprogrammable")));
+                        return Err(t.header_error(c, format!("module '{m}' is not reprogrammable")));
                     }
                     psi_columns.push((i, m.to_string()));
                     psi_at.push(c);
@@ -126,89 +104,60 @@ impl CalibrationData {
                 ("x_mm", Some(m)) => Output::ModuleX(module(m)?),
                 ("y_mm", Some(m)) => Output::ModuleY(module(m)?),
                 _ => {
-                    return Err(err(
-                        Some(hline),
-                        key,
+                    return Err(t.header_error(
+                        c,
                         "unknown column; valid: field_mt, field_deg, psi_deg:MODULE, tip_angle_deg, tip_x_mm, tip_y_mm, x_mm:MODULE, y_mm:MODULE".into(),
                     ));
                 }
             };
-            measured.push(Measured { column: name.clone(), output });
+            measured.push(Measured { column: name.to_string(), output });
             measured_at.push(c);
         }
-        let missing = |what: &str| {
-            err(Some(hline), String::new(), format!("missing column '{what}' (a control every row needs)"))
-        };
+        let missing = |what: &str| t.header_message(format!("missing column '{what}' (a control every row needs)"));
         let field_mt = field_mt.ok_or_else(|| missing("field_mt"))?;
         let field_deg = field_deg.ok_or_else(|| missing("field_deg"))?;
         if measured.is_empty() {
-            return Err(err(
-                Some(hline),
-                String::new(),
+            return Err(t.header_message(
                 "no measurement column: give at least one of tip_angle_deg, tip_x_mm, tip_y_mm, x_mm:MODULE, y_mm:MODULE".into(),
             ));
         }
         let psi0: Vec<f64> = robot.modules().map(|m| m.psi).collect();
         let max_mt = crate::magnetics::MAX_FIELD_T / MT;
+        const CONTROL: &str = "a control needs a value in every row";
         let mut rows = Vec::new();
-        for (line, row) in lines {
-            let cells: Vec<&str> = row.split(',').map(str::trim).collect();
-            if cells.len() != names.len() {
-                return Err(err(
-                    Some(line),
-                    String::new(),
-                    format!("the row has {} cells, the header {} columns", cells.len(), names.len()),
-                ));
-            }
-            let cell = |c: usize, optional: bool| -> Result<Option<f64>> {
-                let key = format!("column {} ({})", c + 1, names[c]);
-                let text = cells[c];
-                if text.is_empty() {
-                    return match optional {
-                        true => Ok(None),
-                        false => Err(err(Some(line), key, "empty cell: a control needs a value in every row".into())),
-                    };
-                }
-                let v: f64 =
-                    text.parse().map_err(|_| err(Some(line), key.clone(), format!("'{text}' is not a number")))?;
-                if !v.is_finite() {
-                    return Err(err(Some(line), key, format!("'{text}' is not finite")));
-                }
-                Ok(Some(v))
-            };
-            let b = cell(field_mt, false)?.unwrap_or_default();
+        for &line in &t.lines {
+            let row = t.row(line)?;
+            let b = t.value(&row, field_mt, CONTROL)?;
             if !(0.0..=max_mt).contains(&b) {
-                return Err(err(
-                    Some(line),
-                    format!("column {} (field_mt)", field_mt + 1),
+                return Err(t.error(
+                    Some(row.line),
+                    t.column_key(field_mt),
                     format!("{} mT is outside 0 … {max_mt} mT", Readable(b)),
                 ));
             }
             // angles within the bound of every angle (ten turns), so a path never asks for
             // an absurd number of increments
             let angle = |c: usize| -> Result<f64> {
-                let v = cell(c, false)?.unwrap_or_default();
-                ANGLE_DEG
-                    .check(&names[c], v)
-                    .map_err(|m| err(Some(line), format!("column {} ({})", c + 1, names[c]), m))
+                let v = t.value(&row, c, CONTROL)?;
+                ANGLE_DEG.check(t.names[c], v).map_err(|m| t.error(Some(row.line), t.column_key(c), m))
             };
             let a = angle(field_deg)?;
             let mut psi = psi0.clone();
             for ((i, _), c) in psi_columns.iter().zip(&psi_at) {
                 psi[*i] = angle(*c)?.to_radians();
             }
-            let values = measured_at.iter().map(|c| cell(*c, true)).collect::<Result<Vec<_>>>()?;
+            let values = measured_at.iter().map(|&c| t.number(&row, c, None)).collect::<Result<Vec<_>>>()?;
             if values.iter().all(Option::is_none) {
-                return Err(err(
-                    Some(line),
+                return Err(t.error(
+                    Some(row.line),
                     String::new(),
                     "the row measures nothing (every measurement cell is empty)".into(),
                 ));
             }
-            rows.push(Row { line, setpoint: Setpoint::planar(b * MT, a.to_radians(), psi), values });
+            rows.push(Row { line: row.line, setpoint: Setpoint::planar(b * MT, a.to_radians(), psi), values });
         }
         if rows.is_empty() {
-            return Err(err(None, String::new(), "no data rows after the header".into()));
+            return Err(t.no_rows("no data rows after the header"));
         }
         Ok(CalibrationData { file: file.to_string(), psi_columns, measured, rows })
     }

@@ -9,6 +9,7 @@
 
 pub mod bounds;
 pub mod builtin;
+pub mod csv;
 mod source_text;
 
 pub use source_text::{SourceText, what_of};

@@ -7,6 +7,7 @@
 //! skipped.
 
 use super::super::Target;
+use crate::input::csv::CsvTable;
 use crate::{Error, Result};
 
 /// One sample of a tip path.
@@ -80,48 +81,24 @@ impl TipPath {
 
     /// Reads CSV `text` (named `file` in errors).
     pub fn from_csv(text: &str, file: &str) -> Result<TipPath> {
-        let err = |line: Option<usize>, key: String, message: String| Error::Input {
-            file: file.to_string(),
-            line,
-            key,
-            message,
-        };
-        let mut lines = text
-            .lines()
-            .enumerate()
-            .map(|(i, l)| (i + 1, l.trim()))
-            .filter(|(_, l)| !l.is_empty() && !l.starts_with('#'));
-        let (hline, header) = lines.next().ok_or_else(|| {
-            err(
-                None,
-                String::new(),
-                "no header line: expected 't_s,tip_angle_deg' or 't_s,tip_angle_deg,tip_x_mm,tip_y_mm'".into(),
-            )
-        })?;
-        let names: Vec<&str> = header.split(',').map(str::trim).collect();
-        let (mut t, mut angle, mut x, mut y) = (None, None, None, None);
-        for (c, name) in names.iter().enumerate() {
-            let key = format!("column {} ({name})", c + 1);
-            if names[..c].contains(name) {
-                return Err(err(Some(hline), key, "the column appears twice".into()));
-            }
+        let t = CsvTable::parse(text, file, "expected 't_s,tip_angle_deg' or 't_s,tip_angle_deg,tip_x_mm,tip_y_mm'")?;
+        let (mut time, mut angle, mut x, mut y) = (None, None, None, None);
+        for (c, name) in t.names.iter().enumerate() {
             let slot = match *name {
-                "t_s" => &mut t,
+                "t_s" => &mut time,
                 "tip_angle_deg" => &mut angle,
                 "tip_x_mm" => &mut x,
                 "tip_y_mm" => &mut y,
                 _ => {
-                    return Err(err(
-                        Some(hline),
-                        key,
-                        "unknown column; valid: t_s, tip_angle_deg, tip_x_mm, tip_y_mm".into(),
-                    ));
+                    return Err(
+                        t.header_error(c, "unknown column; valid: t_s, tip_angle_deg, tip_x_mm, tip_y_mm".into())
+                    );
                 }
             };
             *slot = Some(c);
         }
-        let missing = |what: &str| err(Some(hline), String::new(), format!("missing column '{what}'"));
-        let t = t.ok_or_else(|| missing("t_s"))?;
+        let missing = |what: &str| t.header_message(format!("missing column '{what}'"));
+        let time = time.ok_or_else(|| missing("t_s"))?;
         let angle = angle.ok_or_else(|| missing("tip_angle_deg"))?;
         let position = match (x, y) {
             (Some(x), Some(y)) => Some((x, y)),
@@ -129,45 +106,26 @@ impl TipPath {
             (Some(_), None) => return Err(missing("tip_y_mm (tip_x_mm is given)")),
             (None, Some(_)) => return Err(missing("tip_x_mm (tip_y_mm is given)")),
         };
+        const SAMPLE: &str = "every sample needs a value";
         let mut samples = Vec::new();
-        for (line, row) in lines {
-            let cells: Vec<&str> = row.split(',').map(str::trim).collect();
-            if cells.len() != names.len() {
-                return Err(err(
-                    Some(line),
-                    String::new(),
-                    format!("the row has {} cells, the header {} columns", cells.len(), names.len()),
-                ));
-            }
-            let cell = |c: usize| -> Result<f64> {
-                let key = format!("column {} ({})", c + 1, names[c]);
-                let text = cells[c];
-                if text.is_empty() {
-                    return Err(err(Some(line), key, "empty cell: every sample needs a value".into()));
-                }
-                let v: f64 =
-                    text.parse().map_err(|_| err(Some(line), key.clone(), format!("'{text}' is not a number")))?;
-                if !v.is_finite() {
-                    return Err(err(Some(line), key, format!("'{text}' is not finite")));
-                }
-                Ok(v)
-            };
-            let t_s = cell(t)?;
+        for &line in &t.lines {
+            let row = t.row(line)?;
+            let t_s = t.value(&row, time, SAMPLE)?;
             if let Some(prev) = samples.last().map(|s: &PathSample| s.t_s)
                 && t_s <= prev
             {
-                return Err(err(
-                    Some(line),
-                    format!("column {} (t_s)", t + 1),
+                return Err(t.error(
+                    Some(row.line),
+                    t.column_key(time),
                     format!("time {t_s} s does not follow {prev} s: times must increase"),
                 ));
             }
-            let p = position.map(|(x, y)| Ok::<_, Error>([cell(x)?, cell(y)?])).transpose()?;
-            let target = Target::new(cell(angle)?, p)?;
-            samples.push(PathSample { line, t_s, target });
+            let p = position.map(|(x, y)| Ok::<_, Error>([t.value(&row, x, SAMPLE)?, t.value(&row, y, SAMPLE)?]));
+            let target = Target::new(t.value(&row, angle, SAMPLE)?, p.transpose()?)?;
+            samples.push(PathSample { line: row.line, t_s, target });
         }
         if samples.is_empty() {
-            return Err(err(None, String::new(), "no samples after the header".into()));
+            return Err(t.no_rows("no samples after the header"));
         }
         let path = TipPath { file: file.to_string(), samples };
         path.check()?;

@@ -3,6 +3,7 @@
 //! `current_ma,duration_s` (a header line; `#` lines are comments).
 
 use crate::input::bounds::{DURATION_S, HEAT_CURRENT_MA};
+use crate::input::csv::CsvTable;
 use crate::{Error, Result};
 
 /// Piecewise-constant current against time.
@@ -35,51 +36,24 @@ impl CurrentProfile {
 
     /// Reads a CSV profile with columns `current_ma,duration_s`; errors name file, line, column.
     pub fn from_csv(text: &str, file: &str) -> Result<Self> {
-        let err = |line: usize, key: &str, m: String| Error::Input {
-            file: file.into(),
-            line: Some(line),
-            key: key.into(),
-            message: m,
-        };
-        let mut rows = text
-            .lines()
-            .enumerate()
-            .map(|(i, l)| (i + 1, l.trim()))
-            .filter(|(_, l)| !l.is_empty() && !l.starts_with('#'));
-        let (hl, header) = rows.next().ok_or_else(|| Error::Input {
-            file: file.into(),
-            line: None,
-            key: String::new(),
-            message: "empty profile: expected a header 'current_ma,duration_s' and rows".into(),
-        })?;
-        let names: Vec<&str> = header.split(',').map(str::trim).collect();
+        let t = CsvTable::parse(text, file, "expected 'current_ma,duration_s' and rows")?;
         let col = |n: &str| {
-            names
-                .iter()
-                .position(|c| *c == n)
-                .ok_or_else(|| err(hl, n, format!("missing column '{n}'; the header has: {}", names.join(", "))))
+            t.names.iter().position(|c| *c == n).ok_or_else(|| {
+                t.header_message(format!("missing column '{n}'; the header has: {}", t.names.join(", ")))
+            })
         };
         let (ci, di) = (col("current_ma")?, col("duration_s")?);
         let mut segments = vec![];
-        for (line, row) in rows {
-            let cells: Vec<&str> = row.split(',').map(str::trim).collect();
-            let get = |i: usize| -> Result<f64> {
-                let cell = cells.get(i).ok_or_else(|| err(line, names[i], "missing cell".into()))?;
-                cell.parse().map_err(|_| err(line, names[i], format!("'{cell}' is not a number")))
-            };
-            let (ma, s) = (get(ci)?, get(di)?);
-            segments.push(
-                check(ma, s)
-                    .map_err(|m| err(line, if m.starts_with("current") { "current_ma" } else { "duration_s" }, m))?,
-            );
+        for &line in &t.lines {
+            let row = t.row(line)?;
+            const WHY: &str = "every segment needs a current and a duration";
+            let (ma, s) = (t.value(&row, ci, WHY)?, t.value(&row, di, WHY)?);
+            segments.push(check(ma, s).map_err(|m| {
+                t.error(Some(row.line), t.column_key(if m.starts_with("current") { ci } else { di }), m)
+            })?);
         }
         if segments.is_empty() {
-            return Err(Error::Input {
-                file: file.into(),
-                line: None,
-                key: String::new(),
-                message: "no rows after the header".into(),
-            });
+            return Err(t.no_rows("no rows after the header"));
         }
         Ok(CurrentProfile { segments })
     }
