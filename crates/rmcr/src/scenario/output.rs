@@ -46,7 +46,7 @@ pub fn write_json<M: PathModel, W: Write>(
 ) -> Result<SimulationEnd, WriteError> {
     let run = Streamed { model, scenario, centerlines: options.centerlines, outcome: RefCell::new(None) };
     let written = match options.pretty {
-        true => run.serialize(&mut serde_json::Serializer::pretty(out)),
+        true => run.serialize(&mut serde_json::Serializer::with_formatter(out, Indented::default())),
         false => run.serialize(&mut serde_json::Serializer::new(out)),
     };
     match (run.outcome.into_inner(), written) {
@@ -54,6 +54,74 @@ pub fn write_json<M: PathModel, W: Write>(
         (_, Err(e)) => Err(WriteError::Output(e.into())),
         (Some(Ok(end)), Ok(())) => Ok(end),
         (None, Ok(())) => unreachable!("the frames are serialised before the object ends"),
+    }
+}
+
+/// serde_json's pretty layout (two spaces per level), byte for byte, with each line break
+/// and its indentation written in one piece: its own formatter writes the indentation two
+/// spaces at a time, and those small writes were most of the cost of pretty output.
+#[derive(Default)]
+struct Indented {
+    level: usize,
+    has_value: bool,
+}
+
+impl Indented {
+    /// `,` (unless `first`), a line break and the indentation of the current level.
+    fn line<W: ?Sized + Write>(&self, out: &mut W, first: bool) -> std::io::Result<()> {
+        const LINE: &[u8] = b",\n                                                                ";
+        let (start, end) = (usize::from(first), 2 + 2 * self.level);
+        if end <= LINE.len() {
+            return out.write_all(&LINE[start..end]);
+        }
+        out.write_all(&LINE[start..2])?;
+        (0..self.level).try_for_each(|_| out.write_all(b"  "))
+    }
+
+    fn open<W: ?Sized + Write>(&mut self, out: &mut W, bracket: &[u8]) -> std::io::Result<()> {
+        self.level += 1;
+        self.has_value = false;
+        out.write_all(bracket)
+    }
+
+    fn close<W: ?Sized + Write>(&mut self, out: &mut W, bracket: &[u8]) -> std::io::Result<()> {
+        self.level -= 1;
+        if self.has_value {
+            self.line(out, true)?;
+        }
+        out.write_all(bracket)
+    }
+}
+
+impl serde_json::ser::Formatter for Indented {
+    fn begin_array<W: ?Sized + Write>(&mut self, out: &mut W) -> std::io::Result<()> {
+        self.open(out, b"[")
+    }
+    fn end_array<W: ?Sized + Write>(&mut self, out: &mut W) -> std::io::Result<()> {
+        self.close(out, b"]")
+    }
+    fn begin_array_value<W: ?Sized + Write>(&mut self, out: &mut W, first: bool) -> std::io::Result<()> {
+        self.line(out, first)
+    }
+    fn end_array_value<W: ?Sized + Write>(&mut self, _: &mut W) -> std::io::Result<()> {
+        self.has_value = true;
+        Ok(())
+    }
+    fn begin_object<W: ?Sized + Write>(&mut self, out: &mut W) -> std::io::Result<()> {
+        self.open(out, b"{")
+    }
+    fn end_object<W: ?Sized + Write>(&mut self, out: &mut W) -> std::io::Result<()> {
+        self.close(out, b"}")
+    }
+    fn begin_object_key<W: ?Sized + Write>(&mut self, out: &mut W, first: bool) -> std::io::Result<()> {
+        self.line(out, first)
+    }
+    fn begin_object_value<W: ?Sized + Write>(&mut self, out: &mut W) -> std::io::Result<()> {
+        out.write_all(b": ")
+    }
+    fn end_object_value<W: ?Sized + Write>(&mut self, _: &mut W) -> std::io::Result<()> {
+        self.has_value = true;
+        Ok(())
     }
 }
 
@@ -182,6 +250,19 @@ mod tests {
         let mut out = Vec::new();
         let end = write_json(&model, scenario, options, &mut out).unwrap();
         (out, end)
+    }
+
+    /// The indented layout is serde_json's pretty one byte for byte, empty and nested arrays
+    /// and objects included, deeper than its one-piece indentation reaches (32 levels).
+    #[test]
+    fn indented_is_serde_jsons_pretty_layout() {
+        let mut deep = serde_json::json!({"leaf": [1.5, -2e-300, "x\"y"], "empty": [], "none": {}});
+        for level in 0..40 {
+            deep = serde_json::json!({"level": level, "inner": [deep, [], {}], "t": true});
+        }
+        let mut ours = Vec::new();
+        deep.serialize(&mut serde_json::Serializer::with_formatter(&mut ours, Indented::default())).unwrap();
+        assert!(ours == serde_json::to_vec_pretty(&deep).unwrap());
     }
 
     /// The streamed JSON is the in-memory simulation's, byte for byte, with and without
