@@ -47,6 +47,9 @@ impl Playable {
         if scenario.interaction != InteractionModel::Dipole {
             return Err(refuse("asks for the exact ring interaction"));
         }
+        if let Some(o) = scenario.obstacles.first() {
+            return Err(refuse(&format!("has obstacle '{}'", o.name())));
+        }
         let deg = |rad: f64| decimal(rad, rad.to_degrees(), f64::to_radians);
         let mt = |t: f64| decimal(t, t / MT, |m| m * MT);
         let mut history = History {
@@ -61,6 +64,9 @@ impl Playable {
                     Move::Field { to_deg: to_angle.map(deg), magnitude_mt: to_magnitude.map(mt) }
                 }
                 Action::Heat { .. } => return Err(refuse(&format!("heats an SMA spring in step '{}'", step.name))),
+                Action::Field3 { .. } => {
+                    return Err(refuse(&format!("turns the field to a 3D direction in step '{}'", step.name)));
+                }
                 _ => return Err(refuse(&format!("drives sources in step '{}'", step.name))),
             });
         }

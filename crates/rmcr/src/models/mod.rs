@@ -114,6 +114,20 @@ pub trait PathModel {
         Ok(eq)
     }
 
+    /// The report of a frame of a simulation ([`frame_report`](Self::frame_report), or
+    /// [`report_in`](Self::report_in) with `source`) and, for a model in 3D, the frame's 3D
+    /// block ([`rod3d::Frame3`]), from one analysis of the state. Default: the planar
+    /// report and no 3D block.
+    fn frame_reports(
+        &self,
+        state: &Self::State,
+        controls: &Controls,
+        detail: FrameDetail,
+        source: Option<&dyn FieldSource>,
+    ) -> Result<(Equilibrium, Option<rod3d::Frame3>)> {
+        planar_frame_reports(self, state, controls, detail, source)
+    }
+
     /// Every module's magnet at `state` and `controls`, base to tip, in SI.
     fn magnets(&self, state: &Self::State, controls: &Controls) -> Result<Vec<MagnetPose>>;
 
@@ -149,6 +163,27 @@ pub trait PathModel {
         let _ = (state, controls, source);
         Err(uniform_only(self.name()))
     }
+}
+
+/// [`PathModel::frame_reports`] of a planar model: its frame report, no 3D block.
+pub(crate) fn planar_frame_reports<M: PathModel + ?Sized>(
+    model: &M,
+    state: &M::State,
+    controls: &Controls,
+    detail: FrameDetail,
+    source: Option<&dyn FieldSource>,
+) -> Result<(Equilibrium, Option<rod3d::Frame3>)> {
+    let eq = match source {
+        Some(src) => {
+            let mut eq = model.report_in(state, controls, src)?;
+            if !detail.centerline {
+                eq.centerline_mm = Vec::new();
+            }
+            eq
+        }
+        None => model.frame_report(state, controls, detail)?,
+    };
+    Ok((eq, None))
 }
 
 /// A path of controls with a field source at every point (see [`PathModel::follow_in`]).

@@ -235,6 +235,19 @@ impl PathModel for Model {
         with_state!(self, state, |m, s| m.frame_report(s, controls, detail))
     }
 
+    fn frame_reports(
+        &self,
+        state: &ModelState,
+        controls: &Controls,
+        detail: FrameDetail,
+        source: Option<&dyn FieldSource>,
+    ) -> Result<(Equilibrium, Option<super::rod3d::Frame3>)> {
+        match (self, state) {
+            (Model::Rod3d(m), ModelState::Rod3d(s)) => m.frame_reports(s, controls, detail, source),
+            _ => super::planar_frame_reports(self, state, controls, detail, source),
+        }
+    }
+
     fn report_in(&self, state: &ModelState, controls: &Controls, source: &dyn FieldSource) -> Result<Equilibrium> {
         with_state!(self, state, |m, s| m.report_in(s, controls, source))
     }

@@ -270,6 +270,7 @@ impl PlanStart {
                 drive: None,
                 resolution_length: 1e-3,
                 interaction: crate::models::rod::InteractionModel::Dipole,
+                obstacles: Vec::new(),
             },
         })
     }
@@ -281,6 +282,15 @@ impl PlanStart {
                 message: format!(
                     "scenario '{}' drives the robot with field sources: a plan starts from scenarios of reprogram and field steps only",
                     scenario.name
+                ),
+            });
+        }
+        if let Some(o) = scenario.obstacles.first() {
+            return Err(Error::Invalid {
+                message: format!(
+                    "scenario '{}' has obstacle '{}': a plan starts from scenarios without obstacles (the planner is planar)",
+                    scenario.name,
+                    o.name()
                 ),
             });
         }

@@ -5,6 +5,7 @@
 //! sources in [`super::drive`]); [`work`] estimates what following the scenario costs and
 //! refuses it beyond the documented limits before anything runs.
 
+pub mod obstacles;
 mod steps;
 pub mod work;
 
@@ -43,6 +44,8 @@ struct RawScenario {
     interaction: Option<Spanned<String>>,
     #[serde(default)]
     steps: Vec<steps::RawStep>,
+    #[serde(default)]
+    obstacles: Vec<obstacles::RawObstacle>,
 }
 
 #[derive(Deserialize)]
@@ -70,8 +73,9 @@ pub fn from_toml_str(text: &str, file: &str, dir: Option<&Path>) -> Result<Scena
     })?;
     let robot = load_robot(&src, robot_key, dir)?;
 
-    // No `model` key: the rod model, as for the built-ins and `rmcr solve`.
-    let model = match &raw.model {
+    // No `model` key: the rod model, as for the built-ins and `rmcr solve` (rod3d when the
+    // scenario has obstacles or turns the field out of the x–y plane, see below).
+    let mut model = match &raw.model {
         None => ModelKind::Rod,
         Some(m) => ModelKind::from_name(m.get_ref()).map_err(|e| src.error(m.span(), "model", e.to_string()))?,
     };
@@ -136,6 +140,20 @@ pub fn from_toml_str(text: &str, file: &str, dir: Option<&Path>) -> Result<Scena
     }
     src.at_most("steps", raw.steps.len(), MAX_STEPS, "steps")?;
     let steps = steps::parse_steps(&src, &robot, drive.as_ref(), &raw.steps)?;
+    let obstacles = obstacles::parse_obstacles(&src, &raw.obstacles)?;
+    if let Some(why) = super::needs_rod3d(&steps, &obstacles) {
+        match &raw.model {
+            None => model = ModelKind::Rod3d,
+            Some(m) if model != ModelKind::Rod3d => {
+                return Err(src.error(
+                    m.span(),
+                    "model",
+                    format!("the {} model is planar, but {why}: that needs model = \"rod3d\"", model.name()),
+                ));
+            }
+            Some(_) => {}
+        }
+    }
 
     let scenario = Scenario {
         name,
@@ -149,6 +167,7 @@ pub fn from_toml_str(text: &str, file: &str, dir: Option<&Path>) -> Result<Scena
         drive,
         resolution_length: resolution_mm * MM,
         interaction,
+        obstacles,
     };
     let keys = work::Keys {
         resolution_deg: raw.resolution_deg.as_ref().map(|r| r.span()),

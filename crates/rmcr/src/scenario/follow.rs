@@ -14,6 +14,9 @@ pub fn follower_at_end(model: Model, scenario: &Scenario) -> Result<Follower> {
     if scenario.drive.is_some() {
         return Err(refused(scenario, "drives the robot with field sources"));
     }
+    if let Some(o) = scenario.obstacles.first() {
+        return Err(refused(scenario, &format!("has obstacle '{}'", o.name())));
+    }
     let res = Resolution::new(scenario.resolution, scenario.resolution_magnitude)?;
     let mut f = Follower::new(model)?.with_resolution(res).with_label(&scenario.name);
     let psi = Controls::new(&scenario.robot).psi;

@@ -56,6 +56,15 @@ pub enum Action {
         /// Target magnitude, T (None: unchanged).
         to_magnitude: Option<f64>,
     },
+    /// Turn the uniform field toward a direction in 3D (and/or scale it): along the great
+    /// circle from its present direction, the shorter way (the `rod3d` model; in the x–y
+    /// plane every model).
+    Field3 {
+        /// Target direction (unit vector, global frame).
+        to_direction: nalgebra::Vector3<f64>,
+        /// Target magnitude, T (None: unchanged).
+        to_magnitude: Option<f64>,
+    },
     /// Heat a module's SMA spring: the magnet angle follows from the MRM mechanism
     /// ([`crate::mechanism::MrmActuator`]) coupled to the robot's shape (see [`heat`]).
     Heat {
@@ -122,9 +131,32 @@ pub struct Scenario {
     pub resolution_length: f64,
     /// Module–module interaction of the rod model (`interaction = "dipole" | "exact"`).
     pub interaction: crate::models::rod::InteractionModel,
+    /// Fixed obstacles (`[[obstacles]]`: planes, spheres, vessels), taken by the `rod3d`
+    /// model only.
+    pub obstacles: Vec<crate::models::rod3d::Obstacle>,
+}
+
+/// Why a scenario needs the `rod3d` model (its first obstacle, or its first field step out
+/// of the x–y plane), or None when every model can follow it.
+pub(crate) fn needs_rod3d(steps: &[Step], obstacles: &[crate::models::rod3d::Obstacle]) -> Option<String> {
+    if let Some(o) = obstacles.first() {
+        return Some(format!("it has obstacle '{}'", o.name()));
+    }
+    steps.iter().find_map(|s| match &s.action {
+        Action::Field3 { to_direction, .. } if to_direction.z != 0.0 => {
+            Some(format!("step '{}' turns the field out of the x–y plane", s.name))
+        }
+        _ => None,
+    })
 }
 
 impl Scenario {
+    /// Why this scenario needs the `rod3d` model (an obstacle, a field step out of the x–y
+    /// plane), or None when every model can follow it.
+    pub fn needs_rod3d(&self) -> Option<String> {
+        needs_rod3d(&self.steps, &self.obstacles)
+    }
+
     /// Names of the built-in scenarios.
     pub const BUILTINS: &'static [&'static str] = builtin::SCENARIO_NAMES;
 

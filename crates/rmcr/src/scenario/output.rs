@@ -119,7 +119,18 @@ impl Serialize for FrameOut<'_> {
         }
         match self.centerline {
             true => WithCenterline { frame: self.frame, centerline_mm: &self.frame.centerline_mm }.serialize(ser),
-            false => self.frame.serialize(ser),
+            false => match &self.frame.space {
+                // a frame made with its centreline, written without: the 3D block's too
+                Some(space) if !(space.centerline_mm.is_empty() && space.frames.is_empty()) => {
+                    let mut lean = self.frame.clone();
+                    if let Some(s) = lean.space.as_mut() {
+                        s.centerline_mm = Vec::new();
+                        s.frames = Vec::new();
+                    }
+                    lean.serialize(ser)
+                }
+                _ => self.frame.serialize(ser),
+            },
         }
     }
 }

@@ -247,16 +247,8 @@ impl<'a, M: PathModel> Recorder<'a, M> {
     pub(super) fn record(&mut self, next: &M::State, b: &ScenarioPoint, step: &str) -> Result<()> {
         let index = self.count;
         let controls = self.controls(b);
-        let eq = match (self.nonuniform(), &b.drive) {
-            (Some(d), Some(ds)) => {
-                let mut eq = self.model.report_in(next, &controls, d.source(ds).as_ref())?;
-                if !self.detail.centerline {
-                    eq.centerline_mm = Vec::new();
-                }
-                eq
-            }
-            _ => self.model.frame_report(next, &controls, self.detail)?,
-        };
+        let source = self.nonuniform().zip(b.drive.as_ref()).map(|(d, ds)| d.source(ds));
+        let (eq, space) = self.model.frame_reports(next, &controls, self.detail, source.as_deref())?;
         let magnets = self.model.magnets(next, &controls)?;
         let (field_t, field_angle) = match (self.drive, &b.drive) {
             (Some(d), Some(ds)) => match ds.coils {
@@ -269,9 +261,9 @@ impl<'a, M: PathModel> Recorder<'a, M> {
                         _ => (total.norm(), total.y.atan2(total.x)),
                     }
                 }
-                None => (b.set.magnitude, b.set.angle),
+                None => (b.set.magnitude, planar_angle(&b.set)),
             },
-            _ => (b.set.magnitude, b.set.angle),
+            _ => (b.set.magnitude, planar_angle(&b.set)),
         };
         let prev_angle = self.last.as_ref().map(|f| f.tip.angle_deg);
         let angle = match prev_angle {
@@ -309,6 +301,7 @@ impl<'a, M: PathModel> Recorder<'a, M> {
             heat: None,
             centerline_mm: eq.centerline_mm,
             drive: self.drive.zip(b.drive.as_ref()).map(|(d, ds)| d.frame(ds)),
+            space,
         };
         self.stats.add(&frame, self.count == 0);
         self.count += 1;
@@ -316,6 +309,18 @@ impl<'a, M: PathModel> Recorder<'a, M> {
             (self.sink)(done)?;
         }
         Ok(())
+    }
+}
+
+/// The field direction of a frame, rad CCW from +x: the setpoint's unwrapped angle while the
+/// field turns in the x–y plane, else the direction of its projection on x–y (the field in
+/// 3D is the frame's `space.field_mt`).
+fn planar_angle(set: &crate::models::Setpoint) -> f64 {
+    if super::simulate::is_planar(set) {
+        set.angle
+    } else {
+        let b = set.controls().b;
+        b.y.atan2(b.x)
     }
 }
 

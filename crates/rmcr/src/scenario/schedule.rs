@@ -235,6 +235,14 @@ pub fn schedule(scenario: &Scenario, sources: &SourceSet, options: &ScheduleOpti
                     ),
                 });
             }
+            Action::Field3 { .. } => {
+                return Err(Error::Invalid {
+                    message: format!(
+                        "scenario '{}', step '{}': a field step to a 3D direction is not mapped onto coil currents by the schedule (planar field steps only)",
+                        scenario.name, s.name
+                    ),
+                });
+            }
             Action::Coils { .. } | Action::Move { .. } => unreachable!("scenarios with sources are refused above"),
         }
     }

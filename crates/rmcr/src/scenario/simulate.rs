@@ -82,6 +82,10 @@ pub struct SimFrame {
     /// Centreline, mm (not serialised: large; use the step ends or `rmcr solve`).
     #[serde(skip)]
     pub centerline_mm: Vec<[f64; 2]>,
+    /// The frame in 3D (models in 3D only: `rod3d`); the fields above are its projections
+    /// on x–y.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub space: Option<crate::models::rod3d::Frame3>,
 }
 
 /// An event (snap, attach, detach) located in the scenario.
@@ -221,10 +225,16 @@ pub fn run(scenario: &Scenario, kind: ModelKind) -> Result<Simulation> {
     simulate(&model(scenario, kind)?, scenario)
 }
 
-/// The model `kind` for `scenario`'s robot, with the scenario's interaction model.
+/// The model `kind` for `scenario`'s robot, with the scenario's interaction model and, for
+/// `rod3d`, its obstacles (the planar models refuse a scenario with obstacles when it runs).
 pub fn model(scenario: &Scenario, kind: ModelKind) -> Result<Model> {
     let options = ModelOptions::default().with_interaction_model(scenario.interaction);
-    Model::new(kind, &scenario.robot, &options)
+    match Model::new(kind, &scenario.robot, &options)? {
+        Model::Rod3d(m) if !scenario.obstacles.is_empty() => {
+            Ok(Model::Rod3d(m.with_obstacles(scenario.obstacles.clone())?))
+        }
+        m => Ok(m),
+    }
 }
 
 /// A point of a scenario: the model's controls as a [`Setpoint`] (field magnitude,
@@ -286,6 +296,17 @@ pub fn stream<M: PathModel>(
     sink: &mut dyn FnMut(SimFrame) -> Result<()>,
 ) -> Result<SimulationEnd> {
     let robot = &scenario.robot;
+    if let Some(why) = scenario.needs_rod3d()
+        && model.name() != ModelKind::Rod3d.name()
+    {
+        return Err(crate::Error::Invalid {
+            message: format!(
+                "scenario '{}' {why}, which the {} model (planar) cannot follow; use the rod3d model (--model rod3d, or model = \"rod3d\" in the file)",
+                scenario.name,
+                model.name()
+            ),
+        });
+    }
     let res = Resolution::new(scenario.resolution, scenario.resolution_magnitude)?;
     let psi = Controls::new(robot).psi;
     let start = ScenarioPoint {
@@ -348,6 +369,14 @@ pub fn stream<M: PathModel>(
                 (format!("psi {module}"), cur.set.psi[*index].to_degrees(), psi.to_degrees(), "deg", 0.0)
             }
             Action::Heat { .. } => unreachable!("heat steps are run above"),
+            Action::Field { to_angle: Some(a), to_magnitude } if !is_planar(&cur.set) => {
+                // the field has left the x–y plane: back to the in-plane direction the short way
+                let d = nalgebra::Vector3::new(a.cos(), a.sin(), 0.0);
+                turn_toward(&mut cur, &mut to, &d, *to_magnitude, &step.name)?
+            }
+            Action::Field3 { to_direction, to_magnitude } => {
+                turn_toward(&mut cur, &mut to, to_direction, *to_magnitude, &step.name)?
+            }
             Action::Field { to_angle, to_magnitude } => {
                 if let Some(a) = to_angle {
                     to.set.angle = *a;
@@ -407,6 +436,38 @@ pub fn stream<M: PathModel>(
     summary.reprogramming_time_s = heat::reprogramming_time(&heat_records);
     summary.duration_s = t;
     Ok(SimulationEnd { events, steps, heat: heat_records, summary })
+}
+
+/// Whether the setpoint's field turns in the x–y plane (its direction angle CCW from +x).
+pub(super) fn is_planar(set: &Setpoint) -> bool {
+    set.plane == [nalgebra::Vector3::x(), nalgebra::Vector3::y()]
+}
+
+/// A field step to the direction `d` (unit): `cur` re-expressed in the plane of the turn
+/// (the same field, bit for bit) and `to` its end, the field turning along the great circle
+/// the short way ([`Setpoint::toward`]); the control and its values in degrees in that plane.
+fn turn_toward(
+    cur: &mut ScenarioPoint,
+    to: &mut ScenarioPoint,
+    d: &nalgebra::Vector3<f64>,
+    to_magnitude: Option<f64>,
+    step: &str,
+) -> Result<(String, f64, f64, &'static str, f64)> {
+    let magnitude = to_magnitude.unwrap_or(cur.set.magnitude);
+    let mut target = Controls::from_parts(d * magnitude, cur.set.psi.clone());
+    target.load_factor = cur.set.load_factor;
+    let (start, end) = cur.set.toward(&target);
+    if !(start.angle.is_finite() && end.angle.is_finite()) {
+        return Err(crate::Error::Invalid {
+            message: format!(
+                "step '{step}': the field cannot turn to [{}, {}, {}]: the plane of the turn is not defined (opposite directions); turn in two steps",
+                d.x, d.y, d.z
+            ),
+        });
+    }
+    cur.set = start;
+    to.set = end;
+    Ok(("field direction".to_string(), cur.set.angle.to_degrees(), to.set.angle.to_degrees(), "deg", 0.0))
 }
 
 fn no_sources(step: &str) -> crate::Error {

@@ -39,7 +39,7 @@ pub mod vessel;
 pub use contact::Obstacle;
 pub use continuation::{Event3, Event3Kind};
 pub use layout::Spatial;
-pub use report::{ModuleState3, ObstacleContact, Rod3dEquilibrium, SegmentState3, TipPose3};
+pub use report::{Frame3, ModuleState3, ObstacleContact, Rod3dEquilibrium, SegmentState3, TipPose3};
 
 use crate::magnetics::{FieldSource, MAX_FIELD_T};
 use crate::robot::{LoadPoint, Robot};

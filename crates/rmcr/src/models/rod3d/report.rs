@@ -7,8 +7,8 @@ use super::layout::Kind;
 use super::{Controls3, Rod3dModel, Rod3dState};
 use crate::magnetics::FieldSource;
 use crate::models::{
-    Contact, Controls, EnergySplit, Equilibrium, Event, EventKind, MagnetPose, ModuleState, PathModel, SegmentState,
-    SourcePath, TipPose,
+    Contact, Controls, EnergySplit, Equilibrium, Event, EventKind, FrameDetail, MagnetPose, ModuleState, PathModel,
+    SegmentState, SourcePath, TipPose,
 };
 use crate::robot::{Part, Robot};
 use crate::units::MM;
@@ -104,6 +104,27 @@ pub struct Rod3dEquilibrium {
     pub events: Vec<super::Event3>,
 }
 
+/// A scenario frame in 3D (its `space` block, docs/json.md "rmcr simulate"): what the planar
+/// frame fields, projections on x–y, leave out.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Frame3 {
+    /// The uniform field (with a uniform source set's), mT, [x, y, z].
+    pub field_mt: [f64; 3],
+    /// Tip pose in 3D.
+    pub tip: TipPose3,
+    /// Modules in 3D, base to tip.
+    pub modules: Vec<ModuleState3>,
+    /// Every obstacle of the model, in order: smallest gap and total normal force (0 beyond
+    /// the barrier's reach).
+    pub obstacles: Vec<ObstacleContact>,
+    /// Node positions base to tip, mm (with centrelines asked for, else empty and left out).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub centerline_mm: Vec<[f64; 3]>,
+    /// Element frames base to tip, unit quaternions [w, x, y, z] (with the centreline).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub frames: Vec<[f64; 4]>,
+}
+
 fn mm3(p: &Vector3<f64>) -> [f64; 3] {
     [p.x / MM, p.y / MM, p.z / MM]
 }
@@ -148,6 +169,47 @@ impl Rod3dModel {
     ) -> Result<Rod3dEquilibrium> {
         controls.check(self.robot.modules().count())?;
         self.report3_at(state, &to3(controls), controls.load_factor, source)
+    }
+
+    /// The planar frame report and the 3D block of a scenario frame, from one analysis of
+    /// `state` (with `source` besides the uniform field when given); without
+    /// `detail.centerline` both leave their centrelines (and the element frames) out.
+    pub fn frame_reports3(
+        &self,
+        state: &Rod3dState,
+        controls: &Controls,
+        detail: FrameDetail,
+        source: Option<&dyn FieldSource>,
+    ) -> Result<(Equilibrium, Frame3)> {
+        let eq3 = self.report3_of(state, controls, source)?;
+        let mut eq = self.planar_report(state, &eq3, controls);
+        let mut f = super::layout::Frames::default();
+        self.layout.frames(&state.rotations, &mut f);
+        let obstacles = (0..self.obstacles.len())
+            .map(|o| {
+                let (force, gap) = self.obstacle_force(o, &f);
+                ObstacleContact {
+                    obstacle: self.obstacles[o].0.name().to_string(),
+                    gap_mm: gap / MM,
+                    normal_force_mn: force * 1e3,
+                }
+            })
+            .collect();
+        let b = controls.b / crate::units::MT;
+        let mut frame = Frame3 {
+            field_mt: [b.x, b.y, b.z],
+            tip: eq3.tip,
+            modules: eq3.modules,
+            obstacles,
+            centerline_mm: eq3.centerline_mm,
+            frames: eq3.frames,
+        };
+        if !detail.centerline {
+            eq.centerline_mm = Vec::new();
+            frame.centerline_mm = Vec::new();
+            frame.frames = Vec::new();
+        }
+        Ok((eq, frame))
     }
 
     /// [`PathModel::follow`] with the 3D events: snaps, attach/detach and touch/release,
@@ -460,6 +522,16 @@ impl PathModel for Rod3dModel {
 
     fn robot(&self) -> &Robot {
         Rod3dModel::robot(self)
+    }
+
+    fn frame_reports(
+        &self,
+        state: &Rod3dState,
+        controls: &Controls,
+        detail: FrameDetail,
+        source: Option<&dyn FieldSource>,
+    ) -> Result<(Equilibrium, Option<Frame3>)> {
+        self.frame_reports3(state, controls, detail, source).map(|(eq, f)| (eq, Some(f)))
     }
 
     fn report(&self, state: &Rod3dState, controls: &Controls) -> Result<Equilibrium> {

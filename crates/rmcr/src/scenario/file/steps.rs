@@ -38,6 +38,7 @@ struct RawReprogram {
 #[serde(deny_unknown_fields)]
 struct RawFieldStep {
     to_deg: Option<Spanned<f64>>,
+    to_direction: Option<Spanned<Vec<f64>>>,
     magnitude_mt: Option<Spanned<f64>>,
 }
 
@@ -162,19 +163,34 @@ fn step(
         }
         (None, Some(f)) => {
             let f = f.get_ref();
-            if f.to_deg.is_none() && f.magnitude_mt.is_none() {
+            if f.to_deg.is_none() && f.magnitude_mt.is_none() && f.to_direction.is_none() {
                 return Err(src.error(
                     s.name.span(),
                     format!("{prefix}.field"),
-                    "a field step needs to_deg and/or magnitude_mt",
+                    "a field step needs to_deg (in the x–y plane) or to_direction = [x, y, z], and/or magnitude_mt",
                 ));
+            }
+            let to_magnitude = match &f.magnitude_mt {
+                Some(m) => Some(src.bounded(m, &format!("{prefix}.field.magnitude_mt"), &FIELD_MT)? * MT),
+                None => None,
+            };
+            if let Some(d) = &f.to_direction {
+                let key = format!("{prefix}.field.to_direction");
+                if let Some(a) = &f.to_deg {
+                    return Err(src.error(
+                        a.span(),
+                        format!("{prefix}.field.to_deg"),
+                        "a field step gives to_deg (in the x–y plane) or to_direction (in 3D), not both",
+                    ));
+                }
+                let v = nalgebra::Vector3::from(src.vector::<3>(d, &key, &crate::input::bounds::Bound::symmetric(1e5, ""))?);
+                if !(v.norm() > 1e-12) {
+                    return Err(src.error(d.span(), key, "the direction is zero; give the direction the field turns to"));
+                }
+                return Ok(Action::Field3 { to_direction: v.normalize(), to_magnitude });
             }
             let to_angle = match &f.to_deg {
                 Some(a) => Some(src.bounded(a, &format!("{prefix}.field.to_deg"), &ANGLE_DEG)?.to_radians()),
-                None => None,
-            };
-            let to_magnitude = match &f.magnitude_mt {
-                Some(m) => Some(src.bounded(m, &format!("{prefix}.field.magnitude_mt"), &FIELD_MT)? * MT),
                 None => None,
             };
             Ok(Action::Field { to_angle, to_magnitude })

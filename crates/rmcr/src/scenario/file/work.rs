@@ -111,6 +111,15 @@ pub fn estimate(scenario: &Scenario) -> Work {
                     magnitude = *m;
                 }
             }
+            Action::Field3 { to_magnitude, .. } => {
+                // a great-circle turn of at most 180° (counted as such)
+                w.angle_deg += 180.0;
+                w.angle_increments += count(std::f64::consts::PI, res_a);
+                if let Some(m) = to_magnitude {
+                    add_magnitude(&mut w, (m - magnitude).abs());
+                    magnitude = *m;
+                }
+            }
             Action::Heat { .. } => w.angle_increments += 1.0,
             Action::Coils { target } => {
                 let (Some(d), Some(ds)) = (&scenario.drive, drive_state.as_mut()) else { continue };
