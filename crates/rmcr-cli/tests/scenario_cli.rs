@@ -322,3 +322,33 @@ fn coil_driven_scenario_frames_carry_the_currents() {
     let err = String::from_utf8_lossy(&o.stderr);
     assert!(err.contains("pcc") && err.contains("uniform"), "{err}");
 }
+
+/// The vessel example runs from the repository's examples (rod3d, obstacles, a turn out of
+/// the plane) and draws its 3D views: the four-view SVG with the vessel, the GIF of every
+/// frame, and the JSON frames with their 3D block; a planar `--model` is refused naming the
+/// obstacle.
+#[test]
+fn the_vessel_example_runs_and_draws_its_3d_views() {
+    let example = concat!(env!("CARGO_MANIFEST_DIR"), "/../../examples/scenarios/vessel-reach.toml");
+    let dir = tmp("vessel");
+    let o = rmcr(&["simulate", example, "--out", dir.to_str().unwrap()]);
+    assert!(o.status.success(), "stderr: {}", String::from_utf8_lossy(&o.stderr));
+    let text = String::from_utf8_lossy(&o.stdout);
+    assert!(text.contains("vessel-reach on paper-rmcr (rod3d model): 101 frames"), "{text}");
+    let names = parse_all(&dir);
+    for f in ["views3d.svg", "views3d.gif", "simulation.json", "filmstrip.svg"] {
+        assert!(names.iter().any(|n| n == f), "{f} in {names:?}");
+    }
+    let svg = std::fs::read_to_string(dir.join("views3d.svg")).unwrap();
+    for view in ["top (x–y)", "front (x–z)", "side (y–z)", "oblique (isometric)", "frame 100 of 100"] {
+        assert!(svg.contains(view), "{view}");
+    }
+    let sim: serde_json::Value = serde_json::from_slice(&std::fs::read(dir.join("simulation.json")).unwrap()).unwrap();
+    let last = sim["frames"].as_array().unwrap().last().unwrap();
+    assert!(last["space"]["tip"]["position_mm"][2].as_f64().unwrap() > 5.0, "{last}");
+    assert!(last["space"]["obstacles"][0]["normal_force_mn"].as_f64().unwrap() > 0.1, "{last}");
+    let _ = std::fs::remove_dir_all(&dir);
+    let o = rmcr(&["simulate", example, "--model", "rod"]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(!o.status.success() && err.contains("obstacle 'vessel'") && err.contains("rod model"), "{err}");
+}

@@ -111,3 +111,21 @@ fn simulate_under_rod3d_follows_the_planar_rods_scenario_in_the_plane() {
     }
     assert_eq!(r3["events"].as_array().map(Vec::len), rod["events"].as_array().map(Vec::len));
 }
+
+/// `solve --model rod3d --svg` draws the equilibrium in three projections and an oblique view.
+#[test]
+fn solve_rod3d_svg_draws_four_views() {
+    let path = std::env::temp_dir().join(format!("rmcr-solve-rod3d-{}.svg", std::process::id()));
+    let o = std::process::Command::new(env!("CARGO_BIN_EXE_rmcr"))
+        .args(["solve", "--model", "rod3d", "--field-mt", "4", "--svg", path.to_str().unwrap()])
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let svg = std::fs::read_to_string(&path).unwrap();
+    let doc = roxmltree::Document::parse(&svg).unwrap();
+    assert!(doc.descendants().filter(|n| n.has_tag_name("polyline")).count() >= 4 * 5);
+    for view in ["top (x–y)", "front (x–z)", "side (y–z)", "oblique (isometric)", "rod3d, stable"] {
+        assert!(svg.contains(view), "{view}");
+    }
+    let _ = std::fs::remove_file(&path);
+}

@@ -5,6 +5,7 @@ use super::solve::model_parser;
 use super::{CliError, CliResult, print_json};
 use crate::figures::charts::{Series, TipAngleChart, TipPositionChart};
 use crate::figures::plot::write_svg_png;
+use crate::figures::rod3d::Scene3;
 use crate::figures::sequence::{Filmstrip, Overlay, write_gif};
 use crate::figures::size::FigureSize;
 use rmcr::models::{FrameDetail, ModelKind, TipPose};
@@ -32,7 +33,9 @@ pub struct Args {
     /// Write frames.csv, events.csv and centerlines.csv here (docs/json.md, "CSV files").
     #[arg(long, value_name = "DIR")]
     pub csv: Option<PathBuf>,
-    /// Write the figures (filmstrip, GIF, overlay, tip charts) and simulation.json here.
+    /// Write the figures (filmstrip, GIF, overlay, tip charts; under rod3d also views3d.svg
+    /// and views3d.gif: three projections and an oblique view with the obstacles) and
+    /// simulation.json here.
     #[arg(long, value_name = "DIR")]
     pub out: Option<PathBuf>,
     /// In the tip charts, also draw the workspace with the base turned 180° about its axis
@@ -154,6 +157,16 @@ pub fn write_figures(
         &format!("{prefix}overlay"),
         size,
     )?);
+    // a run in 3D: three projections and an oblique view, with the obstacles
+    let title3 = format!("{} on {} ({} model) in 3D", scenario.name, scenario.robot.name, sim.summary.model);
+    if let Some(scene) = Scene3::of_simulation(&scenario.robot, sim, &scenario.obstacles, title3, 12) {
+        let path = out.join(format!("{prefix}views3d.svg"));
+        super::write_file(&path, &crate::figures::rod3d::svg(&scene))?;
+        files.push(path);
+        let gif = out.join(format!("{prefix}views3d.gif"));
+        crate::figures::rod3d::write_gif3(&scenario.robot, sim, &scenario.obstacles, &scenario.name, &gif, 120)?;
+        files.push(gif);
+    }
     let series = || vec![Series { label: scenario.robot.name.clone(), sim }];
     files.extend(write_svg_png(
         &TipAngleChart { series: series(), mirror_about_deg: mirror.then(|| scenario.robot.base.angle.to_degrees()) },

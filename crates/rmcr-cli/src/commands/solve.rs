@@ -61,7 +61,8 @@ pub struct Args {
     /// docs/json.md "solve --model rod3d").
     #[arg(long)]
     pub json: bool,
-    /// Draw the equilibrium to this SVG file.
+    /// Draw the equilibrium to this SVG file (with --model rod3d: three projections and an
+    /// oblique view, to scale).
     #[arg(long, value_name = "FILE")]
     pub svg: Option<PathBuf>,
     #[command(flatten)]
@@ -151,7 +152,14 @@ pub fn run(args: Args) -> CliResult {
     let path_tip = if args.json { None } else { along_a_path(&robot, args.model, &options, &controls, &eq)? };
     if let Some(path) = &args.svg {
         let title = format!("{} — {} ({} model)", robot.name, psi_summary(&robot, &controls), eq.model);
-        let doc = svg(&Scene { robot: &robot, eq: &eq, field_mt: args.field_mt, field_deg: args.field_deg, title });
+        let doc = match args.model {
+            // in 3D: three projections and an oblique view
+            ModelKind::Rod3d => {
+                let eq3 = model.report3(&state, &controls)?;
+                crate::figures::rod3d::svg(&crate::figures::rod3d::Scene3::of_equilibrium(&robot, &eq3, &[], title))
+            }
+            _ => svg(&Scene { robot: &robot, eq: &eq, field_mt: args.field_mt, field_deg: args.field_deg, title }),
+        };
         super::write_svg_announced(path, &doc, &args.figure.size())?;
     }
     if json3 {

@@ -7,8 +7,6 @@ pub mod charts;
 pub mod field_map;
 pub mod plot;
 pub mod robot;
-// rod3d figures: wired into `solve`/`simulate` when those take the rod3d model.
-#[allow(dead_code)]
 pub mod rod3d;
 pub mod sequence;
 pub mod size;
