@@ -155,7 +155,7 @@ impl Rod3dModel {
 
     /// The report of `state` at `controls`, with the smallest Hessian eigenvalue.
     pub fn report3(&self, state: &Rod3dState, controls: &Controls3) -> Result<Rod3dEquilibrium> {
-        self.report3_at(state, controls, 1.0, None)
+        self.report3_at(state, controls, 1.0, None, true)
     }
 
     /// The 3D report of `state` at planar-API `controls` (their load factor scaling every
@@ -168,7 +168,7 @@ impl Rod3dModel {
         source: Option<&dyn FieldSource>,
     ) -> Result<Rod3dEquilibrium> {
         controls.check(self.robot.modules().count())?;
-        self.report3_at(state, &to3(controls), controls.load_factor, source)
+        self.report3_at(state, &to3(controls), controls.load_factor, source, true)
     }
 
     /// The planar frame report and the 3D block of a scenario frame, from one analysis of
@@ -181,8 +181,17 @@ impl Rod3dModel {
         detail: FrameDetail,
         source: Option<&dyn FieldSource>,
     ) -> Result<(Equilibrium, Frame3)> {
-        let eq3 = self.report3_of(state, controls, source)?;
+        controls.check(self.robot.modules().count())?;
+        // a state a path has just ended at: convergence and stability from its solve (as the
+        // planar rod's frame report), no eigenvalues
+        let c3 = to3(controls);
+        let factor = controls.load_factor.min(1.0);
+        let solved_here = source.is_none() && state.solved_at.as_ref().is_some_and(|(c, f)| *c == c3 && *f == factor);
+        let eq3 = self.report3_at(state, &c3, controls.load_factor, source, !solved_here)?;
         let mut eq = self.planar_report(state, &eq3, controls);
+        if solved_here {
+            eq.min_eigenvalue = None;
+        }
         let mut f = super::layout::Frames::default();
         self.layout.frames(&state.rotations, &mut f);
         let obstacles = (0..self.obstacles.len())
@@ -239,24 +248,34 @@ impl Rod3dModel {
     }
 
     /// [`report3`](Self::report3) with every load but the uniform field scaled by `factor`
-    /// (the load factor of a ramp).
+    /// (the load factor of a ramp). With `analyse` false (a state its solve has just ended
+    /// at these controls) convergence and stability are the solve's and `min_eigenvalue` is
+    /// NaN: no Hessian is assembled, factorised or diagonalised.
     fn report3_at(
         &self,
         state: &Rod3dState,
         controls: &Controls3,
         factor: f64,
         extra: Option<&dyn FieldSource>,
+        analyse: bool,
     ) -> Result<Rod3dEquilibrium> {
         self.check_controls(controls)?;
         self.check_state(state)?;
         let mut ws = Scratch::new(&self.layout);
         let loads = Loads { b: controls.b, psi: &controls.psi, factor, extra };
         let rot = &state.rotations;
-        if self.evaluate(rot, &loads, &mut ws, true).is_none() {
+        let evaluated = match analyse {
+            true => self.evaluate(rot, &loads, &mut ws, true),
+            false => self.evaluate_gradient(rot, &loads, &mut ws),
+        };
+        if evaluated.is_none() {
             return Err(Error::Invalid { message: "the rod3d state interpenetrates".into() });
         }
         let residual = crate::models::rod::newton::inf_norm(&ws.grad) / self.moment_scale(&loads);
-        let min_eig = ws.hess.clone().symmetric_eigenvalues().iter().copied().fold(f64::INFINITY, f64::min);
+        let min_eig = match analyse {
+            true => ws.hess.clone().symmetric_eigenvalues().iter().copied().fold(f64::INFINITY, f64::min),
+            false => f64::NAN,
+        };
         let f = &ws.frames;
         let layout = &self.layout;
         let mut modules = Vec::new();
@@ -317,11 +336,15 @@ impl Rod3dModel {
             .collect();
         let s = ws.split;
         let mj = |e: f64| e * 1e3;
-        let converged = residual <= self.options.tolerance || located(&ws);
+        let (converged, stable) = match analyse {
+            true => (residual <= self.options.tolerance || located(&ws), min_eig > 0.0),
+            // the path's solve converged (else the path failed) and judged the stability
+            false => (true, state.stable),
+        };
         Ok(Rod3dEquilibrium {
             model: "rod3d".into(),
             converged,
-            stable: min_eig > 0.0,
+            stable,
             iterations: state.iterations,
             residual,
             min_eigenvalue: min_eig * 1e3,
@@ -541,16 +564,26 @@ impl PathModel for Rod3dModel {
 
     /// The magnets in 3D (the planar view does not flatten them).
     fn magnets(&self, state: &Rod3dState, controls: &Controls) -> Result<Vec<MagnetPose>> {
-        let eq = self.report3(state, &to3(controls))?;
-        Ok(eq
+        let c = to3(controls);
+        self.check_controls(&c)?;
+        self.check_state(state)?;
+        // the poses only: no energy, no Hessian
+        let layout = &self.layout;
+        let mut f = super::layout::Frames::default();
+        layout.frames(&state.rotations, &mut f);
+        Ok(layout
             .modules
             .iter()
             .zip(self.robot.modules())
-            .map(|(s, m)| MagnetPose {
-                name: s.name.clone(),
-                position: Vector3::from(s.center_mm) * MM,
-                axis: Vector3::from(s.axis),
-                moment: Vector3::from(s.moment_direction) * m.magnet.moment,
+            .enumerate()
+            .map(|(i, (md, m))| {
+                let k = md.element;
+                MagnetPose {
+                    name: m.name.clone(),
+                    position: layout.point(&f, k, 0.5 * layout.elements[k].length),
+                    axis: f.tangent(k),
+                    moment: f.q[k] * self.moment_direction(i, c.psi[i]) * md.moment,
+                }
             })
             .collect())
     }
