@@ -1,8 +1,10 @@
 //! The rod3d model (issue 17 targets): a warm-started 3D equilibrium of `paper-rmcr` with
 //! interaction and contact (< 300 µs), `paper-sequence` end to end under rod3d (< 500 ms),
-//! a 100-frame reach into the vessel phantom (< 1 s).
+//! a 100-frame reach into the vessel phantom (< 1 s): the scenario file
+//! `examples/scenarios/vessel-reach.toml` and the library driver (`rod3d::vessel`, whose
+//! reports analyse every frame afresh: eigenvalues included).
 //!
-//! cargo bench -p rmcr --bench rod3d -- --warm-up-time 1 --measurement-time 4
+//! cargo bench -p rmcr --bench rod3d -- --warm-up-time 1 --measurement-time 3
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use nalgebra::Vector3;
@@ -27,6 +29,13 @@ fn rod3d(c: &mut Criterion) {
     let seq_model = Rod3dModel::new(&scenario.robot, Rod3dOptions::default()).expect("model");
     c.bench_function("rod3d/paper-sequence", |bch| {
         bch.iter(|| simulate::simulate(black_box(&seq_model), &scenario).expect("simulates"))
+    });
+    // the same reach as the scenario file a user runs: 100 increments of 0.9° after the ramp
+    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../../examples/scenarios/vessel-reach.toml");
+    let reach = rmcr::scenario::file::from_path(std::path::Path::new(path)).expect("example");
+    let reach_model = simulate::model(&reach, rmcr::models::ModelKind::Rod3d).expect("model");
+    c.bench_function("rod3d/vessel-reach scenario, 101 frames", |bch| {
+        bch.iter(|| simulate::simulate(black_box(&reach_model), &reach).expect("simulates"))
     });
     let vessel = vessel_model().expect("model");
     c.bench_function("rod3d/vessel reach, 100 frames", |bch| {
