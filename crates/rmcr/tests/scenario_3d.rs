@@ -258,3 +258,35 @@ fn rod3d_frames_in_json_carry_positions_and_orientations_in_3d() {
     let v = serde_json::to_value(&sim).unwrap();
     assert!(v["frames"].as_array().unwrap().iter().all(|f| f.get("space").is_none()));
 }
+
+/// A frame's report of a state its path has just ended at takes convergence and stability
+/// from the solve and leaves the eigenvalues out; everything else is the full report's, and
+/// the 3D block is the 3D report's. At other controls it analyses afresh.
+#[test]
+fn the_lean_frame_report_is_the_full_report_without_eigenvalues() {
+    use rmcr::models::{Controls, FrameDetail, Model, ModelOptions, PathModel, ramp_from_straight};
+    let robot = rmcr::robot::Robot::builtin("paper-rmcr").unwrap();
+    let model = Model::new(ModelKind::Rod3d, &robot, &ModelOptions::default()).unwrap();
+    let c = Controls::new(&robot).field_mt_deg(4.0, 60.0).psi_deg("MRM-1", -120.0).unwrap();
+    let (state, _) = ramp_from_straight(&model, &c).unwrap();
+    let full = model.report(&state, &c).unwrap();
+    let full3 = model.report3(&state, &c).unwrap();
+    let (lean, space) = model.frame_reports(&state, &c, FrameDetail::FULL, None).unwrap();
+    let space = space.expect("a 3D block");
+    assert!(full.min_eigenvalue.is_some_and(|l| l > 0.0) && lean.min_eigenvalue.is_none());
+    assert_eq!((lean.converged, lean.stable), (full.converged, full.stable));
+    assert_eq!((lean.tip, &lean.centerline_mm, &lean.modules), (full.tip, &full.centerline_mm, &full.modules));
+    assert_eq!(lean.residual, full.residual);
+    assert_eq!((space.tip, &space.centerline_mm, &space.modules), (full3.tip, &full3.centerline_mm, &full3.modules));
+    // at other controls: the full analysis
+    let other = c.clone().field_mt_deg(4.0, 61.0);
+    let (again, _) = model.frame_reports(&state, &other, FrameDetail::LEAN, None).unwrap();
+    assert!(again.min_eigenvalue.is_some() && again.centerline_mm.is_empty());
+    // the magnets read off the frames are the 3D report's modules
+    for (m, s) in model.magnets(&state, &c).unwrap().iter().zip(&full3.modules) {
+        for k in 0..3 {
+            assert!((m.position[k] * 1e3 - s.center_mm[k]).abs() < 1e-12 && (m.axis[k] - s.axis[k]).abs() < 1e-15);
+            assert!((m.moment.normalize()[k] - s.moment_direction[k]).abs() < 1e-12);
+        }
+    }
+}
