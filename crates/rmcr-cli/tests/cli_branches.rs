@@ -145,3 +145,54 @@ fn fold_curves_json_and_figure() {
     assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
     assert!(stderr(&o).contains("--control2 psi MRM-1"), "{}", stderr(&o));
 }
+
+fn json(o: &Output) -> serde_json::Value {
+    assert!(o.status.success(), "{}", stderr(o));
+    serde_json::from_slice(&o.stdout).unwrap()
+}
+
+/// `--start SCENARIO`: the branch through the state the scenario ends in (the modules
+/// attached after the paper's Step-3c), whose fold is where `simulate`'s Step-4 detaches;
+/// the flags override the end's controls; the scenario gives the robot.
+#[test]
+fn a_branch_started_from_a_scenario_is_its_end_and_folds_where_simulate_detaches() {
+    let file = concat!(env!("CARGO_MANIFEST_DIR"), "/../../examples/scenarios/paper-sequence-attached.toml");
+    let args = ["branches", "--start", file, "--control", "psi MRM-1", "--from", "-225", "--to", "0", "--json"];
+    let v = json(&rmcr(&[&args[..], &["--sweep-increments", "0"]].concat()));
+    assert_eq!((v["start_from"].as_str(), v["start"].as_f64()), (Some(file), Some(-225.0)));
+    assert_eq!((v["field_mt"].as_f64(), v["field_deg"].as_f64()), (Some(4.0), Some(90.0)));
+    let sim = json(&rmcr(&["simulate", file, "--json"]));
+    let last = &sim["frames"].as_array().unwrap().last().unwrap()["tip"];
+    let p = &v["start_point"];
+    assert!((p["tip_angle_deg"].as_f64().unwrap() - last["angle_deg"].as_f64().unwrap()).abs() < 1e-6, "{p} {last}");
+    for k in 0..2 {
+        let (a, b) = (p["tip_mm"][k].as_f64().unwrap(), last["position_mm"][k].as_f64().unwrap());
+        assert!((a - b).abs() < 1e-6, "{p} {last}");
+    }
+    let paper = json(&rmcr(&["simulate", "paper-sequence", "--json"]));
+    let detach = paper["events"].as_array().unwrap().iter().find(|e| e["kind"] == "detach").unwrap();
+    assert_eq!(detach["step"], "Step-4");
+    let fold = v["special"].as_array().unwrap().iter().find(|s| s["kind"] == "fold" && s["unstable_before"] == 0);
+    let fold = fold.expect("the attached branch's fold")["control"].as_f64().unwrap();
+    assert!((fold - detach["value"].as_f64().unwrap()).abs() < 5e-4, "fold {fold}, {detach}");
+    // --psi overrides the end's psi: the start is followed on to −200°
+    let o = rmcr(&[&args[..], &["--sweep-increments", "0", "--psi", "MRM-1=-200"]].concat());
+    let v = json(&o);
+    assert_eq!(v["start"].as_f64(), Some(-200.0));
+    assert!(v["start_point"]["unstable"] == 0 && v["start_point"]["tip_angle_deg"].as_f64().unwrap() > 260.0, "{v}");
+    // bad starts name the flag
+    for (extra, says) in [
+        (vec!["--start", "no-such-scenario"], "--start no-such-scenario"),
+        (vec!["--start", "paper-sequence", "--robot", "paper-rmcr"], "--robot paper-rmcr"),
+        (vec!["--start", "paper-sequence-heated"], "reprogram and field steps only"),
+        (vec!["--model", "rod3d"], "--model rod3d"),
+    ] {
+        let mut all =
+            vec!["branches", "--control", "psi MRM-1", "--from", "-225", "--to", "0", "--sweep-increments", "0"];
+        all.extend(extra.iter());
+        let o = rmcr(&all);
+        let e = stderr(&o);
+        assert_eq!(o.status.code(), Some(2), "{extra:?}: {e}");
+        assert!(!e.contains("panicked") && e.contains(says), "{extra:?}: stderr should contain '{says}': {e}");
+    }
+}

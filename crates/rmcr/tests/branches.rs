@@ -197,6 +197,50 @@ fn the_paper_robots_step_1_snap_is_the_fold_of_its_branch() {
     assert!((a + 217.6).abs() < 0.1, "{a}");
 }
 
+/// `rmcr branches --start SCENARIO`: the branch through the state a scenario ends in. From
+/// the paper sequence up to Step-3c (modules attached), the diagram along MRM-1's psi
+/// starts at the simulation's last frame and its branch folds (stable → unstable) where the
+/// paper sequence's Step-4 detaches the modules.
+#[test]
+fn a_branch_from_a_scenarios_end_starts_at_its_last_frame_and_folds_where_step_4_detaches() {
+    use rmcr::scenario::{Scenario, file, follow, simulate};
+    let path =
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../examples/scenarios/paper-sequence-attached.toml");
+    let attached = file::from_path(&path).unwrap();
+    let model = simulate::model(&attached, ModelKind::Rod).unwrap();
+    let sim = simulate::simulate(&model, &attached).unwrap();
+    let last = sim.frames.last().unwrap();
+    assert!(last.in_contact, "the scenario ends with the modules attached");
+    let f = follow::follower_at_end(model.clone(), &attached).unwrap();
+    let control = Control::parse("psi MRM-1", &attached.robot).unwrap();
+    let d = branches::diagram(&model, f.model_state(), f.controls(), &control, -225.0, 0.0, &BranchOptions::default())
+        .unwrap();
+    assert_eq!(d.start, -225.0);
+    let p = &d.start_point;
+    assert!((p.tip_angle_deg - last.tip.angle_deg).abs() < 1e-6, "{} vs {}", p.tip_angle_deg, last.tip.angle_deg);
+    for k in 0..2 {
+        assert!((p.tip_mm[k] - last.tip.position_mm[k]).abs() < 1e-6, "{:?} vs {:?}", p.tip_mm, last.tip.position_mm);
+    }
+    assert_eq!(p.unstable, 0);
+    // paper-sequence's Step-4 (MRM-1 −225° → 0 from this state) detaches at the fold
+    let full = Scenario::builtin("paper-sequence").unwrap();
+    let run = simulate::run(&full, ModelKind::Rod).unwrap();
+    let detach =
+        run.events.iter().find(|e| e.kind == EventKind::Detach && e.step == "Step-4").expect("Step-4 detaches");
+    let fold = d
+        .special
+        .iter()
+        .find(|s| s.kind == SpecialKind::Fold && s.branch == 0 && s.unstable_before == 0)
+        .expect("the attached branch's fold");
+    assert!(
+        (fold.point.control - detach.value).abs() < 5e-4,
+        "fold at {}°, detach at {}°",
+        fold.point.control,
+        detach.value
+    );
+    assert!((fold.point.control + 136.4).abs() < 0.1, "{}", fold.point.control);
+}
+
 /// K(p), the complete elliptic integral of the first kind of modulus p, by the
 /// arithmetic–geometric mean.
 fn elliptic_k(p: f64) -> f64 {

@@ -10,12 +10,13 @@ use std::path::PathBuf;
 /// Flags of `rmcr branches`.
 #[derive(clap::Args)]
 pub struct Args {
-    /// Built-in robot name or robot file (TOML).
-    #[arg(long, default_value = "paper-rmcr")]
-    pub robot: String,
-    /// Equilibrium model.
-    #[arg(long, value_parser = model_parser(), default_value = "rod")]
-    pub model: ModelKind,
+    /// Built-in robot name or robot file (TOML) (default paper-rmcr; with --start SCENARIO
+    /// the scenario's robot).
+    #[arg(long)]
+    pub robot: Option<String>,
+    /// Equilibrium model: rod or pcc (default rod; with --start SCENARIO the scenario's).
+    #[arg(long, value_parser = model_parser())]
+    pub model: Option<ModelKind>,
     /// The control to vary: "psi NAME" (as simulate prints it), field-deg or field-mt.
     #[arg(long, value_name = "CONTROL")]
     pub control: String,
@@ -25,19 +26,22 @@ pub struct Args {
     /// The other end of the range.
     #[arg(long, allow_negative_numbers = true)]
     pub to: f64,
-    /// Uniform field magnitude, mT (the start's value when the control is field-mt).
-    #[arg(long, default_value_t = 4.0, allow_negative_numbers = true)]
-    pub field_mt: f64,
-    /// Field direction, degrees CCW from +x (the start's value when the control is field-deg).
-    #[arg(long, default_value_t = 90.0, value_parser = super::args::angle_deg, allow_negative_numbers = true)]
-    pub field_deg: f64,
+    /// Uniform field magnitude, mT (the start's value when the control is field-mt;
+    /// default 4, or the scenario's end value with --start SCENARIO).
+    #[arg(long, allow_negative_numbers = true)]
+    pub field_mt: Option<f64>,
+    /// Field direction, degrees CCW from +x (the start's value when the control is
+    /// field-deg; default 90, or the scenario's end value).
+    #[arg(long, value_parser = super::args::angle_deg, allow_negative_numbers = true)]
+    pub field_deg: Option<f64>,
     /// psi of a reprogrammable module, NAME=DEG (repeatable; the start's value for the
-    /// module whose psi is the control).
+    /// module whose psi is the control; with --start SCENARIO it overrides the end's).
     #[arg(long = "psi", value_name = "NAME=DEG", allow_negative_numbers = true)]
     pub psi: Vec<String>,
-    /// Where the first branch starts: the equilibrium of the straight robot ramped to the
-    /// controls above (the only start so far).
-    #[arg(long, default_value = "straight", value_parser = ["straight"])]
+    /// Where the first branch starts: `straight` (the straight robot ramped to the controls
+    /// above), or a scenario (built-in name or file): the state it ends in, contact and
+    /// attachment included, followed on to the --field-*/--psi given.
+    #[arg(long, value_name = "straight|SCENARIO", default_value = "straight")]
     pub start: String,
     /// Largest continuation step (arclength in rad of shape and control, or mT).
     #[arg(long, default_value_t = 0.2, allow_negative_numbers = true)]
@@ -76,6 +80,7 @@ pub struct Args {
 struct Output<'a> {
     robot: &'a str,
     model: &'static str,
+    start_from: &'a str,
     field_mt: f64,
     field_deg: f64,
     #[serde(flatten)]
@@ -83,10 +88,74 @@ struct Output<'a> {
     sweep: Option<&'a Sweep>,
 }
 
+/// The start of `rmcr branches`: the robot, the model, the start's equilibrium and its
+/// controls.
+struct Start {
+    robot: rmcr::robot::Robot,
+    kind: ModelKind,
+    model: Model,
+    state: rmcr::models::ModelState,
+    controls: rmcr::models::Controls,
+    /// The start's field magnitude (mT) and direction (deg, as given or as the scenario
+    /// ramped it).
+    field: (f64, f64),
+}
+
+/// `--start straight`: the robot of `--robot` ramped from straight to the flags' controls.
+fn start_straight(args: &Args) -> Result<Start, CliError> {
+    let robot = load_robot(args.robot.as_deref().unwrap_or("paper-rmcr"))?;
+    let kind = args.model.unwrap_or(ModelKind::Rod);
+    let (mt, deg) = (args.field_mt.unwrap_or(4.0), args.field_deg.unwrap_or(90.0));
+    let controls = controls_with_psi(&robot, &args.psi)?.field(field_from_flags(mt, deg)?);
+    let model = Model::new(kind, &robot, &ModelOptions::default())?;
+    let (state, _) = rmcr::models::ramp_from_straight(&model, &controls)?;
+    Ok(Start { robot, kind, model, state, controls, field: (mt, deg) })
+}
+
+/// `--start SCENARIO`: the scenario followed to its end, then on to the controls the
+/// `--field-*`/`--psi` flags change (one move, as a scenario step).
+fn start_scenario(args: &Args, name: &str) -> Result<Start, CliError> {
+    if let Some(r) = &args.robot {
+        return Err(CliError::Flag(
+            format!("--robot {r}"),
+            format!("--start {name} gives the robot; --robot applies to --start straight only"),
+        ));
+    }
+    let scenario = super::simulate::load(name).map_err(|e| match e {
+        CliError::Flag(_, why) => CliError::Flag(format!("--start {name}"), why),
+        e => e,
+    })?;
+    let kind = super::simulate::model_kind(args.model, &scenario);
+    let model = rmcr::scenario::simulate::model(&scenario, kind)?;
+    let mut follower = rmcr::scenario::follow::follower_at_end(model, &scenario).map_err(|e| match e {
+        rmcr::Error::Invalid { message } => CliError::Flag(format!("--start {name}"), message),
+        e => CliError::Lib(e),
+    })?;
+    let mut to = follower.setpoint().clone();
+    if let Some(mt) = args.field_mt {
+        field_from_flags(mt, 0.0)?;
+        to.magnitude = mt * rmcr::units::MT;
+    }
+    if let Some(deg) = args.field_deg {
+        field_from_flags(0.0, deg)?;
+        to.angle = deg.to_radians();
+    }
+    let named = controls_with_psi(&scenario.robot, &args.psi)?;
+    for raw in &args.psi {
+        let name = raw.rsplit_once('=').map_or(raw.as_str(), |(n, _)| n).trim();
+        if let Some(i) = scenario.robot.modules().position(|m| m.name == name) {
+            to.psi[i] = named.psi[i];
+        }
+    }
+    if &to != follower.setpoint() {
+        follower.follow_to(&to, &mut |_| {})?;
+    }
+    let (state, controls) = (follower.model_state().clone(), follower.controls().clone());
+    let field = (to.magnitude / rmcr::units::MT, to.angle.to_degrees());
+    Ok(Start { robot: scenario.robot.clone(), kind, model: follower.model().clone(), state, controls, field })
+}
+
 pub fn run(args: Args) -> CliResult {
-    let robot = load_robot(&args.robot)?;
-    let control = Control::parse(&args.control, &robot)
-        .map_err(|e| CliError::Flag(format!("--control {}", args.control), e.to_string()))?;
     for (flag, v) in [("--from", args.from), ("--to", args.to)] {
         if !v.is_finite() {
             return Err(CliError::Flag(format!("{flag} {v}"), "must be a finite number".into()));
@@ -101,7 +170,24 @@ pub fn run(args: Args) -> CliResult {
     let options = BranchOptions::default()
         .with_steps(args.max_step, 1e-9)
         .map_err(|e| CliError::Flag(format!("--max-step {}", args.max_step), e.to_string()))?;
-    let controls = controls_with_psi(&robot, &args.psi)?.field(field_from_flags(args.field_mt, args.field_deg)?);
+    if args.model == Some(ModelKind::Rod3d) {
+        return Err(CliError::Flag(
+            "--model rod3d".into(),
+            "branches are traced under the planar models: rod or pcc".into(),
+        ));
+    }
+    let Start { robot, kind, model, state: start, controls, field: (field_mt, field_deg) } = match args.start.as_str() {
+        "straight" => start_straight(&args)?,
+        name => start_scenario(&args, name)?,
+    };
+    if kind == ModelKind::Rod3d {
+        return Err(CliError::Flag(
+            format!("--start {}", args.start),
+            "the scenario's model is rod3d; branches are traced under rod or pcc (give --model)".into(),
+        ));
+    }
+    let control = Control::parse(&args.control, &robot)
+        .map_err(|e| CliError::Flag(format!("--control {}", args.control), e.to_string()))?;
     let start_value = control.value(&controls);
     let (lo, hi) = (args.from.min(args.to), args.from.max(args.to));
     if !(lo..=hi).contains(&start_value) {
@@ -115,17 +201,16 @@ pub fn run(args: Args) -> CliResult {
             format!("the start's {} lies outside --from {} --to {}", control.name(), args.from, args.to),
         ));
     }
-    if control == Control::FieldMagnitude && (lo < 0.0 || args.field_mt == 0.0) {
+    if control == Control::FieldMagnitude && (lo < 0.0 || field_mt == 0.0) {
         return Err(CliError::Flag(
-            format!("--from {} --to {} --field-mt {}", args.from, args.to, args.field_mt),
+            format!("--from {} --to {} --field-mt {field_mt}", args.from, args.to),
             "field-mt as the control needs a range of magnitudes ≥ 0 and a non-zero start (its direction is --field-deg)"
                 .into(),
         ));
     }
-    let model = Model::new(args.model, &robot, &ModelOptions::default())?;
-    let (start, _) = rmcr::models::ramp_from_straight(&model, &controls)?;
+    let fields = (field_mt, field_deg);
     if args.folds {
-        return folds(&args, &robot, &model, &start, &controls, &control, &options);
+        return folds(&args, (&robot, kind, fields), &model, &start, &controls, &control, &options);
     }
     let sweep = match args.sweep_increments {
         0 => None,
@@ -134,16 +219,17 @@ pub fn run(args: Args) -> CliResult {
     let also = sweep.as_ref().map_or(&[][..], |s| s.states());
     let diagram = branches::diagram_with(&model, &start, &controls, &control, args.from, args.to, &options, also)?;
     if let Some(path) = &args.svg {
-        let title = format!("{} — branches along {} ({} model)", robot.name, control.name(), args.model.name());
+        let title = format!("{} — branches along {} ({} model)", robot.name, control.name(), kind.name());
         let doc = crate::figures::branches::svg(&diagram, sweep.as_ref(), &title, 760.0, 520.0);
         super::write_svg_announced(path, &doc, &args.figure.size())?;
     }
     if args.json {
         return print_json(&Output {
             robot: &robot.name,
-            model: args.model.name(),
-            field_mt: args.field_mt,
-            field_deg: args.field_deg,
+            model: kind.name(),
+            start_from: &args.start,
+            field_mt,
+            field_deg,
             diagram: &diagram,
             sweep: sweep.as_ref(),
         });
@@ -214,7 +300,7 @@ fn print_summary(d: &Diagram, sweep: Option<&Sweep>) {
 /// `--folds`: the fold curves in the plane of `--control` and `--control2`.
 fn folds(
     args: &Args,
-    robot: &rmcr::robot::Robot,
+    (robot, kind, (field_mt, field_deg)): (&rmcr::robot::Robot, ModelKind, (f64, f64)),
     model: &Model,
     start: &rmcr::models::ModelState,
     controls: &rmcr::models::Controls,
@@ -262,7 +348,7 @@ fn folds(
         options,
     )?;
     if let Some(path) = &args.svg {
-        let title = format!("{} — fold curves ({} model)", robot.name, args.model.name());
+        let title = format!("{} — fold curves ({} model)", robot.name, kind.name());
         let doc = crate::figures::branches::folds_svg(&curves, &title, 760.0, 520.0);
         super::write_svg_announced(path, &doc, &args.figure.size())?;
     }
@@ -271,6 +357,7 @@ fn folds(
         struct Out<'a> {
             robot: &'a str,
             model: &'static str,
+            start_from: &'a str,
             field_mt: f64,
             field_deg: f64,
             #[serde(flatten)]
@@ -278,9 +365,10 @@ fn folds(
         }
         return print_json(&Out {
             robot: &robot.name,
-            model: args.model.name(),
-            field_mt: args.field_mt,
-            field_deg: args.field_deg,
+            model: kind.name(),
+            start_from: &args.start,
+            field_mt,
+            field_deg,
             curves: &curves,
         });
     }

@@ -141,6 +141,7 @@ pub fn fold_curves(
             let x = sys.unknowns(s, u);
             walk.run(&mut sys, (&x, u), |c| PccSystem::new(m, c, control.clone()), &mut out)?;
         }
+        (Model::Rod3d(_), _) => return Err(super::not_rod3d()),
         _ => {
             return Err(Error::Invalid { message: "the start state is of another model than the fold curves'".into() });
         }

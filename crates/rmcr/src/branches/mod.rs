@@ -322,6 +322,9 @@ pub struct Diagram {
     pub range: [f64; 2],
     /// The start's value of the control.
     pub start: f64,
+    /// The start's equilibrium as the continuation takes it (corrected at the start's
+    /// control to the branch tolerance): the first branch's point at `start`.
+    pub start_point: BranchPoint,
     /// Every branch found.
     pub branches: Vec<Branch>,
     /// Folds and branch points, in the order found.
@@ -402,6 +405,7 @@ pub fn diagram_with(
         unit: control.unit(),
         range: [lo, hi],
         start: value,
+        start_point: BranchPoint { control: value, tip_angle_deg: f64::NAN, tip_mm: [f64::NAN; 2], unstable: 0 },
         branches: Vec::new(),
         special: Vec::new(),
         iterations: 0,
@@ -432,6 +436,7 @@ pub fn diagram_with(
                 .collect();
             run(&mut sys, (&x, u), &seeds, range, settings, options.max_branches, control, &mut out)?;
         }
+        (Model::Rod3d(_), _) => return Err(not_rod3d()),
         _ => return Err(Error::Invalid { message: "the start state is of another model than the diagram's".into() }),
     }
     if control != &Control::FieldMagnitude {
@@ -452,6 +457,13 @@ pub fn diagram_with(
     }
     out.special = unique;
     Ok(out)
+}
+
+/// The refusal of the 3D rod: branches are traced under the planar models.
+pub(crate) fn not_rod3d() -> Error {
+    Error::Invalid {
+        message: "branches and fold curves are traced under the planar models (rod, pcc), not rod3d".into(),
+    }
 }
 
 /// The tip angle where one of `branches` passes through `control`, nearest `tip`.
@@ -568,7 +580,9 @@ fn run<S: System>(
 ) -> Result<()> {
     let mut tracer = Tracer::new(sys, settings);
     let first_step = 0.05 * settings.max_step;
-    let mut seed = Some(Seed::Through(tracer.start(x, u)?, Origin::Start));
+    let first = tracer.start(x, u)?;
+    out.start_point = report(tracer.sys, &first, control);
+    let mut seed = Some(Seed::Through(first, Origin::Start));
     let mut seeds = seeds.iter();
     // the branch points whose other branch is still to be followed
     let mut pending: Vec<(usize, OnCurve)> = Vec::new();
