@@ -196,3 +196,21 @@ fn a_branch_started_from_a_scenario_is_its_end_and_folds_where_simulate_detaches
         assert!(!e.contains("panicked") && e.contains(says), "{extra:?}: stderr should contain '{says}': {e}");
     }
 }
+
+/// `simulate` names the fold a snap fell from: a summary line and the event's `fold`.
+#[test]
+fn simulate_names_the_fold_of_each_snap() {
+    let o = rmcr(&["simulate", "paper-sequence"]);
+    let text = String::from_utf8_lossy(&o.stdout);
+    assert!(text.contains("    from the fold at psi MRM-1 = -217.5636"), "{text}");
+    let v = json(&rmcr(&["simulate", "paper-sequence", "--json"]));
+    for e in v["events"].as_array().unwrap() {
+        if e["kind"] == "snap" {
+            let f = &e["fold"];
+            assert!((f["value"].as_f64().unwrap() - e["value"].as_f64().unwrap()).abs() < 5e-4, "{e}");
+            assert!(f["tip_angle_deg"].is_number(), "{e}");
+        } else {
+            assert!(e.get("fold").is_none(), "{e}");
+        }
+    }
+}

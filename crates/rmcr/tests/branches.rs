@@ -239,6 +239,56 @@ fn a_branch_from_a_scenarios_end_starts_at_its_last_frame_and_folds_where_step_4
         detach.value
     );
     assert!((fold.point.control + 136.4).abs() < 0.1, "{}", fold.point.control);
+    // and simulate's Step-4 snap names that fold
+    let snap = run.events.iter().find(|e| e.kind == EventKind::Snap && e.step == "Step-4").unwrap();
+    let named = snap.fold.expect("the Step-4 snap's fold");
+    assert!((named.value - fold.point.control).abs() < 1e-6, "{named:?} vs {}", fold.point.control);
+    assert!((named.tip_angle_deg - fold.point.tip_angle_deg).abs() < 1e-4, "{named:?} vs {:?}", fold.point);
+}
+
+/// `simulate` names, at each snap, the fold it fell from: the paper sequence's Step-1 snap
+/// at the fold `rmcr branches` finds (rod), and the tip magnet's snap at its closed-form
+/// fold (rod and pcc); the other events have none.
+#[test]
+fn simulates_snaps_name_the_fold_they_fell_from() {
+    use rmcr::scenario::{Action, Scenario, Step, simulate};
+    let paper = Scenario::builtin("paper-sequence").unwrap();
+    let run = simulate::run(&paper, ModelKind::Rod).unwrap();
+    let snap = run.events.iter().find(|e| e.kind == EventKind::Snap && e.step == "Step-1").expect("Step-1 snaps");
+    let fold = snap.fold.expect("the Step-1 snap's fold");
+    let d = paper_diagram(-250.0, 0.0, &BranchOptions::default());
+    let want = d.special.iter().find(|s| s.kind == SpecialKind::Fold && s.unstable_before == 0).unwrap();
+    assert!((fold.value - want.point.control).abs() < 1e-6, "{fold:?} vs {:?}", want.point);
+    assert!((fold.value + 217.6).abs() < 0.1 && (snap.value - fold.value).abs() < 5e-4, "{fold:?} {}", snap.value);
+    assert!(run.events.iter().filter(|e| e.kind != EventKind::Snap).all(|e| e.fold.is_none()));
+    // the tip magnet turned from psi 0 to −225° snaps at ψ = −(√(μ² − 1) + arccos(−1/μ))
+    let (robot, _, mu) = tip_magnet(2.0);
+    let f = -((mu * mu - 1.0).sqrt() + (-1.0 / mu).acos()).to_degrees();
+    for kind in [ModelKind::Rod, ModelKind::Pcc] {
+        let scenario = Scenario {
+            name: "tip-magnet-turn".into(),
+            robot: robot.clone(),
+            model: kind,
+            resolution: 1f64.to_radians(),
+            resolution_magnitude: 1e-4,
+            field_magnitude: 4e-3,
+            field_angle: robot.base.angle,
+            steps: vec![Step {
+                name: "turn".into(),
+                action: Action::Reprogram { module: "M".into(), index: 0, to: (-225f64).to_radians() },
+            }],
+            drive: None,
+            resolution_length: 1e-3,
+            interaction: rmcr::models::rod::InteractionModel::Dipole,
+        };
+        let run = simulate::run(&scenario, kind).unwrap();
+        let snaps: Vec<_> = run.events.iter().filter(|e| e.kind == EventKind::Snap).collect();
+        assert_eq!(snaps.len(), 1, "{kind:?}: {:?}", run.events);
+        let fold = snaps[0].fold.expect("the snap's fold");
+        assert!((fold.value - f).abs() < 1e-8, "{kind:?}: fold at {}°, closed form {f}°", fold.value);
+        let phi = (fold.tip_angle_deg - 90.0).to_radians();
+        assert!((phi.abs() - (mu * mu - 1.0).sqrt()).abs() < 1e-7, "{kind:?}: φ {phi}");
+    }
 }
 
 /// K(p), the complete elliptic integral of the first kind of modulus p, by the

@@ -288,6 +288,9 @@ fn print_text(end: &SimulationEnd, frames: &[(TipPose, Option<f64>)]) -> CliResu
     }
     for e in &sim.events {
         outln!("  event {:?} in {} at {} = {:.2} {}", e.kind, e.step, e.control, e.value, e.unit);
+        if let Some(f) = &e.fold {
+            outln!("    from the fold at {} = {:.6} {}, tip {:.2}°", e.control, f.value, e.unit, f.tip_angle_deg);
+        }
     }
     let secs = |t: Option<f64>| t.map_or("—".to_string(), |t| format!("{t:.2} s"));
     for h in &sim.heat {

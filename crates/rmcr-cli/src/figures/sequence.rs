@@ -332,6 +332,7 @@ mod tests {
                 tip_after: tip,
                 modules: Some(["MRM-2".into(), "MRM-1".into()]),
                 module_distance_mm: Some(6.0),
+                fold: None,
             });
         }
         let fig = Filmstrip { robot: &scenario.robot, sim: &sim, title: "t".into(), sources: None };

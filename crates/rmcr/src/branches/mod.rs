@@ -22,6 +22,7 @@
 
 mod continuation;
 mod folds;
+mod snap;
 mod sweep;
 mod system;
 
@@ -32,6 +33,7 @@ use crate::{Error, Result};
 use continuation::{End, Kind, OnCurve, Settings, Tracer};
 pub use folds::{FoldCurve, FoldCurves, FoldEnd, FoldPoint, fold_curves};
 use nalgebra::Vector2;
+pub use snap::{SnapFold, snap_fold};
 pub use sweep::{Jump, Sweep, SweepLeg, sweep};
 pub(crate) use system::{Equations, System};
 

@@ -144,6 +144,14 @@ pub trait PathModel {
         Err(uniform_only(self.name()))
     }
 
+    /// The fold of the equilibrium curve that a snap on the straight path `from` → `to` fell
+    /// from, `state` the equilibrium at `from` ([`crate::branches::snap_fold`]); `None` for
+    /// a model without branches, a path of more than one control, or no fold. Default: `None`.
+    fn snap_fold(&self, state: &Self::State, from: &Controls, to: &Controls) -> Option<crate::branches::SnapFold> {
+        let _ = (state, from, to);
+        None
+    }
+
     /// The report of a state at `controls` with `source` acting besides the uniform field.
     fn report_in(&self, state: &Self::State, controls: &Controls, source: &dyn FieldSource) -> Result<Equilibrium> {
         let _ = (state, controls, source);

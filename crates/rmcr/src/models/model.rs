@@ -231,6 +231,11 @@ impl PathModel for Model {
         with_state!(self, state, |m, s| m.report(s, controls))
     }
 
+    fn snap_fold(&self, state: &ModelState, from: &Controls, to: &Controls) -> Option<crate::branches::SnapFold> {
+        // auxiliary: a fold not located leaves the snap without one
+        crate::branches::snap_fold(self, state, from, to).ok().flatten()
+    }
+
     fn frame_report(&self, state: &ModelState, controls: &Controls, detail: FrameDetail) -> Result<Equilibrium> {
         with_state!(self, state, |m, s| m.frame_report(s, controls, detail))
     }

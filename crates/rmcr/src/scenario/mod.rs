@@ -29,7 +29,9 @@ pub mod sweep;
 mod one_ramp_tests;
 
 pub use heat::{FrameHeat, HeatRecord};
-pub use simulate::{PairState, SimEvent, SimFrame, Simulation, SimulationEnd, StepRecord, Summary, simulate, stream};
+pub use simulate::{
+    EventFold, PairState, SimEvent, SimFrame, Simulation, SimulationEnd, StepRecord, Summary, simulate, stream,
+};
 
 use crate::input::builtin;
 use crate::models::ModelKind;

@@ -3,11 +3,11 @@
 //! into frames — poses and capsule gaps from the model's SI magnet query.
 
 use super::drive::{CoilSetting, Drive};
-use super::simulate::{FrameModule, PairState, ScenarioPoint, SimEvent, SimFrame};
+use super::simulate::{EventFold, FrameModule, PairState, ScenarioPoint, SimEvent, SimFrame};
 use crate::Result;
 use crate::geometry::segment_distance;
 use crate::magnetics::FieldSource;
-use crate::models::{Controls, Event, FrameDetail, MagnetPose, PathModel, TipPose};
+use crate::models::{Controls, Event, EventKind, FrameDetail, MagnetPose, PathModel, TipPose};
 use crate::robot::Robot;
 use crate::units::{MM, MT};
 use nalgebra::Vector2;
@@ -162,8 +162,26 @@ impl<'a, M: PathModel> Recorder<'a, M> {
         value: &dyn Fn(f64) -> f64,
     ) -> Result<M::State> {
         let (next, events) = self.follow_events(state, point)?;
-        self.push_events(events, step, control, unit, value);
+        let fold = self.snap_fold(&events, state, &point(0.0).0, &point(1.0).0, value);
+        self.push_events(events, step, control, unit, value, fold);
         Ok(next)
+    }
+
+    /// The fold the first snap of `events` fell from, on the path `from` → `to` from `state`
+    /// (uniform fields only: along sources the path is not one of the model's controls).
+    fn snap_fold(
+        &self,
+        events: &[Event],
+        state: &M::State,
+        from: &Controls,
+        to: &Controls,
+        value: &dyn Fn(f64) -> f64,
+    ) -> Option<EventFold> {
+        if self.nonuniform().is_some() || !events.iter().any(|e| e.kind == EventKind::Snap) {
+            return None;
+        }
+        let f = self.model.snap_fold(state, from, to)?;
+        Some(EventFold { value: value(f.at), tip_angle_deg: f.tip_angle_deg })
     }
 
     fn follow_events(&self, state: &M::State, point: &dyn Fn(f64) -> PathPoint) -> Result<(M::State, Vec<Event>)> {
@@ -183,10 +201,13 @@ impl<'a, M: PathModel> Recorder<'a, M> {
         control: &str,
         unit: &'static str,
         value: &dyn Fn(f64) -> f64,
+        fold: Option<EventFold>,
     ) {
         let frame = self.count;
+        let mut fold = fold;
         for e in events {
             self.events.push(SimEvent {
+                fold: if e.kind == EventKind::Snap { fold.take() } else { None },
                 kind: e.kind,
                 step: step.to_string(),
                 control: control.to_string(),
@@ -221,7 +242,8 @@ impl<'a, M: PathModel> Recorder<'a, M> {
         let at = |e: crate::Error| e.in_step(self.scenario, step, control, (value(0.0), value(1.0)), unit);
         let followed = self.follow_events(state, &|s| self.point(a, b, s)).map_err(at);
         let (next, events) = followed?;
-        self.push_events(events, step, control, unit, value);
+        let fold = self.snap_fold(&events, state, &self.point(a, b, 0.0).0, &self.point(a, b, 1.0).0, value);
+        self.push_events(events, step, control, unit, value, fold);
         Ok(next)
     }
 

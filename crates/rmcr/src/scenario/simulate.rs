@@ -109,6 +109,20 @@ pub struct SimEvent {
     /// Their centre distance at the event, mm.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub module_distance_mm: Option<f64>,
+    /// For a snap along one psi, the field direction or its magnitude (uniform fields, `rod`
+    /// and `pcc`): the fold of the branch it fell from (docs/branches.md, "Snaps in
+    /// `simulate`").
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub fold: Option<EventFold>,
+}
+
+/// The fold a snap fell from.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct EventFold {
+    /// The control's value at the fold, in the event's `unit`.
+    pub value: f64,
+    /// Tip angle at the fold, degrees (as the event's `tip_before`).
+    pub tip_angle_deg: f64,
 }
 
 /// Where a step starts and ends in the frame list.
