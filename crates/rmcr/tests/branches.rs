@@ -397,3 +397,52 @@ fn the_tip_magnets_fold_curves_in_the_field_direction_are_the_closed_form_lines(
         }
     }
 }
+
+/// The paper robot's four folds along MRM-1's psi (0° to 360°) followed in MRM-2's psi over
+/// ±12°: every curve is followed over the whole range (none lost, in particular the folds at
+/// 300.8° and 318.7° that move 2° per degree of MRM-2), is continuous, and at sampled values
+/// of MRM-2 its point is a fold of the one-parameter diagram there (stability changing by
+/// one across it) within 10⁻⁶°.
+#[test]
+fn the_paper_robots_fold_curves_are_continuous_and_are_the_diagrams_folds() {
+    let robot = Robot::builtin("paper-rmcr").unwrap();
+    let model = Model::new(ModelKind::Rod, &robot, &ModelOptions::default()).unwrap();
+    let controls = Controls::new(&robot).field_mt_deg(4.0, 90.0);
+    let start = ramp_from_straight(&model, &controls).unwrap().0;
+    let c1 = Control::parse("psi MRM-1", &robot).unwrap();
+    let c2 = Control::parse("psi MRM-2", &robot).unwrap();
+    let o = BranchOptions::default();
+    let f = branches::fold_curves(&model, &start, &controls, (&c1, 0.0, 360.0), (&c2, -12.0, 12.0), 2.0, &o).unwrap();
+    assert_eq!(f.curves.len(), 4);
+    for c in &f.curves {
+        assert_eq!(c.ends, [branches::FoldEnd::Range; 2], "{c:?}");
+        assert_eq!(c.points.len(), 13, "{c:?}");
+        for w in c.points.windows(2) {
+            assert!((w[1].control2 - w[0].control2 - 2.0).abs() < 1e-9, "{w:?}");
+            // the folds at 300.8° and 318.7° speed up toward their cusp (at MRM-2 ≈ 18°)
+            assert!((w[1].control - w[0].control).abs() < 15.0, "a jump along the curve: {w:?}");
+            assert!((w[1].tip_angle_deg - w[0].tip_angle_deg).abs() < 3.0, "a jump along the curve: {w:?}");
+        }
+    }
+    for v in [-12.0, 8.0] {
+        let at = controls.clone().psi_deg("MRM-2", v).unwrap();
+        let d = diagram_of(&robot, ModelKind::Rod, &at, "psi MRM-1", [0.0, 360.0], &o);
+        for c in &f.curves {
+            let p = c.points.iter().find(|p| (p.control2 - v).abs() < 1e-9).unwrap();
+            let s = d
+                .special
+                .iter()
+                .filter(|s| s.kind == SpecialKind::Fold)
+                .min_by(|a, b| (a.point.control - p.control).abs().total_cmp(&(b.point.control - p.control).abs()))
+                .unwrap();
+            assert!(
+                (s.point.control - p.control).abs() < 1e-6,
+                "MRM-2 {v}: curve at {}, diagram's fold {}",
+                p.control,
+                s.point.control
+            );
+            assert!((s.point.tip_angle_deg - p.tip_angle_deg).abs() < 1e-4, "{p:?} {s:?}");
+            assert_eq!(s.unstable_before.abs_diff(s.unstable_after), 1, "{s:?}");
+        }
+    }
+}

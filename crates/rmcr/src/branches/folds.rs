@@ -218,7 +218,7 @@ impl Walk<'_> {
                     }
                     let next = next.clamp(self.range2.0, self.range2.1);
                     let mut sys = at(&self.control2.set(self.controls, next))?;
-                    let found = self.refind(&mut sys, &before, &mut work)?;
+                    let found = self.refind(&mut at, &mut sys, &before, (v, next), &mut work)?;
                     let Some((f, b)) = found else {
                         ends[k] = FoldEnd::Lost;
                         break;
@@ -238,27 +238,55 @@ impl Walk<'_> {
         Ok(())
     }
 
-    /// The fold again, from the point `before` it of the previous step: that point moved
-    /// onto the new curve ([`Tracer::onto`]), traced on toward the fold and stopped at its
-    /// first fold; the fold and the next step's point before it, or `None`.
-    fn refind<S: System>(&self, sys: &mut S, before: &OnCurve, work: &mut usize) -> Result<Option<(OnCurve, OnCurve)>> {
+    /// `before`, a point of the curve at the second control's value `v`, moved onto the
+    /// curve at `next` ([`Tracer::onto`]); where that corrector fails (a stiff contact, the
+    /// curve turning within the step) in halves of the step, down to 2⁻⁶ of it.
+    fn moved<S: System>(
+        &self,
+        at: &mut impl FnMut(&Controls) -> Result<S>,
+        before: &OnCurve,
+        (v, next): (f64, f64),
+        depth: usize,
+        work: &mut usize,
+    ) -> Result<Option<OnCurve>> {
+        let mut sys = at(&self.control2.set(self.controls, next))?;
+        let mut tracer = Tracer::new(&mut sys, self.settings);
+        tracer.work = *work;
+        let q = tracer.onto(before);
+        *work = tracer.work;
+        if q.is_some() || depth == 0 {
+            return Ok(q);
+        }
+        let mid = 0.5 * (v + next);
+        match self.moved(at, before, (v, mid), depth - 1, work)? {
+            Some(m) => self.moved(at, &m, (mid, next), depth - 1, work),
+            None => Ok(None),
+        }
+    }
+
+    /// The fold again, from the point `before` it of the previous step (at `v`): that point
+    /// moved onto the curve at `next` ([`moved`](Self::moved)), traced on toward the fold
+    /// and stopped at its first fold; the fold and the next step's point before it, or
+    /// `None`.
+    fn refind<S: System>(
+        &self,
+        at: &mut impl FnMut(&Controls) -> Result<S>,
+        sys: &mut S,
+        before: &OnCurve,
+        (v, next): (f64, f64),
+        work: &mut usize,
+    ) -> Result<Option<(OnCurve, OnCurve)>> {
+        let Some(p) = self.moved(at, before, (v, next), 6, work)? else { return Ok(None) };
         let mut tracer = Tracer::new(sys, self.settings);
         tracer.stop_at_fold = true;
         tracer.work = *work;
-        let found = match tracer.onto(before) {
-            Some(p) => {
-                let window = (before.u - 0.5).max(self.range.0)..=(before.u + 0.5).min(self.range.1);
-                let (points, sp, _) =
-                    tracer.trace(&p, 1.0, (*window.start(), *window.end()), 0.05 * self.settings.max_step)?;
-                sp.into_iter().find(|s| s.kind == Kind::Fold).map(|s| {
-                    let a = anchor(&points, &s);
-                    (s.at, a)
-                })
-            }
-            None => None,
-        };
+        let window = ((before.u - 0.5).max(self.range.0), (before.u + 0.5).min(self.range.1));
+        let (points, sp, _) = tracer.trace(&p, 1.0, window, 0.05 * self.settings.max_step)?;
         *work = tracer.work;
-        Ok(found)
+        Ok(sp.into_iter().find(|s| s.kind == Kind::Fold).map(|s| {
+            let a = anchor(&points, &s);
+            (s.at, a)
+        }))
     }
 
     fn point<S: System>(&self, sys: &mut S, p: &OnCurve, v: f64) -> FoldPoint {
