@@ -1,7 +1,11 @@
 //! The branch diagram of paper-rmcr under rod along MRM-1's psi over 720° (−360° to 360°,
 //! 4 mT along +y, from the straight robot at psi 0): the start's branch and its turned
 //! copies; and with the branches of a 720-increment sweep's states (what `rmcr branches`
-//! computes besides the sweep itself).
+//! computes besides the sweep itself). Fold curves: the two folds of MRM-1's psi over
+//! [−250°, 0°] (the Step-1 snap's and its return) followed in the field direction over a
+//! full turn (−90° to 270°) in 2° steps (`rmcr branches --folds … --control2 field-deg`).
+//!
+//! cargo bench -p rmcr --bench branches -- --warm-up-time 1 --measurement-time 3
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use rmcr::branches::{self, BranchOptions, Control};
@@ -35,6 +39,21 @@ fn bench(c: &mut Criterion) {
                 sweep.states(),
             )
             .expect("diagram")
+        })
+    });
+    let direction = Control::parse("field-deg", &robot).expect("control");
+    c.bench_function("fold curves rod paper-rmcr psi MRM-1 [-250, 0] in field-deg full turn step 2", |b| {
+        b.iter(|| {
+            branches::fold_curves(
+                black_box(&model),
+                &start,
+                &controls,
+                (&control, -250.0, 0.0),
+                (&direction, -90.0, 270.0),
+                2.0,
+                &options,
+            )
+            .expect("fold curves")
         })
     });
     c.bench_function("branches rod paper-rmcr psi MRM-1 sweep 720 increments each way", |b| {
