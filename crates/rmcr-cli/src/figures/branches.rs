@@ -11,19 +11,6 @@ pub fn svg(d: &Diagram, sweep: Option<&Sweep>, title: &str, w: f64, h: f64) -> S
     let x_label = format!("{} ({})", d.control, if d.unit == "deg" { "°" } else { d.unit });
     let mut c = Chart::new(title, &x_label, "tip angle (°)");
     c.x_range = Some(d.range);
-    if let Some(s) = sweep {
-        for (leg, label, color) in [(&s.up, "sweep up", "#9ccf9c"), (&s.down, "sweep down", "#c9a6dc")] {
-            c.add(label, leg.points.clone(), color, Style::Line);
-            for j in &leg.jumps {
-                c.arrows.push(([j.control, j.tip_before_deg], [j.control, j.tip_after_deg], hex(style::SNAP)));
-            }
-            // the direction of the leg, at its middle
-            if leg.points.len() > 2 {
-                let m = leg.points.len() / 2;
-                c.arrows.push((leg.points[m - 1], leg.points[m + 1], color.to_string()));
-            }
-        }
-    }
     let ink = hex(style::RMCR);
     let (mut stable_label, mut unstable_label) = ("stable", "unstable (dashed)");
     for b in &d.branches {
@@ -40,6 +27,27 @@ pub fn svg(d: &Diagram, sweep: Option<&Sweep>, title: &str, w: f64, h: f64) -> S
                 };
                 c.add(label, run, &ink, style);
                 start = i;
+            }
+        }
+    }
+    // the sweep over the branches, thin and shifted by 1% of the tip angles' span (up above,
+    // down below), so that both it and the stable branch it runs on show
+    if let Some(s) = sweep {
+        let tips = d.branches.iter().flat_map(|b| &b.points).map(|p| p.tip_angle_deg);
+        let (lo, hi) = tips.fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), t| (a.min(t), b.max(t)));
+        let shift = if hi > lo { 0.01 * (hi - lo) } else { 1.0 };
+        for (leg, label, color, sign) in
+            [(&s.up, "sweep up (drawn 1% above)", "#2b9a2b", 1.0), (&s.down, "sweep down (1% below)", "#8e44ad", -1.0)]
+        {
+            let shifted: Vec<[f64; 2]> = leg.points.iter().map(|p| [p[0], p[1] + sign * shift]).collect();
+            c.add(label, shifted.clone(), color, Style::Thin);
+            for j in &leg.jumps {
+                c.arrows.push(([j.control, j.tip_before_deg], [j.control, j.tip_after_deg], hex(style::SNAP)));
+            }
+            // the direction of the leg, at its middle
+            if shifted.len() > 2 {
+                let m = shifted.len() / 2;
+                c.arrows.push((shifted[m - 1], shifted[m + 1], color.to_string()));
             }
         }
     }

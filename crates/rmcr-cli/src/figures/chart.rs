@@ -12,6 +12,8 @@ pub enum Style {
     Line,
     /// A dashed polyline.
     Dashed,
+    /// A thin polyline (drawn over thicker ones, still showing them).
+    Thin,
     /// Circles.
     Markers,
 }
@@ -126,12 +128,13 @@ impl Chart {
             let pts: Vec<(f64, f64)> =
                 s.points.iter().filter(|p| p[0].is_finite() && p[1].is_finite()).map(|p| px(*p)).collect();
             match s.style {
-                Style::Line | Style::Dashed => {
+                Style::Line | Style::Dashed | Style::Thin => {
                     let d: Vec<String> = pts.iter().map(|(x, y)| format!("{x:.2},{y:.2}")).collect();
                     let dash = if s.style == Style::Dashed { r#" stroke-dasharray="6 4""# } else { "" };
+                    let width = if s.style == Style::Thin { "1.2" } else { "2" };
                     let _ = writeln!(
                         b,
-                        r#"<polyline clip-path="url(#plot)" points="{}" fill="none" stroke="{}" stroke-width="2"{dash}/>"#,
+                        r#"<polyline clip-path="url(#plot)" points="{}" fill="none" stroke="{}" stroke-width="{width}"{dash}/>"#,
                         d.join(" "),
                         s.color
                     );
