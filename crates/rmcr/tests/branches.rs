@@ -197,6 +197,100 @@ fn the_paper_robots_step_1_snap_is_the_fold_of_its_branch() {
     assert!((a + 217.6).abs() < 0.1, "{a}");
 }
 
+/// `rmcr branches --start SCENARIO`: the branch through the state a scenario ends in. From
+/// the paper sequence up to Step-3c (modules attached), the diagram along MRM-1's psi
+/// starts at the simulation's last frame and its branch folds (stable → unstable) where the
+/// paper sequence's Step-4 detaches the modules.
+#[test]
+fn a_branch_from_a_scenarios_end_starts_at_its_last_frame_and_folds_where_step_4_detaches() {
+    use rmcr::scenario::{Scenario, file, follow, simulate};
+    let path =
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../examples/scenarios/paper-sequence-attached.toml");
+    let attached = file::from_path(&path).unwrap();
+    let model = simulate::model(&attached, ModelKind::Rod).unwrap();
+    let sim = simulate::simulate(&model, &attached).unwrap();
+    let last = sim.frames.last().unwrap();
+    assert!(last.in_contact, "the scenario ends with the modules attached");
+    let f = follow::follower_at_end(model.clone(), &attached).unwrap();
+    let control = Control::parse("psi MRM-1", &attached.robot).unwrap();
+    let d = branches::diagram(&model, f.model_state(), f.controls(), &control, -225.0, 0.0, &BranchOptions::default())
+        .unwrap();
+    assert_eq!(d.start, -225.0);
+    let p = &d.start_point;
+    assert!((p.tip_angle_deg - last.tip.angle_deg).abs() < 1e-6, "{} vs {}", p.tip_angle_deg, last.tip.angle_deg);
+    for k in 0..2 {
+        assert!((p.tip_mm[k] - last.tip.position_mm[k]).abs() < 1e-6, "{:?} vs {:?}", p.tip_mm, last.tip.position_mm);
+    }
+    assert_eq!(p.unstable, 0);
+    // paper-sequence's Step-4 (MRM-1 −225° → 0 from this state) detaches at the fold
+    let full = Scenario::builtin("paper-sequence").unwrap();
+    let run = simulate::run(&full, ModelKind::Rod).unwrap();
+    let detach =
+        run.events.iter().find(|e| e.kind == EventKind::Detach && e.step == "Step-4").expect("Step-4 detaches");
+    let fold = d
+        .special
+        .iter()
+        .find(|s| s.kind == SpecialKind::Fold && s.branch == 0 && s.unstable_before == 0)
+        .expect("the attached branch's fold");
+    assert!(
+        (fold.point.control - detach.value).abs() < 5e-4,
+        "fold at {}°, detach at {}°",
+        fold.point.control,
+        detach.value
+    );
+    assert!((fold.point.control + 136.4).abs() < 0.1, "{}", fold.point.control);
+    // and simulate's Step-4 snap names that fold
+    let snap = run.events.iter().find(|e| e.kind == EventKind::Snap && e.step == "Step-4").unwrap();
+    let named = snap.fold.expect("the Step-4 snap's fold");
+    assert!((named.value - fold.point.control).abs() < 1e-6, "{named:?} vs {}", fold.point.control);
+    assert!((named.tip_angle_deg - fold.point.tip_angle_deg).abs() < 1e-4, "{named:?} vs {:?}", fold.point);
+}
+
+/// `simulate` names, at each snap, the fold it fell from: the paper sequence's Step-1 snap
+/// at the fold `rmcr branches` finds (rod), and the tip magnet's snap at its closed-form
+/// fold (rod and pcc); the other events have none.
+#[test]
+fn simulates_snaps_name_the_fold_they_fell_from() {
+    use rmcr::scenario::{Action, Scenario, Step, simulate};
+    let paper = Scenario::builtin("paper-sequence").unwrap();
+    let run = simulate::run(&paper, ModelKind::Rod).unwrap();
+    let snap = run.events.iter().find(|e| e.kind == EventKind::Snap && e.step == "Step-1").expect("Step-1 snaps");
+    let fold = snap.fold.expect("the Step-1 snap's fold");
+    let d = paper_diagram(-250.0, 0.0, &BranchOptions::default());
+    let want = d.special.iter().find(|s| s.kind == SpecialKind::Fold && s.unstable_before == 0).unwrap();
+    assert!((fold.value - want.point.control).abs() < 1e-6, "{fold:?} vs {:?}", want.point);
+    assert!((fold.value + 217.6).abs() < 0.1 && (snap.value - fold.value).abs() < 5e-4, "{fold:?} {}", snap.value);
+    assert!(run.events.iter().filter(|e| e.kind != EventKind::Snap).all(|e| e.fold.is_none()));
+    // the tip magnet turned from psi 0 to −225° snaps at ψ = −(√(μ² − 1) + arccos(−1/μ))
+    let (robot, _, mu) = tip_magnet(2.0);
+    let f = -((mu * mu - 1.0).sqrt() + (-1.0 / mu).acos()).to_degrees();
+    for kind in [ModelKind::Rod, ModelKind::Pcc] {
+        let scenario = Scenario {
+            name: "tip-magnet-turn".into(),
+            robot: robot.clone(),
+            model: kind,
+            resolution: 1f64.to_radians(),
+            resolution_magnitude: 1e-4,
+            field_magnitude: 4e-3,
+            field_angle: robot.base.angle,
+            steps: vec![Step {
+                name: "turn".into(),
+                action: Action::Reprogram { module: "M".into(), index: 0, to: (-225f64).to_radians() },
+            }],
+            drive: None,
+            resolution_length: 1e-3,
+            interaction: rmcr::models::rod::InteractionModel::Dipole,
+        };
+        let run = simulate::run(&scenario, kind).unwrap();
+        let snaps: Vec<_> = run.events.iter().filter(|e| e.kind == EventKind::Snap).collect();
+        assert_eq!(snaps.len(), 1, "{kind:?}: {:?}", run.events);
+        let fold = snaps[0].fold.expect("the snap's fold");
+        assert!((fold.value - f).abs() < 1e-8, "{kind:?}: fold at {}°, closed form {f}°", fold.value);
+        let phi = (fold.tip_angle_deg - 90.0).to_radians();
+        assert!((phi.abs() - (mu * mu - 1.0).sqrt()).abs() < 1e-7, "{kind:?}: φ {phi}");
+    }
+}
+
 /// K(p), the complete elliptic integral of the first kind of modulus p, by the
 /// arithmetic–geometric mean.
 fn elliptic_k(p: f64) -> f64 {
@@ -300,6 +394,55 @@ fn the_tip_magnets_fold_curves_in_the_field_direction_are_the_closed_form_lines(
                     p.control2
                 );
             }
+        }
+    }
+}
+
+/// The paper robot's four folds along MRM-1's psi (0° to 360°) followed in MRM-2's psi over
+/// ±12°: every curve is followed over the whole range (none lost, in particular the folds at
+/// 300.8° and 318.7° that move 2° per degree of MRM-2), is continuous, and at sampled values
+/// of MRM-2 its point is a fold of the one-parameter diagram there (stability changing by
+/// one across it) within 10⁻⁶°.
+#[test]
+fn the_paper_robots_fold_curves_are_continuous_and_are_the_diagrams_folds() {
+    let robot = Robot::builtin("paper-rmcr").unwrap();
+    let model = Model::new(ModelKind::Rod, &robot, &ModelOptions::default()).unwrap();
+    let controls = Controls::new(&robot).field_mt_deg(4.0, 90.0);
+    let start = ramp_from_straight(&model, &controls).unwrap().0;
+    let c1 = Control::parse("psi MRM-1", &robot).unwrap();
+    let c2 = Control::parse("psi MRM-2", &robot).unwrap();
+    let o = BranchOptions::default();
+    let f = branches::fold_curves(&model, &start, &controls, (&c1, 0.0, 360.0), (&c2, -12.0, 12.0), 2.0, &o).unwrap();
+    assert_eq!(f.curves.len(), 4);
+    for c in &f.curves {
+        assert_eq!(c.ends, [branches::FoldEnd::Range; 2], "{c:?}");
+        assert_eq!(c.points.len(), 13, "{c:?}");
+        for w in c.points.windows(2) {
+            assert!((w[1].control2 - w[0].control2 - 2.0).abs() < 1e-9, "{w:?}");
+            // the folds at 300.8° and 318.7° speed up toward their cusp (at MRM-2 ≈ 18°)
+            assert!((w[1].control - w[0].control).abs() < 15.0, "a jump along the curve: {w:?}");
+            assert!((w[1].tip_angle_deg - w[0].tip_angle_deg).abs() < 3.0, "a jump along the curve: {w:?}");
+        }
+    }
+    for v in [-12.0, 8.0] {
+        let at = controls.clone().psi_deg("MRM-2", v).unwrap();
+        let d = diagram_of(&robot, ModelKind::Rod, &at, "psi MRM-1", [0.0, 360.0], &o);
+        for c in &f.curves {
+            let p = c.points.iter().find(|p| (p.control2 - v).abs() < 1e-9).unwrap();
+            let s = d
+                .special
+                .iter()
+                .filter(|s| s.kind == SpecialKind::Fold)
+                .min_by(|a, b| (a.point.control - p.control).abs().total_cmp(&(b.point.control - p.control).abs()))
+                .unwrap();
+            assert!(
+                (s.point.control - p.control).abs() < 1e-6,
+                "MRM-2 {v}: curve at {}, diagram's fold {}",
+                p.control,
+                s.point.control
+            );
+            assert!((s.point.tip_angle_deg - p.tip_angle_deg).abs() < 1e-4, "{p:?} {s:?}");
+            assert_eq!(s.unstable_before.abs_diff(s.unstable_after), 1, "{s:?}");
         }
     }
 }
