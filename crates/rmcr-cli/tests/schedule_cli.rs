@@ -57,9 +57,53 @@ fn schedule_refuses_what_it_cannot_play() {
             assert!(e.contains(s), "'{s}' not in: {e}");
         }
     };
-    fails(&["schedule", "paper-sequence", "--out", o], &["step 'Step-1'", "heat step"]);
+    fails(&["schedule", "paper-sequence", "--out", o], &["step 'Step-1'", "-225°", "beyond the module's reach"]);
+    fails(&["schedule", TURN, "--out", o, "--reprogram-current-ma", "0"], &["reprogramming current"]);
     fails(&["schedule", TURN, "--out", o, "--rate-hz", "0"], &["--rate-hz"]);
     fails(&["schedule", TURN, "--out", o, "--sma-range-ma", "0,100"], &["step 'heat'", "130 mA"]);
     fails(&["schedule", TURN, "--out", o, "--sources", "nonexistent-set"], &["nonexistent-set"]);
     assert!(!out.exists(), "nothing written on a refusal");
+}
+
+/// `rmcr plan` → `rmcr schedule` → `rmcr simulate`: a plan on paper-rmcr (tip at 220°, the
+/// field within 60° of its start, so MRM-1 is reprogrammed to −45° and −90°) is scheduled
+/// (its reprogram steps as 130 mA heat steps with a hold current), and the schedule's
+/// scenario, simulated in the coils' field, ends within 1.5° and 1.5 mm of the plan's end.
+#[test]
+fn a_plan_is_scheduled_and_simulated_to_its_end() {
+    let dir = std::env::temp_dir().join(format!("rmcr-schedule-plan-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let (plan, csv, toml) = (dir.join("plan.toml"), dir.join("s.csv"), dir.join("s.toml"));
+    let p = json(&rmcr(&[
+        "plan",
+        "--target-tip-deg",
+        "220",
+        "--field-span-deg",
+        "60",
+        "--out",
+        plan.to_str().unwrap(),
+        "--json",
+    ]));
+    let v = json(&rmcr(&[
+        "schedule",
+        plan.to_str().unwrap(),
+        "--out",
+        csv.to_str().unwrap(),
+        "--scenario-out",
+        toml.to_str().unwrap(),
+        "--json",
+    ]));
+    let r = v["reprograms"].as_array().unwrap();
+    assert_eq!(r.len(), 2, "{v}");
+    for x in r {
+        let (asked, got) = (x["target_deg"].as_f64().unwrap(), x["reached_deg"].as_f64().unwrap());
+        assert!((asked - got).abs() < 1.5 && x["current_ma"] == 130.0 && x["hold_ma"].as_f64().unwrap() > 0.0, "{x}");
+    }
+    let sim = json(&rmcr(&["simulate", toml.to_str().unwrap(), "--json"]));
+    let f = sim["frames"].as_array().unwrap().last().unwrap();
+    let end = &p["tip"];
+    let d = |k: usize| f["tip"]["position_mm"][k].as_f64().unwrap() - end["position_mm"][k].as_f64().unwrap();
+    let da = f["tip"]["angle_deg"].as_f64().unwrap() - end["angle_deg"].as_f64().unwrap();
+    assert!(da.abs() < 1.5 && d(0).hypot(d(1)) < 1.5, "{da}° {} mm: {f} vs {end}", d(0).hypot(d(1)));
+    let _ = std::fs::remove_dir_all(&dir);
 }

@@ -11,8 +11,16 @@ use std::path::{Path, PathBuf};
 /// Flags of `rmcr schedule`.
 #[derive(clap::Args)]
 pub struct Args {
-    /// The scenario (built-in name or file) of field and heat steps, with a uniform field.
+    /// The scenario (built-in name or file) of field, heat and reprogram steps, with a
+    /// uniform field. A reprogram step becomes the heat step that the heat-step model says
+    /// delivers its psi (heating at --reprogram-current-ma, or cooling), then its hold current.
     pub scenario: String,
+    /// Heating current of the heat steps that deliver reprogram steps, mA (0 < I ≤ 2000).
+    #[arg(long, default_value_t = 130.0)]
+    pub reprogram_current_ma: f64,
+    /// Model whose heat steps time the reprogram steps (default: the scenario's `model`).
+    #[arg(long, value_parser = super::solve::model_parser())]
+    pub model: Option<rmcr::models::ModelKind>,
     /// The coil system that makes the field: built-in set name or sources file.
     #[arg(long, default_value = "paper-hcs")]
     pub sources: String,
@@ -68,6 +76,8 @@ pub fn run(args: Args) -> CliResult {
         rotation_deg_per_s: args.rotation_deg_per_s,
         field_mt_per_s: args.field_mt_per_s,
         sma_range_ma: super::ik::pair("--sma-range-ma", &args.sma_range_ma)?,
+        reprogram_current_ma: args.reprogram_current_ma,
+        model: args.model,
     };
     let offset = match &args.sources_offset_mm {
         Some(t) => triple("--sources-offset-mm", t)?,
@@ -99,6 +109,7 @@ pub fn run(args: Args) -> CliResult {
             "max_current_a": s.max_current_a,
             "modules": s.modules,
             "max_sma_current_ma": peaks.1,
+            "reprograms": s.reprograms,
             "out": args.out.display().to_string(),
             "scenario_out": args.scenario_out.as_ref().map(|p| p.display().to_string()),
         }));
@@ -116,6 +127,19 @@ pub fn run(args: Args) -> CliResult {
     }
     for (k, name) in ["x", "y", "z"].iter().enumerate() {
         outln!("  {name} pair: largest |I| {:.3} A (limit {} A)", peaks.0[k], s.max_current_a[k]);
+    }
+    for r in &s.reprograms {
+        outln!(
+            "  {}: {} {:.2}° → {:.2}° (asked {:.2}°): {} mA for {:.3} s, then {:.1} mA held",
+            r.step,
+            r.module,
+            r.from_deg,
+            r.reached_deg,
+            r.target_deg,
+            r.current_ma,
+            r.duration_s,
+            r.hold_ma
+        );
     }
     for (m, ma) in s.modules.iter().zip(&peaks.1) {
         outln!("  {m}: largest SMA current {ma:.1} mA");

@@ -107,6 +107,39 @@ pub struct HeatRecord {
     pub time_steps: usize,
     /// Largest |torque balance residual| of the MRM over the step, N·m.
     pub max_balance_residual_nm: f64,
+    /// With a target psi ([`run_step`]'s `until`): the MRM time steps either side of where
+    /// psi first reached it (library-internal: the schedule's reprogram steps).
+    #[serde(skip)]
+    pub(crate) crossing: Option<Crossing>,
+}
+
+/// The module's state at the end of one MRM time step of a heat step.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct HeatPoint {
+    /// Time from the step's start, s.
+    pub t_s: f64,
+    /// psi, rad.
+    pub psi: f64,
+    /// SMAS temperature, °C.
+    pub temperature_c: f64,
+    /// SMAS martensite fraction.
+    pub xi: f64,
+}
+
+/// Where a heat step run toward a target psi stopped: the time steps just before and at
+/// the first one whose psi reached the target (`reached`), or, when the SMAS could not take
+/// it further (cooled back to full martensite, or the step's time ran out), the last one
+/// with `reached = false`.
+#[derive(Debug, Clone, PartialEq)]
+pub(crate) struct Crossing {
+    /// The time step before the stop (the step's start when it stopped in its first).
+    pub before: HeatPoint,
+    /// The time step at the stop.
+    pub after: HeatPoint,
+    /// Whether psi reached the target.
+    pub reached: bool,
+    /// The SMA parameters of the module (for a hold current).
+    pub sma: crate::mechanism::sma::SmaParams,
 }
 
 /// The MRMs driven so far, by module index: actuator state and psi at θ = 0.
@@ -278,7 +311,9 @@ fn follow_quiet<M: PathModel>(
 }
 
 /// Runs one heat step from `state` (the equilibrium at `cur`); `cur` ends at the step's
-/// final controls.
+/// final controls. With `until` (a target psi, rad) the step stops after the first MRM time
+/// step whose psi reaches the target (or, cooling, once the SMAS is fully martensitic
+/// again) and says where in [`HeatRecord::crossing`].
 pub(super) fn run_step<M: PathModel>(
     rec: &mut Recorder<M>,
     state: M::State,
@@ -286,6 +321,7 @@ pub(super) fn run_step<M: PathModel>(
     mrms: &mut Mrms,
     scenario: &Scenario,
     step: &Step,
+    until: Option<f64>,
 ) -> Result<(M::State, HeatRecord)> {
     let Action::Heat { module, index, current, duration, cool, sense } = &step.action else {
         return Err(Error::out_of_range("heat step", 0.0, "a heat action"));
@@ -311,7 +347,13 @@ pub(super) fn run_step<M: PathModel>(
     let (mut slips, mut steps, mut max_res, mut reversals) = (0, 0, 0.0f64, 0);
     let mut peak = (theta_start.abs(), psi_start);
     let phases = [(*current, *duration), (0.0, *cool)];
-    for &(amps, length) in phases.iter().filter(|p| p.1 > 0.0) {
+    let point = |mrm: &Mrm, t: f64, psi: f64| {
+        let st = mrm.act.sma_state();
+        HeatPoint { t_s: t, psi, temperature_c: st.temperature_c, xi: st.xi }
+    };
+    let mut last = point(mrm, 0.0, psi_start);
+    let mut crossing = None;
+    'phases: for &(amps, length) in phases.iter().filter(|p| p.1 > 0.0) {
         let t_end = rec.t + length;
         while t_end - rec.t > 1e-9 {
             let theta_eq = mrm.act.angle();
@@ -376,7 +418,27 @@ pub(super) fn run_step<M: PathModel>(
                 }
                 (t_frame, psi_frame) = (rec.t, cur.set.psi[index]);
             }
+            if let Some(target) = until {
+                let now = point(mrm, rec.t - t0, cur.set.psi[index]);
+                let reached = (now.psi - target) * (target - psi_start).signum() >= 0.0;
+                let back = amps == 0.0 && now.xi >= 1.0 - 1e-9;
+                let sma = mrm.act.params().sma.clone();
+                if reached || back {
+                    crossing = Some(Crossing { before: last, after: now, reached, sma });
+                    if !phase_end {
+                        let v = cur.set.psi[index].to_degrees();
+                        rec.record(&state, cur, &step.name)
+                            .map_err(|e| e.in_step(rec.scenario, &step.name, &control, (v, v), "deg"))?;
+                    }
+                    break 'phases;
+                }
+                last = now;
+            }
         }
+    }
+    if until.is_some() && crossing.is_none() {
+        let sma = mrm.act.params().sma.clone();
+        crossing = Some(Crossing { before: last, after: last, reached: false, sma });
     }
 
     let heat_s = if *current > 0.0 { *duration } else { 0.0 };
@@ -400,6 +462,7 @@ pub(super) fn run_step<M: PathModel>(
             reversals,
             time_steps: steps,
             max_balance_residual_nm: max_res,
+            crossing,
         },
     ))
 }

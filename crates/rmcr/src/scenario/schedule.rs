@@ -14,13 +14,21 @@
 //! current on keeps that current through the steps that follow (its psi is held by the
 //! heating; the scenario takes those steps as instantaneous).
 //!
-//! A `reprogram` step prescribes psi, which no current delivers exactly; it is refused,
-//! naming the step (write it as a heat step). Scenarios already driven by sources are
-//! refused too: the schedule maps a scenario's ideal uniform field onto a coil system.
+//! A `reprogram` step prescribes psi: it is scheduled as the heat step that the heat-step
+//! model says delivers it — heating at [`ScheduleOptions::reprogram_current_ma`] (or
+//! cooling) for the time it takes psi to get there, then the hold current that keeps it
+//! ([`reprogram`]); a psi beyond the module's reach is refused, naming the step. Scenarios
+//! already driven by sources are refused: the schedule maps a scenario's ideal uniform field
+//! onto a coil system.
+
+pub mod reprogram;
+
+pub use reprogram::ReprogramHeat;
 
 use super::{Action, Scenario};
 use crate::input::bounds::HEAT_CURRENT_MA;
 use crate::magnetics::SourceSet;
+use crate::models::ModelKind;
 use crate::models::rod::InteractionModel;
 use crate::robot::Robot;
 use crate::units::MT;
@@ -43,6 +51,11 @@ pub struct ScheduleOptions {
     /// The SMA's heating-current range, mA (default 0–2000, the library's bound on a heating
     /// current).
     pub sma_range_ma: [f64; 2],
+    /// Heating current of the heat steps that deliver a reprogram step's psi, mA (default
+    /// 130, the paper's).
+    pub reprogram_current_ma: f64,
+    /// The model whose heat steps time the reprogram steps (None: the scenario's).
+    pub model: Option<ModelKind>,
 }
 
 impl Default for ScheduleOptions {
@@ -52,6 +65,8 @@ impl Default for ScheduleOptions {
             rotation_deg_per_s: 45.0,
             field_mt_per_s: 4.0,
             sma_range_ma: [HEAT_CURRENT_MA.min, HEAT_CURRENT_MA.max],
+            reprogram_current_ma: 130.0,
+            model: None,
         }
     }
 }
@@ -97,6 +112,8 @@ pub struct Schedule {
     pub rows: Vec<ScheduleRow>,
     /// The coils' limits, A.
     pub max_current_a: [f64; 3],
+    /// How each reprogram step of the scenario was made a heat step, in order.
+    pub reprograms: Vec<ReprogramHeat>,
     /// Initial field of the scenario: magnitude (T) and direction (rad).
     initial: (f64, f64),
     /// The steps as they go into the scenario form.
@@ -136,6 +153,7 @@ pub fn schedule(scenario: &Scenario, sources: &SourceSet, options: &ScheduleOpti
     check_positive("schedule rate (Hz)", options.rate_hz, 1e4)?;
     check_positive("field rotation rate (deg/s)", options.rotation_deg_per_s, 1e6)?;
     check_positive("field magnitude rate (mT/s)", options.field_mt_per_s, 1e6)?;
+    check_positive("reprogramming current (mA)", options.reprogram_current_ma, HEAT_CURRENT_MA.max)?;
     let [lo, hi] = options.sma_range_ma;
     if !(lo.is_finite() && hi.is_finite() && 0.0 <= lo && lo <= hi) {
         return Err(Error::Invalid {
@@ -151,6 +169,15 @@ pub fn schedule(scenario: &Scenario, sources: &SourceSet, options: &ScheduleOpti
             ),
         });
     }
+    let converted = if scenario.steps.iter().any(|s| matches!(s.action, Action::Reprogram { .. })) {
+        let kind = options.model.unwrap_or(scenario.model);
+        Some(reprogram::as_heat_steps(scenario, kind, options.reprogram_current_ma)?)
+    } else {
+        None
+    };
+    let reprograms = converted.as_ref().map(|c| c.reprograms.clone()).unwrap_or_default();
+    let scenario = converted.as_ref().map_or(scenario, |c| &c.scenario);
+    let hold = |step: &str| reprograms.iter().find(|r| r.step == step).map(|r| r.hold_ma);
     let modules: Vec<(usize, String)> = scenario
         .robot
         .modules()
@@ -224,17 +251,10 @@ pub fn schedule(scenario: &Scenario, sources: &SourceSet, options: &ScheduleOpti
                     cool_s: *cool,
                     clockwise: *sense < 0.0,
                 });
-                held[c] = if cool_s > 0.0 { 0.0 } else { ma };
+                held[c] = if cool_s > 0.0 { 0.0 } else { hold(&s.name).unwrap_or(ma) };
                 t += duration + cool;
             }
-            Action::Reprogram { module, .. } => {
-                return Err(Error::Invalid {
-                    message: format!(
-                        "scenario '{}', step '{}': a reprogram step prescribes psi of {module}, which no SMA current delivers exactly; write it as a heat step (heat = {{ module = \"{module}\", current_ma = ..., duration_s = ... }})",
-                        scenario.name, s.name
-                    ),
-                });
-            }
+            Action::Reprogram { .. } => unreachable!("reprogram steps are heat steps here"),
             Action::Coils { .. } | Action::Move { .. } => unreachable!("scenarios with sources are refused above"),
         }
     }
@@ -297,6 +317,7 @@ pub fn schedule(scenario: &Scenario, sources: &SourceSet, options: &ScheduleOpti
         steps,
         rows,
         max_current_a: coils.max_current,
+        reprograms,
         initial: (scenario.field_magnitude, scenario.field_angle),
         parts,
     })

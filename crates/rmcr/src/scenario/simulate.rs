@@ -285,6 +285,18 @@ pub fn stream<M: PathModel>(
     detail: FrameDetail,
     sink: &mut dyn FnMut(SimFrame) -> Result<()>,
 ) -> Result<SimulationEnd> {
+    stream_until(model, scenario, detail, sink, None)
+}
+
+/// [`stream`]; with `until` (a target psi, rad) the scenario's last step, a heat step,
+/// stops where psi reaches it (the schedule's reprogram steps, `heat::run_step`).
+pub(super) fn stream_until<M: PathModel>(
+    model: &M,
+    scenario: &Scenario,
+    detail: FrameDetail,
+    sink: &mut dyn FnMut(SimFrame) -> Result<()>,
+    until: Option<f64>,
+) -> Result<SimulationEnd> {
     let robot = &scenario.robot;
     let res = Resolution::new(scenario.resolution, scenario.resolution_magnitude)?;
     let psi = Controls::new(robot).psi;
@@ -323,10 +335,11 @@ pub fn stream<M: PathModel>(
     let mut cur = start;
     let mut steps = Vec::with_capacity(scenario.steps.len());
     let (mut mrms, mut heat_records) = (Mrms::default(), Vec::new());
-    for step in &scenario.steps {
+    for (i, step) in scenario.steps.iter().enumerate() {
         if let Action::Heat { .. } = &step.action {
             let first_frame = rec.frame_count();
-            let (next, record) = heat::run_step(&mut rec, state, &mut cur, &mut mrms, scenario, step)
+            let until = until.filter(|_| i + 1 == scenario.steps.len());
+            let (next, record) = heat::run_step(&mut rec, state, &mut cur, &mut mrms, scenario, step, until)
                 .map_err(|e| e.in_step(&scenario.name, &step.name, "time", (rec.t, rec.t), "s"))?;
             state = next;
             steps.push(StepRecord {

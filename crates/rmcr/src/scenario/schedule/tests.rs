@@ -93,8 +93,8 @@ fn the_schedule_as_a_scenario_reproduces_the_end_state() {
 }
 
 /// Limits: a field the coils cannot make names the row, the step, the pair and its limit;
-/// a heating current outside the SMA's range names the step; a prescribed psi and a
-/// scenario already driven by sources are refused.
+/// a heating current outside the SMA's range names the step; a scenario already driven by
+/// sources is refused.
 #[test]
 fn limits_and_unschedulable_steps_are_named() {
     let high = TURN.replace("magnitude_mt = 6.0", "magnitude_mt = 11.0");
@@ -104,8 +104,6 @@ fn limits_and_unschedulable_steps_are_named() {
     let o = ScheduleOptions { sma_range_ma: [0.0, 100.0], ..ScheduleOptions::default() };
     let e = refused(schedule(&turn(), &hcs(), &o));
     assert!(e.contains("step 'heat'") && e.contains("130 mA") && e.contains("0–100 mA"), "{e}");
-    let e = refused(schedule(&Scenario::builtin("paper-sequence").unwrap(), &hcs(), &ScheduleOptions::default()));
-    assert!(e.contains("step 'Step-1'") && e.contains("heat step"), "{e}");
     let e = refused(schedule(&Scenario::builtin("paper-hcs-sequence").unwrap(), &hcs(), &ScheduleOptions::default()));
     assert!(e.contains("already driven"), "{e}");
     for bad in [
@@ -126,4 +124,92 @@ fn refused<T>(r: crate::Result<T>) -> String {
         Ok(_) => panic!("should be refused"),
         Err(e) => e.to_string(),
     }
+}
+
+/// A plan made by the planner (paper-rmcr, rod, from straight at 4 mT; tip at 220° with the
+/// field kept within 60° of its start, so MRM-1 must be reprogrammed twice: −45°, −90°)
+/// is scheduled: each reprogram step becomes a 130 mA heat step that delivers its psi to
+/// within one stick–slip slide (observed −43.98° and −89.65°), with a hold current below
+/// the heating current after it. The schedule's scenario (paper-hcs coils, heat steps),
+/// simulated, ends at the plan's end: tip within 1.5° and 1.5 mm (observed 0.15°, 0.1 mm),
+/// MRM-1's psi within 1.5°, no contact as in the plan.
+#[test]
+fn a_plan_is_scheduled_and_its_schedule_reaches_the_plans_end() {
+    use crate::models::{Model, ModelOptions, Resolution};
+    use crate::planning::{PlanOptions, PlanStart, PlanTarget, plan};
+    let robot = crate::robot::Robot::builtin("paper-rmcr").unwrap();
+    let start = PlanStart::straight(&robot, 4.0, 90.0, Resolution::from_deg_mt(5.0, 0.5).unwrap()).unwrap();
+    let target = PlanTarget::new(&robot, crate::inverse::Target::new(220.0, None).unwrap(), vec![]).unwrap();
+    let options = PlanOptions { field_span_deg: 60.0, ..PlanOptions::default() };
+    let model = Model::new(ModelKind::Rod, &robot, &ModelOptions::default()).unwrap();
+    let p = plan(model, &start, &target, &options).unwrap();
+    assert!(p.reached(), "{:?}", p.stop);
+    let planned = p.scenario(&start);
+    let asked: Vec<f64> = planned
+        .steps
+        .iter()
+        .filter_map(|s| match s.action {
+            Action::Reprogram { to, .. } => Some(to.to_degrees()),
+            _ => None,
+        })
+        .collect();
+    assert_eq!(asked.len(), 2, "{planned:?}");
+    let s = schedule(&planned, &hcs(), &ScheduleOptions::default()).unwrap();
+    assert_eq!(s.reprograms.len(), 2);
+    for (r, a) in s.reprograms.iter().zip(&asked) {
+        assert!((r.target_deg - a).abs() < 1e-9 && (r.reached_deg - a).abs() < 1.5, "{r:?}");
+        assert!(r.current_ma == 130.0 && r.duration_s > 0.0 && r.hold_ma > 50.0 && r.hold_ma < 130.0, "{r:?}");
+    }
+    // MRM-1's column: 130 mA while a reprogram heats, the hold current after it
+    let col = s.modules.iter().position(|m| m == "MRM-1").unwrap();
+    let last = s.steps.iter().find(|p| p.name == s.reprograms[1].step).unwrap();
+    let after = s.rows.iter().find(|r| r.t_s > last.end_s + 1e-9).unwrap();
+    assert!((after.sma_current_ma[col] - s.reprograms[1].hold_ma).abs() < 1e-9, "{after:?}");
+    let during = s.rows.iter().find(|r| r.t_s > last.start_s + 0.1 && r.t_s < last.end_s).unwrap();
+    assert_eq!(during.sma_current_ma[col], 130.0);
+
+    let text = s.to_scenario_toml(&planned, "paper-hcs", robot_centre_mm(&planned.robot)).unwrap();
+    let played = file::from_toml_str(&text, "schedule.toml", None).unwrap();
+    let a = simulate::run(&planned, ModelKind::Rod).unwrap();
+    let b = simulate::run(&played, ModelKind::Rod).unwrap();
+    let (fa, fb) = (a.frames.last().unwrap(), b.frames.last().unwrap());
+    assert!((fa.tip.angle_deg - p.tip.angle_deg).abs() < 1e-6, "the plan's scenario ends at the plan's end");
+    let psi = |f: &crate::scenario::SimFrame| f.modules.iter().find(|m| m.name == "MRM-1").unwrap().psi_deg;
+    let d_angle = (fa.tip.angle_deg - fb.tip.angle_deg).abs();
+    let d_pos = (fa.tip.position_mm[0] - fb.tip.position_mm[0]).hypot(fa.tip.position_mm[1] - fb.tip.position_mm[1]);
+    assert!(d_angle < 1.5 && d_pos < 1.5, "tip {d_angle}° {d_pos} mm");
+    assert!((psi(fa) - psi(fb)).abs() < 1.5, "psi {} vs {}", psi(fa), psi(fb));
+    assert_eq!(fa.in_contact, fb.in_contact);
+    assert!(b.frames.iter().all(|f| f.converged && f.stable));
+}
+
+/// The paper's sequence: with Step-1 within MRM-1's reach (−100° instead of −225°) every
+/// reprogram step is scheduled — Step-1 and Step-2 (MRM-2 to −45°, inside its reach of
+/// about −47°) heat to within 1.5°, Step-4 and Step-5 (back to 0°) cool until the SMAS is
+/// cold, ending a few degrees short of rest where friction holds the housing (observed
+/// −8.3° and −1.0°), with no hold current. As written, Step-1 (−225°) is beyond the reach
+/// at 130 mA and is refused naming the step, the target and the reach (≈ −126° in 30 s);
+/// a psi on the far side of rest is refused too.
+#[test]
+fn the_paper_sequence_is_scheduled_within_the_reach_and_refused_beyond_it() {
+    let text = Scenario::builtin_text("paper-sequence").unwrap().replace("to_deg = -225.0", "to_deg = -100.0");
+    let sc = file::from_toml_str(&text, "paper-sequence-100.toml", None).unwrap();
+    let s = schedule(&sc, &hcs(), &ScheduleOptions::default()).unwrap();
+    let names: Vec<&str> = s.reprograms.iter().map(|r| r.step.as_str()).collect();
+    assert_eq!(names, ["Step-1", "Step-2", "Step-4", "Step-5"]);
+    for r in &s.reprograms[..2] {
+        assert!((r.reached_deg - r.target_deg).abs() < 1.5 && r.current_ma == 130.0 && r.hold_ma > 0.0, "{r:?}");
+    }
+    for r in &s.reprograms[2..] {
+        assert!(r.target_deg == 0.0 && r.current_ma == 0.0 && r.hold_ma == 0.0, "{r:?}");
+        assert!(r.reached_deg < 0.0 && r.reached_deg > -10.0 && r.duration_s > 1.0, "{r:?}");
+    }
+    let e = refused(schedule(&Scenario::builtin("paper-sequence").unwrap(), &hcs(), &ScheduleOptions::default()));
+    assert!(e.contains("step 'Step-1'") && e.contains("-225°") && e.contains("beyond the module's reach"), "{e}");
+    let reach: f64 = e.split("turns it to ").nth(1).unwrap().split('°').next().unwrap().parse().unwrap();
+    assert!((-135.0..-110.0).contains(&reach), "{e}");
+    let far = text.replace("to_deg = -100.0", "to_deg = 30.0");
+    let sc = file::from_toml_str(&far, "far.toml", None).unwrap();
+    let e = refused(schedule(&sc, &hcs(), &ScheduleOptions::default()));
+    assert!(e.contains("step 'Step-1'") && e.contains("30°") && e.contains("psi ≤ 0°"), "{e}");
 }
