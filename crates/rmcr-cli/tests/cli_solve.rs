@@ -156,3 +156,40 @@ fn solve_sensitivities_json_has_units_in_its_keys() {
     let o = rmcr(&["solve", "--field-mt", "0", "--sensitivities"]);
     assert_clean_failure(&o, &["non-zero field"]);
 }
+
+/// `rmcr solve --sources paper-hcs --sensitivities --json`: the field from the coil system
+/// (currents for the centre field of --field-mt/--field-deg), the sensitivities to each
+/// pair's current (`input = "coil_current"`, keys `…_per_A`) instead of the uniform field's;
+/// by the chain rule they give d(tip angle)/d(centre-field direction) = Σ_k dI_k/dα ·
+/// d(tip)/dI_k, which matches a central difference of two `rmcr solve --sources` at
+/// 120° ± 0.05° (1e-3 relative). pcc and an out-of-limit field are refused.
+#[test]
+fn solve_with_coils_gives_current_sensitivities() {
+    let solve = |deg: f64, sens: bool| {
+        let d = format!("{deg}");
+        let mut args = vec!["solve", "--sources", "paper-hcs", "--field-deg", &d, "--psi", "MRM-1=-60", "--json"];
+        if sens {
+            args.push("--sensitivities");
+        }
+        let o = rmcr(&args);
+        assert!(o.status.success(), "{}", stderr(&o));
+        serde_json::from_slice::<serde_json::Value>(&o.stdout).unwrap()
+    };
+    let v = solve(120.0, true);
+    let inputs = v["sensitivities"]["inputs"].as_array().unwrap();
+    let coil: Vec<&serde_json::Value> = inputs.iter().filter(|i| i["input"] == "coil_current").collect();
+    assert_eq!(coil.len(), 3);
+    assert!(inputs.iter().all(|i| i["input"] != "field_direction" && i["input"] != "field_magnitude"));
+    assert_eq!(coil.iter().map(|i| i["pair"].as_str().unwrap()).collect::<Vec<_>>(), ["x", "y", "z"]);
+    assert_eq!(coil[0]["unit"], "A");
+    let h = 0.05;
+    let (p, m) = (solve(120.0 + h, false), solve(120.0 - h, false));
+    let di = |k: usize| {
+        (p["sources"]["currents_a"][k].as_f64().unwrap() - m["sources"]["currents_a"][k].as_f64().unwrap()) / (2.0 * h)
+    };
+    let predicted: f64 = (0..3).map(|k| di(k) * coil[k]["tip_angle_deg_per_A"].as_f64().unwrap()).sum();
+    let fd = (p["tip"]["angle_deg"].as_f64().unwrap() - m["tip"]["angle_deg"].as_f64().unwrap()) / (2.0 * h);
+    assert!((predicted - fd).abs() <= 1e-3 * fd.abs(), "chain rule {predicted} vs differences {fd} deg/deg");
+    assert_clean_failure(&rmcr(&["solve", "--sources", "paper-hcs", "--model", "pcc"]), &["--model rod only"]);
+    assert_clean_failure(&rmcr(&["solve", "--sources", "paper-hcs", "--field-mt", "30"]), &["y pair", "limit"]);
+}

@@ -59,7 +59,7 @@ fn rate(s: &str) -> Result<f64, String> {
     }
 }
 
-fn triple(flag: &str, text: &str) -> Result<[f64; 3], CliError> {
+pub fn triple(flag: &str, text: &str) -> Result<[f64; 3], CliError> {
     let bad = || CliError::Flag(format!("{flag} {text}"), "expected three finite numbers X,Y,Z in mm".into());
     let v: Vec<f64> = text.split(',').map(|p| p.trim().parse::<f64>()).collect::<Result<_, _>>().map_err(|_| bad())?;
     match v.as_slice() {

@@ -57,6 +57,16 @@ pub struct Args {
     /// (docs/json.md, "sensitivities"; docs/inverse.md).
     #[arg(long)]
     pub sensitivities: bool,
+    /// Rod model: the field comes from this coil system (built-in set name or sources file
+    /// with one helmholtz-system) instead of a uniform field: --field-mt/--field-deg set its
+    /// centre field (currents I = G⁻¹B), and --sensitivities then gives d/d(current) of each
+    /// pair instead of the uniform field's.
+    #[arg(long, value_name = "NAME|FILE")]
+    pub sources: Option<String>,
+    /// With --sources: where the coil system's centre is, X,Y,Z in mm (default: the middle
+    /// of the straight robot).
+    #[arg(long, value_name = "X,Y,Z", allow_hyphen_values = true, requires = "sources")]
+    pub sources_offset_mm: Option<String>,
     /// Print the equilibrium as JSON (docs/json.md, "solve"; with --model rod3d the 3D report,
     /// docs/json.md "solve --model rod3d").
     #[arg(long)]
@@ -131,7 +141,35 @@ pub fn run(args: Args) -> CliResult {
         ));
     }
     let options = ModelOptions::default().with_rod(rod_options(&args)?).with_rod3d(rod3d_options(&args)?);
-    let model = Model::new(args.model, &robot, &options)?;
+    let mut model = Model::new(args.model, &robot, &options)?;
+    let mut controls = controls;
+    let mut coils = None;
+    if let Some(name) = &args.sources {
+        let Model::Rod(rod_model) = model else {
+            return Err(CliError::Flag(
+                format!("--sources {name}"),
+                format!("a coil system's field is taken by --model rod only, not {}", args.model.name()),
+            ));
+        };
+        let mut set = rmcr::magnetics::SourceSet::load(name).map_err(|e| match e {
+            rmcr::Error::UnknownName { .. } => CliError::Flag(format!("--sources {name}"), e.to_string()),
+            e => CliError::Lib(e),
+        })?;
+        let offset = match &args.sources_offset_mm {
+            Some(t) => super::schedule::triple("--sources-offset-mm", t)?,
+            None => rmcr::scenario::schedule::robot_centre_mm(&robot),
+        };
+        let d = rmcr::nalgebra::Vector3::new(offset[0], offset[1], offset[2]) * 1e-3;
+        for s in set.sources.iter_mut() {
+            s.translate(&d);
+        }
+        let currents =
+            set.set_coil_field(&controls.b).map_err(|e| CliError::Flag(format!("--sources {name}"), e.to_string()))?;
+        coils = Some((name.clone(), currents, offset));
+        model = Model::Rod(rod_model.with_background_coils(set)?);
+        controls.b = rmcr::nalgebra::Vector3::zeros();
+    }
+    let controls = controls;
     // rod3d's JSON is its 3D report (docs/json.md, "solve --model rod3d"), the same ramp
     // with its 3D events; every other output takes the planar view
     let json3 = args.json && args.model == ModelKind::Rod3d;
@@ -148,7 +186,8 @@ pub fn run(args: Args) -> CliResult {
         true => Some(rmcr::sensitivity::Sensitivities::all(&model, &state, &controls)?),
         false => None,
     };
-    let path_tip = if args.json { None } else { along_a_path(&robot, args.model, &options, &controls, &eq)? };
+    let path_tip =
+        if args.json || coils.is_some() { None } else { along_a_path(&robot, args.model, &options, &controls, &eq)? };
     if let Some(path) = &args.svg {
         let title = format!("{} — {} ({} model)", robot.name, psi_summary(&robot, &controls), eq.model);
         let doc = svg(&Scene { robot: &robot, eq: &eq, field_mt: args.field_mt, field_deg: args.field_deg, title });
@@ -159,17 +198,23 @@ pub fn run(args: Args) -> CliResult {
         eq3.events = events3;
         return print_json(&eq3);
     }
+    let coils_json = coils.as_ref().map(
+        |(name, currents, offset)| serde_json::json!({ "name": name, "currents_a": currents, "offset_mm": offset }),
+    );
     if args.json {
-        return match &sensitivities {
-            Some(s) => {
-                let mut v = serde_json::to_value(&eq).map_err(|e| CliError::Other(format!("JSON output: {e}")))?;
-                if let serde_json::Value::Object(o) = &mut v {
-                    o.insert("sensitivities".into(), super::sensitivities::to_json(s, &eq));
-                }
-                print_json(&v)
+        if sensitivities.is_none() && coils_json.is_none() {
+            return print_json(&eq);
+        }
+        let mut v = serde_json::to_value(&eq).map_err(|e| CliError::Other(format!("JSON output: {e}")))?;
+        if let serde_json::Value::Object(o) = &mut v {
+            if let Some(c) = coils_json {
+                o.insert("sources".into(), c);
             }
-            None => print_json(&eq),
-        };
+            if let Some(s) = &sensitivities {
+                o.insert("sensitivities".into(), super::sensitivities::to_json(s, &eq));
+            }
+        }
+        return print_json(&v);
     }
     outln!(
         "{} ({} model): {}, {}, {} iterations, residual {:.1e}",
@@ -180,6 +225,16 @@ pub fn run(args: Args) -> CliResult {
         eq.iterations,
         eq.residual
     );
+    if let Some((name, i, _)) = &coils {
+        outln!(
+            "field from {name}: currents x {:.4} A, y {:.4} A, z {:.4} A (centre field {} mT at {}°)",
+            i[0],
+            i[1],
+            i[2],
+            args.field_mt,
+            args.field_deg
+        );
+    }
     outln!("tip: ({:.3}, {:.3}) mm, angle {:.3}°", eq.tip.position_mm[0], eq.tip.position_mm[1], eq.tip.angle_deg);
     if args.model == ModelKind::Rod3d {
         let tip = model.report3(&state, &controls)?.tip;

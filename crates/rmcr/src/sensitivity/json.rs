@@ -33,6 +33,9 @@ fn column(s: &Sensitivities, eq: &Equilibrium, input: &Input) -> Value {
         Input::YoungsModulus { material } => ("youngs_modulus", Some(("material", material.clone()))),
         Input::Moment { module, .. } => ("moment", Some(("module", module.clone()))),
         Input::BaseAngle => ("base_angle", None),
+        Input::CoilCurrent { pair } => {
+            ("coil_current", Some(("pair", super::PAIRS.get(*pair).unwrap_or(&"?").to_string())))
+        }
     };
     m.insert("input".into(), json!(kind));
     if let Some((k, v)) = name {

@@ -80,6 +80,12 @@ pub enum Input {
     },
     /// Angle of the clamped base, rad.
     BaseAngle,
+    /// Current of one pair of the coil system the field comes from (rod model with
+    /// background coils), A.
+    CoilCurrent {
+        /// 0, 1, 2: the x, y, z pair.
+        pair: usize,
+    },
 }
 
 impl Input {
@@ -170,6 +176,7 @@ impl Input {
             Input::FieldDirection | Input::Psi { .. } | Input::BaseAngle => ("deg", 1f64.to_radians()),
             Input::YoungsModulus { .. } => ("kPa", 1e3),
             Input::Moment { .. } => ("mAm2", 1e-3),
+            Input::CoilCurrent { .. } => ("A", 1.0),
         }
     }
 
@@ -183,9 +190,13 @@ impl Input {
             Input::YoungsModulus { material } => format!("youngs_modulus:{material}"),
             Input::Moment { module, .. } => format!("moment:{module}"),
             Input::BaseAngle => "base_angle".into(),
+            Input::CoilCurrent { pair } => format!("coil_current:{}", PAIRS.get(*pair).unwrap_or(&"?")),
         }
     }
 }
+
+/// The coil pairs' short names, as in [`Input::CoilCurrent`]'s name and the JSON.
+pub const PAIRS: [&str; 3] = ["x", "y", "z"];
 
 /// The name a segment's material goes by as an [`Input`]: its name, or
 /// `inline (SEGMENT)` for a modulus given on the segment itself.
@@ -297,9 +308,24 @@ pub struct Sensitivities {
 }
 
 impl Sensitivities {
-    /// The sensitivities to every input of the robot ([`Input::all`]).
+    /// The sensitivities to every input of the robot ([`Input::all`]); for a rod model whose
+    /// field comes from a coil system ([`RodModel::with_background_coils`](crate::models::rod::RodModel::with_background_coils))
+    /// also to each pair's current — and then, with no uniform field in the controls, to
+    /// the currents instead of the uniform field's magnitude and direction.
     pub fn all(model: &Model, state: &ModelState, controls: &Controls) -> Result<Sensitivities> {
-        let inputs = Input::all(crate::models::PathModel::robot(model));
+        let mut inputs = Input::all(crate::models::PathModel::robot(model));
+        if let Model::Rod(m) = model
+            && m.coils().is_some()
+        {
+            if controls.magnitude() == 0.0 {
+                inputs.retain(|i| !matches!(i, Input::FieldMagnitude | Input::FieldDirection));
+            }
+            let at = inputs.iter().position(|i| matches!(i, Input::Psi { .. } | Input::YoungsModulus { .. }));
+            let at = at.unwrap_or(inputs.len());
+            for pair in (0..3).rev() {
+                inputs.insert(at, Input::CoilCurrent { pair });
+            }
+        }
         Self::of(model, state, controls, &inputs)
     }
 

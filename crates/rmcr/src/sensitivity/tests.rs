@@ -45,6 +45,9 @@ fn moved(robot: &Robot, controls: &Controls, input: &Input, t: f64) -> (Robot, C
             r.module_mut(&name).unwrap().magnet.moment += t;
         }
         Input::BaseAngle => r.base.angle += t,
+        Input::CoilCurrent { .. } => {
+            unreachable!("coil currents are checked by coil_current_sensitivities_match_re_solves")
+        }
     }
     (r, c)
 }
@@ -325,4 +328,82 @@ fn every_random_robot_matches_re_solves() {
         eprintln!("case {} ({}): {}", b.0, if b.1 { "rod" } else { "pcc" }, b.2);
     }
     assert!(bad.is_empty(), "{} of the random robots' sensitivities differ from their re-solves", bad.len());
+}
+
+/// paper-rmcr (rod) in the field of the paper's coil system `paper-hcs` centred on the
+/// straight robot's middle, with `currents` (A) and no uniform field.
+fn in_coils(robot: &Robot, currents: [f64; 3]) -> Model {
+    use crate::models::rod::{RodModel, RodOptions};
+    let mut set = crate::magnetics::SourceSet::builtin("paper-hcs").unwrap();
+    let c = crate::scenario::schedule::robot_centre_mm(robot);
+    let d = nalgebra::Vector3::new(c[0], c[1], c[2]) * 1e-3;
+    for s in set.sources.iter_mut() {
+        s.translate(&d);
+    }
+    set.coil_system_mut().unwrap().set_currents(currents).unwrap();
+    Model::Rod(RodModel::new(robot, RodOptions::default()).unwrap().with_background_coils(set).unwrap())
+}
+
+/// Coil currents as inputs (issue part 1, "each coil current when the field comes from
+/// coils"): paper-rmcr (rod) in paper-hcs's field, currents making 4 mT at 120° at the
+/// centre (x and y pairs both on), MRM-1 at −60°; the uniform-field inputs are replaced by
+/// the three currents, and d(output)/d(I_k) (the chain rule through the field and its
+/// gradient at every magnet, exact since the field is linear in each current) matches
+/// central differences of re-solves with pair k's current moved by ±10⁻³ A, warm-started
+/// from the state, to 10⁻⁵ of each column's largest entry. The z pair's in-plane field
+/// vanishes in the robot's plane, so its column is zero. A model without coils refuses the
+/// input, and so does pcc.
+#[test]
+fn coil_current_sensitivities_match_re_solves() {
+    let robot = Robot::builtin("paper-rmcr").unwrap();
+    let controls = Controls::new(&robot).psi_deg("MRM-1", -60.0).unwrap();
+    assert_eq!(controls.magnitude(), 0.0);
+    let sys = crate::magnetics::SourceSet::builtin("paper-hcs").unwrap().coil_system().unwrap().clone();
+    let a = 120f64.to_radians();
+    let currents = sys.currents_for_field(&(nalgebra::Vector3::new(a.cos(), a.sin(), 0.0) * 4e-3)).unwrap();
+    let model = in_coils(&robot, currents);
+    let (state, _) = crate::models::ramp_from_straight(&model, &controls).unwrap();
+    let s = Sensitivities::all(&model, &state, &controls).unwrap();
+    assert!(!s.inputs.iter().any(|i| matches!(i, Input::FieldMagnitude | Input::FieldDirection)));
+    assert_eq!(&s.inputs[..3], &[0, 1, 2].map(|pair| Input::CoilCurrent { pair }));
+    let h = 1e-3;
+    for pair in 0..3 {
+        let j = s.inputs.iter().position(|i| *i == Input::CoilCurrent { pair }).unwrap();
+        let solve = |t: f64| {
+            let mut c = currents;
+            c[pair] += t;
+            let m = in_coils(&robot, c);
+            let (st, events) = m.follow(&state, &|_| controls.clone()).unwrap();
+            assert!(events.is_empty());
+            values(&m.report(&st, &controls).unwrap(), &s.outputs)
+        };
+        let (p, m) = (solve(h), solve(-h));
+        let scale = s.jacobian.column(j).iter().take(3).fold(0.0f64, |a, x| a.max(x.abs()));
+        for (r, o) in s.outputs.iter().enumerate() {
+            let fd = (p[r] - m[r]) / (2.0 * h);
+            let exact = s.jacobian[(r, j)];
+            let bound = 1e-5 * scale.max(1e-6) + 1e-9;
+            let bound = if matches!(o, Output::TipAngle | Output::ModuleAxis(_) | Output::ModuleMoment(_)) {
+                1e-5 * s.jacobian.column(j).iter().skip(2).fold(0.0f64, |a, x| a.max(x.abs())).max(1e-6) + 1e-9
+            } else {
+                bound
+            };
+            assert!((fd - exact).abs() <= bound, "pair {pair} d{o:?}/dI: exact {exact:e}, differences {fd:e}");
+        }
+        if pair < 2 {
+            assert!(s.jacobian[(2, j)].abs() > 1e-3, "pair {pair} turns the tip: {}", s.jacobian[(2, j)]);
+        } else {
+            assert!(s.jacobian.column(j).iter().all(|x| x.abs() < 1e-9), "z pair: {}", s.jacobian.column(j));
+        }
+    }
+    // the uniform-field model has no coil currents; pcc takes the uniform field only
+    let plain = Model::new(ModelKind::Rod, &robot, &ModelOptions::default()).unwrap();
+    let c4 = controls.clone().field_mt_deg(4.0, 120.0);
+    let (st, _) = crate::models::ramp_from_straight(&plain, &c4).unwrap();
+    let e = Sensitivities::of(&plain, &st, &c4, &[Input::CoilCurrent { pair: 0 }]).unwrap_err().to_string();
+    assert!(e.contains("coil system"), "{e}");
+    let pcc = Model::new(ModelKind::Pcc, &robot, &ModelOptions::default()).unwrap();
+    let (st, _) = crate::models::ramp_from_straight(&pcc, &c4).unwrap();
+    let e = Sensitivities::of(&pcc, &st, &c4, &[Input::CoilCurrent { pair: 0 }]).unwrap_err().to_string();
+    assert!(e.contains("uniform field only"), "{e}");
 }

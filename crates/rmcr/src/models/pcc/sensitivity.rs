@@ -174,6 +174,11 @@ impl Linearisation for PccLinear<'_> {
                 let (p, m) = (with(moment + h), with(moment - h));
                 self.difference((&p, b, psi), (&m, b, psi), 2.0 * h, out);
             }
+            Input::CoilCurrent { .. } => {
+                return Err(Error::Invalid {
+                    message: "the pcc model takes the uniform field only; coil-current sensitivities need --model rod with --sources".into(),
+                });
+            }
             Input::BaseAngle => {
                 // affine in the base angle (it enters the first arc's bending only)
                 let (mut p, mut m) = (chain.clone(), chain.clone());

@@ -290,6 +290,9 @@ pub struct RodModel {
     layout: Layout,
     options: RodOptions,
     background: Option<Arc<dyn FieldSource>>,
+    /// The three-axis coil system of the background, when it has one: its currents are
+    /// inputs of the sensitivities (`sensitivity::Input::CoilCurrent`).
+    coils: Option<crate::magnetics::HelmholtzSystem>,
     pairs: Vec<Pair>,
     barrier: Barrier,
     dead_loads: Vec<PlacedLoad>,
@@ -338,6 +341,7 @@ impl RodModel {
             layout,
             options,
             background: None,
+            coils: None,
             pairs,
             dead_loads,
             thinnest_radius,
@@ -349,6 +353,21 @@ impl RodModel {
     pub fn with_background(mut self, source: Arc<dyn FieldSource>) -> Self {
         self.background = Some(source);
         self
+    }
+
+    /// Adds the field sources `set` as the background ([`with_background`](Self::with_background)),
+    /// with its three-axis coil system (it must have exactly one) known as such: the
+    /// sensitivities then take each pair's current as an input.
+    pub fn with_background_coils(mut self, set: crate::magnetics::SourceSet) -> Result<Self> {
+        self.coils = Some(set.coil_system()?.clone());
+        self.background = Some(Arc::new(set));
+        Ok(self)
+    }
+
+    /// The background's coil system, when the background was given with
+    /// [`with_background_coils`](Self::with_background_coils).
+    pub fn coils(&self) -> Option<&crate::magnetics::HelmholtzSystem> {
+        self.coils.as_ref()
     }
 
     /// The robot.

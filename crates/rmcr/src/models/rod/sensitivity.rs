@@ -282,6 +282,30 @@ impl Linearisation for RodLinear<'_> {
                 self.difference((b, &p), (b, &m), 2.0, out)
             }
             Input::YoungsModulus { material } => self.modulus_rate(material, out),
+            Input::CoilCurrent { pair } => {
+                // the background is linear in each pair's current and enters the gradient
+                // through −m·B(P) (torques from B, forces from ∇B at every magnet), so
+                // ∂g/∂I_k = g(with pair k at 1 A added) − g: exact
+                let coils = self.model.coils.as_ref().ok_or_else(|| Error::Invalid {
+                    message: "coil-current sensitivities need a model whose field comes from a coil system (rmcr solve --sources)".into(),
+                })?;
+                let unit = crate::magnetics::HelmholtzPair {
+                    current: 1.0,
+                    ..*coils
+                        .pairs
+                        .get(*pair)
+                        .ok_or_else(|| Error::out_of_range("coil pair", *pair as f64, "0, 1 or 2"))?
+                };
+                let mut g0 = Vec::new();
+                let with = Loads { b, psi: &psi, factor: self.factor, extra: Some(&unit) };
+                Self::gradient(self.model, &self.theta, &with, &mut self.ws, &mut self.scratch, false)?;
+                let without = Loads { b, psi: &psi, factor: self.factor, extra: None };
+                Self::gradient(self.model, &self.theta, &without, &mut self.ws, &mut g0, false)?;
+                for ((o, p), m) in out.iter_mut().zip(&self.scratch).zip(&g0) {
+                    *o = p - m;
+                }
+                Ok(())
+            }
             Input::Moment { index, .. } => {
                 let modules = self.model.layout.modules.len();
                 let moment = self
