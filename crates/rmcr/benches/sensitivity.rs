@@ -25,7 +25,24 @@ fn bench(c: &mut Criterion) {
             })
         });
     }
+    // where the rod's time goes: the linearisation and conditioning alone, then one input
+    // of each kind
     let model = Model::new(ModelKind::Rod, &robot, &ModelOptions::default()).expect("model");
+    let controls = at.clone().psi_deg("MRM-1", -90.0).expect("psi");
+    let (state, _) = rmcr::models::ramp_from_straight(&model, &controls).expect("solve");
+    let each = [
+        ("no input", vec![]),
+        ("psi", vec![Input::parse(&robot, "psi:MRM-1").expect("input")]),
+        ("moment", vec![Input::parse(&robot, "moment:MRM-1").expect("input")]),
+        ("modulus", vec![Input::parse(&robot, "youngs_modulus:ecoflex-00-30").expect("input")]),
+    ];
+    for (name, inputs) in each {
+        c.bench_function(&format!("sensitivity rod paper-rmcr {name}"), |b| {
+            b.iter(|| {
+                Sensitivities::of(black_box(&model), black_box(&state), &controls, &inputs).expect("sensitivities")
+            })
+        });
+    }
     let (state, _) = rmcr::models::ramp_from_straight(&model, &at).expect("solve");
     let end = at.clone().psi_deg("MRM-1", -225.0).expect("psi");
     let (state, _) = model.follow(&state, &|s| at.clone().psi_deg("MRM-1", -225.0 * s).expect("psi")).expect("step 1");

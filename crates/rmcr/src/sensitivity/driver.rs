@@ -20,14 +20,17 @@ pub(super) fn run<L: Linearisation>(lin: &mut L, inputs: &[Input]) -> Result<Sen
         rhs.copy_from_slice(&v);
         lin.solve(&mut v);
         // one step of iterative refinement: the stiff contact directions carry little of v
-        // and the most of its round-off
-        lin.mul(&v, &mut hv);
-        for k in 0..n {
-            r[k] = rhs[k] - hv[k];
-        }
-        lin.solve(&mut r);
-        for k in 0..n {
-            v[k] += r[k];
+        // and the most of its round-off (without active contact the factor's own round-off
+        // is far below the tests' 10⁻⁵, and the step is left out)
+        if lin.refine() {
+            lin.mul(&v, &mut hv);
+            for k in 0..n {
+                r[k] = rhs[k] - hv[k];
+            }
+            lin.solve(&mut r);
+            for k in 0..n {
+                v[k] += r[k];
+            }
         }
         v.iter_mut().for_each(|x| *x = -*x);
         state.column_mut(j).copy_from_slice(&v);

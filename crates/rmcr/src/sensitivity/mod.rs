@@ -383,6 +383,11 @@ pub(crate) trait Linearisation {
     /// The reported quantities at unknowns `x` with `input` moved by `t` (only inputs that
     /// the outputs depend on directly: psi, base angle), into `out`.
     fn evaluate_outputs(&self, x: &[f64], input: &Input, t: f64, out: &mut Vec<f64>);
+    /// Whether the solves need a step of iterative refinement (stiff contact directions,
+    /// whose round-off the refinement removes). Default: true.
+    fn refine(&self) -> bool {
+        true
+    }
     /// Whether [`exact_rates`](Self::exact_rates) gives every output (then no differences
     /// are taken). Default: false.
     fn all_rates_exact(&self) -> bool {

@@ -38,6 +38,8 @@ pub(crate) struct RodLinear<'a> {
     min_active_gap: f64,
     /// A copy of the model whose layout the parameter differences move.
     moved: Option<Box<RodModel>>,
+    /// The frames (nodes, tangents) at θ*, for the closed-form output rates.
+    frames0: Frames,
     scratch: Vec<f64>,
 }
 
@@ -94,7 +96,7 @@ impl RodModel {
                 None => contacts.push((a, b, vec![i])),
             }
         }
-        Ok(RodLinear {
+        let mut lin = RodLinear {
             model: self,
             b: planar.b,
             psi: planar.psi,
@@ -105,8 +107,11 @@ impl RodModel {
             contacts,
             min_active_gap,
             moved: None,
+            frames0: Frames { nodes: Vec::new(), tangents: Vec::new() },
             scratch: Vec::new(),
-        })
+        };
+        lin.frames0 = lin.frames(&state.theta, 0.0);
+        Ok(lin)
     }
 }
 
@@ -444,6 +449,10 @@ impl Linearisation for RodLinear<'_> {
         true
     }
 
+    fn refine(&self) -> bool {
+        !self.contacts.is_empty()
+    }
+
     /// Every output in closed form along (`v`, 1), from the rod's kinematics: node k moves
     /// by Σ_{i<k} l_i n_i dθ_i, a point at offset a on element e by that plus a n_e dθ_e, an
     /// angle by its unknown's rate. The contact forces F = Σ −b′(g_i) over the active
@@ -452,7 +461,7 @@ impl Linearisation for RodLinear<'_> {
         let model = self.model;
         let layout = &model.layout;
         let db = if *input == Input::BaseAngle { 1.0 } else { 0.0 };
-        let f = self.frames(&self.theta, 0.0);
+        let f = &self.frames0;
         let rate = |e: usize| layout.elements[e].dof.map_or(db, |d| v[d]);
         let mut node_rate = Vec::with_capacity(layout.elements.len() + 1);
         let mut acc = Vector2::zeros();
@@ -485,8 +494,8 @@ impl Linearisation for RodLinear<'_> {
             let mut df = 0.0;
             for &i in pairs {
                 let p = &model.pairs[i];
-                let (a0, a1) = p.a.ends(layout, &f);
-                let (b0, b1) = p.b.ends(layout, &f);
+                let (a0, a1) = p.a.ends(layout, f);
+                let (b0, b1) = p.b.ends(layout, f);
                 let radii = p.a.radius + p.b.radius;
                 let prims = [
                     (a0, (p.a.element, p.a.offset0), b0, b1, &p.b),
