@@ -113,6 +113,9 @@ fn bad_input_fails_with_exit_code_2() {
         (vec!["--target-tip-mm", "1"], "--target-tip-mm"),
         (vec!["--from", "paper-sequence", "--robot", "paper-rmcr"], "--robot"),
         (vec!["--attached", "MRM-1,MRM-2", "--model", "pcc"], "pcc"),
+        (vec!["--field-mt-values", "2,x"], "--field-mt-values"),
+        (vec!["--field-mt-values", "2,12"], "lattice field magnitude"),
+        (vec!["--field-mt-per-s", "0"], "field ramp rate"),
     ] {
         let mut a = vec!["plan", "--target-tip-deg", "300", "--out", &o];
         a.extend(args.iter().copied());

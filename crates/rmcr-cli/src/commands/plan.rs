@@ -62,6 +62,14 @@ pub struct Args {
     /// Field direction slew rate of the coil system, degrees per second.
     #[arg(long, default_value_t = 90.0)]
     pub slew_deg_per_s: f64,
+    /// Field magnitudes of the lattice, mT, comma-separated (e.g. 2,4,6; the start's is
+    /// added; each within 0 < B ≤ 8). Default: the start's magnitude only.
+    #[arg(long, value_name = "B,B,...")]
+    pub field_mt_values: Option<String>,
+    /// Field magnitude ramp rate of the coil system, mT per second (the cost of a move on
+    /// the magnitude axis and of the refinement's magnitude change).
+    #[arg(long, default_value_t = 8.0)]
+    pub field_mt_per_s: f64,
     /// Snaps on the way: `report` (taken and listed) or `forbid` (never taken).
     #[arg(long, default_value = "report", value_parser = ["report", "forbid"])]
     pub snaps: String,
@@ -212,6 +220,21 @@ pub fn run(args: Args) -> CliResult {
         field_span_deg: args.field_span_deg,
         psi_step_deg: args.psi_step_deg,
         slew_deg_per_s: args.slew_deg_per_s,
+        field_rate_mt_per_s: args.field_mt_per_s,
+        field_mt_values: match &args.field_mt_values {
+            Some(t) => t
+                .split(',')
+                .map(|v| {
+                    v.trim().parse::<f64>().map_err(|_| {
+                        CliError::Flag(
+                            format!("--field-mt-values {t}"),
+                            format!("'{}' is not a number of mT", v.trim()),
+                        )
+                    })
+                })
+                .collect::<Result<Vec<f64>, CliError>>()?,
+            None => Vec::new(),
+        },
         snaps,
         window_deg: args.window_deg,
         window_mm: args.window_mm,

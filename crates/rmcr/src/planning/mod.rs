@@ -6,7 +6,8 @@
 //! ±180° around the start's, unwrapped), each reprogrammable module's psi the values
 //! ψ₀ + jΔψ inside its range (the robot's `psi_range_deg`, or a derived reach,
 //! [`reach`]; without one ±360° around the start's) plus the range's ends; the field
-//! magnitude stays the start's. Neighbours differ in one control by one lattice step.
+//! magnitude stays the start's unless [`PlanOptions::field_mt_values`] gives an axis of
+//! magnitudes (the start's added). Neighbours differ in one control by one lattice step.
 //!
 //! **Nodes and edges.** A node is a lattice point *and* the equilibrium the robot stands in
 //! there: the robot is hysteretic, so the same controls reached along different paths can
@@ -17,8 +18,8 @@
 //! is a step the robot can make; edges whose path snaps are dropped when
 //! [`SnapPolicy::Forbid`] is asked, else taken and reported.
 //!
-//! **Costs** are seconds: a field turn Δα takes |Δα| / slew (a field magnitude change
-//! |ΔB| / its ramp rate); a psi change heats or cools the module's SMA spring: moving away
+//! **Costs** are seconds: a field turn Δα takes |Δα| / slew, a field magnitude change
+//! |ΔB| / its ramp rate (default 8 mT/s); a psi change heats or cools the module's SMA spring: moving away
 //! from the module's rest psi at the heating rate, toward it at the cooling rate (mean
 //! rates of the SMA model's heat step, [`HEAT_RATE_DEG_PER_S`], [`COOL_RATE_DEG_PER_S`]).
 //!
@@ -141,9 +142,12 @@ pub struct PlanOptions {
     pub psi_step_deg: f64,
     /// Field direction slew rate of the coil system, deg/s (default 90).
     pub slew_deg_per_s: f64,
-    /// Field magnitude ramp rate, mT/s (default 8; the refinement may change the magnitude
-    /// with a position target).
+    /// Field magnitude ramp rate, mT/s (default 8): the cost of a move on the magnitude
+    /// axis, and of the refinement's magnitude change with a position target.
     pub field_rate_mt_per_s: f64,
+    /// Field magnitudes of the lattice, mT (empty, the default: the start's only). The
+    /// start's magnitude is added; each value within `field_range_mt`, above 0.
+    pub field_mt_values: Vec<f64>,
     /// Heating rate of a module's SMA, deg/s (default [`HEAT_RATE_DEG_PER_S`]).
     pub heat_rate_deg_per_s: f64,
     /// Cooling rate, deg/s (default [`COOL_RATE_DEG_PER_S`]).
@@ -178,6 +182,7 @@ impl Default for PlanOptions {
             psi_step_deg: 45.0,
             slew_deg_per_s: 90.0,
             field_rate_mt_per_s: 8.0,
+            field_mt_values: Vec::new(),
             heat_rate_deg_per_s: HEAT_RATE_DEG_PER_S,
             cool_rate_deg_per_s: COOL_RATE_DEG_PER_S,
             module_rates: Vec::new(),
@@ -232,6 +237,23 @@ impl PlanOptions {
                     self.field_span_deg, self.field_step_deg
                 ),
             });
+        }
+        let [lo, hi] = self.field_range_mt;
+        if self.field_mt_values.len() > 1000 {
+            return Err(Error::out_of_range(
+                "field magnitudes of the lattice",
+                self.field_mt_values.len() as f64,
+                "at most 1000 values",
+            ));
+        }
+        for &v in &self.field_mt_values {
+            if !(v.is_finite() && v > 0.0 && v >= lo && v <= hi) {
+                return Err(Error::out_of_range(
+                    "lattice field magnitude (mT)",
+                    v,
+                    format!("0 < value, within the field range {lo}–{hi} mT"),
+                ));
+            }
         }
         if !(1..=1_000_000).contains(&self.max_edges) {
             return Err(Error::out_of_range("edge budget", self.max_edges as f64, "1 to 1000000 edges"));
@@ -442,7 +464,8 @@ impl Plan {
     }
 }
 
-/// A lattice point: the field direction index and each reprogrammable module's psi index.
+/// A lattice point: the field direction index and each reprogrammable module's psi index,
+/// then (with a magnitude axis) the field magnitude's index.
 type Point = (i64, Vec<usize>);
 
 struct Node {
@@ -523,6 +546,16 @@ struct Lattice {
     alpha0: f64,
     kmax: i64,
     psi: Vec<PsiAxis>,
+    /// The field magnitudes, mT, ascending (empty: the start's only, no axis).
+    mags: Vec<f64>,
+}
+
+/// Which control a lattice move changes.
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum Axis {
+    Field,
+    Psi(usize),
+    Magnitude,
 }
 
 impl Lattice {
@@ -554,7 +587,19 @@ impl Lattice {
             idx.push(i0);
         }
         let kmax = (o.field_span_deg / o.field_step_deg + 1e-9).floor() as i64;
-        Ok((Lattice { alpha0: sp.angle.to_degrees(), kmax, psi }, (0, idx)))
+        let mut mags = Vec::new();
+        if !o.field_mt_values.is_empty() {
+            let b0 = sp.magnitude / MT;
+            mags = o.field_mt_values.clone();
+            mags.push(b0);
+            mags.sort_by(f64::total_cmp);
+            mags.dedup_by(|a, b| (*a - *b).abs() < 1e-9);
+            let i0 = mags.iter().position(|v| (v - b0).abs() < 1e-9).expect("the start is on its axis");
+            // the start's own value exactly
+            mags[i0] = b0;
+            idx.push(i0);
+        }
+        Ok((Lattice { alpha0: sp.angle.to_degrees(), kmax, psi, mags }, (0, idx)))
     }
 }
 
@@ -593,6 +638,9 @@ pub fn plan(model: Model, start: &PlanStart, target: &PlanTarget, options: &Plan
         (-lattice.kmax..=lattice.kmax).map(|k| lattice.alpha0 + k as f64 * options.field_step_deg).collect(),
     )];
     axes.extend(lattice.psi.iter().map(|a| (format!("psi:{}", a.name), a.values.clone())));
+    if !lattice.mags.is_empty() {
+        axes.push(("field-mt".to_string(), lattice.mags.clone()));
+    }
 
     let mut nodes = vec![Node {
         point: p0.clone(),
@@ -639,14 +687,24 @@ pub fn plan(model: Model, start: &PlanStart, target: &PlanTarget, options: &Plan
                 let mut point = n.point.clone();
                 let mut sp = n.sp.clone();
                 let (action, cost_s) = match which {
-                    None => {
+                    Axis::Magnitude => {
+                        let m = lattice.psi.len();
+                        let (i, j) = (n.point.1[m], (n.point.1[m] as i64 + dj) as usize);
+                        point.1[m] = j;
+                        let (from, to) = (lattice.mags[i], lattice.mags[j]);
+                        sp.magnitude = to * MT;
+                        let deg = lattice.alpha0 + n.point.0 as f64 * options.field_step_deg;
+                        let mv = Move::Field { to_deg: deg, magnitude_mt: Some(to) };
+                        (mv, (to - from).abs() / options.field_rate_mt_per_s)
+                    }
+                    Axis::Field => {
                         point.0 += dk;
                         let from = lattice.alpha0 + n.point.0 as f64 * options.field_step_deg;
                         let to = lattice.alpha0 + point.0 as f64 * options.field_step_deg;
                         sp.angle = to.to_radians();
                         (Move::Field { to_deg: to, magnitude_mt: None }, (to - from).abs() / options.slew_deg_per_s)
                     }
-                    Some(m) => {
+                    Axis::Psi(m) => {
                         let a = &lattice.psi[m];
                         let j = (n.point.1[m] as i64 + dj) as usize;
                         point.1[m] = j;
@@ -718,19 +776,28 @@ pub fn plan(model: Model, start: &PlanStart, target: &PlanTarget, options: &Plan
     Ok(assemble(&robot, target, &nodes, closest, Vec::new(), stop, (expanded, edges), axes))
 }
 
-/// The lattice moves from `p`: (field index change, module, psi index change).
-fn neighbours(l: &Lattice, p: &Point) -> Vec<(i64, Option<usize>, i64)> {
+/// The lattice moves from `p`: (field index change, axis, psi or magnitude index change).
+fn neighbours(l: &Lattice, p: &Point) -> Vec<(i64, Axis, i64)> {
     let mut out = Vec::new();
     for dk in [-1i64, 1] {
         if (p.0 + dk).abs() <= l.kmax {
-            out.push((dk, None, 0));
+            out.push((dk, Axis::Field, 0));
         }
     }
     for (m, axis) in l.psi.iter().enumerate() {
         for dj in [-1i64, 1] {
             let j = p.1[m] as i64 + dj;
             if j >= 0 && (j as usize) < axis.values.len() {
-                out.push((0, Some(m), dj));
+                out.push((0, Axis::Psi(m), dj));
+            }
+        }
+    }
+    if !l.mags.is_empty() {
+        let m = l.psi.len();
+        for dj in [-1i64, 1] {
+            let j = p.1[m] as i64 + dj;
+            if j >= 0 && (j as usize) < l.mags.len() {
+                out.push((0, Axis::Magnitude, dj));
             }
         }
     }

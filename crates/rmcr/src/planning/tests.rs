@@ -233,3 +233,43 @@ fn the_plan_is_no_slower_than_the_papers_step_1_to_3() {
     assert!(lattice <= cost + 1e-9, "plan {lattice} s vs the paper's {cost} s");
     assert!(p.total_s < cost, "{} vs {cost}", p.total_s);
 }
+
+/// The field magnitude as a lattice axis: with psi held (ranges of one value) and the field
+/// within 30° of its start, a tip angle that the robot takes only at 8 mT and 120° (0.5°
+/// window, no refinement) is not reachable on the default lattice (magnitude fixed at the
+/// start's 4 mT) and is reached with `field_mt_values` = 2, 6, 8 — through a magnitude
+/// move costing |ΔB| / 8 mT/s; the plan's scenario, simulated, ends at the plan's tip.
+#[test]
+fn a_target_reachable_only_at_another_field_magnitude() {
+    let mut robot = Robot::builtin("paper-rmcr").unwrap();
+    for name in ["MRM-1", "MRM-2"] {
+        robot.module_mut(name).unwrap().psi_range = Some([0.0, 0.0]);
+    }
+    let s = start(&robot);
+    let mut f = s.follower(rod(&robot)).unwrap();
+    let mut sp = f.setpoint().clone();
+    sp.angle = 120f64.to_radians();
+    f.follow_to(&sp, &mut |_| {}).unwrap();
+    sp.magnitude = 8.0 * MT;
+    f.follow_to(&sp, &mut |_| {}).unwrap();
+    let goal = f.equilibrium().tip.angle_deg;
+    let target = PlanTarget::new(&robot, Target::new(goal, None).unwrap(), vec![]).unwrap();
+    let o = PlanOptions { field_span_deg: 30.0, refine: false, window_deg: 0.5, ..PlanOptions::default() };
+    let p = plan(rod(&robot), &s, &target, &o).unwrap();
+    assert_eq!(p.stop, PlanStop::Exhausted, "{p:?}");
+    assert!(p.error_deg.abs() > 0.5, "{}", p.error_deg);
+    let o = PlanOptions { field_mt_values: vec![2.0, 6.0, 8.0], ..o };
+    let p = plan(rod(&robot), &s, &target, &o).unwrap();
+    assert!(p.reached(), "{:?}", p.stop);
+    assert!(p.error_deg.abs() <= 0.5, "{}", p.error_deg);
+    assert_eq!(p.axes.last().unwrap(), &("field-mt".to_string(), vec![2.0, 4.0, 6.0, 8.0]));
+    let mags: Vec<&PlanMove> =
+        p.moves.iter().filter(|m| matches!(m.action, Move::Field { magnitude_mt: Some(_), .. })).collect();
+    assert!(!mags.is_empty(), "{:?}", p.moves);
+    assert!(mags.iter().all(|m| (m.cost_s - 2.0 / 8.0).abs() < 1e-12), "one 2 mT lattice step each: {mags:?}");
+    let sim = crate::scenario::simulate::run(&p.scenario(&s), ModelKind::Rod).unwrap();
+    let end = sim.frames.last().unwrap();
+    assert!((end.tip.angle_deg - p.tip.angle_deg).abs() < 1e-9, "{} vs {}", end.tip.angle_deg, p.tip.angle_deg);
+    let bad = PlanOptions { field_mt_values: vec![9.0], ..PlanOptions::default() };
+    assert!(bad.check().unwrap_err().to_string().contains("lattice field magnitude"));
+}
