@@ -51,6 +51,11 @@ pub struct Args {
     /// Damping of the least-squares step, relative to diag(JᵀJ).
     #[arg(long, default_value_t = 0.01, value_parser = damping)]
     pub damping: f64,
+    /// Weight μ of a pull of the free controls toward their start values (0 ≤ μ ≤ 1e6;
+    /// default 0: none). Against the drift along a weakly seen combination of controls when
+    /// the path has more rows than free controls (docs/inverse.md, tracking).
+    #[arg(long, default_value_t = 0.0, value_parser = damping)]
+    pub regularisation: f64,
     /// Print the result as JSON (docs/json.md, "track").
     #[arg(long)]
     pub json: bool,
@@ -73,7 +78,7 @@ fn damping(s: &str) -> Result<f64, String> {
     let v: f64 = s.trim().parse().map_err(|_| format!("'{s}' is not a number"))?;
     match v.is_finite() && (0.0..=1e6).contains(&v) {
         true => Ok(v),
-        false => Err(format!("{s} is out of range: expected 0 ≤ damping ≤ 1e6")),
+        false => Err(format!("{s} is out of range: expected 0 ≤ value ≤ 1e6")),
     }
 }
 
@@ -103,7 +108,13 @@ pub fn run(args: Args) -> CliResult {
         false => None,
     };
     let run = |feedback| -> Result<TrackResult, CliError> {
-        let options = TrackOptions { field_range_mt, damping: args.damping, feedback, ..TrackOptions::default() };
+        let options = TrackOptions {
+            field_range_mt,
+            damping: args.damping,
+            regularisation: args.regularisation,
+            feedback,
+            ..TrackOptions::default()
+        };
         let mut tracker = Tracker::new(&plant, controller.as_ref(), &free, &options)?;
         Ok(track::track(&mut tracker, &path)?)
     };

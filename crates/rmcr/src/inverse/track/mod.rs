@@ -62,6 +62,11 @@ pub struct TrackOptions {
     pub max_step_mt: f64,
     /// Whose tip is fed back (default the plant's: closed loop).
     pub feedback: Feedback,
+    /// Weight μ of a Tikhonov term pulling the free controls toward their start values
+    /// (default 0: none): the step minimises |J δ + r|² + λ|D δ|² + μ|W (z + δ − z₀)|² with
+    /// W = diag(1/cap), cap the per-sample caps (30°, 1 mT), so μ is in the residual's units²
+    /// (deg², mm²) per cap² of control.
+    pub regularisation: f64,
 }
 
 impl Default for TrackOptions {
@@ -72,6 +77,7 @@ impl Default for TrackOptions {
             max_step_deg: 30.0,
             max_step_mt: 1.0,
             feedback: Feedback::Plant,
+            regularisation: 0.0,
         }
     }
 }
@@ -80,6 +86,9 @@ impl TrackOptions {
     fn ik(&self) -> Result<IkOptions> {
         if !(self.damping.is_finite() && self.damping >= 0.0) {
             return Err(Error::out_of_range("tracking damping", self.damping, "a finite number ≥ 0"));
+        }
+        if !(self.regularisation.is_finite() && (0.0..=1e6).contains(&self.regularisation)) {
+            return Err(Error::out_of_range("tracking regularisation", self.regularisation, "0 ≤ value ≤ 10⁶"));
         }
         let o = IkOptions {
             field_range_mt: self.field_range_mt,
@@ -136,6 +145,8 @@ pub struct Tracker {
     bounds: Vec<Bound>,
     options: TrackOptions,
     z: Vec<f64>,
+    /// The free controls at the start (the regularisation's reference), file units.
+    z0: Vec<f64>,
 }
 
 impl Tracker {
@@ -172,7 +183,8 @@ impl Tracker {
             }
             None => None,
         };
-        Ok(Tracker { plant: p, controller: c, free: free.to_vec(), bounds, options: options.clone(), z })
+        let z0 = z.clone();
+        Ok(Tracker { plant: p, controller: c, free: free.to_vec(), bounds, options: options.clone(), z, z0 })
     }
 
     /// The plant's follower.
@@ -215,10 +227,24 @@ impl Tracker {
             }
         }
         let r: DVector<f64> = target.residual(&measured);
-        let mut d = damped_step(&j, &r, self.options.damping).ok_or_else(|| Error::Invalid {
-            message: format!("no finite control step: the Jacobian of the tip is {j}"),
-        })?;
         let o = &self.options;
+        let mut d = if o.regularisation > 0.0 {
+            // (JᵀJ + λ diag JᵀJ + μW²) δ = −Jᵀr − μW²(z − z₀)
+            let jtj = j.transpose() * &j;
+            let mut a = jtj.clone();
+            let mut g = j.transpose() * &r;
+            let eps = 1e-12 * jtj.diagonal().iter().fold(0.0f64, |m, v| m.max(*v)).max(f64::MIN_POSITIVE);
+            for (k, i) in self.free.iter().enumerate() {
+                let cap = if *i == Input::FieldMagnitude { o.max_step_mt } else { o.max_step_deg };
+                let w2 = o.regularisation / (cap * cap);
+                a[(k, k)] += o.damping * (jtj[(k, k)] + eps) + w2;
+                g[k] += w2 * (self.z[k] - self.z0[k]);
+            }
+            a.cholesky().map(|c| -c.solve(&g)).filter(|s| s.iter().all(|v| v.is_finite()))
+        } else {
+            damped_step(&j, &r, o.damping)
+        }
+        .ok_or_else(|| Error::Invalid { message: format!("no finite control step: the Jacobian of the tip is {j}") })?;
         let ratio = self.free.iter().zip(d.iter()).fold(1.0f64, |m, (i, d)| {
             let cap = if *i == Input::FieldMagnitude { o.max_step_mt } else { o.max_step_deg };
             m.max(d.abs() / cap)

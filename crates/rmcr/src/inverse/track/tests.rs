@@ -201,3 +201,30 @@ fn a_snap_on_the_plants_path_is_reported() {
     assert!(res.samples[k_snap..].iter().all(|s| s.error_deg.abs() < 0.01));
     assert!(res.samples[k_snap - 1].error_deg.abs() > 0.5, "the fold is felt before the snap");
 }
+
+/// The drift of docs/inverse.md's tracking limits: the whole position path (field
+/// direction 90° → 50° → 130° → 90° while |B| rises 4 → 5.5 mT and falls back; 3 rows, 2
+/// free controls, pcc). Without regularisation the least-squares step drifts along the
+/// weakly seen combination, |B| runs to the 8 mT bound and the path is lost (observed
+/// largest error 28.7°, 21.8 mm); a Tikhonov pull toward the start's controls with μ = 0.1
+/// keeps |B| near the path's own (largest 5.3 mT against 5.5) and the error small
+/// (observed 0.18°, 0.55 mm; μ = 1: 0.35°, 0.47 mm, |B| ≤ 4.5 mT — too strong a pull
+/// flattens the magnitude the path needs).
+#[test]
+fn a_pull_toward_the_start_stops_the_drift_along_a_weak_combination() {
+    let r = robot();
+    let path = reachable_path(ModelKind::Pcc, &r, true);
+    let run = |mu: f64| {
+        let o = TrackOptions { regularisation: mu, ..TrackOptions::default() };
+        let mut t = Tracker::new(&start(ModelKind::Pcc, &r), None, &free(&r, &["field-deg", "field-mt"]), &o).unwrap();
+        let res = track(&mut t, &path).unwrap();
+        let bmax = res.samples.iter().map(|s| s.step.values[1]).fold(0.0f64, f64::max);
+        (res, bmax)
+    };
+    let (free_run, bmax) = run(0.0);
+    assert!(free_run.max_deg > 5.0 && bmax > 7.99, "drift expected: {} deg, |B| {bmax}", free_run.max_deg);
+    let (pulled, bmax) = run(0.1);
+    assert!(pulled.max_deg < 0.3 && pulled.max_mm.unwrap() < 0.7, "{} deg {:?} mm", pulled.max_deg, pulled.max_mm);
+    assert!(bmax < 6.0, "|B| {bmax}");
+    assert!(TrackOptions { regularisation: -1.0, ..TrackOptions::default() }.ik().is_err());
+}
