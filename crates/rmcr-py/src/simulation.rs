@@ -271,8 +271,9 @@ impl Simulation {
     }
 
     /// Events (snap, attach, detach), as dicts: `kind`, `step`, `control`, `value`, `unit`,
-    /// `frame`, `tip_before`, `tip_after`, and for attach/detach `modules` and
-    /// `module_distance_mm`.
+    /// `frame`, `tip_before`, `tip_after`, for attach/detach `modules` and
+    /// `module_distance_mm`, and for a snap along one control the `fold` it fell from
+    /// (`value` of the control, `tip_angle_deg`; docs/json.md).
     #[getter]
     fn events<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
         to_python(py, &self.inner.events)

@@ -17,6 +17,8 @@
 //!   systems of sensitivities and arc-length continuation).
 //! - [`least_squares`]: the damped Gauss–Newton (Levenberg–Marquardt) step of inverse
 //!   kinematics and calibration.
+//! - `path_step`: the step-size control of the rod path followers (growth bounded by the
+//!   angle change a step made).
 //! - [`scalar`]: safeguarded root finding for one scalar equation f(x) = 0 (damped Newton,
 //!   Newton safeguarded by bisection in a bracket, a bracketing scan): the pcc shooting.
 //!
@@ -27,6 +29,7 @@ pub mod dense;
 pub mod eigen;
 pub mod least_squares;
 pub mod newton;
+pub(crate) mod path_step;
 mod problem;
 pub mod scalar;
 pub mod structured;

@@ -14,12 +14,9 @@ use super::newton::Branch;
 use super::{PlanarControls, RodModel, RodState};
 use crate::magnetics::FieldSource;
 use crate::models::{Event, EventKind};
-use crate::numerics::{ChainFactor, Factor};
+use crate::numerics::{ChainFactor, Factor, path_step};
 use crate::{Error, Result};
 use std::sync::Arc;
-
-/// Fraction of the largest angle change per step that the step-size control aims at.
-const STEP_SAFETY: f64 = 0.9;
 
 /// Barrier stiffness factor of the first stage of a snap's descent ([`RodModel::snap_descent`]).
 const SNAP_BARRIER_FACTOR: f64 = 100.0;
@@ -125,19 +122,11 @@ impl RodModel {
                 if next.attached != cur.attached {
                     self.locate_contact_change(path, s, &cur, s_new, &next, &mut ws, &mut events);
                 }
-                // Grow after an easy step, but no further than the angle change allows: the
-                // change is about linear in ds, so a step that moved 0.8 of the limit may
-                // grow by 1.1 at most (doubling it would be refused and halved again).
-                let room = STEP_SAFETY * opts.max_angle_change / moved.max(f64::MIN_POSITIVE);
-                let growth: f64 = if next.iterations <= 4 { 2.0 } else { 1.0 };
-                ds = (ds * growth.min(room.max(0.5))).min(opts.max_step);
+                ds = path_step::grown(ds, moved, opts.max_angle_change, next.iterations <= 4, opts.max_step);
                 prev = Some((s, std::mem::replace(&mut cur, next).theta));
                 s = s_new;
             } else if ds > opts.min_step {
-                // A corrector that converged but moved too far says by how much: aim below
-                // the limit at once (about linear in ds); else halve.
-                let aim = if moved > opts.max_angle_change { STEP_SAFETY * opts.max_angle_change / moved } else { 0.5 };
-                ds *= aim.clamp(0.1, 0.5);
+                ds = path_step::shrunk(ds, moved, opts.max_angle_change);
             } else {
                 let next = self.snap(&cur, &c, &mut ws)?;
                 let moved = next.theta.iter().zip(&cur.theta).fold(0.0_f64, |a, (x, y)| a.max((x - y).abs()));

@@ -11,6 +11,7 @@ use super::report::TipPose3;
 use super::rotation::between;
 use super::{Controls3, Rod3dModel, Rod3dState};
 use crate::magnetics::FieldSource;
+use crate::numerics::path_step;
 use crate::{Error, Result};
 use serde::{Deserialize, Serialize};
 use std::sync::Arc;
@@ -144,10 +145,10 @@ impl Rod3dModel {
                 chord: tangent_ok.then_some(tangent.as_slice()),
             };
             let trial = self.minimise_within(&predicted, &loads, &mut ws, 25, Some(branch));
+            let mut moved = 0.0;
             let accepted = trial.ok().filter(|m| {
-                m.iterations <= 25
-                    && max_rotation(&m.rot, &cur.rotations) <= opts.max_angle_change
-                    && (m.stable || !cur.stable)
+                moved = max_rotation(&m.rot, &cur.rotations);
+                m.iterations <= 25 && moved <= opts.max_angle_change && (m.stable || !cur.stable)
             });
             if let Some(m) = accepted {
                 tangent_ok = m.stable;
@@ -158,13 +159,11 @@ impl Rod3dModel {
                 if next.attached != cur.attached || next.touching != cur.touching {
                     self.locate_contact_change(path, s, &cur, s_new, &next, &mut ws, &mut events);
                 }
-                if next.iterations <= 4 {
-                    ds = (ds * 2.0).min(opts.max_step);
-                }
+                ds = path_step::grown(ds, moved, opts.max_angle_change, next.iterations <= 4, opts.max_step);
                 prev = Some((s, std::mem::replace(&mut cur, next).rotations));
                 s = s_new;
             } else if ds > opts.min_step {
-                ds *= 0.5;
+                ds = path_step::shrunk(ds, moved, opts.max_angle_change);
             } else {
                 let next = self.snap(&cur, &c, &mut ws)?;
                 if max_rotation(&next.rotations, &cur.rotations) > opts.max_angle_change || !cur.stable {
