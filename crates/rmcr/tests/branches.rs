@@ -280,6 +280,7 @@ fn simulates_snaps_name_the_fold_they_fell_from() {
             drive: None,
             resolution_length: 1e-3,
             interaction: rmcr::models::rod::InteractionModel::Dipole,
+            obstacles: Vec::new(),
         };
         let run = simulate::run(&scenario, kind).unwrap();
         let snaps: Vec<_> = run.events.iter().filter(|e| e.kind == EventKind::Snap).collect();
