@@ -107,13 +107,7 @@ pub fn fold_curves(
     }
     let diagram = super::diagram(model, start, controls, control, from, to, options)?;
     let (lo, hi) = (control.internal(from.min(to)), control.internal(from.max(to)));
-    let settings = Settings {
-        max_step: options.max_step,
-        min_step: options.min_step,
-        tolerance: options.tolerance,
-        max_turn: 0.1,
-        budget: options.budget,
-    };
+    let settings = options.settings();
     let mut out = FoldCurves {
         control: control.name(),
         unit: control.unit(),

@@ -184,6 +184,18 @@ impl Default for BranchOptions {
 }
 
 impl BranchOptions {
+    /// The continuation's settings: these steps, tolerance and budget, and at most 0.1 rad
+    /// of change of any unknown per step.
+    pub(crate) fn settings(&self) -> Settings {
+        Settings {
+            max_step: self.max_step,
+            min_step: self.min_step,
+            tolerance: self.tolerance,
+            max_turn: 0.1,
+            budget: self.budget,
+        }
+    }
+
     /// Largest and smallest continuation step (arclength in rad of shape and control, or
     /// mT for a field magnitude; 0 < min < max ≤ 10).
     pub fn with_steps(mut self, max_step: f64, min_step: f64) -> Result<Self> {
@@ -394,13 +406,7 @@ pub fn diagram_with(
     if control == &Control::FieldMagnitude && lo < 0.0 {
         return Err(Error::out_of_range("--from/--to of field-mt (mT)", lo, "≥ 0"));
     }
-    let settings = Settings {
-        max_step: options.max_step,
-        min_step: options.min_step,
-        tolerance: options.tolerance,
-        max_turn: 0.1,
-        budget: options.budget,
-    };
+    let settings = options.settings();
     let range = (control.internal(lo), control.internal(hi));
     let mut out = Diagram {
         control: control.name(),

@@ -67,13 +67,7 @@ pub fn snap_fold(model: &Model, state: &ModelState, from: &Controls, to: &Contro
         return Ok(None);
     }
     let options = BranchOptions::default();
-    let settings = Settings {
-        max_step: options.max_step,
-        min_step: options.min_step,
-        tolerance: options.tolerance,
-        max_turn: 0.1,
-        budget: options.budget,
-    };
+    let settings = options.settings();
     let range = (u0.min(2.0 * u1 - u0), u0.max(2.0 * u1 - u0));
     match (model, state) {
         (Model::Rod(m), ModelState::Rod(s)) => {

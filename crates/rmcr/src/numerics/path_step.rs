@@ -29,13 +29,14 @@ mod tests {
 
     #[test]
     fn growth_and_shrinking_follow_the_angle_change() {
-        assert_eq!(grown(0.1, 0.01, 0.1, true, 1.0), 0.2);
-        assert!((grown(0.1, 0.08, 0.1, true, 1.0) - 0.1125).abs() < 1e-15);
-        assert_eq!(grown(0.1, 0.08, 0.1, false, 1.0), 0.1);
-        assert_eq!(grown(0.1, 0.0, 0.1, true, 0.15), 0.15);
-        assert!((grown(0.1, 0.099, 0.1, false, 1.0) - 0.1 * 0.9 / 0.99).abs() < 1e-15);
-        assert_eq!(shrunk(0.1, 0.0, 0.1), 0.05);
-        assert!((shrunk(0.1, 0.2, 0.1) - 0.045).abs() < 1e-15);
-        assert_eq!(shrunk(0.1, 5.0, 0.1), 0.01);
+        let near = |a: f64, b: f64| (a - b).abs() < 1e-15;
+        assert!(near(grown(0.1, 0.01, 0.1, true, 1.0), 0.2));
+        assert!(near(grown(0.1, 0.08, 0.1, true, 1.0), 0.1125));
+        assert!(near(grown(0.1, 0.08, 0.1, false, 1.0), 0.1));
+        assert!(near(grown(0.1, 0.0, 0.1, true, 0.15), 0.15));
+        assert!(near(grown(0.1, 0.099, 0.1, false, 1.0), 0.1 * 0.9 / 0.99));
+        assert!(near(shrunk(0.1, 0.0, 0.1), 0.05));
+        assert!(near(shrunk(0.1, 0.2, 0.1), 0.045));
+        assert!(near(shrunk(0.1, 5.0, 0.1), 0.01));
     }
 }
